@@ -1,0 +1,144 @@
+//! Typed errors of the library. The binary maps them to exit codes
+//! (DESIGN.md §5): [`Error::Input`] is 2, [`Error::Infeasible`] 3,
+//! [`Error::TimeLimit`] 4, everything else 1.
+
+use std::fmt;
+
+/// Where in an input a problem was found: a source name (a file path, or a
+/// description such as `<stdin>` or `--dims`), and a 1-based line and column
+/// where they are known.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct Location {
+    /// File path or other name of the input.
+    pub source: Option<String>,
+    /// 1-based line number.
+    pub line: Option<usize>,
+    /// 1-based column number.
+    pub column: Option<usize>,
+}
+
+impl Location {
+    /// A location in `source` at `line` (1-based).
+    pub fn line(source: &str, line: usize) -> Self {
+        Location {
+            source: Some(source.to_string()),
+            line: Some(line),
+            column: None,
+        }
+    }
+
+    /// A whole input with no line.
+    pub fn source(source: &str) -> Self {
+        Location {
+            source: Some(source.to_string()),
+            line: None,
+            column: None,
+        }
+    }
+}
+
+impl fmt::Display for Location {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let mut parts = Vec::new();
+        if let Some(s) = &self.source {
+            parts.push(s.clone());
+        }
+        if let Some(l) = self.line {
+            parts.push(format!("line {l}"));
+        }
+        if let Some(c) = self.column {
+            parts.push(format!("column {c}"));
+        }
+        write!(f, "{}", parts.join(", "))
+    }
+}
+
+/// Input that does not describe a valid object, with where it was found.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct InputError {
+    /// Where; may be empty when the input is an argument of a library call.
+    pub location: Location,
+    /// What was wrong and what was expected.
+    pub message: String,
+}
+
+impl fmt::Display for InputError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let loc = self.location.to_string();
+        if loc.is_empty() {
+            write!(f, "{}", self.message)
+        } else {
+            write!(f, "{loc}: {}", self.message)
+        }
+    }
+}
+
+/// Every error the library returns.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// Bad input: a file, a spec or an argument that is not valid. Exit code 2.
+    #[error("{0}")]
+    Input(InputError),
+    /// A request proved impossible (by a theorem or by exhaustive search). Exit code 3.
+    #[error("infeasible: {0}")]
+    Infeasible(String),
+    /// A time limit ended a search before it found a solution. Exit code 4.
+    #[error("time limit reached: {0}")]
+    TimeLimit(String),
+    /// Reading or writing failed.
+    #[error("{context}: {source}")]
+    Io {
+        /// What was being read or written.
+        context: String,
+        /// The underlying error.
+        #[source]
+        source: std::io::Error,
+    },
+}
+
+impl Error {
+    /// Bad input with no location (an argument of a library call).
+    pub fn invalid(message: impl Into<String>) -> Self {
+        Error::Input(InputError {
+            location: Location::default(),
+            message: message.into(),
+        })
+    }
+
+    /// Bad input at a location.
+    pub fn input_at(location: Location, message: impl Into<String>) -> Self {
+        Error::Input(InputError {
+            location,
+            message: message.into(),
+        })
+    }
+
+    /// Bad input in `source` at a 1-based `line`.
+    pub fn at_line(source: &str, line: usize, message: impl Into<String>) -> Self {
+        Self::input_at(Location::line(source, line), message)
+    }
+
+    /// An I/O failure with a description of what was being done.
+    pub fn io(context: impl Into<String>, source: std::io::Error) -> Self {
+        Error::Io {
+            context: context.into(),
+            source,
+        }
+    }
+
+    /// Attach a source name to an input error that has none (for errors
+    /// raised by a parser that does not know the file name).
+    pub fn in_source(self, source: &str) -> Self {
+        match self {
+            Error::Input(mut e) if e.location.source.is_none() => {
+                e.location.source = Some(source.to_string());
+                Error::Input(e)
+            }
+            other => other,
+        }
+    }
+}
+
+/// The library's result type.
+pub type Result<T, E = Error> = std::result::Result<T, E>;

@@ -1,0 +1,140 @@
+//! LDData `dnet` and LatNet Builder `net` files: a header of single numbers
+//! (`b s n r` for dnet, `s k r` for LatNet Builder, base 2), then one line
+//! per dimension with the `m` column integers, row 0 the most significant
+//! of `r` digits.
+
+use std::io::{self, Write};
+
+use super::{JsonMetadata, parse_int, relocate, strip_comment};
+use crate::error::{Error, Result};
+use crate::field::Field;
+use crate::net::{DigitalNet, GenMatrix};
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) enum Flavor {
+    Dnet,
+    LatNet,
+}
+
+/// Comment lines, then three lines with one number each.
+pub(super) fn looks_like_latnet(text: &str) -> bool {
+    let data: Vec<&str> = text
+        .lines()
+        .map(strip_comment)
+        .filter(|l| !l.is_empty())
+        .take(4)
+        .collect();
+    text.trim_start().starts_with('#')
+        && data.len() == 4
+        && data[..3]
+            .iter()
+            .all(|l| l.split_whitespace().count() == 1 && l.parse::<u64>().is_ok())
+        && data[3].split_whitespace().count() > 1
+}
+
+pub(super) fn read(text: &str, source: &str, flavor: Flavor) -> Result<DigitalNet> {
+    let mut lines = text
+        .lines()
+        .enumerate()
+        .map(|(i, l)| (i + 1, strip_comment(l)))
+        .filter(|(_, l)| !l.is_empty());
+    let names: &[&str] = match flavor {
+        Flavor::Dnet => &["the base b", "the dimension count s", "the point count n = b^m (or m)", "the row count r"],
+        Flavor::LatNet => &["the dimension count s", "the column count k", "the row count r"],
+    };
+    let mut header = Vec::new();
+    let mut last_line = 1;
+    for what in names {
+        let (line_no, l) = lines.next().ok_or_else(|| {
+            Error::at_line(source, last_line, format!("the file ends before {what}"))
+        })?;
+        last_line = line_no;
+        let toks: Vec<&str> = l.split_whitespace().collect();
+        if toks.len() != 1 {
+            return Err(Error::at_line(
+                source,
+                line_no,
+                format!("expected {what} alone on the line, found {} values", toks.len()),
+            ));
+        }
+        header.push((parse_int(toks[0], what, source, line_no)?, line_no));
+    }
+    let (base, s, n_or_m, r) = match flavor {
+        Flavor::Dnet => (header[0], header[1], header[2], header[3]),
+        Flavor::LatNet => ((2, 0), header[0], header[1], header[2]),
+    };
+    let field = Field::new(base.0).map_err(|e| relocate(e, source, base.1))?;
+    let n_rows = r.0 as usize;
+    let mut matrices = Vec::new();
+    let mut n_cols: Option<usize> = None;
+    for (line_no, l) in lines {
+        if matrices.len() as u64 == s.0 {
+            return Err(Error::at_line(
+                source,
+                line_no,
+                format!("the header declares s = {} dimensions, but there are more lines", s.0),
+            ));
+        }
+        let values = l
+            .split_whitespace()
+            .map(|t| parse_int(t, "a column integer", source, line_no))
+            .collect::<Result<Vec<_>>>()?;
+        match n_cols {
+            None => {
+                // The column count is the length of the first line; the
+                // header's value must be m or b^m.
+                let m = values.len();
+                let ok = n_or_m.0 == m as u64
+                    || field.pow_count(m).is_some_and(|p| p == n_or_m.0 as u128);
+                if !ok {
+                    return Err(Error::at_line(
+                        source,
+                        n_or_m.1,
+                        format!(
+                            "the header gives {} but the matrix lines have m = {m} columns (expected m or b^m)",
+                            n_or_m.0
+                        ),
+                    ));
+                }
+                n_cols = Some(m);
+            }
+            Some(m) if m != values.len() => {
+                return Err(Error::at_line(
+                    source,
+                    line_no,
+                    format!("expected {m} column integers (as on the first matrix line), found {}", values.len()),
+                ));
+            }
+            Some(_) => {}
+        }
+        let c = GenMatrix::from_column_values(field, n_rows, &values)
+            .map_err(|e| relocate(e, source, line_no))?;
+        matrices.push(c);
+    }
+    if (matrices.len() as u64) < s.0 {
+        return Err(Error::at_line(
+            source,
+            s.1,
+            format!("the header declares s = {} dimensions, but only {} matrix lines follow", s.0, matrices.len()),
+        ));
+    }
+    DigitalNet::new(matrices).map_err(|e| e.in_source(source))
+}
+
+pub(super) fn write<W: Write>(net: &DigitalNet, meta: &JsonMetadata, out: &mut W) -> io::Result<()> {
+    writeln!(out, "# dnet")?;
+    writeln!(out, "# written by genmat {}", env!("CARGO_PKG_VERSION"))?;
+    for line in meta.comment_lines() {
+        writeln!(out, "# {line}")?;
+    }
+    writeln!(out, "{}  # b, the base", net.base())?;
+    writeln!(out, "{}  # s, the number of dimensions", net.n_dims())?;
+    writeln!(out, "{}  # n = b^m points, m = {}", net.n_points(), net.n_cols())?;
+    writeln!(out, "{}  # r, digits per coordinate", net.n_rows())?;
+    writeln!(out, "# the columns of C_1 .. C_s, one matrix per line, row 0 most significant")?;
+    for c in net.matrices() {
+        let cols: Vec<String> = (0..c.n_cols()).map(|k| c.column_value(k).to_string()).collect();
+        writeln!(out, "{}", cols.join(" "))?;
+    }
+    Ok(())
+}

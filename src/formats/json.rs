@@ -1,0 +1,189 @@
+//! genmat's JSON: self-describing (base, m, rows, s, provenance), with
+//! columns as integers in base 2 and digit rows in other bases.
+
+use std::io::Write;
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Location, Result};
+use crate::field::{Digit, Field};
+use crate::net::{DigitalNet, GenMatrix};
+
+/// The value of the `format` key.
+pub const FORMAT_TAG: &str = "genmat-net";
+
+/// Provenance written with a net.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct JsonMetadata {
+    /// The seed of the search that made the matrices.
+    pub seed: Option<u64>,
+    /// A hash of the spec the matrices were made for.
+    pub spec_hash: Option<String>,
+    /// Where the matrices come from (e.g. `sobol new-joe-kuo-6.21201`).
+    pub source: Option<String>,
+    /// Verified t-values (the verifier's summary object).
+    pub verified: Option<serde_json::Value>,
+}
+
+impl JsonMetadata {
+    /// Provenance as `key: value` lines for the comment headers of text formats.
+    pub fn comment_lines(&self) -> Vec<String> {
+        let mut v = Vec::new();
+        if let Some(s) = &self.source {
+            v.push(format!("source: {s}"));
+        }
+        if let Some(s) = self.seed {
+            v.push(format!("seed: {s}"));
+        }
+        if let Some(h) = &self.spec_hash {
+            v.push(format!("spec hash: {h}"));
+        }
+        if let Some(t) = &self.verified {
+            v.push(format!("verified: {t}"));
+        }
+        v
+    }
+}
+
+/// One matrix: columns as integers (base 2) or rows of digits.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum JsonMatrix {
+    /// Column integers, row 0 the most significant of `rows` digits.
+    Columns {
+        /// Column `c` as an integer.
+        columns: Vec<u64>,
+    },
+    /// `rows[k][c]` is entry `(k, c)`.
+    Rows {
+        /// The rows of digits.
+        rows: Vec<Vec<Digit>>,
+    },
+}
+
+/// The JSON document.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct JsonNet {
+    /// Always [`FORMAT_TAG`].
+    pub format: String,
+    /// The genmat version that wrote it.
+    pub version: String,
+    /// b.
+    pub base: u32,
+    /// m: columns.
+    pub m: usize,
+    /// r: rows.
+    pub rows: usize,
+    /// s: dimensions.
+    pub s: usize,
+    /// The seed of the search that made the matrices.
+    #[serde(default)]
+    pub seed: Option<u64>,
+    /// A hash of the spec the matrices were made for.
+    #[serde(default)]
+    pub spec_hash: Option<String>,
+    /// Where the matrices come from.
+    #[serde(default)]
+    pub source: Option<String>,
+    /// Verified t-values.
+    #[serde(default)]
+    pub verified: Option<serde_json::Value>,
+    /// One entry per dimension.
+    pub matrices: Vec<JsonMatrix>,
+}
+
+pub(super) fn write<W: Write>(net: &DigitalNet, meta: &JsonMetadata, out: &mut W) -> Result<()> {
+    let matrices = net
+        .matrices()
+        .iter()
+        .map(|c| {
+            if net.field().is_binary() {
+                JsonMatrix::Columns {
+                    columns: (0..c.n_cols()).map(|k| c.column_value(k)).collect(),
+                }
+            } else {
+                JsonMatrix::Rows {
+                    rows: (0..c.n_rows()).map(|k| c.row_digits(k)).collect(),
+                }
+            }
+        })
+        .collect();
+    let doc = JsonNet {
+        format: FORMAT_TAG.to_string(),
+        version: env!("CARGO_PKG_VERSION").to_string(),
+        base: net.base(),
+        m: net.n_cols(),
+        rows: net.n_rows(),
+        s: net.n_dims(),
+        seed: meta.seed,
+        spec_hash: meta.spec_hash.clone(),
+        source: meta.source.clone(),
+        verified: meta.verified.clone(),
+        matrices,
+    };
+    let text = serde_json::to_string(&doc).map_err(|e| Error::invalid(e.to_string()))?;
+    // One matrix per line keeps large files readable and diffable.
+    let text = text.replace("},{", "},\n{").replace("\"matrices\":[", "\"matrices\":[\n");
+    out.write_all(text.as_bytes())
+        .and_then(|_| out.write_all(b"\n"))
+        .map_err(|e| Error::io("writing json", e))
+}
+
+pub(super) fn read(text: &str, source: &str) -> Result<DigitalNet> {
+    let doc: JsonNet = serde_json::from_str(text).map_err(|e| {
+        Error::input_at(
+            Location {
+                source: Some(source.to_string()),
+                line: Some(e.line()),
+                column: Some(e.column()),
+            },
+            format!("invalid genmat JSON: {e}"),
+        )
+    })?;
+    let here = |msg: String| Error::input_at(Location::source(source), msg);
+    if doc.format != FORMAT_TAG {
+        return Err(here(format!(
+            "`format` is `{}`, expected `{FORMAT_TAG}`",
+            doc.format
+        )));
+    }
+    let field = Field::new(doc.base as u64).map_err(|e| e.in_source(source))?;
+    if doc.matrices.len() != doc.s {
+        return Err(here(format!(
+            "`s` is {} but `matrices` has {} entries",
+            doc.s,
+            doc.matrices.len()
+        )));
+    }
+    let mut matrices = Vec::with_capacity(doc.s);
+    for (j, m) in doc.matrices.iter().enumerate() {
+        let at = |e: Error| match e {
+            Error::Input(ie) => here(format!("matrices[{j}]: {}", ie.message)),
+            other => other,
+        };
+        let c = match m {
+            JsonMatrix::Columns { columns } => {
+                if columns.len() != doc.m {
+                    return Err(here(format!(
+                        "matrices[{j}] has {} columns, `m` is {}",
+                        columns.len(),
+                        doc.m
+                    )));
+                }
+                GenMatrix::from_column_values(field, doc.rows, columns).map_err(at)?
+            }
+            JsonMatrix::Rows { rows } => {
+                if rows.len() != doc.rows || rows.iter().any(|r| r.len() != doc.m) {
+                    return Err(here(format!(
+                        "matrices[{j}] must have `rows` = {} rows of `m` = {} digits",
+                        doc.rows, doc.m
+                    )));
+                }
+                GenMatrix::from_rows(field, rows).map_err(at)?
+            }
+        };
+        matrices.push(c);
+    }
+    DigitalNet::new(matrices).map_err(|e| e.in_source(source))
+}

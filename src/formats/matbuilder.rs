@@ -1,0 +1,106 @@
+//! MatBuilder's text output: for each dimension, one line per row with `m`
+//! digits separated by spaces, and a blank line between matrices. It holds
+//! no base: genmat writes `# ` header lines as MatBuilder's `--header`
+//! option does (`# p=3`, `# s=…`, `# m=…`), reads them back, and otherwise
+//! takes the base from the caller or infers the smallest prime above the
+//! largest digit.
+
+use std::io::{self, Write};
+
+use super::{JsonMetadata, parse_int, relocate};
+use crate::error::{Error, Location, Result};
+use crate::field::{Digit, Field, is_prime};
+use crate::net::{DigitalNet, GenMatrix};
+
+pub(super) fn read(text: &str, source: &str, base: Option<u32>) -> Result<DigitalNet> {
+    let mut header_base: Option<(u64, usize)> = None;
+    let mut blocks: Vec<Vec<(usize, Vec<u64>)>> = vec![Vec::new()];
+    for (i, raw) in text.lines().enumerate() {
+        let line_no = i + 1;
+        let line = raw.trim();
+        if let Some(comment) = line.strip_prefix('#') {
+            // `# p=3` or `# b=3` from a --header profile.
+            let c = comment.trim();
+            for key in ["p=", "b="] {
+                if let Some(v) = c.strip_prefix(key) {
+                    header_base = Some((parse_int(v.trim(), "a base", source, line_no)?, line_no));
+                }
+            }
+            continue;
+        }
+        if line.is_empty() {
+            if !blocks.last().is_some_and(|b| b.is_empty()) {
+                blocks.push(Vec::new());
+            }
+            continue;
+        }
+        let digits = line
+            .split_whitespace()
+            .map(|t| parse_int(t, "a digit", source, line_no))
+            .collect::<Result<Vec<_>>>()?;
+        blocks.last_mut().expect("one block").push((line_no, digits));
+    }
+    if blocks.last().is_some_and(|b| b.is_empty()) {
+        blocks.pop();
+    }
+    if blocks.is_empty() {
+        return Err(Error::input_at(Location::source(source), "no matrix found: expected lines of digits"));
+    }
+    let max_digit = blocks.iter().flatten().flat_map(|(_, d)| d.iter().copied()).max().unwrap_or(0);
+    let base = match (base, header_base) {
+        (Some(b), Some((h, line))) if b as u64 != h => {
+            return Err(Error::at_line(source, line, format!("the header gives base {h}, but base {b} was given")));
+        }
+        (Some(b), _) => b as u64,
+        (None, Some((h, _))) => h,
+        (None, None) => (max_digit + 1..).find(|&p| is_prime(p)).expect("primes are infinite"),
+    };
+    let field = Field::new(base).map_err(|e| e.in_source(source))?;
+    let (n_rows, n_cols) = (blocks[0].len(), blocks[0][0].1.len());
+    let mut matrices = Vec::with_capacity(blocks.len());
+    for (j, block) in blocks.iter().enumerate() {
+        if block.len() != n_rows {
+            return Err(Error::at_line(
+                source,
+                block[0].0,
+                format!("matrix {j} has {} rows, matrix 0 has {n_rows}", block.len()),
+            ));
+        }
+        let mut rows: Vec<Vec<Digit>> = Vec::with_capacity(n_rows);
+        for (line_no, digits) in block {
+            if digits.len() != n_cols {
+                return Err(Error::at_line(
+                    source,
+                    *line_no,
+                    format!("expected {n_cols} digits (as on the first row), found {}", digits.len()),
+                ));
+            }
+            if let Some(&d) = digits.iter().find(|&&d| d >= base) {
+                return Err(Error::at_line(source, *line_no, format!("digit {d} is not below the base {base}")));
+            }
+            rows.push(digits.iter().map(|&d| d as Digit).collect());
+        }
+        matrices.push(GenMatrix::from_rows(field, &rows).map_err(|e| relocate(e, source, block[0].0))?);
+    }
+    DigitalNet::new(matrices).map_err(|e| e.in_source(source))
+}
+
+pub(super) fn write<W: Write>(net: &DigitalNet, meta: &JsonMetadata, out: &mut W) -> io::Result<()> {
+    writeln!(out, "# written by genmat {}", env!("CARGO_PKG_VERSION"))?;
+    for line in meta.comment_lines() {
+        writeln!(out, "# {line}")?;
+    }
+    writeln!(out, "# p={}", net.base())?;
+    writeln!(out, "# s={}", net.n_dims())?;
+    writeln!(out, "# m={}", net.n_cols())?;
+    for (j, c) in net.matrices().iter().enumerate() {
+        if j > 0 {
+            writeln!(out)?;
+        }
+        for k in 0..c.n_rows() {
+            let row: Vec<String> = c.row_digits(k).iter().map(|d| d.to_string()).collect();
+            writeln!(out, "{}", row.join(" "))?;
+        }
+    }
+    Ok(())
+}

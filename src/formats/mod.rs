@@ -1,0 +1,227 @@
+//! Readers and writers of generator-matrix tables (DESIGN.md §7).
+//!
+//! Readers take the whole text and a source name (for messages that name
+//! file and line) and detect the format by content unless told.
+
+mod dnet;
+mod joekuo;
+mod json;
+mod matbuilder;
+mod source;
+
+pub use json::{JsonMetadata, JsonNet, JsonMatrix};
+
+use std::fmt;
+use std::io::Write;
+use std::str::FromStr;
+
+use crate::error::{Error, Result};
+use crate::net::{DigitalNet, JoeKuoTable};
+
+/// A table format genmat reads or writes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum Format {
+    /// genmat's self-describing JSON.
+    Json,
+    /// LDData / QMCPy `dnet`.
+    Dnet,
+    /// MatBuilder's text output: one line per row, a blank line between matrices.
+    MatBuilder,
+    /// Joe–Kuo direction numbers (read only: they define Sobol' matrices).
+    JoeKuo,
+    /// LatNet Builder's `net` output (base 2, like `dnet` without the base line).
+    LatNet,
+    /// A C header with `const` tables (write only).
+    C,
+    /// A Rust source file with `const` tables (write only).
+    Rust,
+}
+
+impl Format {
+    /// The name used on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Format::Json => "json",
+            Format::Dnet => "dnet",
+            Format::MatBuilder => "matbuilder",
+            Format::JoeKuo => "joe-kuo",
+            Format::LatNet => "latnet",
+            Format::C => "c",
+            Format::Rust => "rust",
+        }
+    }
+
+    /// True for formats [`read_str`] reads.
+    pub fn is_readable(self) -> bool {
+        !matches!(self, Format::C | Format::Rust)
+    }
+
+    /// True for formats [`write_net`] writes.
+    pub fn is_writable(self) -> bool {
+        !matches!(self, Format::JoeKuo | Format::LatNet)
+    }
+}
+
+impl fmt::Display for Format {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for Format {
+    type Err = Error;
+    fn from_str(s: &str) -> Result<Self> {
+        Ok(match s.to_ascii_lowercase().as_str() {
+            "json" => Format::Json,
+            "dnet" => Format::Dnet,
+            "matbuilder" => Format::MatBuilder,
+            "joe-kuo" | "joekuo" | "jk" | "soboljk" => Format::JoeKuo,
+            "latnet" | "net" => Format::LatNet,
+            "c" => Format::C,
+            "rust" | "rs" => Format::Rust,
+            other => {
+                return Err(Error::invalid(format!(
+                    "unknown format `{other}`: expected json, dnet, matbuilder, joe-kuo, latnet, c or rust"
+                )));
+            }
+        })
+    }
+}
+
+/// What a file held: matrices, or Sobol' direction numbers from which
+/// matrices of any size can be built.
+#[derive(Clone, Debug)]
+pub enum Loaded {
+    /// Explicit matrices.
+    Net(DigitalNet),
+    /// A Joe–Kuo table, and the column count a LatNet Builder `soboljk`
+    /// header gave (if any).
+    Sobol {
+        /// The direction numbers.
+        table: JoeKuoTable,
+        /// The `k` of a LatNet Builder header.
+        n_cols: Option<usize>,
+        /// The `s` of a LatNet Builder header.
+        n_dims: Option<usize>,
+    },
+}
+
+/// Options for reading.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct ReadOptions {
+    /// The base, for formats that do not record it (MatBuilder without a
+    /// header). Otherwise it must agree with the file.
+    pub base: Option<u32>,
+}
+
+/// Guess the format of a table from its content.
+pub fn detect(text: &str) -> Format {
+    let trimmed = text.trim_start();
+    if trimmed.starts_with('{') {
+        return Format::Json;
+    }
+    let first = trimmed.lines().next().unwrap_or("");
+    if first.starts_with('#') && first.to_ascii_lowercase().contains("dnet") {
+        return Format::Dnet;
+    }
+    if text.contains("JK format") || joekuo::looks_like(text) {
+        return Format::JoeKuo;
+    }
+    if text.contains("Parameters for a digital net") || dnet::looks_like_latnet(text) {
+        return Format::LatNet;
+    }
+    Format::MatBuilder
+}
+
+/// Read a table from `text`. `source` names it in messages; `format` (or
+/// [`detect`]) says how.
+pub fn read_str(
+    text: &str,
+    source: &str,
+    format: Option<Format>,
+    options: ReadOptions,
+) -> Result<Loaded> {
+    let format = format.unwrap_or_else(|| detect(text));
+    let loaded = match format {
+        Format::Json => Loaded::Net(json::read(text, source)?),
+        Format::Dnet => Loaded::Net(dnet::read(text, source, dnet::Flavor::Dnet)?),
+        Format::LatNet => Loaded::Net(dnet::read(text, source, dnet::Flavor::LatNet)?),
+        Format::MatBuilder => Loaded::Net(matbuilder::read(text, source, options.base)?),
+        Format::JoeKuo => {
+            let (table, header) = JoeKuoTable::parse_with_header(text, source)?;
+            if table.entries().is_empty() && !text.trim().is_empty() && header.is_empty() {
+                return Err(Error::at_line(source, 1, "no direction numbers found"));
+            }
+            Loaded::Sobol {
+                table,
+                n_dims: header.first().map(|&s| s as usize),
+                n_cols: header.get(1).map(|&k| k as usize),
+            }
+        }
+        Format::C | Format::Rust => {
+            return Err(Error::invalid(format!(
+                "the {format} format is written, not read"
+            )));
+        }
+    };
+    if let (Loaded::Net(net), Some(b)) = (&loaded, options.base)
+        && net.base() != b
+    {
+        return Err(Error::input_at(
+            crate::error::Location::source(source),
+            format!("the file is in base {}, but base {b} was given", net.base()),
+        ));
+    }
+    Ok(loaded)
+}
+
+/// Write `net` in `format`. `meta` fills JSON's provenance fields and the
+/// comment headers of the other formats.
+pub fn write_net<W: Write>(
+    net: &DigitalNet,
+    format: Format,
+    meta: &JsonMetadata,
+    out: &mut W,
+) -> Result<()> {
+    let io = |e| Error::io(format!("writing {format}"), e);
+    match format {
+        Format::Json => json::write(net, meta, out),
+        Format::Dnet => dnet::write(net, meta, out).map_err(io),
+        Format::MatBuilder => matbuilder::write(net, meta, out).map_err(io),
+        Format::C => source::write_c(net, meta, out).map_err(io),
+        Format::Rust => source::write_rust(net, meta, out).map_err(io),
+        Format::JoeKuo | Format::LatNet => Err(Error::invalid(format!(
+            "writing the {format} format is not supported"
+        ))),
+    }
+}
+
+/// Split a line at the first `#` (comment) and trim it.
+fn strip_comment(line: &str) -> &str {
+    line.split('#').next().unwrap_or("").trim()
+}
+
+/// Parse one whitespace-separated token as an unsigned integer.
+fn parse_int(tok: &str, what: &str, source: &str, line: usize) -> Result<u64> {
+    tok.parse::<u64>().map_err(|_| {
+        let shown: String = tok.chars().take(40).collect();
+        Error::at_line(
+            source,
+            line,
+            format!("expected {what} (a non-negative integer), found `{shown}`"),
+        )
+    })
+}
+
+/// Give a location-less input error the file and line.
+fn relocate(e: Error, source: &str, line: usize) -> Error {
+    match e {
+        Error::Input(mut ie) if ie.location.source.is_none() => {
+            ie.location = crate::error::Location::line(source, line);
+            Error::Input(ie)
+        }
+        other => other,
+    }
+}
+

@@ -1,0 +1,59 @@
+//! Conversions of exact fractions to floats, truncating (never rounding
+//! up), so every float is the largest one not above the exact value and is
+//! below 1.0.
+
+/// The largest `f64` not above `x / 2^64`.
+#[inline]
+pub fn fraction_to_f64(x: u64) -> f64 {
+    // Keep the top 53 significant bits; the rest would round.
+    let significant = 64 - x.leading_zeros();
+    let kept = if significant > 53 {
+        x & !((1u64 << (significant - 53)) - 1)
+    } else {
+        x
+    };
+    kept as f64 * f64::from_bits(0x3bf0_0000_0000_0000) // 2^-64, exact
+}
+
+/// The largest `f32` not above `x / 2^64`.
+#[inline]
+pub fn fraction_to_f32(x: u64) -> f32 {
+    let significant = 64 - x.leading_zeros();
+    let kept = if significant > 24 {
+        x & !((1u64 << (significant - 24)) - 1)
+    } else {
+        x
+    };
+    kept as f32 * f32::from_bits(0x1f80_0000) // 2^-64, exact
+}
+
+/// The largest `f32` not above `x / 2^32` (branch-free, vectorizes): the
+/// exact `f64` of `x` with its low mantissa bits cleared is representable
+/// as an `f32`.
+#[inline]
+pub fn u32_to_f32(x: u32) -> f32 {
+    let wide = f64::from_bits((x as f64).to_bits() & !((1u64 << 29) - 1));
+    wide as f32 * f32::from_bits(0x2f80_0000) // 2^-32, exact
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn powers_of_two_in_the_constants() {
+        assert_eq!(f64::from_bits(0x3bf0_0000_0000_0000), 2f64.powi(-64));
+        assert_eq!(f32::from_bits(0x1f80_0000), 2f32.powi(-64));
+        assert_eq!(f32::from_bits(0x2f80_0000), 2f32.powi(-32));
+    }
+
+    #[test]
+    fn extremes_stay_below_one() {
+        assert!(fraction_to_f64(u64::MAX) < 1.0);
+        assert!(fraction_to_f32(u64::MAX) < 1.0);
+        assert!(u32_to_f32(u32::MAX) < 1.0);
+        assert_eq!(fraction_to_f64(0), 0.0);
+        assert_eq!(fraction_to_f64(1 << 63), 0.5);
+        assert_eq!(u32_to_f32(1), 2f32.powi(-32));
+    }
+}

@@ -1,0 +1,119 @@
+//! The oracle: t-values by counting points in every elementary interval.
+//!
+//! A net with b^m points has quality t iff every elementary interval of
+//! volume b^(t-m) holds exactly b^t points. This module checks that for
+//! every shape by direct counting — no linear algebra — so it can check
+//! the rank-based code. Cost: b^m points per shape; meant for b^m up to
+//! about 2^22.
+
+use crate::error::{Error, Result};
+use crate::net::DigitalNet;
+
+/// The largest point count [`t_value`] accepts.
+pub const MAX_POINTS: u128 = 1 << 24;
+
+/// Per point and dimension, the integer of its first `depth` digits.
+struct Leading {
+    values: Vec<u64>,
+    n_dims: usize,
+    depth: usize,
+    base: u64,
+}
+
+impl Leading {
+    fn new(net: &DigitalNet, dims: &[usize], depth: usize) -> Self {
+        let b = net.base() as u64;
+        let n = net.n_points() as u64;
+        let mut y = vec![0; net.n_rows()];
+        let mut values = Vec::with_capacity(n as usize * dims.len());
+        for i in 0..n {
+            for &d in dims {
+                // floor(x · b^depth): the first `depth` digits (zeros past r).
+                net.point_digits(i, d, &mut y);
+                let v = (0..depth).fold(0u64, |acc, k| acc * b + y.get(k).copied().unwrap_or(0) as u64);
+                values.push(v);
+            }
+        }
+        Leading {
+            values,
+            n_dims: dims.len(),
+            depth,
+            base: b,
+        }
+    }
+}
+
+/// True when every elementary interval of shape `shape` (digits per
+/// dimension) holds the same number of points.
+fn shape_is_fair(lead: &Leading, shape: &[usize], counts: &mut Vec<u64>) -> bool {
+    let n_boxes: u64 = shape.iter().map(|&d| lead.base.pow(d as u32)).product();
+    counts.clear();
+    counts.resize(n_boxes as usize, 0);
+    let n_points = lead.values.len() / lead.n_dims;
+    for p in lead.values.chunks_exact(lead.n_dims) {
+        let mut idx = 0u64;
+        for (&v, &d) in p.iter().zip(shape) {
+            idx = idx * lead.base.pow(d as u32) + v / lead.base.pow((lead.depth - d) as u32);
+        }
+        counts[idx as usize] += 1;
+    }
+    let expected = n_points as u64 / n_boxes;
+    counts.iter().all(|&c| c == expected)
+}
+
+/// Call `f` on every composition of `total` into `parts` non-negative parts
+/// until it returns false; returns false if it did.
+pub(crate) fn for_each_composition(
+    total: usize,
+    parts: usize,
+    f: &mut dyn FnMut(&[usize]) -> bool,
+) -> bool {
+    fn rec(rest: usize, cur: &mut Vec<usize>, parts: usize, f: &mut dyn FnMut(&[usize]) -> bool) -> bool {
+        if cur.len() + 1 == parts {
+            cur.push(rest);
+            let ok = f(cur);
+            cur.pop();
+            return ok;
+        }
+        for d in 0..=rest {
+            cur.push(d);
+            let ok = rec(rest - d, cur, parts, f);
+            cur.pop();
+            if !ok {
+                return false;
+            }
+        }
+        true
+    }
+    if parts == 0 {
+        return total == 0 || f(&[]);
+    }
+    rec(total, &mut Vec::with_capacity(parts), parts, f)
+}
+
+/// The t-value of the projection of `net` on `dims`, by counting points in
+/// every elementary interval of every shape.
+///
+/// # Errors
+/// When the net has more than [`MAX_POINTS`] points or a dimension does
+/// not exist.
+pub fn t_value(net: &DigitalNet, dims: &[usize]) -> Result<usize> {
+    crate::dims::check_dims(dims, net.n_dims(), "the net")?;
+    if net.n_points() > MAX_POINTS {
+        return Err(Error::invalid(format!(
+            "brute force counts every point: {} points is more than {MAX_POINTS}",
+            net.n_points()
+        )));
+    }
+    let m = net.n_cols();
+    let lead = Leading::new(net, dims, m);
+    let mut counts = Vec::new();
+    // The property at t implies it at t + 1, so the least fair t is found
+    // by going up.
+    for t in 0..=m {
+        if for_each_composition(m - t, dims.len(), &mut |shape| shape_is_fair(&lead, shape, &mut counts)) {
+            return Ok(t);
+        }
+    }
+    Ok(m)
+}
