@@ -121,7 +121,7 @@ pub(super) fn read(text: &str, source: &str, flavor: Flavor) -> Result<DigitalNe
     DigitalNet::new(matrices).map_err(|e| e.in_source(source))
 }
 
-pub(super) fn write<W: Write>(net: &DigitalNet, meta: &JsonMetadata, out: &mut W) -> io::Result<()> {
+pub(super) fn write<W: Write + ?Sized>(net: &DigitalNet, meta: &JsonMetadata, out: &mut W) -> io::Result<()> {
     writeln!(out, "# dnet")?;
     writeln!(out, "# written by genmat {}", env!("CARGO_PKG_VERSION"))?;
     for line in meta.comment_lines() {

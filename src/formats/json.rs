@@ -93,7 +93,7 @@ pub struct JsonNet {
     pub matrices: Vec<JsonMatrix>,
 }
 
-pub(super) fn write<W: Write>(net: &DigitalNet, meta: &JsonMetadata, out: &mut W) -> Result<()> {
+pub(super) fn write<W: Write + ?Sized>(net: &DigitalNet, meta: &JsonMetadata, out: &mut W) -> Result<()> {
     let matrices = net
         .matrices()
         .iter()

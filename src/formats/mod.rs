@@ -178,7 +178,7 @@ pub fn read_str(
 
 /// Write `net` in `format`. `meta` fills JSON's provenance fields and the
 /// comment headers of the other formats.
-pub fn write_net<W: Write>(
+pub fn write_net<W: Write + ?Sized>(
     net: &DigitalNet,
     format: Format,
     meta: &JsonMetadata,

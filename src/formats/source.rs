@@ -8,7 +8,7 @@ use std::io::{self, Write};
 use super::JsonMetadata;
 use crate::net::DigitalNet;
 
-fn header<W: Write>(net: &DigitalNet, meta: &JsonMetadata, comment: &str, out: &mut W) -> io::Result<()> {
+fn header<W: Write + ?Sized>(net: &DigitalNet, meta: &JsonMetadata, comment: &str, out: &mut W) -> io::Result<()> {
     writeln!(out, "{comment} Generator matrices written by genmat {}.", env!("CARGO_PKG_VERSION"))?;
     writeln!(
         out,
@@ -55,7 +55,7 @@ fn digit_rows(net: &DigitalNet, open: &str, close: &str) -> Vec<String> {
         .collect()
 }
 
-pub(super) fn write_c<W: Write>(net: &DigitalNet, meta: &JsonMetadata, out: &mut W) -> io::Result<()> {
+pub(super) fn write_c<W: Write + ?Sized>(net: &DigitalNet, meta: &JsonMetadata, out: &mut W) -> io::Result<()> {
     header(net, meta, "//", out)?;
     writeln!(out, "#include <stdint.h>")?;
     writeln!(out, "#define GENMAT_BASE {}", net.base())?;
@@ -80,7 +80,7 @@ pub(super) fn write_c<W: Write>(net: &DigitalNet, meta: &JsonMetadata, out: &mut
     writeln!(out, "}};")
 }
 
-pub(super) fn write_rust<W: Write>(net: &DigitalNet, meta: &JsonMetadata, out: &mut W) -> io::Result<()> {
+pub(super) fn write_rust<W: Write + ?Sized>(net: &DigitalNet, meta: &JsonMetadata, out: &mut W) -> io::Result<()> {
     header(net, meta, "//", out)?;
     writeln!(out, "pub const BASE: u32 = {};", net.base())?;
     writeln!(out, "pub const N_DIMS: usize = {};", net.n_dims())?;

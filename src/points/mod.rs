@@ -259,7 +259,7 @@ pub fn point_fraction(net: &DigitalNet, index: u64, dim: usize) -> u64 {
 
 /// Write the first `n` points of the projection on `dims` to `out`,
 /// streaming (memory is O(s · m · r), not O(n)).
-pub fn write_points<W: Write>(
+pub fn write_points<W: Write + ?Sized>(
     net: &DigitalNet,
     dims: &[usize],
     n: u64,

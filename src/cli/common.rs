@@ -1,0 +1,155 @@
+//! What several subcommands share: reading a matrix source, selecting
+//! dimensions and columns, and writing output atomically.
+
+use std::fs;
+use std::io::{self, BufWriter, Read, Write};
+use std::path::{Path, PathBuf};
+
+use genmat::dims::{check_dims, parse_dim_list};
+use genmat::error::Location;
+use genmat::formats::{self, Format, Loaded, ReadOptions};
+use genmat::{DigitalNet, Error, JoeKuoTable, Result};
+
+/// Where matrices come from: a file, or the embedded Joe–Kuo Sobol' table.
+#[derive(clap::Args, Debug, Clone)]
+pub struct MatrixArgs {
+    /// A matrix file: json, dnet, matbuilder, latnet or Joe–Kuo direction
+    /// numbers, detected by content (`-` reads standard input).
+    #[arg(value_name = "MATRICES", required_unless_present = "sobol", conflicts_with = "sobol")]
+    pub matrices: Option<PathBuf>,
+    /// Use Sobol' points from the embedded Joe–Kuo table new-joe-kuo-6.21201.
+    #[arg(long)]
+    pub sobol: bool,
+    /// The format of MATRICES, overriding detection.
+    #[arg(long, value_name = "FORMAT", value_parser = parse_format)]
+    pub from: Option<Format>,
+    /// The base, for MatBuilder files without a `# p=` header.
+    #[arg(long, value_name = "B")]
+    pub base: Option<u32>,
+    /// Dimensions to keep, 0-based: `0-9,21190-21200`.
+    #[arg(long, value_name = "LIST", value_parser = parse_dims)]
+    pub dims: Option<DimList>,
+    /// Keep the first K columns (the first b^K points).
+    #[arg(long = "m", value_name = "K")]
+    pub n_cols: Option<usize>,
+    /// Digits per coordinate (Sobol': default max(m, 32)).
+    #[arg(long = "rows", value_name = "R")]
+    pub n_rows: Option<usize>,
+}
+
+fn parse_format(s: &str) -> std::result::Result<Format, String> {
+    s.parse::<Format>().map_err(|e| e.to_string())
+}
+
+/// A parsed `--dims` value (a newtype, so clap takes it as one value).
+#[derive(Clone, Debug)]
+pub struct DimList(pub Vec<usize>);
+
+fn parse_dims(s: &str) -> std::result::Result<DimList, String> {
+    parse_dim_list(s).map(DimList).map_err(|e| e.to_string())
+}
+
+/// The text of `path` (`-` = standard input); a failure is bad input naming the file.
+pub fn read_text(path: &Path) -> Result<String> {
+    let name = path.display().to_string();
+    let mut bytes = Vec::new();
+    let res = if name == "-" {
+        io::stdin().read_to_end(&mut bytes).map(|_| ())
+    } else {
+        fs::File::open(path).and_then(|mut f| f.read_to_end(&mut bytes).map(|_| ()))
+    };
+    res.map_err(|e| Error::input_at(Location::source(&name), format!("cannot read: {e}")))?;
+    String::from_utf8(bytes)
+        .map_err(|_| Error::input_at(Location::source(&name), "not a text file (invalid UTF-8)"))
+}
+
+/// A net with the selected dimensions (in the order asked) and columns,
+/// and a description of where it came from.
+pub struct Selected {
+    pub net: DigitalNet,
+    pub source: String,
+}
+
+impl MatrixArgs {
+    /// Read and select. `min_cols` is the column count a point count needs
+    /// (used for Sobol', whose matrices have any size).
+    pub fn load(&self, min_cols: Option<usize>) -> Result<Selected> {
+        let (loaded, source) = if self.sobol {
+            if self.dims.is_none() {
+                return Err(Error::invalid("--sobol needs --dims LIST (0-based, e.g. `--dims 0-3`)"));
+            }
+            let table = JoeKuoTable::embedded().clone();
+            (
+                Loaded::Sobol {
+                    table,
+                    n_cols: None,
+                    n_dims: None,
+                },
+                "sobol new-joe-kuo-6.21201".to_string(),
+            )
+        } else {
+            let path = self.matrices.as_ref().expect("clap requires MATRICES or --sobol");
+            let name = path.display().to_string();
+            let text = read_text(path)?;
+            let loaded = formats::read_str(&text, &name, self.from, ReadOptions { base: self.base })
+                .map_err(|e| e.in_source(&name))?;
+            (loaded, name)
+        };
+        let net = match loaded {
+            Loaded::Net(net) => {
+                let mut net = net;
+                if let Some(k) = self.n_cols {
+                    net = net.with_cols(k)?;
+                }
+                if let Some(r) = self.n_rows {
+                    net = net.with_rows(r)?;
+                }
+                match &self.dims {
+                    Some(d) => net.select_dims(&d.0)?,
+                    None => net,
+                }
+            }
+            Loaded::Sobol { table, n_cols, n_dims } => {
+                let m = self.n_cols.or(min_cols).or(n_cols).unwrap_or(32).max(1);
+                let r = self.n_rows.unwrap_or(m.max(32)).min(64);
+                let dims = match &self.dims {
+                    Some(d) => d.0.clone(),
+                    None => (0..n_dims.unwrap_or(table.n_dims())).collect(),
+                };
+                check_dims(&dims, table.n_dims(), "the Joe–Kuo table")?;
+                DigitalNet::sobol(&table, &dims, m, r)?
+            }
+        };
+        Ok(Selected { net, source })
+    }
+}
+
+/// Run `write` into the output: standard output when `path` is `None`,
+/// else a temporary file beside `path` renamed over it only on success, so
+/// nothing is left at `path` when anything fails.
+pub fn write_output(path: Option<&Path>, write: impl FnOnce(&mut dyn Write) -> Result<()>) -> Result<()> {
+    let Some(path) = path else {
+        let stdout = io::stdout();
+        let mut w = BufWriter::with_capacity(1 << 16, stdout.lock());
+        write(&mut w)?;
+        return w.flush().map_err(|e| Error::io("writing standard output", e));
+    };
+    let name = path.display().to_string();
+    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let file_name = path.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_default();
+    let tmp = dir.join(format!(".{file_name}.genmat-{}.tmp", std::process::id()));
+    let result = (|| {
+        let f = fs::File::create(&tmp).map_err(|e| Error::io(format!("creating {}", tmp.display()), e))?;
+        let mut w = BufWriter::with_capacity(1 << 16, f);
+        write(&mut w)?;
+        let f = w
+            .into_inner()
+            .map_err(|e| Error::io(format!("writing {name}"), e.into_error()))?;
+        f.sync_all().map_err(|e| Error::io(format!("writing {name}"), e))?;
+        fs::rename(&tmp, path).map_err(|e| Error::io(format!("renaming onto {name}"), e))
+    })();
+    if result.is_err() {
+        let _ = fs::remove_file(&tmp);
+    }
+    result
+}

@@ -1,0 +1,39 @@
+//! `genmat export`: write matrices in another table format.
+
+use std::path::PathBuf;
+
+use genmat::Result;
+use genmat::formats::{Format, JsonMetadata, write_net};
+
+use super::common::{MatrixArgs, write_output};
+
+#[derive(clap::Args, Debug)]
+#[command(about = "Convert matrices (a file, or Sobol' with --dims and --m) to another format")]
+pub struct Args {
+    #[command(flatten)]
+    source: MatrixArgs,
+    /// The output format: json, dnet, matbuilder, c or rust.
+    #[arg(long = "to", value_name = "FORMAT", value_parser = parse_writable)]
+    to: Format,
+    /// Output file (default: standard output). Written only on success.
+    #[arg(short = 'o', value_name = "OUT")]
+    out: Option<PathBuf>,
+}
+
+fn parse_writable(s: &str) -> std::result::Result<Format, String> {
+    let f: Format = s.parse().map_err(|e: genmat::Error| e.to_string())?;
+    if f.is_writable() {
+        Ok(f)
+    } else {
+        Err(format!("{f} is read, not written: expected json, dnet, matbuilder, c or rust"))
+    }
+}
+
+pub fn run(a: Args) -> Result<()> {
+    let sel = a.source.load(None)?;
+    let meta = JsonMetadata {
+        source: Some(sel.source.clone()),
+        ..JsonMetadata::default()
+    };
+    write_output(a.out.as_deref(), |w| write_net(&sel.net, a.to, &meta, w))
+}

@@ -1,0 +1,77 @@
+//! Command-line parsing, dispatch and exit codes. One file per subcommand.
+//!
+//! Exit codes: 0 ok; 1 internal error; 2 bad input; 3 proved infeasible;
+//! 4 time limit reached without a solution.
+
+mod common;
+mod export;
+mod points;
+
+use clap::{Parser, Subcommand};
+
+use genmat::Error;
+
+/// Exit code: success.
+pub const EXIT_OK: i32 = 0;
+/// Exit code: internal error (including failed writes).
+pub const EXIT_INTERNAL: i32 = 1;
+/// Exit code: bad input.
+pub const EXIT_BAD_INPUT: i32 = 2;
+/// Exit code: the request is proved infeasible.
+pub const EXIT_INFEASIBLE: i32 = 3;
+/// Exit code: the time limit ended the search.
+pub const EXIT_TIME_LIMIT: i32 = 4;
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "genmat",
+    version,
+    about = "Design, verify and export generator matrices of digital nets",
+    after_help = "Exit codes: 0 ok, 1 internal error, 2 bad input, 3 proved infeasible, 4 time limit reached.\n\
+                  Dimension lists are 0-based: `0-9,21190-21200`; `--dims 10` is dimension 10 alone."
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Write the points of a net (a matrix file, or Joe–Kuo Sobol').
+    Points(points::Args),
+    /// Convert matrices to another table format.
+    Export(export::Args),
+}
+
+/// The exit code of an error.
+pub fn exit_code(e: &Error) -> i32 {
+    match e {
+        Error::Input(_) => EXIT_BAD_INPUT,
+        Error::Infeasible(_) => EXIT_INFEASIBLE,
+        Error::TimeLimit(_) => EXIT_TIME_LIMIT,
+        _ => EXIT_INTERNAL,
+    }
+}
+
+/// Parse the command line, run it, and return the exit code.
+pub fn run() -> i32 {
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            let _ = e.print();
+            return if e.use_stderr() { EXIT_BAD_INPUT } else { EXIT_OK };
+        }
+    };
+    let result = match cli.command {
+        Command::Points(a) => points::run(a),
+        Command::Export(a) => export::run(a),
+    };
+    match result {
+        Ok(()) => EXIT_OK,
+        Err(Error::Io { source, .. }) if source.kind() == std::io::ErrorKind::BrokenPipe => EXIT_OK,
+        Err(e) => {
+            eprintln!("genmat: error: {e}");
+            exit_code(&e)
+        }
+    }
+}

@@ -1,0 +1,90 @@
+//! `genmat points`: write the points of a net.
+
+use std::path::PathBuf;
+
+use clap::ValueEnum;
+
+use genmat::points::{Order, PointFormat, write_points};
+use genmat::{Error, Result};
+
+use super::common::{MatrixArgs, write_output};
+
+#[derive(clap::Args, Debug)]
+#[command(about = "Write the first N points of a net, streaming")]
+pub struct Args {
+    #[command(flatten)]
+    source: MatrixArgs,
+    /// Number of points (the net property holds at powers of the base).
+    #[arg(short = 'n', value_name = "N")]
+    n: u64,
+    /// Point order: natural (index i) or gray (scipy's order).
+    #[arg(long, value_enum, default_value_t = OrderArg::Natural)]
+    order: OrderArg,
+    /// Output: text (decimal floats), u32 / u64 (floor(x·2^32) / floor(x·2^64)),
+    /// f32le / f64le (raw little-endian floats).
+    #[arg(long, value_enum, default_value_t = FormatArg::Text)]
+    format: FormatArg,
+    /// Output file (default: standard output). Written only on success.
+    #[arg(short = 'o', value_name = "OUT")]
+    out: Option<PathBuf>,
+}
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
+enum OrderArg {
+    Natural,
+    Gray,
+}
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
+enum FormatArg {
+    Text,
+    U32,
+    U64,
+    F32le,
+    F64le,
+}
+
+/// The least k with b^k >= n.
+fn cols_for(base: u32, n: u64) -> usize {
+    let (mut k, mut p) = (0usize, 1u128);
+    while p < n as u128 {
+        p *= base as u128;
+        k += 1;
+    }
+    k
+}
+
+pub fn run(a: Args) -> Result<()> {
+    if a.n == 0 {
+        return Err(Error::invalid("-n must be at least 1"));
+    }
+    let sel = a.source.load(Some(cols_for(2, a.n)))?;
+    let net = &sel.net;
+    let b = net.base() as u128;
+    let mut p = 1u128;
+    while p < a.n as u128 {
+        p *= b;
+    }
+    if p != a.n as u128 {
+        eprintln!(
+            "genmat: note: {} is not a power of the base {}; the net property holds for the first b^k points",
+            a.n,
+            net.base()
+        );
+    }
+    let order = match a.order {
+        OrderArg::Natural => Order::Natural,
+        OrderArg::Gray => Order::Gray,
+    };
+    let format = match a.format {
+        FormatArg::Text => PointFormat::Text,
+        FormatArg::U32 => PointFormat::U32,
+        FormatArg::U64 => PointFormat::U64,
+        FormatArg::F32le => PointFormat::F32Le,
+        FormatArg::F64le => PointFormat::F64Le,
+    };
+    let dims: Vec<usize> = (0..net.n_dims()).collect();
+    // Check the size before any output exists.
+    genmat::points::PointStream::new(net, &dims, a.n, order)?;
+    write_output(a.out.as_deref(), |w| write_points(net, &dims, a.n, order, format, w))
+}
