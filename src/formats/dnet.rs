@@ -57,18 +57,25 @@ pub(super) fn read(text: &str, source: &str, flavor: Flavor) -> Result<DigitalNe
                 format!("expected {what} alone on the line, found {} values", toks.len()),
             ));
         }
-        header.push((parse_int(toks[0], what, source, line_no)?, line_no));
+        // The point count b^m reaches 2^64 at m = 64: read it wide.
+        let v: u128 = toks[0].parse().map_err(|_| {
+            Error::at_line(source, line_no, format!("expected {what} (a non-negative integer), found `{}`", toks[0]))
+        })?;
+        header.push((v, line_no));
     }
     let (base, s, n_or_m, r) = match flavor {
         Flavor::Dnet => (header[0], header[1], header[2], header[3]),
-        Flavor::LatNet => ((2, 0), header[0], header[1], header[2]),
+        Flavor::LatNet => ((2, 1), header[0], header[1], header[2]),
     };
-    let field = Field::new(base.0).map_err(|e| relocate(e, source, base.1))?;
-    let n_rows = r.0 as usize;
+    let narrow = |v: (u128, usize), what: &str| -> Result<u64> {
+        u64::try_from(v.0).map_err(|_| Error::at_line(source, v.1, format!("{what} {} is out of range", v.0)))
+    };
+    let field = Field::new(narrow(base, "the base")?).map_err(|e| relocate(e, source, base.1))?;
+    let n_rows = narrow(r, "the row count")?.min(usize::MAX as u64) as usize;
     let mut matrices = Vec::new();
     let mut n_cols: Option<usize> = None;
     for (line_no, l) in lines {
-        if matrices.len() as u64 == s.0 {
+        if matrices.len() as u128 == s.0 {
             return Err(Error::at_line(
                 source,
                 line_no,
@@ -84,8 +91,7 @@ pub(super) fn read(text: &str, source: &str, flavor: Flavor) -> Result<DigitalNe
                 // The column count is the length of the first line; the
                 // header's value must be m or b^m.
                 let m = values.len();
-                let ok = n_or_m.0 == m as u64
-                    || field.pow_count(m).is_some_and(|p| p == n_or_m.0 as u128);
+                let ok = n_or_m.0 == m as u128 || field.pow_count(m).is_some_and(|p| p == n_or_m.0);
                 if !ok {
                     return Err(Error::at_line(
                         source,
@@ -111,7 +117,7 @@ pub(super) fn read(text: &str, source: &str, flavor: Flavor) -> Result<DigitalNe
             .map_err(|e| relocate(e, source, line_no))?;
         matrices.push(c);
     }
-    if (matrices.len() as u64) < s.0 {
+    if (matrices.len() as u128) < s.0 {
         return Err(Error::at_line(
             source,
             s.1,
@@ -129,7 +135,12 @@ pub(super) fn write<W: Write + ?Sized>(net: &DigitalNet, meta: &JsonMetadata, ou
     }
     writeln!(out, "{}  # b, the base", net.base())?;
     writeln!(out, "{}  # s, the number of dimensions", net.n_dims())?;
-    writeln!(out, "{}  # n = b^m points, m = {}", net.n_points(), net.n_cols())?;
+    if net.n_points() <= u64::MAX as u128 {
+        writeln!(out, "{}  # n = b^m points, m = {}", net.n_points(), net.n_cols())?;
+    } else {
+        // 2^64 does not fit the 64-bit integers readers use: write m.
+        writeln!(out, "{}  # m (n = b^m = {} points)", net.n_cols(), net.n_points())?;
+    }
     writeln!(out, "{}  # r, digits per coordinate", net.n_rows())?;
     writeln!(out, "# the columns of C_1 .. C_s, one matrix per line, row 0 most significant")?;
     for c in net.matrices() {

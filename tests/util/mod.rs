@@ -1,0 +1,61 @@
+//! A small harness shared by the integration tests.
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+/// The path of a file under `tests/fixtures`.
+pub fn fixture(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures").join(name)
+}
+
+/// The path of a file in `../shared/reference` (the published tables), or
+/// the copy of it in the repo when the shared folder is absent.
+pub fn reference(rel: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/reference").join(rel)
+}
+
+/// Run the genmat binary with `args`.
+pub fn genmat(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_genmat"))
+        .args(args)
+        .output()
+        .expect("the genmat binary runs")
+}
+
+/// Standard output as text.
+pub fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+/// Standard error as text.
+pub fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// A fixture of integer points: `# key: value` comments, then rows.
+pub struct IntFixture {
+    pub dims: Vec<usize>,
+    pub n: usize,
+    pub rows: Vec<Vec<u64>>,
+}
+
+pub fn read_int_fixture(name: &str) -> IntFixture {
+    let text = std::fs::read_to_string(fixture(name)).expect("fixture exists");
+    let mut dims = Vec::new();
+    let mut n = 0;
+    let mut rows = Vec::new();
+    for line in text.lines() {
+        if let Some(c) = line.strip_prefix("# ") {
+            if let Some(v) = c.strip_prefix("dims: ") {
+                dims = v.split(',').map(|t| t.parse().unwrap()).collect();
+            } else if let Some(v) = c.strip_prefix("n: ") {
+                n = v.parse().unwrap();
+            }
+            continue;
+        }
+        rows.push(line.split_whitespace().map(|t| t.parse().unwrap()).collect());
+    }
+    assert_eq!(rows.len(), n, "{name}: row count");
+    IntFixture { dims, n, rows }
+}
