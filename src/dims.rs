@@ -20,7 +20,11 @@ pub fn parse_dim_list(text: &str) -> Result<Vec<usize>> {
         if tok.is_empty() {
             return Err(bad(tok, "is empty"));
         }
-        let num = |s: &str| s.trim().parse::<usize>().map_err(|_| bad(tok, "is not an index"));
+        let num = |s: &str| {
+            s.trim()
+                .parse::<usize>()
+                .map_err(|_| bad(tok, "is not an index"))
+        };
         match tok.split_once('-') {
             Some((a, b)) => {
                 let (a, b) = (num(a)?, num(b)?);

@@ -1,7 +1,9 @@
 //! Float conversion is exact truncation and stays below 1, with 32 and 64
 //! rows; the u32/u64 outputs are exactly floor(x · 2^32) and floor(x · 2^64).
 
-use genmat::points::{Order, PointStream, fraction_to_f32, fraction_to_f64, point_fraction, u32_to_f32};
+use genmat::points::{
+    Order, PointStream, fraction_to_f32, fraction_to_f64, point_fraction, u32_to_f32,
+};
 use genmat::{DigitalNet, Field, GenMatrix, JoeKuoTable};
 use proptest::prelude::*;
 
@@ -48,7 +50,18 @@ proptest! {
 
 #[test]
 fn edge_values() {
-    for x in [0, 1, 2, (1 << 53) - 1, 1 << 53, (1 << 53) + 1, u64::MAX, u64::MAX - 1, 1 << 63, (1 << 63) - 1] {
+    for x in [
+        0,
+        1,
+        2,
+        (1 << 53) - 1,
+        1 << 53,
+        (1 << 53) + 1,
+        u64::MAX,
+        u64::MAX - 1,
+        1 << 63,
+        (1 << 63) - 1,
+    ] {
         check_f64(x);
         check_f32(x);
     }

@@ -3,7 +3,9 @@
 
 mod util;
 
-use genmat::formats::{self, Format, JsonMetadata, Loaded, ReadOptions, detect, read_str, write_net};
+use genmat::formats::{
+    self, Format, JsonMetadata, Loaded, ReadOptions, detect, read_str, write_net,
+};
 use genmat::{DigitalNet, Field, GenMatrix, JoeKuoTable};
 use proptest::prelude::*;
 use util::*;
@@ -33,7 +35,9 @@ fn random_net(base: u64, s: usize, m: usize, r: usize, seed: u64) -> DigitalNet 
     DigitalNet::new(
         (0..s)
             .map(|_| {
-                let rows: Vec<Vec<u32>> = (0..r).map(|_| (0..m).map(|_| (next() % base) as u32).collect()).collect();
+                let rows: Vec<Vec<u32>> = (0..r)
+                    .map(|_| (0..m).map(|_| (next() % base) as u32).collect())
+                    .collect();
                 GenMatrix::from_rows(f, &rows).unwrap()
             })
             .collect(),
@@ -75,7 +79,10 @@ fn published_tables_load() {
     let nx = reference("dnet/mps.nxs20m32.txt");
     let text = std::fs::read_to_string(&nx).unwrap();
     let net = read(&text);
-    assert_eq!((net.base(), net.n_dims(), net.n_cols(), net.n_rows()), (2, 20, 32, 32));
+    assert_eq!(
+        (net.base(), net.n_dims(), net.n_cols(), net.n_rows()),
+        (2, 20, 32, 32)
+    );
     // Same matrices as Pirsic's HIntLib table? Compare the first column of
     // dimension 0 with the dnet integer (row 0 most significant).
     let first: u64 = text
@@ -93,7 +100,11 @@ fn published_tables_load() {
     let jk = read(&std::fs::read_to_string(reference("dnet/joe_kuo.2.3900.txt")).unwrap());
     assert_eq!(jk.n_dims(), 3900);
 
-    for f in ["sobol_jk6_s3_m4_eval.net.txt", "sobol_s10_m20_randomCBC100_maxt23.net.txt", "poly_s10_m20_randomCBC100_maxt23.net.txt"] {
+    for f in [
+        "sobol_jk6_s3_m4_eval.net.txt",
+        "sobol_s10_m20_randomCBC100_maxt23.net.txt",
+        "poly_s10_m20_randomCBC100_maxt23.net.txt",
+    ] {
         let text = std::fs::read_to_string(reference(&format!("latnet/{f}"))).unwrap();
         assert_eq!(detect(&text), Format::LatNet, "{f}");
         let net = read(&text);
@@ -101,15 +112,25 @@ fn published_tables_load() {
     }
     // LatNet Builder's Sobol' evaluation: its `net` and `soboljk` outputs
     // describe the same matrices, and they are Joe–Kuo's first 3 dimensions.
-    let net = read(&std::fs::read_to_string(reference("latnet/sobol_jk6_s3_m4_eval.net.txt")).unwrap());
-    let text = std::fs::read_to_string(reference("latnet/sobol_jk6_s3_m4_eval.soboljk.txt")).unwrap();
-    let Loaded::Sobol { table, n_cols, n_dims } = read_str(&text, "jk", None, ReadOptions::default()).unwrap() else {
+    let net =
+        read(&std::fs::read_to_string(reference("latnet/sobol_jk6_s3_m4_eval.net.txt")).unwrap());
+    let text =
+        std::fs::read_to_string(reference("latnet/sobol_jk6_s3_m4_eval.soboljk.txt")).unwrap();
+    let Loaded::Sobol {
+        table,
+        n_cols,
+        n_dims,
+    } = read_str(&text, "jk", None, ReadOptions::default()).unwrap()
+    else {
         panic!("soboljk is direction numbers")
     };
     assert_eq!((n_dims, n_cols), (Some(3), Some(4)));
     let from_jk = DigitalNet::sobol(&table, &[0, 1, 2], 4, 31).unwrap();
     assert_eq!(from_jk, net);
-    assert_eq!(DigitalNet::sobol(JoeKuoTable::embedded(), &[0, 1, 2], 4, 31).unwrap(), net);
+    assert_eq!(
+        DigitalNet::sobol(JoeKuoTable::embedded(), &[0, 1, 2], 4, 31).unwrap(),
+        net
+    );
 }
 
 #[test]
@@ -117,7 +138,13 @@ fn matbuilder_base_comes_from_header_flag_or_digits() {
     let text = "1 0\n0 1\n\n1 1\n0 1\n";
     let net = read(text);
     assert_eq!(net.base(), 2);
-    let three = read_str(text, "t", Some(Format::MatBuilder), ReadOptions { base: Some(3) }).unwrap();
+    let three = read_str(
+        text,
+        "t",
+        Some(Format::MatBuilder),
+        ReadOptions { base: Some(3) },
+    )
+    .unwrap();
     let Loaded::Net(three) = three else { panic!() };
     assert_eq!(three.base(), 3);
     assert_eq!(read("# p=5\n1 0\n0 1\n").base(), 5);
@@ -132,40 +159,132 @@ fn rejects(name: &str, content: &str, line: Option<usize>, words: &str) {
     std::fs::write(&input, content).unwrap();
     let out_path = dir.path().join("out.json");
     for args in [
-        vec!["export", input.to_str().unwrap(), "--to", "json", "-o", out_path.to_str().unwrap()],
-        vec!["points", input.to_str().unwrap(), "-n", "4", "-o", out_path.to_str().unwrap()],
+        vec![
+            "export",
+            input.to_str().unwrap(),
+            "--to",
+            "json",
+            "-o",
+            out_path.to_str().unwrap(),
+        ],
+        vec![
+            "points",
+            input.to_str().unwrap(),
+            "-n",
+            "4",
+            "-o",
+            out_path.to_str().unwrap(),
+        ],
     ] {
         let out = genmat(&args);
         let err = stderr(&out);
         assert_eq!(out.status.code(), Some(2), "{name}: {err}");
         assert!(!err.contains("panicked"), "{name}: {err}");
-        assert!(err.contains(name), "{name}: message does not name the file: {err}");
+        assert!(
+            err.contains(name),
+            "{name}: message does not name the file: {err}"
+        );
         if let Some(l) = line {
-            assert!(err.contains(&format!("line {l}")), "{name}: message does not name line {l}: {err}");
+            assert!(
+                err.contains(&format!("line {l}")),
+                "{name}: message does not name line {l}: {err}"
+            );
         }
         assert!(err.contains(words), "{name}: expected `{words}` in: {err}");
         assert!(!out_path.exists(), "{name}: output written on failure");
-        let leftovers: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
-        assert_eq!(leftovers.len(), 1, "{name}: files left behind: {leftovers:?}");
+        let leftovers: Vec<_> = std::fs::read_dir(dir.path())
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
+        assert_eq!(
+            leftovers.len(),
+            1,
+            "{name}: files left behind: {leftovers:?}"
+        );
     }
 }
 
 #[test]
 fn bad_input_is_exit_2_with_file_and_line() {
-    rejects("nonprime.txt", "# dnet\n4\n1\n4\n2\n1 2\n", Some(2), "not a prime");
-    rejects("bigbase.txt", "# dnet\n70000\n1\n2\n1\n1 2\n", Some(2), "out of range");
-    rejects("toomanycols.txt", &format!("# dnet\n2\n1\n65\n64\n{}\n", vec!["1"; 65].join(" ")), Some(6), "m = 65");
-    rejects("zerorows.txt", "# dnet\n2\n1\n2\n0\n1 1\n", Some(6), "r = 0");
-    rejects("rows65.txt", "# dnet\n2\n1\n2\n65\n1 1\n", Some(6), "r = 65");
-    rejects("nofit.txt", "# dnet\n2\n2\n4\n3\n4 2 1 0\n4 8 1 0\n", Some(7), "does not fit 3 digits");
-    rejects("malformed.txt", "# dnet\n2\n2\n4\n3\n4 2 1 0\n4 x 1 0\n", Some(7), "found `x`");
-    rejects("short.txt", "# dnet\n2\n2\n4\n3\n4 2 1 0\n4 2 1\n", Some(7), "expected 4 column integers");
-    rejects("fewlines.txt", "# dnet\n2\n3\n4\n3\n4 2 1 0\n", Some(3), "only 1 matrix lines");
-    rejects("header.txt", "# dnet\n2\n2\n8\n3\n4 2 1 0\n4 2 1 0\n", Some(4), "expected m or b^m");
-    rejects("digit.txt", "# p=3\n1 0\n0 3\n", Some(3), "digit 3 is not below the base 3");
+    rejects(
+        "nonprime.txt",
+        "# dnet\n4\n1\n4\n2\n1 2\n",
+        Some(2),
+        "not a prime",
+    );
+    rejects(
+        "bigbase.txt",
+        "# dnet\n70000\n1\n2\n1\n1 2\n",
+        Some(2),
+        "out of range",
+    );
+    rejects(
+        "toomanycols.txt",
+        &format!("# dnet\n2\n1\n65\n64\n{}\n", vec!["1"; 65].join(" ")),
+        Some(6),
+        "m = 65",
+    );
+    rejects(
+        "zerorows.txt",
+        "# dnet\n2\n1\n2\n0\n1 1\n",
+        Some(6),
+        "r = 0",
+    );
+    rejects(
+        "rows65.txt",
+        "# dnet\n2\n1\n2\n65\n1 1\n",
+        Some(6),
+        "r = 65",
+    );
+    rejects(
+        "nofit.txt",
+        "# dnet\n2\n2\n4\n3\n4 2 1 0\n4 8 1 0\n",
+        Some(7),
+        "does not fit 3 digits",
+    );
+    rejects(
+        "malformed.txt",
+        "# dnet\n2\n2\n4\n3\n4 2 1 0\n4 x 1 0\n",
+        Some(7),
+        "found `x`",
+    );
+    rejects(
+        "short.txt",
+        "# dnet\n2\n2\n4\n3\n4 2 1 0\n4 2 1\n",
+        Some(7),
+        "expected 4 column integers",
+    );
+    rejects(
+        "fewlines.txt",
+        "# dnet\n2\n3\n4\n3\n4 2 1 0\n",
+        Some(3),
+        "only 1 matrix lines",
+    );
+    rejects(
+        "header.txt",
+        "# dnet\n2\n2\n8\n3\n4 2 1 0\n4 2 1 0\n",
+        Some(4),
+        "expected m or b^m",
+    );
+    rejects(
+        "digit.txt",
+        "# p=3\n1 0\n0 3\n",
+        Some(3),
+        "digit 3 is not below the base 3",
+    );
     rejects("ragged.txt", "1 0\n0 1 1\n", Some(2), "expected 2 digits");
-    rejects("bad.json", "{\"format\": \"genmat-net\", \"base\": 2,\n \"oops\": 1}", Some(2), "unknown field");
-    rejects("badjk.txt", "d s a m_i\n2 1 0 1\n3 2 1 1 4\n", Some(3), "must be odd");
+    rejects(
+        "bad.json",
+        "{\"format\": \"genmat-net\", \"base\": 2,\n \"oops\": 1}",
+        Some(2),
+        "unknown field",
+    );
+    rejects(
+        "badjk.txt",
+        "d s a m_i\n2 1 0 1\n3 2 1 1 4\n",
+        Some(3),
+        "must be odd",
+    );
     rejects("empty.txt", "", None, "no matrix found");
 }
 
@@ -177,8 +296,12 @@ fn bad_arguments_are_exit_2() {
         vec!["points", "--sobol", "-n", "16", "--dims", "3-1"],
         vec!["points", "--sobol", "-n", "0", "--dims", "0"],
         vec!["points", "--sobol", "-n", "16", "--dims", "0", "--m", "65"],
-        vec!["points", "--sobol", "-n", "16", "--dims", "0", "--format", "nope"],
-        vec!["export", "--sobol", "--dims", "0-3", "--m", "8", "--to", "joe-kuo"],
+        vec![
+            "points", "--sobol", "-n", "16", "--dims", "0", "--format", "nope",
+        ],
+        vec![
+            "export", "--sobol", "--dims", "0-3", "--m", "8", "--to", "joe-kuo",
+        ],
         vec!["points", "/no/such/file", "-n", "4"],
     ] {
         let out = genmat(&args);
@@ -203,9 +326,24 @@ fn export_sobol_through_the_cli_round_trips() {
     for to in ["json", "dnet", "matbuilder"] {
         let path = dir.path().join(format!("m.{to}"));
         let args: Vec<String> = match &prev {
-            None => ["export", "--sobol", "--dims", "0,5,21200", "--m", "10", "--to", to, "-o"]
-                .iter().map(|s| s.to_string()).collect(),
-            Some(p) => ["export", p.as_str(), "--to", to, "-o"].iter().map(|s| s.to_string()).collect(),
+            None => [
+                "export",
+                "--sobol",
+                "--dims",
+                "0,5,21200",
+                "--m",
+                "10",
+                "--to",
+                to,
+                "-o",
+            ]
+            .iter()
+            .map(|s| s.to_string())
+            .collect(),
+            Some(p) => ["export", p.as_str(), "--to", to, "-o"]
+                .iter()
+                .map(|s| s.to_string())
+                .collect(),
         };
         let mut args = args;
         args.push(path.to_str().unwrap().to_string());
@@ -213,7 +351,10 @@ fn export_sobol_through_the_cli_round_trips() {
         let out = genmat(&argv);
         assert!(out.status.success(), "{to}: {}", stderr(&out));
         let text = std::fs::read_to_string(&path).unwrap();
-        let Loaded::Net(got) = formats::read_str(&text, to, None, ReadOptions::default()).unwrap() else { panic!() };
+        let Loaded::Net(got) = formats::read_str(&text, to, None, ReadOptions::default()).unwrap()
+        else {
+            panic!()
+        };
         assert_eq!(got, want, "{to}");
         prev = Some(path.to_str().unwrap().to_string());
     }
@@ -223,10 +364,25 @@ fn export_sobol_through_the_cli_round_trips() {
 fn c_and_rust_sources_hold_the_columns() {
     let net = DigitalNet::sobol(JoeKuoTable::embedded(), &[0, 1], 4, 32).unwrap();
     let c = write(&net, Format::C);
-    assert!(c.contains("static const uint32_t genmat_matrices[GENMAT_N_DIMS][GENMAT_N_COLS]"), "{c}");
-    assert!(c.contains("{0x80000000, 0x40000000, 0x20000000, 0x10000000},"), "{c}");
-    assert!(c.contains("{0x80000000, 0xc0000000, 0xa0000000, 0xf0000000},"), "{c}");
+    assert!(
+        c.contains("static const uint32_t genmat_matrices[GENMAT_N_DIMS][GENMAT_N_COLS]"),
+        "{c}"
+    );
+    assert!(
+        c.contains("{0x80000000, 0x40000000, 0x20000000, 0x10000000},"),
+        "{c}"
+    );
+    assert!(
+        c.contains("{0x80000000, 0xc0000000, 0xa0000000, 0xf0000000},"),
+        "{c}"
+    );
     let rs = write(&net, Format::Rust);
-    assert!(rs.contains("pub const MATRICES: [[u32; N_COLS]; N_DIMS] = ["), "{rs}");
-    assert!(rs.contains("[0x80000000, 0xc0000000, 0xa0000000, 0xf0000000],"), "{rs}");
+    assert!(
+        rs.contains("pub const MATRICES: [[u32; N_COLS]; N_DIMS] = ["),
+        "{rs}"
+    );
+    assert!(
+        rs.contains("[0x80000000, 0xc0000000, 0xa0000000, 0xf0000000],"),
+        "{rs}"
+    );
 }

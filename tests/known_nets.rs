@@ -14,7 +14,11 @@ fn faure_nets_in_bases_3_5_7_are_0_m_s_nets_for_s_up_to_b() {
         // And every prefix (a (0, s)-sequence).
         for k in 1..m {
             let prefix = net.with_cols(k).unwrap();
-            assert_eq!(t_value(&prefix, &all).unwrap(), 0, "Faure base {b}, first {k} columns");
+            assert_eq!(
+                t_value(&prefix, &all).unwrap(),
+                0,
+                "Faure base {b}, first {k} columns"
+            );
         }
     }
 }

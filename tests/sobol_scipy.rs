@@ -33,7 +33,10 @@ fn check_fixture(name: &str) {
     let mut buf = vec![0u32; fx.n * all.len()];
     table.fill_u32(&mut buf);
     for (i, want) in fx.rows.iter().enumerate() {
-        let got: Vec<u64> = buf[i * all.len()..(i + 1) * all.len()].iter().map(|&x| x as u64).collect();
+        let got: Vec<u64> = buf[i * all.len()..(i + 1) * all.len()]
+            .iter()
+            .map(|&x| x as u64)
+            .collect();
         assert_eq!(&got, want, "{name}: point {i} (GrayTable32)");
     }
 
@@ -68,7 +71,16 @@ fn sobol_40_dimensions_with_a_point_count_not_a_power_of_two_match_scipy() {
 fn cli_points_u32_gray_matches_scipy_on_the_last_dimensions() {
     let fx = read_int_fixture("scipy_sobol_high_dims_n256.txt");
     let out = genmat(&[
-        "points", "--sobol", "-n", "256", "--dims", "0-3,1000-1011,21190-21200", "--order", "gray", "--format", "u32",
+        "points",
+        "--sobol",
+        "-n",
+        "256",
+        "--dims",
+        "0-3,1000-1011,21190-21200",
+        "--order",
+        "gray",
+        "--format",
+        "u32",
     ]);
     assert!(out.status.success(), "{}", stderr(&out));
     let got: Vec<Vec<u64>> = stdout(&out)

@@ -15,7 +15,11 @@ use genmat::{DigitalNet, Error, JoeKuoTable, Result};
 pub struct MatrixArgs {
     /// A matrix file: json, dnet, matbuilder, latnet or Joe–Kuo direction
     /// numbers, detected by content (`-` reads standard input).
-    #[arg(value_name = "MATRICES", required_unless_present = "sobol", conflicts_with = "sobol")]
+    #[arg(
+        value_name = "MATRICES",
+        required_unless_present = "sobol",
+        conflicts_with = "sobol"
+    )]
     pub matrices: Option<PathBuf>,
     /// Use Sobol' points from the embedded Joe–Kuo table new-joe-kuo-6.21201.
     #[arg(long)]
@@ -76,7 +80,9 @@ impl MatrixArgs {
     pub fn load(&self, min_cols: Option<usize>) -> Result<Selected> {
         let (loaded, source) = if self.sobol {
             if self.dims.is_none() {
-                return Err(Error::invalid("--sobol needs --dims LIST (0-based, e.g. `--dims 0-3`)"));
+                return Err(Error::invalid(
+                    "--sobol needs --dims LIST (0-based, e.g. `--dims 0-3`)",
+                ));
             }
             let table = JoeKuoTable::embedded().clone();
             (
@@ -88,11 +94,15 @@ impl MatrixArgs {
                 "sobol new-joe-kuo-6.21201".to_string(),
             )
         } else {
-            let path = self.matrices.as_ref().expect("clap requires MATRICES or --sobol");
+            let path = self
+                .matrices
+                .as_ref()
+                .expect("clap requires MATRICES or --sobol");
             let name = path.display().to_string();
             let text = read_text(path)?;
-            let loaded = formats::read_str(&text, &name, self.from, ReadOptions { base: self.base })
-                .map_err(|e| e.in_source(&name))?;
+            let loaded =
+                formats::read_str(&text, &name, self.from, ReadOptions { base: self.base })
+                    .map_err(|e| e.in_source(&name))?;
             (loaded, name)
         };
         let net = match loaded {
@@ -109,7 +119,11 @@ impl MatrixArgs {
                     None => net,
                 }
             }
-            Loaded::Sobol { table, n_cols, n_dims } => {
+            Loaded::Sobol {
+                table,
+                n_cols,
+                n_dims,
+            } => {
                 let m = self.n_cols.or(min_cols).or(n_cols).unwrap_or(32).max(1);
                 let r = self.n_rows.unwrap_or(m.max(32)).min(64);
                 let dims = match &self.dims {
@@ -127,25 +141,38 @@ impl MatrixArgs {
 /// Run `write` into the output: standard output when `path` is `None`,
 /// else a temporary file beside `path` renamed over it only on success, so
 /// nothing is left at `path` when anything fails.
-pub fn write_output(path: Option<&Path>, write: impl FnOnce(&mut dyn Write) -> Result<()>) -> Result<()> {
+pub fn write_output(
+    path: Option<&Path>,
+    write: impl FnOnce(&mut dyn Write) -> Result<()>,
+) -> Result<()> {
     let Some(path) = path else {
         let stdout = io::stdout();
         let mut w = BufWriter::with_capacity(1 << 16, stdout.lock());
         write(&mut w)?;
-        return w.flush().map_err(|e| Error::io("writing standard output", e));
+        return w
+            .flush()
+            .map_err(|e| Error::io("writing standard output", e));
     };
     let name = path.display().to_string();
-    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
-    let file_name = path.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_default();
+    let dir = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let file_name = path
+        .file_name()
+        .map(|f| f.to_string_lossy().into_owned())
+        .unwrap_or_default();
     let tmp = dir.join(format!(".{file_name}.genmat-{}.tmp", std::process::id()));
     let result = (|| {
-        let f = fs::File::create(&tmp).map_err(|e| Error::io(format!("creating {}", tmp.display()), e))?;
+        let f = fs::File::create(&tmp)
+            .map_err(|e| Error::io(format!("creating {}", tmp.display()), e))?;
         let mut w = BufWriter::with_capacity(1 << 16, f);
         write(&mut w)?;
         let f = w
             .into_inner()
             .map_err(|e| Error::io(format!("writing {name}"), e.into_error()))?;
-        f.sync_all().map_err(|e| Error::io(format!("writing {name}"), e))?;
+        f.sync_all()
+            .map_err(|e| Error::io(format!("writing {name}"), e))?;
         fs::rename(&tmp, path).map_err(|e| Error::io(format!("renaming onto {name}"), e))
     })();
     if result.is_err() {

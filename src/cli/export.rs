@@ -25,7 +25,9 @@ fn parse_writable(s: &str) -> std::result::Result<Format, String> {
     if f.is_writable() {
         Ok(f)
     } else {
-        Err(format!("{f} is read, not written: expected json, dnet, matbuilder, c or rust"))
+        Err(format!(
+            "{f} is read, not written: expected json, dnet, matbuilder, c or rust"
+        ))
     }
 }
 

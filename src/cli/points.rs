@@ -86,5 +86,7 @@ pub fn run(a: Args) -> Result<()> {
     let dims: Vec<usize> = (0..net.n_dims()).collect();
     // Check the size before any output exists.
     genmat::points::PointStream::new(net, &dims, a.n, order)?;
-    write_output(a.out.as_deref(), |w| write_points(net, &dims, a.n, order, format, w))
+    write_output(a.out.as_deref(), |w| {
+        write_points(net, &dims, a.n, order, format, w)
+    })
 }

@@ -228,7 +228,7 @@ mod tests {
             for a in 1..f.base() {
                 assert_eq!(f.mul(a, f.inv(a).unwrap()), 1, "base {b}, a = {a}");
                 assert_eq!(f.add(a, f.neg(a)), 0);
-                assert_eq!(f.pow(a, (b - 1) as u64), 1, "Fermat fails for {a} mod {b}");
+                assert_eq!(f.pow(a, b - 1), 1, "Fermat fails for {a} mod {b}");
             }
         }
     }

@@ -39,8 +39,17 @@ pub(super) fn read(text: &str, source: &str, flavor: Flavor) -> Result<DigitalNe
         .map(|(i, l)| (i + 1, strip_comment(l)))
         .filter(|(_, l)| !l.is_empty());
     let names: &[&str] = match flavor {
-        Flavor::Dnet => &["the base b", "the dimension count s", "the point count n = b^m (or m)", "the row count r"],
-        Flavor::LatNet => &["the dimension count s", "the column count k", "the row count r"],
+        Flavor::Dnet => &[
+            "the base b",
+            "the dimension count s",
+            "the point count n = b^m (or m)",
+            "the row count r",
+        ],
+        Flavor::LatNet => &[
+            "the dimension count s",
+            "the column count k",
+            "the row count r",
+        ],
     };
     let mut header = Vec::new();
     let mut last_line = 1;
@@ -54,12 +63,22 @@ pub(super) fn read(text: &str, source: &str, flavor: Flavor) -> Result<DigitalNe
             return Err(Error::at_line(
                 source,
                 line_no,
-                format!("expected {what} alone on the line, found {} values", toks.len()),
+                format!(
+                    "expected {what} alone on the line, found {} values",
+                    toks.len()
+                ),
             ));
         }
         // The point count b^m reaches 2^64 at m = 64: read it wide.
         let v: u128 = toks[0].parse().map_err(|_| {
-            Error::at_line(source, line_no, format!("expected {what} (a non-negative integer), found `{}`", toks[0]))
+            Error::at_line(
+                source,
+                line_no,
+                format!(
+                    "expected {what} (a non-negative integer), found `{}`",
+                    toks[0]
+                ),
+            )
         })?;
         header.push((v, line_no));
     }
@@ -68,7 +87,8 @@ pub(super) fn read(text: &str, source: &str, flavor: Flavor) -> Result<DigitalNe
         Flavor::LatNet => ((2, 1), header[0], header[1], header[2]),
     };
     let narrow = |v: (u128, usize), what: &str| -> Result<u64> {
-        u64::try_from(v.0).map_err(|_| Error::at_line(source, v.1, format!("{what} {} is out of range", v.0)))
+        u64::try_from(v.0)
+            .map_err(|_| Error::at_line(source, v.1, format!("{what} {} is out of range", v.0)))
     };
     let field = Field::new(narrow(base, "the base")?).map_err(|e| relocate(e, source, base.1))?;
     let n_rows = narrow(r, "the row count")?.min(usize::MAX as u64) as usize;
@@ -79,7 +99,10 @@ pub(super) fn read(text: &str, source: &str, flavor: Flavor) -> Result<DigitalNe
             return Err(Error::at_line(
                 source,
                 line_no,
-                format!("the header declares s = {} dimensions, but there are more lines", s.0),
+                format!(
+                    "the header declares s = {} dimensions, but there are more lines",
+                    s.0
+                ),
             ));
         }
         let values = l
@@ -108,7 +131,10 @@ pub(super) fn read(text: &str, source: &str, flavor: Flavor) -> Result<DigitalNe
                 return Err(Error::at_line(
                     source,
                     line_no,
-                    format!("expected {m} column integers (as on the first matrix line), found {}", values.len()),
+                    format!(
+                        "expected {m} column integers (as on the first matrix line), found {}",
+                        values.len()
+                    ),
                 ));
             }
             Some(_) => {}
@@ -121,13 +147,21 @@ pub(super) fn read(text: &str, source: &str, flavor: Flavor) -> Result<DigitalNe
         return Err(Error::at_line(
             source,
             s.1,
-            format!("the header declares s = {} dimensions, but only {} matrix lines follow", s.0, matrices.len()),
+            format!(
+                "the header declares s = {} dimensions, but only {} matrix lines follow",
+                s.0,
+                matrices.len()
+            ),
         ));
     }
     DigitalNet::new(matrices).map_err(|e| e.in_source(source))
 }
 
-pub(super) fn write<W: Write + ?Sized>(net: &DigitalNet, meta: &JsonMetadata, out: &mut W) -> io::Result<()> {
+pub(super) fn write<W: Write + ?Sized>(
+    net: &DigitalNet,
+    meta: &JsonMetadata,
+    out: &mut W,
+) -> io::Result<()> {
     writeln!(out, "# dnet")?;
     writeln!(out, "# written by genmat {}", env!("CARGO_PKG_VERSION"))?;
     for line in meta.comment_lines() {
@@ -136,15 +170,30 @@ pub(super) fn write<W: Write + ?Sized>(net: &DigitalNet, meta: &JsonMetadata, ou
     writeln!(out, "{}  # b, the base", net.base())?;
     writeln!(out, "{}  # s, the number of dimensions", net.n_dims())?;
     if net.n_points() <= u64::MAX as u128 {
-        writeln!(out, "{}  # n = b^m points, m = {}", net.n_points(), net.n_cols())?;
+        writeln!(
+            out,
+            "{}  # n = b^m points, m = {}",
+            net.n_points(),
+            net.n_cols()
+        )?;
     } else {
         // 2^64 does not fit the 64-bit integers readers use: write m.
-        writeln!(out, "{}  # m (n = b^m = {} points)", net.n_cols(), net.n_points())?;
+        writeln!(
+            out,
+            "{}  # m (n = b^m = {} points)",
+            net.n_cols(),
+            net.n_points()
+        )?;
     }
     writeln!(out, "{}  # r, digits per coordinate", net.n_rows())?;
-    writeln!(out, "# the columns of C_1 .. C_s, one matrix per line, row 0 most significant")?;
+    writeln!(
+        out,
+        "# the columns of C_1 .. C_s, one matrix per line, row 0 most significant"
+    )?;
     for c in net.matrices() {
-        let cols: Vec<String> = (0..c.n_cols()).map(|k| c.column_value(k).to_string()).collect();
+        let cols: Vec<String> = (0..c.n_cols())
+            .map(|k| c.column_value(k).to_string())
+            .collect();
         writeln!(out, "{}", cols.join(" "))?;
     }
     Ok(())

@@ -93,7 +93,11 @@ pub struct JsonNet {
     pub matrices: Vec<JsonMatrix>,
 }
 
-pub(super) fn write<W: Write + ?Sized>(net: &DigitalNet, meta: &JsonMetadata, out: &mut W) -> Result<()> {
+pub(super) fn write<W: Write + ?Sized>(
+    net: &DigitalNet,
+    meta: &JsonMetadata,
+    out: &mut W,
+) -> Result<()> {
     let matrices = net
         .matrices()
         .iter()
@@ -124,7 +128,9 @@ pub(super) fn write<W: Write + ?Sized>(net: &DigitalNet, meta: &JsonMetadata, ou
     };
     let text = serde_json::to_string(&doc).map_err(|e| Error::invalid(e.to_string()))?;
     // One matrix per line keeps large files readable and diffable.
-    let text = text.replace("},{", "},\n{").replace("\"matrices\":[", "\"matrices\":[\n");
+    let text = text
+        .replace("},{", "},\n{")
+        .replace("\"matrices\":[", "\"matrices\":[\n");
     out.write_all(text.as_bytes())
         .and_then(|_| out.write_all(b"\n"))
         .map_err(|e| Error::io("writing json", e))

@@ -38,22 +38,39 @@ pub(super) fn read(text: &str, source: &str, base: Option<u32>) -> Result<Digita
             .split_whitespace()
             .map(|t| parse_int(t, "a digit", source, line_no))
             .collect::<Result<Vec<_>>>()?;
-        blocks.last_mut().expect("one block").push((line_no, digits));
+        blocks
+            .last_mut()
+            .expect("one block")
+            .push((line_no, digits));
     }
     if blocks.last().is_some_and(|b| b.is_empty()) {
         blocks.pop();
     }
     if blocks.is_empty() {
-        return Err(Error::input_at(Location::source(source), "no matrix found: expected lines of digits"));
+        return Err(Error::input_at(
+            Location::source(source),
+            "no matrix found: expected lines of digits",
+        ));
     }
-    let max_digit = blocks.iter().flatten().flat_map(|(_, d)| d.iter().copied()).max().unwrap_or(0);
+    let max_digit = blocks
+        .iter()
+        .flatten()
+        .flat_map(|(_, d)| d.iter().copied())
+        .max()
+        .unwrap_or(0);
     let base = match (base, header_base) {
         (Some(b), Some((h, line))) if b as u64 != h => {
-            return Err(Error::at_line(source, line, format!("the header gives base {h}, but base {b} was given")));
+            return Err(Error::at_line(
+                source,
+                line,
+                format!("the header gives base {h}, but base {b} was given"),
+            ));
         }
         (Some(b), _) => b as u64,
         (None, Some((h, _))) => h,
-        (None, None) => (max_digit + 1..).find(|&p| is_prime(p)).expect("primes are infinite"),
+        (None, None) => (max_digit + 1..)
+            .find(|&p| is_prime(p))
+            .expect("primes are infinite"),
     };
     let field = Field::new(base).map_err(|e| e.in_source(source))?;
     let (n_rows, n_cols) = (blocks[0].len(), blocks[0][0].1.len());
@@ -72,20 +89,32 @@ pub(super) fn read(text: &str, source: &str, base: Option<u32>) -> Result<Digita
                 return Err(Error::at_line(
                     source,
                     *line_no,
-                    format!("expected {n_cols} digits (as on the first row), found {}", digits.len()),
+                    format!(
+                        "expected {n_cols} digits (as on the first row), found {}",
+                        digits.len()
+                    ),
                 ));
             }
             if let Some(&d) = digits.iter().find(|&&d| d >= base) {
-                return Err(Error::at_line(source, *line_no, format!("digit {d} is not below the base {base}")));
+                return Err(Error::at_line(
+                    source,
+                    *line_no,
+                    format!("digit {d} is not below the base {base}"),
+                ));
             }
             rows.push(digits.iter().map(|&d| d as Digit).collect());
         }
-        matrices.push(GenMatrix::from_rows(field, &rows).map_err(|e| relocate(e, source, block[0].0))?);
+        matrices
+            .push(GenMatrix::from_rows(field, &rows).map_err(|e| relocate(e, source, block[0].0))?);
     }
     DigitalNet::new(matrices).map_err(|e| e.in_source(source))
 }
 
-pub(super) fn write<W: Write + ?Sized>(net: &DigitalNet, meta: &JsonMetadata, out: &mut W) -> io::Result<()> {
+pub(super) fn write<W: Write + ?Sized>(
+    net: &DigitalNet,
+    meta: &JsonMetadata,
+    out: &mut W,
+) -> io::Result<()> {
     writeln!(out, "# written by genmat {}", env!("CARGO_PKG_VERSION"))?;
     for line in meta.comment_lines() {
         writeln!(out, "# {line}")?;

@@ -9,7 +9,7 @@ mod json;
 mod matbuilder;
 mod source;
 
-pub use json::{JsonMetadata, JsonNet, JsonMatrix};
+pub use json::{JsonMatrix, JsonMetadata, JsonNet};
 
 use std::fmt;
 use std::io::Write;
@@ -224,4 +224,3 @@ fn relocate(e: Error, source: &str, line: usize) -> Error {
         other => other,
     }
 }
-

@@ -8,8 +8,17 @@ use std::io::{self, Write};
 use super::JsonMetadata;
 use crate::net::DigitalNet;
 
-fn header<W: Write + ?Sized>(net: &DigitalNet, meta: &JsonMetadata, comment: &str, out: &mut W) -> io::Result<()> {
-    writeln!(out, "{comment} Generator matrices written by genmat {}.", env!("CARGO_PKG_VERSION"))?;
+fn header<W: Write + ?Sized>(
+    net: &DigitalNet,
+    meta: &JsonMetadata,
+    comment: &str,
+    out: &mut W,
+) -> io::Result<()> {
+    writeln!(
+        out,
+        "{comment} Generator matrices written by genmat {}.",
+        env!("CARGO_PKG_VERSION")
+    )?;
     writeln!(
         out,
         "{comment} base {}, s = {} dimensions, m = {} columns (b^m points), r = {} rows.",
@@ -55,7 +64,11 @@ fn digit_rows(net: &DigitalNet, open: &str, close: &str) -> Vec<String> {
         .collect()
 }
 
-pub(super) fn write_c<W: Write + ?Sized>(net: &DigitalNet, meta: &JsonMetadata, out: &mut W) -> io::Result<()> {
+pub(super) fn write_c<W: Write + ?Sized>(
+    net: &DigitalNet,
+    meta: &JsonMetadata,
+    out: &mut W,
+) -> io::Result<()> {
     header(net, meta, "//", out)?;
     writeln!(out, "#include <stdint.h>")?;
     writeln!(out, "#define GENMAT_BASE {}", net.base())?;
@@ -63,8 +76,15 @@ pub(super) fn write_c<W: Write + ?Sized>(net: &DigitalNet, meta: &JsonMetadata, 
     writeln!(out, "#define GENMAT_N_COLS {}", net.n_cols())?;
     writeln!(out, "#define GENMAT_N_ROWS {}", net.n_rows())?;
     if net.field().is_binary() {
-        let ty = if net.n_rows() <= 32 { "uint32_t" } else { "uint64_t" };
-        writeln!(out, "static const {ty} genmat_matrices[GENMAT_N_DIMS][GENMAT_N_COLS] = {{")?;
+        let ty = if net.n_rows() <= 32 {
+            "uint32_t"
+        } else {
+            "uint64_t"
+        };
+        writeln!(
+            out,
+            "static const {ty} genmat_matrices[GENMAT_N_DIMS][GENMAT_N_COLS] = {{"
+        )?;
         for line in column_rows(net) {
             writeln!(out, "{line}")?;
         }
@@ -80,7 +100,11 @@ pub(super) fn write_c<W: Write + ?Sized>(net: &DigitalNet, meta: &JsonMetadata, 
     writeln!(out, "}};")
 }
 
-pub(super) fn write_rust<W: Write + ?Sized>(net: &DigitalNet, meta: &JsonMetadata, out: &mut W) -> io::Result<()> {
+pub(super) fn write_rust<W: Write + ?Sized>(
+    net: &DigitalNet,
+    meta: &JsonMetadata,
+    out: &mut W,
+) -> io::Result<()> {
     header(net, meta, "//", out)?;
     writeln!(out, "pub const BASE: u32 = {};", net.base())?;
     writeln!(out, "pub const N_DIMS: usize = {};", net.n_dims())?;
@@ -93,7 +117,10 @@ pub(super) fn write_rust<W: Write + ?Sized>(net: &DigitalNet, meta: &JsonMetadat
             writeln!(out, "{}", line.replace('{', "[").replace('}', "]"))?;
         }
     } else {
-        writeln!(out, "pub const MATRICES: [[[u16; N_COLS]; N_ROWS]; N_DIMS] = [")?;
+        writeln!(
+            out,
+            "pub const MATRICES: [[[u16; N_COLS]; N_ROWS]; N_DIMS] = ["
+        )?;
         for line in digit_rows(net, "[", "]") {
             writeln!(out, "{line}")?;
         }

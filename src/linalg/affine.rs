@@ -70,7 +70,11 @@ impl AffineSystem2 {
     /// # Panics
     /// When `row` does not have `n_vars` bits.
     pub fn add_row(&mut self, row: Bits, rhs: bool) {
-        assert_eq!(row.len(), self.n_vars, "equation length differs from n_vars");
+        assert_eq!(
+            row.len(),
+            self.n_vars,
+            "equation length differs from n_vars"
+        );
         self.rows.push((row, rhs));
     }
 

@@ -246,10 +246,7 @@ pub fn rank(field: Field, rows: &[Vec<Digit>]) -> usize {
 /// independent. Rows all have one length.
 pub fn left_null_vector(field: Field, rows: &[Vec<Digit>]) -> Option<Vec<Digit>> {
     let n = rows.len();
-    let Some(first) = rows.first() else {
-        return None;
-    };
-    let n_cols = first.len();
+    let n_cols = rows.first()?.len();
     // Eliminate on [row | e_i]; a row whose left part vanishes gives y.
     let mut reduced: Vec<(usize, Vec<Digit>)> = Vec::new(); // (pivot, augmented row)
     for (i, row) in rows.iter().enumerate() {

@@ -293,7 +293,8 @@ impl GenMatrix {
     /// entry (up to `min(r, m)`) is nonzero: a Sobol'-like matrix.
     pub fn is_upper_triangular_unit(&self) -> bool {
         (0..self.n_cols).all(|c| {
-            (c >= self.n_rows || self.get(c, c) != 0) && (c + 1..self.n_rows).all(|k| self.get(k, c) == 0)
+            (c >= self.n_rows || self.get(c, c) != 0)
+                && (c + 1..self.n_rows).all(|k| self.get(k, c) == 0)
         })
     }
 

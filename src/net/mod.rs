@@ -163,10 +163,9 @@ impl DigitalNet {
         Self::from_fn(n_dims, |j| {
             let mut c = GenMatrix::zeros(field, n_cols, n_cols)?;
             let jj = field.reduce(j as u64);
-            for col in 0..n_cols {
-                for row in 0..=col {
-                    let v = field.mul(binom[col][row], field.pow(jj, (col - row) as u64));
-                    c.set(row, col, v);
+            for (col, binom_col) in binom.iter().enumerate() {
+                for (row, &bin) in binom_col.iter().enumerate() {
+                    c.set(row, col, field.mul(bin, field.pow(jj, (col - row) as u64)));
                 }
             }
             Ok(c)
@@ -260,7 +259,10 @@ mod tests {
         let c = GenMatrix::from_column_values(f, 3, &[0, 124, 31, 5]).unwrap();
         assert_eq!(c.row_digits(0), vec![0, 4, 1, 0]);
         assert_eq!(c.row_digits(2), vec![0, 4, 1, 0]);
-        assert_eq!((0..4).map(|k| c.column_value(k)).collect::<Vec<_>>(), vec![0, 124, 31, 5]);
+        assert_eq!(
+            (0..4).map(|k| c.column_value(k)).collect::<Vec<_>>(),
+            vec![0, 124, 31, 5]
+        );
         assert!(GenMatrix::from_column_values(f, 3, &[125]).is_err());
     }
 }

@@ -260,10 +260,16 @@ mod tests {
     fn bad_lines_name_their_line() {
         let text = "d s a m_i\n2 1 0 1\n3 2 1 1 4\n";
         let err = JoeKuoTable::parse(text, "t.txt").unwrap_err().to_string();
-        assert!(err.contains("t.txt, line 3") && err.contains("odd"), "{err}");
+        assert!(
+            err.contains("t.txt, line 3") && err.contains("odd"),
+            "{err}"
+        );
         let err = JoeKuoTable::parse("2 1 0 1\n5 2 1 1 1\n", "t.txt")
             .unwrap_err()
             .to_string();
-        assert!(err.contains("line 2") && err.contains("expected dimension 3"), "{err}");
+        assert!(
+            err.contains("line 2") && err.contains("expected dimension 3"),
+            "{err}"
+        );
     }
 }

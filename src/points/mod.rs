@@ -291,12 +291,14 @@ pub fn write_points<W: Write + ?Sized>(
             }
             PointFormat::F32Le => {
                 for &x in &point {
-                    out.write_all(&fraction_to_f32(x).to_le_bytes()).map_err(io)?;
+                    out.write_all(&fraction_to_f32(x).to_le_bytes())
+                        .map_err(io)?;
                 }
             }
             PointFormat::F64Le => {
                 for &x in &point {
-                    out.write_all(&fraction_to_f64(x).to_le_bytes()).map_err(io)?;
+                    out.write_all(&fraction_to_f64(x).to_le_bytes())
+                        .map_err(io)?;
                 }
             }
         }

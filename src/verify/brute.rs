@@ -30,7 +30,9 @@ impl Leading {
             for &d in dims {
                 // floor(x · b^depth): the first `depth` digits (zeros past r).
                 net.point_digits(i, d, &mut y);
-                let v = (0..depth).fold(0u64, |acc, k| acc * b + y.get(k).copied().unwrap_or(0) as u64);
+                let v = (0..depth).fold(0u64, |acc, k| {
+                    acc * b + y.get(k).copied().unwrap_or(0) as u64
+                });
                 values.push(v);
             }
         }
@@ -68,7 +70,12 @@ pub(crate) fn for_each_composition(
     parts: usize,
     f: &mut dyn FnMut(&[usize]) -> bool,
 ) -> bool {
-    fn rec(rest: usize, cur: &mut Vec<usize>, parts: usize, f: &mut dyn FnMut(&[usize]) -> bool) -> bool {
+    fn rec(
+        rest: usize,
+        cur: &mut Vec<usize>,
+        parts: usize,
+        f: &mut dyn FnMut(&[usize]) -> bool,
+    ) -> bool {
         if cur.len() + 1 == parts {
             cur.push(rest);
             let ok = f(cur);
@@ -111,7 +118,9 @@ pub fn t_value(net: &DigitalNet, dims: &[usize]) -> Result<usize> {
     // The property at t implies it at t + 1, so the least fair t is found
     // by going up.
     for t in 0..=m {
-        if for_each_composition(m - t, dims.len(), &mut |shape| shape_is_fair(&lead, shape, &mut counts)) {
+        if for_each_composition(m - t, dims.len(), &mut |shape| {
+            shape_is_fair(&lead, shape, &mut counts)
+        }) {
             return Ok(t);
         }
     }

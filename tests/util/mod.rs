@@ -6,13 +6,17 @@ use std::process::{Command, Output};
 
 /// The path of a file under `tests/fixtures`.
 pub fn fixture(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures").join(name)
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/fixtures")
+        .join(name)
 }
 
 /// The path of a file in `../shared/reference` (the published tables), or
 /// the copy of it in the repo when the shared folder is absent.
 pub fn reference(rel: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/reference").join(rel)
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../shared/reference")
+        .join(rel)
 }
 
 /// Run the genmat binary with `args`.
@@ -54,7 +58,11 @@ pub fn read_int_fixture(name: &str) -> IntFixture {
             }
             continue;
         }
-        rows.push(line.split_whitespace().map(|t| t.parse().unwrap()).collect());
+        rows.push(
+            line.split_whitespace()
+                .map(|t| t.parse().unwrap())
+                .collect(),
+        );
     }
     assert_eq!(rows.len(), n, "{name}: row count");
     IntFixture { dims, n, rows }
