@@ -6,6 +6,7 @@
 mod common;
 mod export;
 mod points;
+mod verify;
 
 use clap::{Parser, Subcommand};
 
@@ -41,6 +42,8 @@ enum Command {
     Points(points::Args),
     /// Convert matrices to another table format.
     Export(export::Args),
+    /// Exact t-values of a net, its projections and its prefixes.
+    Verify(verify::Args),
 }
 
 /// The exit code of an error.
@@ -69,6 +72,7 @@ pub fn run() -> i32 {
     let result = match cli.command {
         Command::Points(a) => points::run(a),
         Command::Export(a) => export::run(a),
+        Command::Verify(a) => verify::run(a),
     };
     match result {
         Ok(()) => EXIT_OK,

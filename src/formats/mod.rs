@@ -3,6 +3,7 @@
 //! Readers take the whole text and a source name (for messages that name
 //! file and line) and detect the format by content unless told.
 
+mod cmx;
 mod dnet;
 mod joekuo;
 mod json;
@@ -32,6 +33,8 @@ pub enum Format {
     JoeKuo,
     /// LatNet Builder's `net` output (base 2, like `dnet` without the base line).
     LatNet,
+    /// HIntLib's `.cmx` (read only).
+    Cmx,
     /// A C header with `const` tables (write only).
     C,
     /// A Rust source file with `const` tables (write only).
@@ -47,6 +50,7 @@ impl Format {
             Format::MatBuilder => "matbuilder",
             Format::JoeKuo => "joe-kuo",
             Format::LatNet => "latnet",
+            Format::Cmx => "cmx",
             Format::C => "c",
             Format::Rust => "rust",
         }
@@ -59,7 +63,7 @@ impl Format {
 
     /// True for formats [`write_net`] writes.
     pub fn is_writable(self) -> bool {
-        !matches!(self, Format::JoeKuo | Format::LatNet)
+        !matches!(self, Format::JoeKuo | Format::LatNet | Format::Cmx)
     }
 }
 
@@ -78,11 +82,12 @@ impl FromStr for Format {
             "matbuilder" => Format::MatBuilder,
             "joe-kuo" | "joekuo" | "jk" | "soboljk" => Format::JoeKuo,
             "latnet" | "net" => Format::LatNet,
+            "cmx" | "hintlib" => Format::Cmx,
             "c" => Format::C,
             "rust" | "rs" => Format::Rust,
             other => {
                 return Err(Error::invalid(format!(
-                    "unknown format `{other}`: expected json, dnet, matbuilder, joe-kuo, latnet, c or rust"
+                    "unknown format `{other}`: expected json, dnet, matbuilder, joe-kuo, latnet, cmx, c or rust"
                 )));
             }
         })
@@ -122,6 +127,9 @@ pub fn detect(text: &str) -> Format {
         return Format::Json;
     }
     let first = trimmed.lines().next().unwrap_or("");
+    if first.trim() == "C_MATRIX" {
+        return Format::Cmx;
+    }
     if first.starts_with('#') && first.to_ascii_lowercase().contains("dnet") {
         return Format::Dnet;
     }
@@ -148,6 +156,7 @@ pub fn read_str(
         Format::Dnet => Loaded::Net(dnet::read(text, source, dnet::Flavor::Dnet)?),
         Format::LatNet => Loaded::Net(dnet::read(text, source, dnet::Flavor::LatNet)?),
         Format::MatBuilder => Loaded::Net(matbuilder::read(text, source, options.base)?),
+        Format::Cmx => Loaded::Net(cmx::read(text, source)?),
         Format::JoeKuo => {
             let (table, header) = JoeKuoTable::parse_with_header(text, source)?;
             if table.entries().is_empty() && !text.trim().is_empty() && header.is_empty() {
@@ -191,7 +200,7 @@ pub fn write_net<W: Write + ?Sized>(
         Format::MatBuilder => matbuilder::write(net, meta, out).map_err(io),
         Format::C => source::write_c(net, meta, out).map_err(io),
         Format::Rust => source::write_rust(net, meta, out).map_err(io),
-        Format::JoeKuo | Format::LatNet => Err(Error::invalid(format!(
+        Format::JoeKuo | Format::LatNet | Format::Cmx => Err(Error::invalid(format!(
             "writing the {format} format is not supported"
         ))),
     }

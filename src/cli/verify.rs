@@ -1,0 +1,155 @@
+//! `genmat verify`: exact t-values of a net, its projections and prefixes.
+
+use std::io::IsTerminal;
+use std::sync::Mutex;
+use std::time::Instant;
+
+use genmat::Result;
+use genmat::verify::{Report, VerifyOptions, verify};
+
+use super::common::{MatrixArgs, write_output};
+
+/// `writeln!` into a `String`, which cannot fail.
+macro_rules! line {
+    ($($t:tt)*) => {{
+        let _ = writeln!($($t)*);
+    }};
+}
+
+#[derive(clap::Args, Debug)]
+#[command(
+    about = "Exact t-values of a net, of its projections up to an order, and of its prefixes"
+)]
+pub struct Args {
+    #[command(flatten)]
+    source: MatrixArgs,
+    /// Projections of every order up to K (default 2).
+    #[arg(long = "max-order", value_name = "K", default_value_t = 2)]
+    max_order: usize,
+    /// Also the t-value at every prefix size k = 1..m (the first b^k points).
+    #[arg(long)]
+    prefixes: bool,
+    /// Count points per elementary interval instead of ranks (b^m up to 2^24).
+    #[arg(long = "brute-force")]
+    brute_force: bool,
+    /// Print one JSON object instead of the table.
+    #[arg(long)]
+    json: bool,
+    /// Worker threads (default: all cores).
+    #[arg(long, value_name = "N")]
+    threads: Option<usize>,
+    /// How many of the worst projections the table lists.
+    #[arg(long, value_name = "N", default_value_t = 10)]
+    worst: usize,
+}
+
+pub fn run(a: Args) -> Result<()> {
+    let sel = a.source.load(None)?;
+    let net = &sel.net;
+    let options = VerifyOptions {
+        max_order: a.max_order,
+        dims: None,
+        prefixes: a.prefixes,
+        brute_force: a.brute_force,
+        threads: a.threads,
+        ..VerifyOptions::default()
+    };
+    let show = std::io::stderr().is_terminal();
+    let last = Mutex::new(Instant::now());
+    let start = Instant::now();
+    let report = verify(net, &options, &|p| {
+        if show {
+            let mut l = last.lock().expect("progress lock");
+            if l.elapsed().as_millis() >= 200 || p.done == p.total {
+                *l = Instant::now();
+                eprint!("\rorder {}: {}/{} projections", p.order, p.done, p.total);
+                if p.done == p.total {
+                    eprint!("\r\x1b[K");
+                }
+            }
+        }
+    })?;
+    // Dimensions as the user numbered them: --dims selects and renumbers
+    // on load, so map back.
+    let names: Vec<usize> = match &a.source.dims {
+        Some(d) => d.0.clone(),
+        None => (0..net.n_dims()).collect(),
+    };
+    let mut report = report;
+    for p in report.projections.iter_mut() {
+        for d in p.dims.iter_mut() {
+            *d = names[*d];
+        }
+    }
+    let text = if a.json {
+        serde_json::to_string(&report).expect("report serializes") + "\n"
+    } else {
+        table(&report, &sel.source, a.worst, start.elapsed().as_secs_f64())
+    };
+    write_output(None, |w| {
+        w.write_all(text.as_bytes())
+            .map_err(|e| genmat::Error::io("writing the report", e))
+    })
+}
+
+fn table(r: &Report, source: &str, worst: usize, seconds: f64) -> String {
+    use std::fmt::Write as _;
+    let mut s = String::new();
+    println!(
+        "{source}: base {}, m = {} ({}^{} points), s = {} dimensions",
+        r.base, r.m, r.base, r.m, r.s
+    );
+    match r.t {
+        Some(t) => line!(s, "t of the whole net: {t}"),
+        None => line!(s, "t of the whole net: not computed"),
+    }
+    let mut sorted: Vec<_> = r.projections.iter().filter(|p| p.dims.len() > 1).collect();
+    sorted.sort_by(|a, b| b.t.cmp(&a.t).then(a.dims.cmp(&b.dims)));
+    if !sorted.is_empty() && worst > 0 {
+        line!(s, "\nworst projections:");
+        line!(s, "{:>4}  dims", "t");
+        for p in sorted.iter().take(worst) {
+            let d: Vec<String> = p.dims.iter().map(|d| d.to_string()).collect();
+            line!(s, "{:>4}  {}", p.t, d.join(","));
+        }
+    }
+    line!(
+        s,
+        "\n{:>5}  {:>9}  {:>5}  {:>7}",
+        "order",
+        "count",
+        "max t",
+        "sum t"
+    );
+    for (order, max) in &r.max_t_by_order {
+        let count = r
+            .projections
+            .iter()
+            .filter(|p| p.dims.len() == *order)
+            .count();
+        line!(
+            s,
+            "{order:>5}  {count:>9}  {max:>5}  {:>7}",
+            r.sum_t_by_order[order]
+        );
+    }
+    if let Some(pre) = &r.prefixes {
+        line!(s, "\nprefixes (first b^k points):");
+        let cells: Vec<String> = pre
+            .iter()
+            .map(|p| {
+                format!(
+                    "k={}:{}",
+                    p.m,
+                    p.t.map_or("-".to_string(), |t| t.to_string())
+                )
+            })
+            .collect();
+        line!(s, "  {}", cells.join(" "));
+    }
+    for n in &r.notes {
+        line!(s, "note: {n}");
+    }
+    line!(s, "\n({seconds:.3} s)");
+    s
+}
