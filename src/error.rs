@@ -86,6 +86,9 @@ pub enum Error {
     /// A time limit ended a search before it found a solution. Exit code 4.
     #[error("time limit reached: {0}")]
     TimeLimit(String),
+    /// A bug: a result failed its own re-check. Exit code 1.
+    #[error("internal error: {0}")]
+    Internal(String),
     /// Reading or writing failed.
     #[error("{context}: {source}")]
     Io {

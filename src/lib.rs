@@ -49,6 +49,8 @@ pub mod formats;
 pub mod linalg;
 pub mod net;
 pub mod points;
+pub mod solve;
+pub mod spec;
 pub mod verify;
 
 pub use error::{Error, Result};

@@ -6,6 +6,7 @@
 mod common;
 mod export;
 mod points;
+mod solve;
 mod verify;
 
 use clap::{Parser, Subcommand};
@@ -38,6 +39,8 @@ struct Cli {
 
 #[derive(Subcommand, Debug)]
 enum Command {
+    /// Design matrices for a TOML spec or MatBuilder profile.
+    Solve(solve::Args),
     /// Write the points of a net (a matrix file, or Joe–Kuo Sobol').
     Points(points::Args),
     /// Convert matrices to another table format.
@@ -52,6 +55,7 @@ pub fn exit_code(e: &Error) -> i32 {
         Error::Input(_) => EXIT_BAD_INPUT,
         Error::Infeasible(_) => EXIT_INFEASIBLE,
         Error::TimeLimit(_) => EXIT_TIME_LIMIT,
+        Error::Internal(_) => EXIT_INTERNAL,
         _ => EXIT_INTERNAL,
     }
 }
@@ -70,6 +74,7 @@ pub fn run() -> i32 {
         }
     };
     let result = match cli.command {
+        Command::Solve(a) => solve::run(a),
         Command::Points(a) => points::run(a),
         Command::Export(a) => export::run(a),
         Command::Verify(a) => verify::run(a),

@@ -78,6 +78,29 @@ impl AffineSystem2 {
         self.rows.push((row, rhs));
     }
 
+    /// The index of the first equation that, added after all earlier ones,
+    /// makes the system inconsistent (`None` when it is consistent): the
+    /// equation to blame.
+    pub fn first_inconsistent(&self) -> Option<usize> {
+        // Rows reduced against earlier pivots (lowest set bit).
+        let mut basis: Vec<(usize, Bits, bool)> = Vec::new();
+        for (i, (row, rhs)) in self.rows.iter().enumerate() {
+            let (mut r, mut c) = (row.clone(), *rhs);
+            for (p, b, bc) in &basis {
+                if r[*p] {
+                    xor_words(&mut r, b);
+                    c ^= bc;
+                }
+            }
+            match r.first_one() {
+                Some(p) => basis.push((p, r, c)),
+                None if c => return Some(i),
+                None => {}
+            }
+        }
+        None
+    }
+
     /// Gauss–Jordan elimination: the solution set, or `None` when the
     /// equations contradict each other.
     pub fn solve(&self) -> Option<AffineSolution2> {
@@ -125,6 +148,17 @@ impl AffineSolution2 {
     /// The free variables (dimension of the solution space = their count).
     pub fn free_vars(&self) -> &[usize] {
         &self.free
+    }
+
+    /// The solution whose free variables take the bits of `code` (bit `i`
+    /// of `code` is free variable `i`; at most 64 free variables read).
+    pub fn from_code(&self, code: u64) -> Bits {
+        let n = self.free.len() + self.pivots.len();
+        let mut x = bitvec![u64, Lsb0; 0; n];
+        for (i, &v) in self.free.iter().enumerate().take(64) {
+            x.set(v, (code >> i) & 1 == 1);
+        }
+        self.complete(x)
     }
 
     /// The solution whose free variables take the given values (a bit

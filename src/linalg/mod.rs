@@ -9,7 +9,7 @@
 
 mod affine;
 
-pub use affine::{AffineSolution, AffineSolution2, AffineSystem2, solve_affine};
+pub use affine::{AffineSolution, AffineSolution2, AffineSystem2, Bits, solve_affine};
 
 use crate::field::{Digit, Field};
 

@@ -298,6 +298,28 @@ impl GenMatrix {
         })
     }
 
+    /// The product `C · T` (r x m times m x m), e.g. with `T` invertible
+    /// upper triangular, which permutes the points of every prefix.
+    ///
+    /// # Errors
+    /// When `T` is not m x m over the same field.
+    pub fn mul_right(&self, t: &GenMatrix) -> Result<GenMatrix> {
+        if t.field != self.field || t.n_rows != self.n_cols || t.n_cols != self.n_cols {
+            return Err(Error::invalid("mul_right needs an m x m matrix over the same field"));
+        }
+        let mut out = Self::zeros(self.field, self.n_rows, self.n_cols)?;
+        for col in 0..self.n_cols {
+            for row in 0..self.n_rows {
+                let mut acc = 0;
+                for k in 0..self.n_cols {
+                    acc = self.field.mul_add(self.get(row, k), t.get(k, col), acc);
+                }
+                out.set(row, col, acc);
+            }
+        }
+        Ok(out)
+    }
+
     /// `y = C · a` for the index digits `a` (least significant first; missing
     /// digits are 0), written into `out` (length `n_rows`).
     pub fn apply(&self, digits: &[Digit], out: &mut [Digit]) {

@@ -1,0 +1,781 @@
+//! The column-by-column depth-first search of one independent group.
+
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::time::Instant;
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use super::SolveProgress;
+use crate::error::{Error, Result};
+use crate::field::{Digit, Field};
+use crate::linalg::AffineSystem2;
+use crate::net::GenMatrix;
+use crate::spec::{Condition, Spec, Structure};
+
+/// Largest number of free bits whose solutions are all enumerated.
+const EXHAUSTIVE_BITS: usize = 10;
+/// Largest b^vars whose assignments are all enumerated (base > 2).
+const EXHAUSTIVE_ASSIGNMENTS: u64 = 4096;
+/// Candidates tried per column when not enumerating all.
+const TRIES: usize = 12;
+/// Candidates drawn and scored per column when soft conditions exist.
+const SOFT_DRAWS: usize = 48;
+/// Restarts run together (the batch size does not depend on the thread count).
+const BATCH: u64 = 8;
+
+/// One rank condition: the rows of one shape, at one prefix size.
+#[derive(Clone, Debug)]
+struct Req {
+    /// Index into the group's conditions.
+    cond: usize,
+    /// (local dimension, row) of every row of the shape.
+    rows: Vec<(usize, usize)>,
+    hard: bool,
+    /// Soft: the condition's weight over its number of (prefix, shape) pairs.
+    weight: f64,
+}
+
+/// One independent group, ready to search.
+pub(super) struct Problem {
+    field: Field,
+    m: usize,
+    structure: Structure,
+    /// Local dimensions: searched ones first, then fixed ones the group's
+    /// conditions mention.
+    n_local: usize,
+    /// Per local dimension: a fixed matrix (given, or the identity chosen
+    /// to break symmetry).
+    fixed: Vec<Option<GenMatrix>>,
+    /// How many of the local dimensions are searched (the first ones).
+    n_searched: usize,
+    /// Rank conditions by column (prefix size k = column + 1).
+    reqs: Vec<Vec<Req>>,
+    /// Names and lines of the group's conditions, for messages.
+    names: Vec<(String, Option<usize>)>,
+    /// True when a dimension was fixed to the identity to break symmetry.
+    pub(super) broke_symmetry: bool,
+}
+
+impl Problem {
+    pub(super) fn new(
+        spec: &Spec,
+        searched: &[usize],
+        fixed: &[Option<GenMatrix>],
+        conds: &[(usize, Condition)],
+    ) -> Result<Self> {
+        let m = spec.m;
+        let mut local: Vec<usize> = searched.to_vec();
+        for (_, c) in conds {
+            for &d in &c.dims {
+                if !local.contains(&d) {
+                    local.push(d);
+                }
+            }
+        }
+        let n_searched = searched.len();
+        let mut fixed_local: Vec<Option<GenMatrix>> = local.iter().map(|&d| fixed[d].clone()).collect();
+        let index = |d: usize| local.iter().position(|&x| x == d).expect("local dimension");
+        // Symmetry breaking: fix the most constrained searched dimension to
+        // the identity when nothing in the group is fixed.
+        let broke_symmetry = spec.structure == Structure::UpperTriangular && n_searched == local.len();
+        if broke_symmetry {
+            let busiest = (0..n_searched)
+                .max_by_key(|&j| {
+                    let hard = conds.iter().filter(|(_, c)| c.is_hard() && c.dims.contains(&local[j])).count();
+                    (hard, usize::MAX - j)
+                })
+                .expect("a searched dimension");
+            fixed_local[busiest] = Some(GenMatrix::identity(spec.field, m, m)?);
+        }
+        let mut reqs: Vec<Vec<Req>> = vec![Vec::new(); m];
+        for (ci, (_, c)) in conds.iter().enumerate() {
+            let per_k: Vec<Vec<Vec<usize>>> = (1..=m).map(|k| c.shapes_at(k)).collect();
+            let total: usize = per_k.iter().map(|v| v.len()).sum();
+            let weight = c.weight.map_or(0.0, |w| w / total.max(1) as f64);
+            for (col, shapes) in per_k.into_iter().enumerate() {
+                for shape in shapes {
+                    let rows = c
+                        .dims
+                        .iter()
+                        .zip(&shape)
+                        .flat_map(|(&d, &n)| (0..n).map(move |i| (d, i)))
+                        .map(|(d, i)| (index(d), i))
+                        .collect();
+                    reqs[col].push(Req {
+                        cond: ci,
+                        rows,
+                        hard: c.is_hard(),
+                        weight,
+                    });
+                }
+            }
+        }
+        if reqs.iter().flatten().any(|r| r.rows.len() > 64) {
+            return Err(Error::invalid("a shape has more than 64 rows"));
+        }
+        Ok(Problem {
+            field: spec.field,
+            m,
+            structure: spec.structure,
+            n_local: local.len(),
+            fixed: fixed_local,
+            n_searched,
+            reqs,
+            names: conds.iter().map(|(_, c)| (c.name.clone(), c.line)).collect(),
+            broke_symmetry,
+        })
+    }
+
+    /// The entry of local dimension `j`, row `i`, column `c` when it is not
+    /// a variable.
+    fn constant(&self, j: usize, i: usize, c: usize) -> Option<Digit> {
+        if let Some(f) = &self.fixed[j] {
+            return Some(f.get(i, c));
+        }
+        match self.structure {
+            Structure::UpperTriangular if i == c => Some(1),
+            Structure::UpperTriangular if i > c => Some(0),
+            _ => None,
+        }
+    }
+
+    /// Variables of column `c`: (local dim, row) for each.
+    fn vars(&self, c: usize) -> Vec<(usize, usize)> {
+        let mut v = Vec::new();
+        for j in 0..self.n_local {
+            for i in 0..self.m {
+                if self.constant(j, i, c).is_none() {
+                    v.push((j, i));
+                }
+            }
+        }
+        v
+    }
+}
+
+/// The current matrices: `cols[j][c * m + i]` = entry (i, c) of local dim j.
+struct State {
+    m: usize,
+    cols: Vec<Vec<Digit>>,
+    /// Base 2: row masks over assigned columns, `rowmask[j][i]`.
+    rowmask: Vec<Vec<u64>>,
+    /// Reused elimination buffer (other bases).
+    scratch: std::cell::RefCell<Vec<Digit>>,
+}
+
+impl State {
+    fn new(n_local: usize, m: usize) -> Self {
+        State {
+            m,
+            cols: vec![vec![0; m * m]; n_local],
+            rowmask: vec![vec![0; m]; n_local],
+            scratch: std::cell::RefCell::new(Vec::new()),
+        }
+    }
+
+    fn assign(&mut self, c: usize, column: &[Digit], binary: bool) {
+        let m = self.m;
+        for j in 0..self.cols.len() {
+            for i in 0..m {
+                let v = column[j * m + i];
+                self.cols[j][c * m + i] = v;
+                if binary {
+                    let bit = 1u64 << c;
+                    if v == 1 {
+                        self.rowmask[j][i] |= bit
+                    } else {
+                        self.rowmask[j][i] &= !bit
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// What a rank condition asks of the next column.
+enum Status {
+    Holds,
+    /// Coefficients of the null vector, one per row of the shape.
+    Form(Vec<Digit>),
+    Dead,
+}
+
+fn status(p: &Problem, st: &State, req: &Req, c: usize) -> Status {
+    let n = req.rows.len();
+    if p.field.is_binary() {
+        let mask = crate::field::bits::low_bits(c);
+        let mut slot: [(u64, u64); 64] = [(0, 0); 64];
+        let mut found: Option<u64> = None;
+        for (q, &(j, i)) in req.rows.iter().enumerate() {
+            let (mut r, mut comb) = (st.rowmask[j][i] & mask, 1u64 << q);
+            while r != 0 {
+                let piv = r.trailing_zeros() as usize;
+                let (s, sc) = slot[piv];
+                if s == 0 {
+                    break;
+                }
+                r ^= s;
+                comb ^= sc;
+            }
+            if r == 0 {
+                if found.is_some() {
+                    return Status::Dead;
+                }
+                found = Some(comb);
+            } else {
+                slot[r.trailing_zeros() as usize] = (r, comb);
+            }
+        }
+        match found {
+            None => Status::Holds,
+            Some(y) => Status::Form((0..n).map(|q| ((y >> q) & 1) as Digit).collect()),
+        }
+    } else {
+        // One pass of elimination on [row | e_q], pivots normalized to 1;
+        // a row that reduces to zero gives the null vector (its
+        // combination part), a second one means rank <= n - 2.
+        let f = p.field;
+        let w = c + n;
+        let mut buf = std::mem::take(&mut *st.scratch.borrow_mut());
+        buf.clear();
+        buf.resize(n * w, 0);
+        let mut pivots: Vec<usize> = Vec::with_capacity(n); // pivot column per stored row
+        let mut stored = 0usize;
+        let mut found: Option<Vec<Digit>> = None;
+        for (q, &(j, i)) in req.rows.iter().enumerate() {
+            let base = stored * w;
+            for col in 0..c {
+                buf[base + col] = st.cols[j][col * st.m + i];
+            }
+            for e in 0..n {
+                buf[base + c + e] = (e == q) as Digit;
+            }
+            for (s_idx, &pc) in pivots.iter().enumerate() {
+                let x = buf[base + pc];
+                if x != 0 {
+                    let factor = f.neg(x);
+                    let (head, tail) = buf.split_at_mut(base);
+                    let src = &head[s_idx * w..(s_idx + 1) * w];
+                    f.axpy(&mut tail[..w], factor, src);
+                }
+            }
+            match (0..c).find(|&col| buf[base + col] != 0) {
+                Some(pc) => {
+                    let inv = f.inv(buf[base + pc]).expect("nonzero pivot");
+                    f.scale(&mut buf[base..base + w], inv);
+                    pivots.push(pc);
+                    stored += 1;
+                }
+                None => {
+                    if found.is_some() {
+                        *st.scratch.borrow_mut() = buf;
+                        return Status::Dead;
+                    }
+                    found = Some(buf[base + c..base + w].to_vec());
+                }
+            }
+        }
+        *st.scratch.borrow_mut() = buf;
+        match found {
+            None => Status::Holds,
+            Some(y) => Status::Form(y),
+        }
+    }
+}
+
+/// A linear form on the new column: Σ coef · var + constant.
+struct LinForm {
+    terms: Vec<(usize, Digit)>,
+    constant: Digit,
+    req: usize,
+}
+
+fn form_of(p: &Problem, req: &Req, y: &[Digit], c: usize, var_index: &[Vec<Option<usize>>]) -> (Vec<(usize, Digit)>, Digit) {
+    let f = p.field;
+    let mut terms: Vec<(usize, Digit)> = Vec::new();
+    let mut constant = 0;
+    for (&(j, i), &yq) in req.rows.iter().zip(y) {
+        if yq == 0 {
+            continue;
+        }
+        match var_index[j][i] {
+            Some(v) => match terms.iter_mut().find(|(x, _)| *x == v) {
+                Some(t) => t.1 = f.add(t.1, yq),
+                None => terms.push((v, yq)),
+            },
+            None => constant = f.mul_add(yq, p.constant(j, i, c).expect("constant"), constant),
+        }
+    }
+    terms.retain(|t| t.1 != 0);
+    (terms, constant)
+}
+
+fn holds(f: Field, form: &LinForm, x: &[Digit]) -> bool {
+    let s = form.terms.iter().fold(form.constant, |acc, &(v, a)| f.mul_add(a, x[v], acc));
+    s != 0
+}
+
+/// Candidates for one column, best first.
+struct Node {
+    cands: Vec<Vec<Digit>>,
+    next: usize,
+    exhaustive: bool,
+}
+
+/// Why a column has no candidate.
+struct Failure {
+    blame: Vec<usize>,
+}
+
+fn candidates(p: &Problem, st: &mut State, c: usize, rng: &mut ChaCha8Rng, limit: usize) -> std::result::Result<Node, Failure> {
+    let f = p.field;
+    let m = p.m;
+    let vars = p.vars(c);
+    let mut var_index = vec![vec![None; m]; p.n_local];
+    for (v, &(j, i)) in vars.iter().enumerate() {
+        var_index[j][i] = Some(v);
+    }
+    let mut hard: Vec<LinForm> = Vec::new();
+    let mut soft: Vec<LinForm> = Vec::new();
+    let mut soft_fixed = 0.0;
+    for (ri, req) in p.reqs[c].iter().enumerate() {
+        match status(p, st, req, c) {
+            Status::Holds => soft_fixed += req.weight,
+            Status::Dead if req.hard => return Err(Failure { blame: vec![req.cond] }),
+            Status::Dead => {}
+            Status::Form(y) => {
+                let (terms, constant) = form_of(p, req, &y, c, &var_index);
+                let lf = LinForm { terms, constant, req: ri };
+                if lf.terms.is_empty() && lf.constant == 0 && req.hard {
+                    return Err(Failure { blame: vec![req.cond] });
+                }
+                if req.hard { hard.push(lf) } else { soft.push(lf) }
+            }
+        }
+    }
+    let _ = soft_fixed;
+    let n_vars = vars.len();
+    let mut pool: Vec<Vec<Digit>> = Vec::new();
+    let mut exhaustive = false;
+    if f.is_binary() {
+        let mut sys = AffineSystem2::new(n_vars);
+        for lf in &hard {
+            // Σ a x + const = 1 over GF(2).
+            sys.add_equation(lf.terms.iter().map(|t| t.0), lf.constant == 0);
+        }
+        let Some(sol) = sys.solve() else {
+            let i = sys.first_inconsistent().unwrap_or(0);
+            let mut blame = vec![p.reqs[c][hard[i].req].cond];
+            blame.dedup();
+            return Err(Failure { blame });
+        };
+        let free = sol.free_vars().len();
+        let to_digits = |x: &crate::linalg::Bits| -> Vec<Digit> { (0..n_vars).map(|v| x[v] as Digit).collect() };
+        if free <= EXHAUSTIVE_BITS {
+            exhaustive = true;
+            let mut codes: Vec<u64> = (0..1u64 << free).collect();
+            shuffle(&mut codes, rng);
+            pool.extend(codes.into_iter().map(|code| to_digits(&sol.from_code(code))));
+        } else {
+            let draws = if soft.is_empty() { TRIES } else { SOFT_DRAWS };
+            pool.extend((0..draws).map(|_| to_digits(&sol.sample(rng))));
+        }
+    } else {
+        let b = f.base() as u64;
+        let total = (0..n_vars).try_fold(1u64, |acc, _| acc.checked_mul(b).filter(|&x| x <= EXHAUSTIVE_ASSIGNMENTS));
+        if let Some(total) = total {
+            exhaustive = true;
+            let mut codes: Vec<u64> = (0..total).collect();
+            shuffle(&mut codes, rng);
+            for code in codes {
+                let mut x = vec![0; n_vars];
+                let mut r = code;
+                for xv in x.iter_mut() {
+                    *xv = (r % b) as Digit;
+                    r /= b;
+                }
+                if hard.iter().all(|lf| holds(f, lf, &x)) {
+                    pool.push(x);
+                }
+            }
+        } else {
+            let draws = if soft.is_empty() { TRIES } else { SOFT_DRAWS };
+            for _ in 0..draws * 4 {
+                if let Some(x) = propagate(f, n_vars, &hard, rng) {
+                    pool.push(x);
+                    if pool.len() >= draws {
+                        break;
+                    }
+                }
+            }
+        }
+        if pool.is_empty() {
+            let blame = hard.first().map(|lf| p.reqs[c][lf.req].cond).into_iter().collect();
+            return Err(Failure { blame });
+        }
+    }
+    // Expand variable values into full columns.
+    let expand = |x: &[Digit]| -> Vec<Digit> {
+        let mut col = vec![0; p.n_local * m];
+        for j in 0..p.n_local {
+            for i in 0..m {
+                col[j * m + i] = match var_index[j][i] {
+                    Some(v) => x[v],
+                    None => p.constant(j, i, c).expect("constant"),
+                };
+            }
+        }
+        col
+    };
+    // Score: look one column ahead (a candidate that kills a hard shape of
+    // the next prefix is dropped; more shapes already independent there
+    // leave more freedom), then the soft weight earned now.
+    let binary = f.is_binary();
+    let mut scored: Vec<(f64, f64, Vec<Digit>)> = Vec::with_capacity(pool.len());
+    for x in pool {
+        let soft_score: f64 = soft.iter().filter(|lf| holds(f, lf, &x)).map(|lf| p.reqs[c][lf.req].weight).sum();
+        let col = expand(&x);
+        let mut slack = 0.0;
+        if c + 1 < m {
+            st.assign(c, &col, binary);
+            let mut dead = false;
+            for req in p.reqs[c + 1].iter().filter(|r| r.hard) {
+                match status(p, st, req, c + 1) {
+                    Status::Dead => {
+                        dead = true;
+                        break;
+                    }
+                    Status::Holds => slack += 1.0,
+                    Status::Form(_) => {}
+                }
+            }
+            if dead {
+                continue;
+            }
+        }
+        scored.push((soft_score, slack, col));
+        if scored.len() >= limit && soft.is_empty() {
+            break;
+        }
+    }
+    scored.sort_by(|a, b| {
+        b.0.partial_cmp(&a.0)
+            .unwrap_or(std::cmp::Ordering::Equal)
+            .then(b.1.partial_cmp(&a.1).unwrap_or(std::cmp::Ordering::Equal))
+    });
+    // Only a search that keeps every candidate can prove anything.
+    let exhaustive = exhaustive && limit == usize::MAX;
+    scored.truncate(limit);
+    let cands: Vec<Vec<Digit>> = scored.into_iter().map(|t| t.2).collect();
+    Ok(Node { cands, next: 0, exhaustive })
+}
+
+/// Random assignment with propagation: variables in random order; when a
+/// form has one unassigned variable left, the value that would zero it is
+/// forbidden. A conflict (every value forbidden) backs up to the previous
+/// variable, within a small step budget.
+fn propagate(f: Field, n_vars: usize, hard: &[LinForm], rng: &mut ChaCha8Rng) -> Option<Vec<Digit>> {
+    let mut order: Vec<usize> = (0..n_vars).collect();
+    shuffle(&mut order, rng);
+    let mut pos_of = vec![0usize; n_vars];
+    for (p, &v) in order.iter().enumerate() {
+        pos_of[v] = p;
+    }
+    // Each form is checked at its last variable in the order.
+    let mut closing: Vec<Vec<usize>> = vec![Vec::new(); n_vars];
+    for (k, lf) in hard.iter().enumerate() {
+        if let Some(&(v, _)) = lf.terms.iter().max_by_key(|t| pos_of[t.0]) {
+            closing[pos_of[v]].push(k);
+        } else if lf.constant == 0 {
+            return None;
+        }
+    }
+    let b = f.base();
+    let mut x: Vec<Digit> = vec![0; n_vars];
+    // Per position: the values still to try, in random order.
+    let mut todo: Vec<Vec<Digit>> = Vec::with_capacity(n_vars);
+    let mut steps = 0usize;
+    let allowed = |x: &[Digit], p: usize, rng: &mut ChaCha8Rng| -> Vec<Digit> {
+        let v = order[p];
+        let mut forbidden: Vec<Digit> = Vec::new();
+        for &k in &closing[p] {
+            let lf = &hard[k];
+            let rest = lf
+                .terms
+                .iter()
+                .filter(|t| t.0 != v)
+                .fold(lf.constant, |acc, &(u, a)| f.mul_add(a, x[u], acc));
+            let a = lf.terms.iter().find(|t| t.0 == v).expect("term").1;
+            forbidden.push(f.mul(f.neg(rest), f.inv(a).expect("nonzero coefficient")));
+        }
+        let mut vals: Vec<Digit> = (0..b).filter(|d| !forbidden.contains(d)).collect();
+        shuffle(&mut vals, rng);
+        vals
+    };
+    todo.push(allowed(&x, 0, rng));
+    loop {
+        let p = todo.len() - 1;
+        match todo[p].pop() {
+            Some(val) => {
+                x[order[p]] = val;
+                if p + 1 == n_vars {
+                    return Some(x);
+                }
+                let next = allowed(&x, p + 1, rng);
+                todo.push(next);
+            }
+            None => {
+                todo.pop();
+                steps += 1;
+                if todo.is_empty() || steps > 64 {
+                    return None;
+                }
+            }
+        }
+    }
+}
+
+fn shuffle<T>(v: &mut [T], rng: &mut ChaCha8Rng) {
+    for i in (1..v.len()).rev() {
+        let j = (rng.next_u64() % (i as u64 + 1)) as usize;
+        v.swap(i, j);
+    }
+}
+
+enum Outcome {
+    Found(Vec<Vec<Digit>>),
+    /// Every candidate of every column was enumerated: no solution.
+    Proved { column: usize, blame: Vec<usize> },
+    Budget,
+}
+
+struct RunStats {
+    backtracks: u64,
+    deepest: usize,
+    blame_counts: Vec<u64>,
+    deepest_blame: (usize, Vec<usize>),
+}
+
+fn one_restart(
+    p: &Problem,
+    rng: &mut ChaCha8Rng,
+    tries: usize,
+    budget: u64,
+    deadline: Option<Instant>,
+    cancelled: &dyn Fn() -> bool,
+    stats: &mut RunStats,
+    progress: &dyn Fn(usize, u64),
+) -> Outcome {
+    let m = p.m;
+    let mut st = State::new(p.n_local, m);
+    let mut stack: Vec<Node> = Vec::new();
+    let mut all_exhaustive = true;
+    let mut nodes = 0u64;
+    loop {
+        let c = stack.len();
+        if c == m {
+            return Outcome::Found(st.cols);
+        }
+        match candidates(p, &mut st, c, rng, tries) {
+            Ok(node) => {
+                all_exhaustive &= node.exhaustive;
+                stack.push(node);
+            }
+            Err(fail) => {
+                for &b in &fail.blame {
+                    stats.blame_counts[b] += 1;
+                }
+                if c >= stats.deepest_blame.0 {
+                    stats.deepest_blame = (c, fail.blame.clone());
+                }
+                stack.push(Node { cands: Vec::new(), next: 0, exhaustive: true });
+            }
+        }
+        if c + 1 > stats.deepest {
+            stats.deepest = c + 1;
+        }
+        // Advance to the next untried candidate, backing up as needed.
+        loop {
+            if stack.is_empty() {
+                return if all_exhaustive {
+                    let (column, blame) = stats.deepest_blame.clone();
+                    Outcome::Proved { column, blame }
+                } else {
+                    Outcome::Budget
+                };
+            }
+            let depth = stack.len() - 1;
+            let top = stack.last_mut().expect("nonempty");
+            if top.next < top.cands.len() {
+                let cand = std::mem::take(&mut top.cands[top.next]);
+                top.next += 1;
+                st.assign(depth, &cand, p.field.is_binary());
+                nodes += 1;
+                if nodes % 16 == 0 {
+                    progress(stats.deepest, stats.backtracks);
+                    if cancelled() || deadline.is_some_and(|d| Instant::now() >= d) {
+                        return Outcome::Budget;
+                    }
+                }
+                break;
+            }
+            stack.pop();
+            stats.backtracks += 1;
+            // A proof may take longer than a random restart, but not forever.
+            if (nodes >= budget && !all_exhaustive) || nodes >= budget.saturating_mul(64) {
+                return Outcome::Budget;
+            }
+        }
+    }
+}
+
+/// What [`run`] found.
+pub(super) struct RunOutput {
+    pub matrices: Vec<GenMatrix>,
+    pub restarts: u64,
+    pub backtracks: u64,
+}
+
+fn map_batch<U: Send>(items: Vec<u64>, f: impl Fn(u64) -> U + Sync + Send) -> Vec<U> {
+    #[cfg(feature = "parallel")]
+    {
+        use rayon::prelude::*;
+        items.into_par_iter().map(f).collect()
+    }
+    #[cfg(not(feature = "parallel"))]
+    {
+        items.into_iter().map(f).collect()
+    }
+}
+
+/// Search with restarts until a solution, a proof, or the deadline.
+pub(super) fn run(
+    p: &Problem,
+    seed: u64,
+    threads: Option<usize>,
+    deadline: Option<Instant>,
+    progress: &(dyn Fn(&SolveProgress) + Sync),
+) -> Result<RunOutput> {
+    let body = || run_batches(p, seed, deadline, progress);
+    #[cfg(feature = "parallel")]
+    if let Some(n) = threads {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(n.max(1))
+            .build()
+            .map_err(|e| Error::invalid(format!("cannot start {n} threads: {e}")))?;
+        return pool.install(body);
+    }
+    let _ = threads;
+    body()
+}
+
+fn run_batches(
+    p: &Problem,
+    seed: u64,
+    deadline: Option<Instant>,
+    progress: &(dyn Fn(&SolveProgress) + Sync),
+) -> Result<RunOutput> {
+    let mut backtracks = 0u64;
+    let mut blame_total = vec![0u64; p.names.len()];
+    let mut first = 0u64;
+    loop {
+        // A restart gives up once a lower-index one has succeeded: it could
+        // not win, and the winner does not depend on timing.
+        let won = AtomicU64::new(u64::MAX);
+        let batch: Vec<u64> = (first..first + BATCH).collect();
+        let results = map_batch(batch, |restart| {
+            // The stream of restart i depends on (seed, i) only.
+            let mut rng = ChaCha8Rng::seed_from_u64(seed ^ restart.wrapping_mul(0x9e37_79b9_7f4a_7c15));
+            let mut stats = RunStats {
+                backtracks: 0,
+                deepest: 0,
+                blame_counts: vec![0; p.names.len()],
+                deepest_blame: (0, Vec::new()),
+            };
+            // A budget that grows with the restart index, so long searches
+            // (and proofs) get their chance.
+            let budget = 400 * (1 + restart / 8) * p.m as u64;
+            // Every fourth restart (3, 7, ...) keeps every candidate (and can prove
+            // infeasibility); the others try a few, best first.
+            let tries = if restart % 4 == 3 { usize::MAX } else { TRIES };
+            let cancelled = || won.load(Ordering::Relaxed) < restart;
+            let out = one_restart(p, &mut rng, tries, budget, deadline, &cancelled, &mut stats, &|col, bt| {
+                progress(&SolveProgress {
+                    group: 0,
+                    n_groups: 1,
+                    restarts: restart + 1,
+                    column: col,
+                    n_cols: p.m,
+                    backtracks: bt,
+                })
+            });
+            if matches!(out, Outcome::Found(_)) {
+                won.fetch_min(restart, Ordering::Relaxed);
+            }
+            (out, stats)
+        });
+        for (i, (out, stats)) in results.into_iter().enumerate() {
+            backtracks += stats.backtracks;
+            for (t, b) in blame_total.iter_mut().zip(&stats.blame_counts) {
+                *t += b;
+            }
+            match out {
+                Outcome::Found(cols) => {
+                    let matrices = cols
+                        .iter()
+                        .take(p.n_searched)
+                        .enumerate()
+                        .map(|(j, entries)| match &p.fixed[j] {
+                            Some(f) => Ok(f.clone()),
+                            None => matrix_of(p.field, p.m, entries),
+                        })
+                        .collect::<Result<Vec<_>>>()?;
+                    return Ok(RunOutput { matrices, restarts: first + i as u64 + 1, backtracks });
+                }
+                Outcome::Proved { column, blame } => {
+                    let names: Vec<String> = blame.iter().map(|&b| describe(&p.names[b])).collect();
+                    let structure = match p.structure {
+                        Structure::UpperTriangular => "upper-triangular ",
+                        Structure::Full => "",
+                    };
+                    return Err(Error::Infeasible(format!(
+                        "no {structure}solution: an exhaustive search over the first {} columns finds no column {} \
+                         (prefix size k = {}) satisfying {}",
+                        column,
+                        column,
+                        column + 1,
+                        if names.is_empty() { "the conditions".to_string() } else { names.join(" together with the others; ") }
+                    )));
+                }
+                Outcome::Budget => {}
+            }
+        }
+        first += BATCH;
+        if deadline.is_some_and(|d| Instant::now() >= d) {
+            let worst = blame_total.iter().enumerate().max_by_key(|&(_, &b)| b).filter(|&(_, &b)| b > 0);
+            let what = match worst {
+                Some((i, b)) => format!("`{}` blocked most ({b} dead ends)", describe(&p.names[i])),
+                None => "no condition blocked".to_string(),
+            };
+            return Err(Error::TimeLimit(format!("no solution after {first} restarts; {what}")));
+        }
+    }
+}
+
+fn describe(name: &(String, Option<usize>)) -> String {
+    match name.1 {
+        Some(l) => format!("{} (line {l})", name.0),
+        None => name.0.clone(),
+    }
+}
+
+fn matrix_of(field: Field, m: usize, entries: &[Digit]) -> Result<GenMatrix> {
+    let mut c = GenMatrix::zeros(field, m, m)?;
+    for col in 0..m {
+        for row in 0..m {
+            c.set(row, col, entries[col * m + row]);
+        }
+    }
+    Ok(c)
+}

@@ -1,0 +1,366 @@
+//! The TOML spec language (documented key by key in `constraints/README.md`).
+//!
+//! ```toml
+//! base = 2
+//! m = 16
+//! rows = 32                  # default m
+//! dims = ["px", "py", "lu", "lv", "time"]   # or a count: dims = 5
+//! seed = 7
+//! structure = "upper-triangular"            # or "full"
+//!
+//! [[net]]
+//! dims = ["px", "py"]        # names or indices, or "all"
+//! group = "all-pairs"        # optional: "all-pairs", "all-triples", "consecutive"
+//! t = 0
+//! from = 1
+//! to = 16
+//! shapes = "all"             # "all" | "stratified" | { max_unbalance = 2 }
+//! weight = 1.0               # present => soft
+//!
+//! [[fixed]]
+//! dim = "time"
+//! matrix = "identity"        # "identity" | "reversed-identity" | "sobol:N" | { file = "m.json" }
+//! ```
+
+use serde::Deserialize;
+use toml::Spanned;
+
+use super::{Condition, ShapeFilter, Spec, Structure, line_col, text_hash};
+use crate::error::{Error, Location, Result};
+use crate::field::Field;
+use crate::formats::{self, Loaded, ReadOptions};
+use crate::net::{GenMatrix, JoeKuoTable};
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawSpec {
+    #[serde(default = "default_base")]
+    base: u64,
+    m: Spanned<u64>,
+    rows: Option<Spanned<u64>>,
+    dims: Spanned<RawDims>,
+    #[serde(default = "default_seed")]
+    seed: u64,
+    structure: Option<Spanned<String>>,
+    #[serde(default)]
+    net: Vec<Spanned<RawNet>>,
+    #[serde(default)]
+    fixed: Vec<Spanned<RawFixed>>,
+}
+
+fn default_base() -> u64 {
+    2
+}
+
+fn default_seed() -> u64 {
+    1
+}
+
+#[derive(Deserialize)]
+#[serde(untagged)]
+enum RawDims {
+    Count(u64),
+    Names(Vec<String>),
+}
+
+#[derive(Deserialize, Clone)]
+#[serde(untagged)]
+enum RawDimRef {
+    Index(u64),
+    Name(String),
+}
+
+#[derive(Deserialize)]
+#[serde(untagged)]
+enum RawSelection {
+    Keyword(String),
+    List(Vec<RawDimRef>),
+}
+
+#[derive(Deserialize)]
+#[serde(untagged)]
+enum RawShapes {
+    Name(String),
+    Unbalance(RawUnbalance),
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawUnbalance {
+    max_unbalance: u64,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawNet {
+    dims: RawSelection,
+    group: Option<String>,
+    #[serde(default)]
+    t: u64,
+    from: Option<u64>,
+    to: Option<u64>,
+    shapes: Option<RawShapes>,
+    weight: Option<f64>,
+    name: Option<String>,
+}
+
+#[derive(Deserialize)]
+#[serde(untagged)]
+enum RawMatrix {
+    Name(String),
+    File(RawFile),
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawFile {
+    file: String,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawFixed {
+    dim: RawDimRef,
+    matrix: RawMatrix,
+}
+
+/// Parse a TOML spec (not yet cross-validated).
+pub fn parse(text: &str, source: &str) -> Result<Spec> {
+    let raw: RawSpec = toml::from_str(text).map_err(|e| {
+        let (line, column) = e.span().map(|s| line_col(text, s.start)).unwrap_or((1, 1));
+        Error::input_at(
+            Location {
+                source: Some(source.to_string()),
+                line: Some(line),
+                column: Some(column),
+            },
+            e.message().trim().to_string(),
+        )
+    })?;
+    let at = |span: std::ops::Range<usize>, msg: String| Error::at_line(source, line_col(text, span.start).0, msg);
+    let field = Field::new(raw.base).map_err(|e| e.in_source(source))?;
+    let m = *raw.m.get_ref() as usize;
+    crate::net::check_size(field, m, m).map_err(|e| match e {
+        Error::Input(ie) => at(raw.m.span(), ie.message),
+        o => o,
+    })?;
+    let n_rows = match &raw.rows {
+        None => m,
+        Some(r) => {
+            let rows = *r.get_ref() as usize;
+            if rows < m {
+                return Err(at(r.span(), format!("rows = {rows} is below m = {m}: expected at least m")));
+            }
+            crate::net::check_size(field, rows, m).map_err(|e| match e {
+                Error::Input(ie) => at(r.span(), ie.message),
+                o => o,
+            })?;
+            rows
+        }
+    };
+    let dim_names: Vec<String> = match raw.dims.get_ref() {
+        RawDims::Count(n) => (0..*n as usize).map(|d| d.to_string()).collect(),
+        RawDims::Names(v) => v.clone(),
+    };
+    if dim_names.is_empty() {
+        return Err(at(raw.dims.span(), "`dims` is empty: expected names or a count >= 1".into()));
+    }
+    for (i, n) in dim_names.iter().enumerate() {
+        if dim_names[..i].contains(n) {
+            return Err(at(raw.dims.span(), format!("dimension name `{n}` appears twice")));
+        }
+    }
+    let resolve = |r: &RawDimRef, span: std::ops::Range<usize>| -> Result<usize> {
+        match r {
+            RawDimRef::Index(i) if (*i as usize) < dim_names.len() => Ok(*i as usize),
+            RawDimRef::Index(i) => Err(at(
+                span,
+                format!("dimension {i} does not exist: the spec has {} (0 to {})", dim_names.len(), dim_names.len() - 1),
+            )),
+            RawDimRef::Name(n) => dim_names
+                .iter()
+                .position(|x| x == n)
+                .or_else(|| n.parse::<usize>().ok().filter(|&i| i < dim_names.len()))
+                .ok_or_else(|| {
+                    at(
+                        span,
+                        format!("unknown dimension `{n}`: expected one of {}", dim_names.join(", ")),
+                    )
+                }),
+        }
+    };
+    let structure = match &raw.structure {
+        None => Structure::UpperTriangular,
+        Some(s) => match s.get_ref().as_str() {
+            "upper-triangular" => Structure::UpperTriangular,
+            "full" => Structure::Full,
+            other => {
+                return Err(at(
+                    s.span(),
+                    format!("unknown structure `{other}`: expected \"upper-triangular\" or \"full\""),
+                ));
+            }
+        },
+    };
+    let mut conditions = Vec::new();
+    for spanned in &raw.net {
+        let span = spanned.span();
+        let line = line_col(text, span.start).0;
+        let n = spanned.get_ref();
+        let listed: Vec<usize> = match &n.dims {
+            RawSelection::Keyword(k) => match k.as_str() {
+                "all" => (0..dim_names.len()).collect(),
+                "all-pairs" | "consecutive" | "all-triples" if n.group.is_none() => (0..dim_names.len()).collect(),
+                other => {
+                    return Err(at(
+                        span,
+                        format!("`dims = \"{other}\"`: expected a list of dimensions, \"all\", \"all-pairs\", \"all-triples\" or \"consecutive\""),
+                    ));
+                }
+            },
+            RawSelection::List(v) => v.iter().map(|r| resolve(r, span.clone())).collect::<Result<_>>()?,
+        };
+        let group = match (&n.dims, &n.group) {
+            (_, Some(g)) => Some(g.as_str()),
+            (RawSelection::Keyword(k), None) if k != "all" => Some(k.as_str()),
+            _ => None,
+        };
+        let mut sorted = listed.clone();
+        sorted.sort_unstable();
+        if sorted.windows(2).any(|w| w[0] == w[1]) {
+            return Err(at(span, "a dimension is named twice in `dims`".into()));
+        }
+        let sets: Vec<Vec<usize>> = match group {
+            None => vec![listed.clone()],
+            Some("all-pairs") => pairs(&listed, 2),
+            Some("all-triples") => pairs(&listed, 3),
+            Some("consecutive") => listed.windows(2).map(|w| w.to_vec()).collect(),
+            Some(other) => {
+                return Err(at(
+                    span,
+                    format!("unknown group `{other}`: expected \"all-pairs\", \"all-triples\" or \"consecutive\""),
+                ));
+            }
+        };
+        if sets.is_empty() || sets.iter().any(|s| s.is_empty()) {
+            return Err(at(span, "the condition names no projection (an empty `dims` or too few for the group)".into()));
+        }
+        let shapes = match &n.shapes {
+            None => ShapeFilter::All,
+            Some(RawShapes::Name(s)) if s == "all" => ShapeFilter::All,
+            Some(RawShapes::Name(s)) if s == "stratified" => ShapeFilter::Stratified,
+            Some(RawShapes::Name(s)) => {
+                return Err(at(
+                    span,
+                    format!("unknown shapes `{s}`: expected \"all\", \"stratified\" or {{ max_unbalance = U }}"),
+                ));
+            }
+            Some(RawShapes::Unbalance(u)) => ShapeFilter::MaxUnbalance(u.max_unbalance as usize),
+        };
+        for set in sets {
+            let mut dims = set.clone();
+            dims.sort_unstable();
+            let label = dims.iter().map(|&d| dim_names[d].clone()).collect::<Vec<_>>().join(" ");
+            let name = match &n.name {
+                Some(x) if group.is_none() => x.clone(),
+                Some(x) => format!("{x} [{label}]"),
+                None => format!("{} {label}", if n.weight.is_some() { "weak net" } else { "net" }),
+            };
+            conditions.push(Condition {
+                name,
+                dims,
+                t: n.t as usize,
+                from: n.from.unwrap_or(1) as usize,
+                to: n.to.unwrap_or(m as u64) as usize,
+                shapes,
+                weight: n.weight,
+                line: Some(line),
+            });
+        }
+    }
+    let mut fixed = Vec::new();
+    for spanned in &raw.fixed {
+        let span = spanned.span();
+        let f = spanned.get_ref();
+        let dim = resolve(&f.dim, span.clone())?;
+        if fixed.iter().any(|(d, _)| *d == dim) {
+            return Err(at(span, format!("dimension `{}` is fixed twice", dim_names[dim])));
+        }
+        let matrix = match &f.matrix {
+            RawMatrix::Name(n) if n == "identity" => GenMatrix::identity(field, m, m)?,
+            RawMatrix::Name(n) if n == "reversed-identity" => GenMatrix::reversed_identity(field, m, m)?,
+            RawMatrix::Name(n) if n.starts_with("sobol:") => {
+                if !field.is_binary() {
+                    return Err(at(span, "`sobol:N` matrices are base 2".into()));
+                }
+                let j: usize = n[6..]
+                    .parse()
+                    .map_err(|_| at(span.clone(), format!("`{n}`: expected sobol:N with N a dimension index")))?;
+                JoeKuoTable::embedded()
+                    .matrix(j, m, m)
+                    .map_err(|e| at(span.clone(), e.to_string()))?
+            }
+            RawMatrix::Name(n) => {
+                return Err(at(
+                    span,
+                    format!("unknown matrix `{n}`: expected \"identity\", \"reversed-identity\", \"sobol:N\" or {{ file = \"...\" }}"),
+                ));
+            }
+            RawMatrix::File(RawFile { file }) => {
+                let path = std::path::Path::new(source).parent().unwrap_or(std::path::Path::new(".")).join(file);
+                let text = std::fs::read_to_string(&path)
+                    .map_err(|e| at(span.clone(), format!("cannot read matrix file {}: {e}", path.display())))?;
+                let name = path.display().to_string();
+                let net = match formats::read_str(&text, &name, None, ReadOptions::default())? {
+                    Loaded::Net(n) => n,
+                    Loaded::Sobol { table, .. } => crate::net::DigitalNet::sobol(&table, &[0], m, m)?,
+                };
+                if net.base() != field.base() || net.n_cols() < m {
+                    return Err(at(
+                        span,
+                        format!(
+                            "matrix file {name} is base {} with {} columns; the spec needs base {} and at least m = {m}",
+                            net.base(),
+                            net.n_cols(),
+                            field.base()
+                        ),
+                    ));
+                }
+                net.matrix(0).with_cols(m)?.with_rows(m)?
+            }
+        };
+        fixed.push((dim, matrix));
+    }
+    Ok(Spec {
+        field,
+        m,
+        n_rows,
+        dim_names,
+        seed: raw.seed,
+        conditions,
+        fixed,
+        structure,
+        source: source.to_string(),
+        hash: text_hash(text),
+    })
+}
+
+/// Every `k`-subset of `items`, in order.
+fn pairs(items: &[usize], k: usize) -> Vec<Vec<usize>> {
+    let n = items.len();
+    if k > n {
+        return Vec::new();
+    }
+    let mut out = Vec::new();
+    let mut idx: Vec<usize> = (0..k).collect();
+    loop {
+        out.push(idx.iter().map(|&i| items[i]).collect());
+        let Some(i) = (0..k).rev().find(|&i| idx[i] < n - k + i) else {
+            return out;
+        };
+        idx[i] += 1;
+        for j in i + 1..k {
+            idx[j] = idx[j - 1] + 1;
+        }
+    }
+}
