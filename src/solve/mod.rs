@@ -221,6 +221,27 @@ fn check_bounds(spec: &Spec) -> Result<()> {
     Ok(())
 }
 
+/// Connected components of `dims` where two dimensions meet when a
+/// condition names both (fixed dimensions join nothing).
+fn components(dims: &[usize], conds: &[(usize, Condition)], fixed: &[Option<GenMatrix>]) -> Vec<Vec<usize>> {
+    let mut parts: Vec<Vec<usize>> = dims.iter().map(|&d| vec![d]).collect();
+    for (_, c) in conds {
+        let touched: Vec<usize> = (0..parts.len())
+            .filter(|&p| parts[p].iter().any(|d| c.dims.contains(d) && fixed[*d].is_none()))
+            .collect();
+        if touched.len() > 1 {
+            let mut merged = Vec::new();
+            for &p in touched.iter().rev() {
+                merged.extend(parts.remove(p));
+            }
+            merged.sort_unstable();
+            parts.push(merged);
+        }
+    }
+    parts.sort();
+    parts
+}
+
 /// A random unit upper-triangular m x m matrix, for dimensions no condition names.
 fn random_triangular(field: Field, m: usize, seed: u64) -> Result<GenMatrix> {
     let mut c = GenMatrix::identity(field, m, m)?;
@@ -317,26 +338,62 @@ pub fn solve(spec: &Spec, options: &SolveOptions, progress: &(dyn Fn(&SolveProgr
     let mut stats = SolveStats { groups: n_groups, ..SolveStats::default() };
     for (g, dims) in groups.iter().enumerate() {
         let members: Vec<(usize, Condition)> = conds.iter().filter(|(_, c)| home(c) == Some(g)).cloned().collect();
-        let problem = search::Problem::new(spec, dims, &fixed, &members)?;
-        let limit = options.time_limit.map(|t| start + t);
-        let out = search::run(&problem, seed.wrapping_add(g as u64 * 0x1000_0000_0000), options.threads, limit, &|p| {
-            progress(&SolveProgress { group: g, n_groups, ..*p })
-        })?;
-        stats.restarts += out.restarts;
-        stats.backtracks += out.backtracks;
+        // Symmetry breaking: with triangular matrices and nothing fixed in
+        // the group, its busiest dimension may be the identity; the rest
+        // may then fall apart into groups that only met in it.
+        let touches_fixed = members.iter().any(|(_, c)| c.dims.iter().any(|&d| fixed[d].is_some()));
+        let broke = spec.structure == Structure::UpperTriangular && !touches_fixed;
+        let mut gfixed = fixed.clone();
+        let parts: Vec<Vec<usize>> = if broke {
+            let busiest = *dims
+                .iter()
+                .max_by_key(|&&d| {
+                    let hard = members.iter().filter(|(_, c)| c.is_hard() && c.dims.contains(&d)).count();
+                    (hard, std::cmp::Reverse(d))
+                })
+                .expect("a group has a dimension");
+            let id = GenMatrix::identity(field, m, m)?;
+            gfixed[busiest] = Some(id.clone());
+            matrices[busiest] = Some(id);
+            let rest: Vec<usize> = dims.iter().copied().filter(|&d| d != busiest).collect();
+            let hard: Vec<(usize, Condition)> = members.iter().filter(|(_, c)| c.is_hard()).cloned().collect();
+            if hard.is_empty() { vec![rest] } else { components(&rest, &hard, &gfixed) }
+        } else {
+            vec![dims.clone()]
+        };
+        // Parts are solved in turn; a solved part is fixed for the next, so
+        // a soft condition across parts is maximised by the last part it
+        // touches.
+        for (pi, part) in parts.iter().enumerate() {
+            let pm: Vec<(usize, Condition)> = members
+                .iter()
+                .filter(|(_, c)| {
+                    c.dims.iter().any(|d| part.contains(d))
+                        && c.dims.iter().all(|d| part.contains(d) || gfixed[*d].is_some())
+                })
+                .cloned()
+                .collect();
+            let problem = search::Problem::new(spec, part, &gfixed, &pm)?;
+            let limit = options.time_limit.map(|t| start + t);
+            let stream = seed.wrapping_add((g as u64) << 40).wrapping_add((pi as u64) << 20);
+            let out = search::run(&problem, stream, options.threads, limit, &|p| {
+                progress(&SolveProgress { group: g, n_groups, ..*p })
+            })?;
+            stats.restarts += out.restarts;
+            stats.backtracks += out.backtracks;
+            for (local, &d) in part.iter().enumerate() {
+                matrices[d] = Some(out.matrices[local].clone());
+                gfixed[d] = Some(out.matrices[local].clone());
+            }
+        }
         // Undo the symmetry breaking with a random T: C_j · T keeps every
         // condition and keeps separate groups from being copies of each other.
-        let t = if problem.broke_symmetry {
-            Some(random_triangular(field, m, seed ^ 0x5851_f42d_4c95_7f2d ^ g as u64)?)
-        } else {
-            None
-        };
-        for (local, &d) in dims.iter().enumerate() {
-            let c = &out.matrices[local];
-            matrices[d] = Some(match &t {
-                Some(t) => c.mul_right(t)?,
-                None => c.clone(),
-            });
+        if broke {
+            let t = random_triangular(field, m, seed ^ 0x5851_f42d_4c95_7f2d ^ g as u64)?;
+            for &d in dims {
+                let c = matrices[d].take().expect("solved");
+                matrices[d] = Some(c.mul_right(&t)?);
+            }
         }
     }
     for d in 0..s {

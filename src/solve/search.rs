@@ -45,7 +45,7 @@ pub(super) struct Problem {
     /// conditions mention.
     n_local: usize,
     /// Per local dimension: a fixed matrix (given, or the identity chosen
-    /// to break symmetry).
+    /// to break symmetry by the caller).
     fixed: Vec<Option<GenMatrix>>,
     /// How many of the local dimensions are searched (the first ones).
     n_searched: usize,
@@ -53,8 +53,6 @@ pub(super) struct Problem {
     reqs: Vec<Vec<Req>>,
     /// Names and lines of the group's conditions, for messages.
     names: Vec<(String, Option<usize>)>,
-    /// True when a dimension was fixed to the identity to break symmetry.
-    pub(super) broke_symmetry: bool,
 }
 
 impl Problem {
@@ -74,20 +72,8 @@ impl Problem {
             }
         }
         let n_searched = searched.len();
-        let mut fixed_local: Vec<Option<GenMatrix>> = local.iter().map(|&d| fixed[d].clone()).collect();
+        let fixed_local: Vec<Option<GenMatrix>> = local.iter().map(|&d| fixed[d].clone()).collect();
         let index = |d: usize| local.iter().position(|&x| x == d).expect("local dimension");
-        // Symmetry breaking: fix the most constrained searched dimension to
-        // the identity when nothing in the group is fixed.
-        let broke_symmetry = spec.structure == Structure::UpperTriangular && n_searched == local.len();
-        if broke_symmetry {
-            let busiest = (0..n_searched)
-                .max_by_key(|&j| {
-                    let hard = conds.iter().filter(|(_, c)| c.is_hard() && c.dims.contains(&local[j])).count();
-                    (hard, usize::MAX - j)
-                })
-                .expect("a searched dimension");
-            fixed_local[busiest] = Some(GenMatrix::identity(spec.field, m, m)?);
-        }
         let mut reqs: Vec<Vec<Req>> = vec![Vec::new(); m];
         for (ci, (_, c)) in conds.iter().enumerate() {
             let per_k: Vec<Vec<Vec<usize>>> = (1..=m).map(|k| c.shapes_at(k)).collect();
@@ -123,7 +109,6 @@ impl Problem {
             n_searched,
             reqs,
             names: conds.iter().map(|(_, c)| (c.name.clone(), c.line)).collect(),
-            broke_symmetry,
         })
     }
 
@@ -411,7 +396,10 @@ fn candidates(p: &Problem, st: &mut State, c: usize, rng: &mut ChaCha8Rng, limit
             }
         }
         if pool.is_empty() {
-            let blame = hard.first().map(|lf| p.reqs[c][lf.req].cond).into_iter().collect();
+            // Every hard condition with a say in this column shares the blame.
+            let mut blame: Vec<usize> = hard.iter().map(|lf| p.reqs[c][lf.req].cond).collect();
+            blame.sort_unstable();
+            blame.dedup();
             return Err(Failure { blame });
         }
     }
@@ -745,7 +733,7 @@ fn run_batches(
                         column,
                         column,
                         column + 1,
-                        if names.is_empty() { "the conditions".to_string() } else { names.join(" together with the others; ") }
+                        if names.is_empty() { "the conditions".to_string() } else { names.join(" + ") }
                     )));
                 }
                 Outcome::Budget => {}
