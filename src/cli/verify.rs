@@ -38,6 +38,9 @@ pub struct Args {
     /// Worker threads (default: all cores).
     #[arg(long, value_name = "N")]
     threads: Option<usize>,
+    /// Also check every condition of this spec (TOML or MatBuilder profile).
+    #[arg(long, value_name = "SPEC")]
+    spec: Option<std::path::PathBuf>,
     /// How many of the worst projections the table lists.
     #[arg(long, value_name = "N", default_value_t = 10)]
     worst: usize,
@@ -81,10 +84,44 @@ pub fn run(a: Args) -> Result<()> {
             *d = names[*d];
         }
     }
+    let constraints = match &a.spec {
+        None => None,
+        Some(p) => {
+            let name = p.display().to_string();
+            let spec = genmat::spec::parse_spec(&super::common::read_text(p)?, &name)?;
+            if spec.field != net.field() || spec.n_dims() != net.n_dims() || spec.m > net.n_cols() {
+                return Err(genmat::Error::invalid(format!(
+                    "{name}: the spec is base {} with {} dimensions and m = {}, the matrices are base {} with {} dimensions and m = {}",
+                    spec.field.base(),
+                    spec.n_dims(),
+                    spec.m,
+                    net.base(),
+                    net.n_dims(),
+                    net.n_cols()
+                )));
+            }
+            let sub = net.with_cols(spec.m)?;
+            Some(genmat::solve::check_conditions(&sub, &spec))
+        }
+    };
     let text = if a.json {
-        serde_json::to_string(&report).expect("report serializes") + "\n"
+        let mut v = serde_json::to_value(&report).expect("report serializes");
+        if let Some(c) = &constraints {
+            v["constraints"] = serde_json::to_value(c).expect("constraints serialize");
+        }
+        v.to_string() + "\n"
     } else {
-        table(&report, &sel.source, a.worst, start.elapsed().as_secs_f64())
+        let mut t = table(&report, &sel.source, a.worst, start.elapsed().as_secs_f64());
+        if let Some(cs) = &constraints {
+            use std::fmt::Write as _;
+            let _ = writeln!(t, "\nconditions of the spec:");
+            for c in cs {
+                let kind = if c.hard { "hard" } else { "soft" };
+                let earned = c.earned.map_or(String::new(), |e| format!(" earned {e:.3} of {:.3}", c.weight.unwrap_or(0.0)));
+                let _ = writeln!(t, "  {} {kind} t={}{earned}  {}", if c.ok { "ok  " } else { "FAIL" }, c.t, c.name);
+            }
+        }
+        t
     };
     write_output(None, |w| {
         w.write_all(text.as_bytes())

@@ -184,11 +184,14 @@ pub fn text_hash(text: &str) -> String {
 }
 
 /// True when the text is a MatBuilder profile rather than TOML: a line
-/// whose first word is a MatBuilder keyword.
+/// (comments aside) whose first word is a MatBuilder keyword and that holds
+/// no `=` (TOML's `from = 3` is not one).
 pub fn looks_like_matbuilder(text: &str) -> bool {
     text.lines().any(|l| {
+        let l = l.split('#').next().unwrap_or("");
         let w = l.split_whitespace().next().unwrap_or("");
-        matches!(w, "net" | "stratified" | "propA" | "propAprime" | "propA'" | "from" | "to" | "weak")
+        !l.contains('=')
+            && matches!(w, "net" | "stratified" | "propA" | "propAprime" | "propA'" | "from" | "to" | "weak")
     })
 }
 
