@@ -48,19 +48,28 @@ pub struct Args {
 
 fn parse_writable(s: &str) -> std::result::Result<Format, String> {
     let f: Format = s.parse().map_err(|e: Error| e.to_string())?;
-    if f.is_writable() { Ok(f) } else { Err(format!("{f} is read, not written")) }
+    if f.is_writable() {
+        Ok(f)
+    } else {
+        Err(format!("{f} is read, not written"))
+    }
 }
 
 pub fn run(a: Args) -> Result<()> {
     let (text, source) = match &a.spec {
         Some(p) => (read_text(p)?, p.display().to_string()),
-        None => (DEFAULT_SPEC.to_string(), "constraints/default.toml (bundled)".to_string()),
+        None => (
+            DEFAULT_SPEC.to_string(),
+            "constraints/default.toml (bundled)".to_string(),
+        ),
     };
     let spec = parse_spec(&text, &source)?;
     if let Some(t) = a.time_limit
         && !(t.is_finite() && t > 0.0)
     {
-        return Err(Error::invalid(format!("--time-limit {t}: expected a positive number of seconds")));
+        return Err(Error::invalid(format!(
+            "--time-limit {t}: expected a positive number of seconds"
+        )));
     }
     let options = SolveOptions {
         seed: a.seed,
@@ -70,8 +79,10 @@ pub fn run(a: Args) -> Result<()> {
     let bar = (!a.quiet && std::io::stderr().is_terminal()).then(|| {
         let b = ProgressBar::new(spec.m as u64);
         b.set_style(
-            ProgressStyle::with_template("{spinner} group {prefix} column {pos}/{len} {msg} [{elapsed}]")
-                .expect("valid template"),
+            ProgressStyle::with_template(
+                "{spinner} group {prefix} column {pos}/{len} {msg} [{elapsed}]",
+            )
+            .expect("valid template"),
         );
         b.enable_steady_tick(Duration::from_millis(120));
         b
@@ -81,7 +92,10 @@ pub fn run(a: Args) -> Result<()> {
         if let Some(b) = bar_ref.lock().expect("progress lock").as_ref() {
             b.set_prefix(format!("{}/{}", p.group + 1, p.n_groups));
             b.set_position(p.column as u64);
-            b.set_message(format!("restarts {} backtracks {}", p.restarts, p.backtracks));
+            b.set_message(format!(
+                "restarts {} backtracks {}",
+                p.restarts, p.backtracks
+            ));
         }
     });
     if let Some(b) = bar_ref.lock().expect("progress lock").take() {
@@ -121,7 +135,11 @@ pub fn run(a: Args) -> Result<()> {
         let hard = sol.conditions.iter().filter(|c| c.hard).count();
         eprintln!(
             "genmat: solved {source}: {hard} hard conditions met, soft score {:.3} of {:.3}, {:.3} s, {} restarts, {} backtracks",
-            sol.stats.soft_score, sol.stats.soft_max, sol.stats.seconds, sol.stats.restarts, sol.stats.backtracks
+            sol.stats.soft_score,
+            sol.stats.soft_max,
+            sol.stats.seconds,
+            sol.stats.restarts,
+            sol.stats.backtracks
         );
     }
     Ok(())

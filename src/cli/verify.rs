@@ -117,8 +117,16 @@ pub fn run(a: Args) -> Result<()> {
             let _ = writeln!(t, "\nconditions of the spec:");
             for c in cs {
                 let kind = if c.hard { "hard" } else { "soft" };
-                let earned = c.earned.map_or(String::new(), |e| format!(" earned {e:.3} of {:.3}", c.weight.unwrap_or(0.0)));
-                let _ = writeln!(t, "  {} {kind} t={}{earned}  {}", if c.ok { "ok  " } else { "FAIL" }, c.t, c.name);
+                let earned = c.earned.map_or(String::new(), |e| {
+                    format!(" earned {e:.3} of {:.3}", c.weight.unwrap_or(0.0))
+                });
+                let _ = writeln!(
+                    t,
+                    "  {} {kind} t={}{earned}  {}",
+                    if c.ok { "ok  " } else { "FAIL" },
+                    c.t,
+                    c.name
+                );
             }
         }
         t

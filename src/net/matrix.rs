@@ -305,7 +305,9 @@ impl GenMatrix {
     /// When `T` is not m x m over the same field.
     pub fn mul_right(&self, t: &GenMatrix) -> Result<GenMatrix> {
         if t.field != self.field || t.n_rows != self.n_cols || t.n_cols != self.n_cols {
-            return Err(Error::invalid("mul_right needs an m x m matrix over the same field"));
+            return Err(Error::invalid(
+                "mul_right needs an m x m matrix over the same field",
+            ));
         }
         let mut out = Self::zeros(self.field, self.n_rows, self.n_cols)?;
         for col in 0..self.n_cols {

@@ -127,7 +127,11 @@ pub fn check_conditions(net: &DigitalNet, spec: &Spec) -> Vec<ConditionResult> {
 fn shape_independent(net: &DigitalNet, dims: &[usize], shape: &[usize], k: usize) -> bool {
     let field = net.field();
     let n: usize = shape.iter().sum();
-    if shape.iter().zip(dims).any(|(&d, &j)| d > net.matrix(j).n_rows()) {
+    if shape
+        .iter()
+        .zip(dims)
+        .any(|(&d, &j)| d > net.matrix(j).n_rows())
+    {
         return false;
     }
     if field.is_binary() {
@@ -168,8 +172,17 @@ fn check_one(net: &DigitalNet, c: &Condition) -> ConditionResult {
         if !ok_here {
             tk += 1;
             while tk < k {
-                let probe = Condition { t: tk, from: k, to: k, ..c.clone() };
-                if probe.shapes_at(k).iter().all(|s| shape_independent(net, &c.dims, s, k)) {
+                let probe = Condition {
+                    t: tk,
+                    from: k,
+                    to: k,
+                    ..c.clone()
+                };
+                if probe
+                    .shapes_at(k)
+                    .iter()
+                    .all(|s| shape_independent(net, &c.dims, s, k))
+                {
                     break;
                 }
                 tk += 1;
@@ -178,7 +191,13 @@ fn check_one(net: &DigitalNet, c: &Condition) -> ConditionResult {
         worst_t = worst_t.max(tk);
     }
     let ok = met == total;
-    let earned = c.weight.map(|w| if total == 0 { w } else { w * met as f64 / total as f64 });
+    let earned = c.weight.map(|w| {
+        if total == 0 {
+            w
+        } else {
+            w * met as f64 / total as f64
+        }
+    });
     ConditionResult {
         name: c.name.clone(),
         hard: c.is_hard(),
@@ -223,11 +242,19 @@ fn check_bounds(spec: &Spec) -> Result<()> {
 
 /// Connected components of `dims` where two dimensions meet when a
 /// condition names both (fixed dimensions join nothing).
-fn components(dims: &[usize], conds: &[(usize, Condition)], fixed: &[Option<GenMatrix>]) -> Vec<Vec<usize>> {
+fn components(
+    dims: &[usize],
+    conds: &[(usize, Condition)],
+    fixed: &[Option<GenMatrix>],
+) -> Vec<Vec<usize>> {
     let mut parts: Vec<Vec<usize>> = dims.iter().map(|&d| vec![d]).collect();
     for (_, c) in conds {
         let touched: Vec<usize> = (0..parts.len())
-            .filter(|&p| parts[p].iter().any(|d| c.dims.contains(d) && fixed[*d].is_none()))
+            .filter(|&p| {
+                parts[p]
+                    .iter()
+                    .any(|d| c.dims.contains(d) && fixed[*d].is_none())
+            })
             .collect();
         if touched.len() > 1 {
             let mut merged = Vec::new();
@@ -248,7 +275,9 @@ fn random_triangular(field: Field, m: usize, seed: u64) -> Result<GenMatrix> {
     let mut x = seed ^ 0x9e37_79b9_7f4a_7c15;
     for col in 0..m {
         for row in 0..col {
-            x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            x = x
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             c.set(row, col, field.reduce(x >> 33));
         }
     }
@@ -261,7 +290,11 @@ fn random_triangular(field: Field, m: usize, seed: u64) -> Result<GenMatrix> {
 /// [`Error::Infeasible`] when a theorem or an exhaustive search shows no
 /// solution exists (with the searched structure); [`Error::TimeLimit`] when
 /// the time limit ends the search; [`Error::Input`] for a bad thread count.
-pub fn solve(spec: &Spec, options: &SolveOptions, progress: &(dyn Fn(&SolveProgress) + Sync)) -> Result<Solution> {
+pub fn solve(
+    spec: &Spec,
+    options: &SolveOptions,
+    progress: &(dyn Fn(&SolveProgress) + Sync),
+) -> Result<Solution> {
     let start = Instant::now();
     check_bounds(spec)?;
     let seed = options.seed.unwrap_or(spec.seed);
@@ -276,11 +309,20 @@ pub fn solve(spec: &Spec, options: &SolveOptions, progress: &(dyn Fn(&SolveProgr
     let mut conds: Vec<(usize, Condition)> = spec.conditions.iter().cloned().enumerate().collect();
     for i in 0..conds.len() {
         let c = &conds[i].1;
-        if !(c.is_hard() && c.from == m && c.to == m && c.shapes == ShapeFilter::All && c.dims.len() >= 2) {
+        if !(c.is_hard()
+            && c.from == m
+            && c.to == m
+            && c.shapes == ShapeFilter::All
+            && c.dims.len() >= 2)
+        {
             continue;
         }
         let lonely = c.dims.iter().copied().find(|&d| {
-            fixed[d].is_none() && conds.iter().enumerate().all(|(j, (_, o))| j == i || !o.dims.contains(&d))
+            fixed[d].is_none()
+                && conds
+                    .iter()
+                    .enumerate()
+                    .all(|(j, (_, o))| j == i || !o.dims.contains(&d))
         });
         if let Some(d) = lonely {
             fixed[d] = Some(GenMatrix::reversed_identity(field, m, m)?);
@@ -302,7 +344,12 @@ pub fn solve(spec: &Spec, options: &SolveOptions, progress: &(dyn Fn(&SolveProgr
         r
     }
     for (_, c) in &conds {
-        let free: Vec<usize> = c.dims.iter().copied().filter(|&d| fixed[d].is_none()).collect();
+        let free: Vec<usize> = c
+            .dims
+            .iter()
+            .copied()
+            .filter(|&d| fixed[d].is_none())
+            .collect();
         for w in free.windows(2) {
             let (a, b) = (find(&mut parent, w[0]), find(&mut parent, w[1]));
             parent[a] = b;
@@ -329,26 +376,42 @@ pub fn solve(spec: &Spec, options: &SolveOptions, progress: &(dyn Fn(&SolveProgr
     }
     // The group a condition belongs to, if one.
     let home = |c: &Condition| -> Option<usize> {
-        let mut gs = c.dims.iter().filter(|&&d| fixed[d].is_none()).map(|&d| group_of[d]);
+        let mut gs = c
+            .dims
+            .iter()
+            .filter(|&&d| fixed[d].is_none())
+            .map(|&d| group_of[d]);
         let first = gs.next()?;
         (first != usize::MAX && gs.all(|g| g == first)).then_some(first)
     };
     let n_groups = groups.len();
     let mut matrices: Vec<Option<GenMatrix>> = fixed.clone();
-    let mut stats = SolveStats { groups: n_groups, ..SolveStats::default() };
+    let mut stats = SolveStats {
+        groups: n_groups,
+        ..SolveStats::default()
+    };
     for (g, dims) in groups.iter().enumerate() {
-        let members: Vec<(usize, Condition)> = conds.iter().filter(|(_, c)| home(c) == Some(g)).cloned().collect();
+        let members: Vec<(usize, Condition)> = conds
+            .iter()
+            .filter(|(_, c)| home(c) == Some(g))
+            .cloned()
+            .collect();
         // Symmetry breaking: with triangular matrices and nothing fixed in
         // the group, its busiest dimension may be the identity; the rest
         // may then fall apart into groups that only met in it.
-        let touches_fixed = members.iter().any(|(_, c)| c.dims.iter().any(|&d| fixed[d].is_some()));
+        let touches_fixed = members
+            .iter()
+            .any(|(_, c)| c.dims.iter().any(|&d| fixed[d].is_some()));
         let broke = spec.structure == Structure::UpperTriangular && !touches_fixed;
         let mut gfixed = fixed.clone();
         let parts: Vec<Vec<usize>> = if broke {
             let busiest = *dims
                 .iter()
                 .max_by_key(|&&d| {
-                    let hard = members.iter().filter(|(_, c)| c.is_hard() && c.dims.contains(&d)).count();
+                    let hard = members
+                        .iter()
+                        .filter(|(_, c)| c.is_hard() && c.dims.contains(&d))
+                        .count();
                     (hard, std::cmp::Reverse(d))
                 })
                 .expect("a group has a dimension");
@@ -356,8 +419,16 @@ pub fn solve(spec: &Spec, options: &SolveOptions, progress: &(dyn Fn(&SolveProgr
             gfixed[busiest] = Some(id.clone());
             matrices[busiest] = Some(id);
             let rest: Vec<usize> = dims.iter().copied().filter(|&d| d != busiest).collect();
-            let hard: Vec<(usize, Condition)> = members.iter().filter(|(_, c)| c.is_hard()).cloned().collect();
-            if hard.is_empty() { vec![rest] } else { components(&rest, &hard, &gfixed) }
+            let hard: Vec<(usize, Condition)> = members
+                .iter()
+                .filter(|(_, c)| c.is_hard())
+                .cloned()
+                .collect();
+            if hard.is_empty() {
+                vec![rest]
+            } else {
+                components(&rest, &hard, &gfixed)
+            }
         } else {
             vec![dims.clone()]
         };
@@ -369,15 +440,23 @@ pub fn solve(spec: &Spec, options: &SolveOptions, progress: &(dyn Fn(&SolveProgr
                 .iter()
                 .filter(|(_, c)| {
                     c.dims.iter().any(|d| part.contains(d))
-                        && c.dims.iter().all(|d| part.contains(d) || gfixed[*d].is_some())
+                        && c.dims
+                            .iter()
+                            .all(|d| part.contains(d) || gfixed[*d].is_some())
                 })
                 .cloned()
                 .collect();
             let problem = search::Problem::new(spec, part, &gfixed, &pm)?;
             let limit = options.time_limit.map(|t| start + t);
-            let stream = seed.wrapping_add((g as u64) << 40).wrapping_add((pi as u64) << 20);
+            let stream = seed
+                .wrapping_add((g as u64) << 40)
+                .wrapping_add((pi as u64) << 20);
             let out = search::run(&problem, stream, options.threads, limit, &|p| {
-                progress(&SolveProgress { group: g, n_groups, ..*p })
+                progress(&SolveProgress {
+                    group: g,
+                    n_groups,
+                    ..*p
+                })
             })?;
             stats.restarts += out.restarts;
             stats.backtracks += out.backtracks;
@@ -396,9 +475,13 @@ pub fn solve(spec: &Spec, options: &SolveOptions, progress: &(dyn Fn(&SolveProgr
             }
         }
     }
-    for d in 0..s {
-        if matrices[d].is_none() {
-            matrices[d] = Some(random_triangular(field, m, seed ^ (d as u64).wrapping_mul(0x2545_f491_4f6c_dd1d))?);
+    for (d, slot) in matrices.iter_mut().enumerate() {
+        if slot.is_none() {
+            *slot = Some(random_triangular(
+                field,
+                m,
+                seed ^ (d as u64).wrapping_mul(0x2545_f491_4f6c_dd1d),
+            )?);
         }
     }
     let full = matrices
@@ -413,8 +496,18 @@ pub fn solve(spec: &Spec, options: &SolveOptions, progress: &(dyn Fn(&SolveProgr
             bad.name
         )));
     }
-    stats.soft_score = conditions.iter().filter_map(|c| c.earned).fold(0.0, |a, b| a + b);
-    stats.soft_max = conditions.iter().filter_map(|c| c.weight).fold(0.0, |a, b| a + b);
+    stats.soft_score = conditions
+        .iter()
+        .filter_map(|c| c.earned)
+        .fold(0.0, |a, b| a + b);
+    stats.soft_max = conditions
+        .iter()
+        .filter_map(|c| c.weight)
+        .fold(0.0, |a, b| a + b);
     stats.seconds = start.elapsed().as_secs_f64();
-    Ok(Solution { net, conditions, stats })
+    Ok(Solution {
+        net,
+        conditions,
+        stats,
+    })
 }

@@ -108,7 +108,10 @@ impl Problem {
             fixed: fixed_local,
             n_searched,
             reqs,
-            names: conds.iter().map(|(_, c)| (c.name.clone(), c.line)).collect(),
+            names: conds
+                .iter()
+                .map(|(_, c)| (c.name.clone(), c.line))
+                .collect(),
         })
     }
 
@@ -276,7 +279,13 @@ struct LinForm {
     req: usize,
 }
 
-fn form_of(p: &Problem, req: &Req, y: &[Digit], c: usize, var_index: &[Vec<Option<usize>>]) -> (Vec<(usize, Digit)>, Digit) {
+fn form_of(
+    p: &Problem,
+    req: &Req,
+    y: &[Digit],
+    c: usize,
+    var_index: &[Vec<Option<usize>>],
+) -> (Vec<(usize, Digit)>, Digit) {
     let f = p.field;
     let mut terms: Vec<(usize, Digit)> = Vec::new();
     let mut constant = 0;
@@ -297,7 +306,10 @@ fn form_of(p: &Problem, req: &Req, y: &[Digit], c: usize, var_index: &[Vec<Optio
 }
 
 fn holds(f: Field, form: &LinForm, x: &[Digit]) -> bool {
-    let s = form.terms.iter().fold(form.constant, |acc, &(v, a)| f.mul_add(a, x[v], acc));
+    let s = form
+        .terms
+        .iter()
+        .fold(form.constant, |acc, &(v, a)| f.mul_add(a, x[v], acc));
     s != 0
 }
 
@@ -313,7 +325,13 @@ struct Failure {
     blame: Vec<usize>,
 }
 
-fn candidates(p: &Problem, st: &mut State, c: usize, rng: &mut ChaCha8Rng, limit: usize) -> std::result::Result<Node, Failure> {
+fn candidates(
+    p: &Problem,
+    st: &mut State,
+    c: usize,
+    rng: &mut ChaCha8Rng,
+    limit: usize,
+) -> std::result::Result<Node, Failure> {
     let f = p.field;
     let m = p.m;
     let vars = p.vars(c);
@@ -327,15 +345,29 @@ fn candidates(p: &Problem, st: &mut State, c: usize, rng: &mut ChaCha8Rng, limit
     for (ri, req) in p.reqs[c].iter().enumerate() {
         match status(p, st, req, c) {
             Status::Holds => soft_fixed += req.weight,
-            Status::Dead if req.hard => return Err(Failure { blame: vec![req.cond] }),
+            Status::Dead if req.hard => {
+                return Err(Failure {
+                    blame: vec![req.cond],
+                });
+            }
             Status::Dead => {}
             Status::Form(y) => {
                 let (terms, constant) = form_of(p, req, &y, c, &var_index);
-                let lf = LinForm { terms, constant, req: ri };
+                let lf = LinForm {
+                    terms,
+                    constant,
+                    req: ri,
+                };
                 if lf.terms.is_empty() && lf.constant == 0 && req.hard {
-                    return Err(Failure { blame: vec![req.cond] });
+                    return Err(Failure {
+                        blame: vec![req.cond],
+                    });
                 }
-                if req.hard { hard.push(lf) } else { soft.push(lf) }
+                if req.hard {
+                    hard.push(lf)
+                } else {
+                    soft.push(lf)
+                }
             }
         }
     }
@@ -356,19 +388,27 @@ fn candidates(p: &Problem, st: &mut State, c: usize, rng: &mut ChaCha8Rng, limit
             return Err(Failure { blame });
         };
         let free = sol.free_vars().len();
-        let to_digits = |x: &crate::linalg::Bits| -> Vec<Digit> { (0..n_vars).map(|v| x[v] as Digit).collect() };
+        let to_digits = |x: &crate::linalg::Bits| -> Vec<Digit> {
+            (0..n_vars).map(|v| x[v] as Digit).collect()
+        };
         if free <= EXHAUSTIVE_BITS {
             exhaustive = true;
             let mut codes: Vec<u64> = (0..1u64 << free).collect();
             shuffle(&mut codes, rng);
-            pool.extend(codes.into_iter().map(|code| to_digits(&sol.from_code(code))));
+            pool.extend(
+                codes
+                    .into_iter()
+                    .map(|code| to_digits(&sol.from_code(code))),
+            );
         } else {
             let draws = if soft.is_empty() { TRIES } else { SOFT_DRAWS };
             pool.extend((0..draws).map(|_| to_digits(&sol.sample(rng))));
         }
     } else {
         let b = f.base() as u64;
-        let total = (0..n_vars).try_fold(1u64, |acc, _| acc.checked_mul(b).filter(|&x| x <= EXHAUSTIVE_ASSIGNMENTS));
+        let total = (0..n_vars).try_fold(1u64, |acc, _| {
+            acc.checked_mul(b).filter(|&x| x <= EXHAUSTIVE_ASSIGNMENTS)
+        });
         if let Some(total) = total {
             exhaustive = true;
             let mut codes: Vec<u64> = (0..total).collect();
@@ -422,7 +462,11 @@ fn candidates(p: &Problem, st: &mut State, c: usize, rng: &mut ChaCha8Rng, limit
     let binary = f.is_binary();
     let mut scored: Vec<(f64, f64, Vec<Digit>)> = Vec::with_capacity(pool.len());
     for x in pool {
-        let soft_score: f64 = soft.iter().filter(|lf| holds(f, lf, &x)).map(|lf| p.reqs[c][lf.req].weight).sum();
+        let soft_score: f64 = soft
+            .iter()
+            .filter(|lf| holds(f, lf, &x))
+            .map(|lf| p.reqs[c][lf.req].weight)
+            .sum();
         let col = expand(&x);
         let mut slack = 0.0;
         if c + 1 < m {
@@ -456,14 +500,23 @@ fn candidates(p: &Problem, st: &mut State, c: usize, rng: &mut ChaCha8Rng, limit
     let exhaustive = exhaustive && limit == usize::MAX;
     scored.truncate(limit);
     let cands: Vec<Vec<Digit>> = scored.into_iter().map(|t| t.2).collect();
-    Ok(Node { cands, next: 0, exhaustive })
+    Ok(Node {
+        cands,
+        next: 0,
+        exhaustive,
+    })
 }
 
 /// Random assignment with propagation: variables in random order; when a
 /// form has one unassigned variable left, the value that would zero it is
 /// forbidden. A conflict (every value forbidden) backs up to the previous
 /// variable, within a small step budget.
-fn propagate(f: Field, n_vars: usize, hard: &[LinForm], rng: &mut ChaCha8Rng) -> Option<Vec<Digit>> {
+fn propagate(
+    f: Field,
+    n_vars: usize,
+    hard: &[LinForm],
+    rng: &mut ChaCha8Rng,
+) -> Option<Vec<Digit>> {
     let mut order: Vec<usize> = (0..n_vars).collect();
     shuffle(&mut order, rng);
     let mut pos_of = vec![0usize; n_vars];
@@ -534,7 +587,10 @@ fn shuffle<T>(v: &mut [T], rng: &mut ChaCha8Rng) {
 enum Outcome {
     Found(Vec<Vec<Digit>>),
     /// Every candidate of every column was enumerated: no solution.
-    Proved { column: usize, blame: Vec<usize> },
+    Proved {
+        column: usize,
+        blame: Vec<usize>,
+    },
     Budget,
 }
 
@@ -545,6 +601,7 @@ struct RunStats {
     deepest_blame: (usize, Vec<usize>),
 }
 
+#[allow(clippy::too_many_arguments)] // one restart's whole context, passed once
 fn one_restart(
     p: &Problem,
     rng: &mut ChaCha8Rng,
@@ -577,7 +634,11 @@ fn one_restart(
                 if c >= stats.deepest_blame.0 {
                     stats.deepest_blame = (c, fail.blame.clone());
                 }
-                stack.push(Node { cands: Vec::new(), next: 0, exhaustive: true });
+                stack.push(Node {
+                    cands: Vec::new(),
+                    next: 0,
+                    exhaustive: true,
+                });
             }
         }
         if c + 1 > stats.deepest {
@@ -674,7 +735,8 @@ fn run_batches(
         let batch: Vec<u64> = (first..first + BATCH).collect();
         let results = map_batch(batch, |restart| {
             // The stream of restart i depends on (seed, i) only.
-            let mut rng = ChaCha8Rng::seed_from_u64(seed ^ restart.wrapping_mul(0x9e37_79b9_7f4a_7c15));
+            let mut rng =
+                ChaCha8Rng::seed_from_u64(seed ^ restart.wrapping_mul(0x9e37_79b9_7f4a_7c15));
             let mut stats = RunStats {
                 backtracks: 0,
                 deepest: 0,
@@ -688,16 +750,25 @@ fn run_batches(
             // infeasibility); the others try a few, best first.
             let tries = if restart % 4 == 3 { usize::MAX } else { TRIES };
             let cancelled = || won.load(Ordering::Relaxed) < restart;
-            let out = one_restart(p, &mut rng, tries, budget, deadline, &cancelled, &mut stats, &|col, bt| {
-                progress(&SolveProgress {
-                    group: 0,
-                    n_groups: 1,
-                    restarts: restart + 1,
-                    column: col,
-                    n_cols: p.m,
-                    backtracks: bt,
-                })
-            });
+            let out = one_restart(
+                p,
+                &mut rng,
+                tries,
+                budget,
+                deadline,
+                &cancelled,
+                &mut stats,
+                &|col, bt| {
+                    progress(&SolveProgress {
+                        group: 0,
+                        n_groups: 1,
+                        restarts: restart + 1,
+                        column: col,
+                        n_cols: p.m,
+                        backtracks: bt,
+                    })
+                },
+            );
             if matches!(out, Outcome::Found(_)) {
                 won.fetch_min(restart, Ordering::Relaxed);
             }
@@ -719,7 +790,11 @@ fn run_batches(
                             None => matrix_of(p.field, p.m, entries),
                         })
                         .collect::<Result<Vec<_>>>()?;
-                    return Ok(RunOutput { matrices, restarts: first + i as u64 + 1, backtracks });
+                    return Ok(RunOutput {
+                        matrices,
+                        restarts: first + i as u64 + 1,
+                        backtracks,
+                    });
                 }
                 Outcome::Proved { column, blame } => {
                     let names: Vec<String> = blame.iter().map(|&b| describe(&p.names[b])).collect();
@@ -733,7 +808,11 @@ fn run_batches(
                         column,
                         column,
                         column + 1,
-                        if names.is_empty() { "the conditions".to_string() } else { names.join(" + ") }
+                        if names.is_empty() {
+                            "the conditions".to_string()
+                        } else {
+                            names.join(" + ")
+                        }
                     )));
                 }
                 Outcome::Budget => {}
@@ -741,12 +820,18 @@ fn run_batches(
         }
         first += BATCH;
         if deadline.is_some_and(|d| Instant::now() >= d) {
-            let worst = blame_total.iter().enumerate().max_by_key(|&(_, &b)| b).filter(|&(_, &b)| b > 0);
+            let worst = blame_total
+                .iter()
+                .enumerate()
+                .max_by_key(|&(_, &b)| b)
+                .filter(|&(_, &b)| b > 0);
             let what = match worst {
                 Some((i, b)) => format!("`{}` blocked most ({b} dead ends)", describe(&p.names[i])),
                 None => "no condition blocked".to_string(),
             };
-            return Err(Error::TimeLimit(format!("no solution after {first} restarts; {what}")));
+            return Err(Error::TimeLimit(format!(
+                "no solution after {first} restarts; {what}"
+            )));
         }
     }
 }

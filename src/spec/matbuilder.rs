@@ -13,9 +13,20 @@ use crate::error::{Error, Location, Result};
 use crate::field::Field;
 
 fn number(tok: Option<&str>, what: &str, source: &str, line: usize) -> Result<u64> {
-    let tok = tok.ok_or_else(|| Error::at_line(source, line, format!("expected {what} after it, found the end of the line")))?;
-    tok.parse::<u64>()
-        .map_err(|_| Error::at_line(source, line, format!("expected {what} (a non-negative integer), found `{tok}`")))
+    let tok = tok.ok_or_else(|| {
+        Error::at_line(
+            source,
+            line,
+            format!("expected {what} after it, found the end of the line"),
+        )
+    })?;
+    tok.parse::<u64>().map_err(|_| {
+        Error::at_line(
+            source,
+            line,
+            format!("expected {what} (a non-negative integer), found `{tok}`"),
+        )
+    })
 }
 
 /// Parse a profile into an (unvalidated) spec.
@@ -45,7 +56,12 @@ pub fn parse(text: &str, source: &str) -> Result<Spec> {
             && !content.starts_with("net")
         {
             let key = key.trim();
-            let v = number(Some(value.trim()), &format!("a value for `{key}`"), source, line)?;
+            let v = number(
+                Some(value.trim()),
+                &format!("a value for `{key}`"),
+                source,
+                line,
+            )?;
             match key {
                 "p" | "b" => base = Some(v),
                 "s" => s = Some((v, line)),
@@ -76,7 +92,11 @@ pub fn parse(text: &str, source: &str) -> Result<Spec> {
                 "weak" => {
                     let w = toks.next().unwrap_or("");
                     let w: f64 = w.parse().map_err(|_| {
-                        Error::at_line(source, line, format!("expected a weight after `weak`, found `{w}`"))
+                        Error::at_line(
+                            source,
+                            line,
+                            format!("expected a weight after `weak`, found `{w}`"),
+                        )
                     })?;
                     weight = Some(w);
                 }
@@ -85,13 +105,20 @@ pub fn parse(text: &str, source: &str) -> Result<Spec> {
                         Some(t) if t.starts_with('u') => {
                             let t = toks.next().expect("peeked");
                             let u = t[1..].parse::<usize>().map_err(|_| {
-                                Error::at_line(source, line, format!("expected `uU` with U a whole number, found `{t}`"))
+                                Error::at_line(
+                                    source,
+                                    line,
+                                    format!("expected `uU` with U a whole number, found `{t}`"),
+                                )
                             })?;
                             Some(u)
                         }
                         _ => None,
                     };
-                    break (unbalance.map_or(ShapeFilter::All, ShapeFilter::MaxUnbalance), None);
+                    break (
+                        unbalance.map_or(ShapeFilter::All, ShapeFilter::MaxUnbalance),
+                        None,
+                    );
                 }
                 "stratified" => break (ShapeFilter::Stratified, None),
                 "propA" => break (ShapeFilter::Stratified, Some(1)),

@@ -166,7 +166,10 @@ impl Spec {
             if let Some(w) = c.weight
                 && !(w.is_finite() && w > 0.0)
             {
-                return Err(at(format!("`{}`: weight {w} must be a positive number", c.name)));
+                return Err(at(format!(
+                    "`{}`: weight {w} must be a positive number",
+                    c.name
+                )));
             }
         }
         Ok(())
@@ -191,7 +194,10 @@ pub fn looks_like_matbuilder(text: &str) -> bool {
         let l = l.split('#').next().unwrap_or("");
         let w = l.split_whitespace().next().unwrap_or("");
         !l.contains('=')
-            && matches!(w, "net" | "stratified" | "propA" | "propAprime" | "propA'" | "from" | "to" | "weak")
+            && matches!(
+                w,
+                "net" | "stratified" | "propA" | "propAprime" | "propA'" | "from" | "to" | "weak"
+            )
     })
 }
 

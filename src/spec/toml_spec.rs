@@ -137,7 +137,9 @@ pub fn parse(text: &str, source: &str) -> Result<Spec> {
             e.message().trim().to_string(),
         )
     })?;
-    let at = |span: std::ops::Range<usize>, msg: String| Error::at_line(source, line_col(text, span.start).0, msg);
+    let at = |span: std::ops::Range<usize>, msg: String| {
+        Error::at_line(source, line_col(text, span.start).0, msg)
+    };
     let field = Field::new(raw.base).map_err(|e| e.in_source(source))?;
     let m = *raw.m.get_ref() as usize;
     crate::net::check_size(field, m, m).map_err(|e| match e {
@@ -149,7 +151,10 @@ pub fn parse(text: &str, source: &str) -> Result<Spec> {
         Some(r) => {
             let rows = *r.get_ref() as usize;
             if rows < m {
-                return Err(at(r.span(), format!("rows = {rows} is below m = {m}: expected at least m")));
+                return Err(at(
+                    r.span(),
+                    format!("rows = {rows} is below m = {m}: expected at least m"),
+                ));
             }
             crate::net::check_size(field, rows, m).map_err(|e| match e {
                 Error::Input(ie) => at(r.span(), ie.message),
@@ -163,11 +168,17 @@ pub fn parse(text: &str, source: &str) -> Result<Spec> {
         RawDims::Names(v) => v.clone(),
     };
     if dim_names.is_empty() {
-        return Err(at(raw.dims.span(), "`dims` is empty: expected names or a count >= 1".into()));
+        return Err(at(
+            raw.dims.span(),
+            "`dims` is empty: expected names or a count >= 1".into(),
+        ));
     }
     for (i, n) in dim_names.iter().enumerate() {
         if dim_names[..i].contains(n) {
-            return Err(at(raw.dims.span(), format!("dimension name `{n}` appears twice")));
+            return Err(at(
+                raw.dims.span(),
+                format!("dimension name `{n}` appears twice"),
+            ));
         }
     }
     let resolve = |r: &RawDimRef, span: std::ops::Range<usize>| -> Result<usize> {
@@ -175,7 +186,11 @@ pub fn parse(text: &str, source: &str) -> Result<Spec> {
             RawDimRef::Index(i) if (*i as usize) < dim_names.len() => Ok(*i as usize),
             RawDimRef::Index(i) => Err(at(
                 span,
-                format!("dimension {i} does not exist: the spec has {} (0 to {})", dim_names.len(), dim_names.len() - 1),
+                format!(
+                    "dimension {i} does not exist: the spec has {} (0 to {})",
+                    dim_names.len(),
+                    dim_names.len() - 1
+                ),
             )),
             RawDimRef::Name(n) => dim_names
                 .iter()
@@ -184,7 +199,10 @@ pub fn parse(text: &str, source: &str) -> Result<Spec> {
                 .ok_or_else(|| {
                     at(
                         span,
-                        format!("unknown dimension `{n}`: expected one of {}", dim_names.join(", ")),
+                        format!(
+                            "unknown dimension `{n}`: expected one of {}",
+                            dim_names.join(", ")
+                        ),
                     )
                 }),
         }
@@ -197,7 +215,9 @@ pub fn parse(text: &str, source: &str) -> Result<Spec> {
             other => {
                 return Err(at(
                     s.span(),
-                    format!("unknown structure `{other}`: expected \"upper-triangular\" or \"full\""),
+                    format!(
+                        "unknown structure `{other}`: expected \"upper-triangular\" or \"full\""
+                    ),
                 ));
             }
         },
@@ -210,15 +230,22 @@ pub fn parse(text: &str, source: &str) -> Result<Spec> {
         let listed: Vec<usize> = match &n.dims {
             RawSelection::Keyword(k) => match k.as_str() {
                 "all" => (0..dim_names.len()).collect(),
-                "all-pairs" | "consecutive" | "all-triples" if n.group.is_none() => (0..dim_names.len()).collect(),
+                "all-pairs" | "consecutive" | "all-triples" if n.group.is_none() => {
+                    (0..dim_names.len()).collect()
+                }
                 other => {
                     return Err(at(
                         span,
-                        format!("`dims = \"{other}\"`: expected a list of dimensions, \"all\", \"all-pairs\", \"all-triples\" or \"consecutive\""),
+                        format!(
+                            "`dims = \"{other}\"`: expected a list of dimensions, \"all\", \"all-pairs\", \"all-triples\" or \"consecutive\""
+                        ),
                     ));
                 }
             },
-            RawSelection::List(v) => v.iter().map(|r| resolve(r, span.clone())).collect::<Result<_>>()?,
+            RawSelection::List(v) => v
+                .iter()
+                .map(|r| resolve(r, span.clone()))
+                .collect::<Result<_>>()?,
         };
         let group = match (&n.dims, &n.group) {
             (_, Some(g)) => Some(g.as_str()),
@@ -238,12 +265,18 @@ pub fn parse(text: &str, source: &str) -> Result<Spec> {
             Some(other) => {
                 return Err(at(
                     span,
-                    format!("unknown group `{other}`: expected \"all-pairs\", \"all-triples\" or \"consecutive\""),
+                    format!(
+                        "unknown group `{other}`: expected \"all-pairs\", \"all-triples\" or \"consecutive\""
+                    ),
                 ));
             }
         };
         if sets.is_empty() || sets.iter().any(|s| s.is_empty()) {
-            return Err(at(span, "the condition names no projection (an empty `dims` or too few for the group)".into()));
+            return Err(at(
+                span,
+                "the condition names no projection (an empty `dims` or too few for the group)"
+                    .into(),
+            ));
         }
         let shapes = match &n.shapes {
             None => ShapeFilter::All,
@@ -252,7 +285,9 @@ pub fn parse(text: &str, source: &str) -> Result<Spec> {
             Some(RawShapes::Name(s)) => {
                 return Err(at(
                     span,
-                    format!("unknown shapes `{s}`: expected \"all\", \"stratified\" or {{ max_unbalance = U }}"),
+                    format!(
+                        "unknown shapes `{s}`: expected \"all\", \"stratified\" or {{ max_unbalance = U }}"
+                    ),
                 ));
             }
             Some(RawShapes::Unbalance(u)) => ShapeFilter::MaxUnbalance(u.max_unbalance as usize),
@@ -260,11 +295,22 @@ pub fn parse(text: &str, source: &str) -> Result<Spec> {
         for set in sets {
             let mut dims = set.clone();
             dims.sort_unstable();
-            let label = dims.iter().map(|&d| dim_names[d].clone()).collect::<Vec<_>>().join(" ");
+            let label = dims
+                .iter()
+                .map(|&d| dim_names[d].clone())
+                .collect::<Vec<_>>()
+                .join(" ");
             let name = match &n.name {
                 Some(x) if group.is_none() => x.clone(),
                 Some(x) => format!("{x} [{label}]"),
-                None => format!("{} {label}", if n.weight.is_some() { "weak net" } else { "net" }),
+                None => format!(
+                    "{} {label}",
+                    if n.weight.is_some() {
+                        "weak net"
+                    } else {
+                        "net"
+                    }
+                ),
             };
             conditions.push(Condition {
                 name,
@@ -284,18 +330,26 @@ pub fn parse(text: &str, source: &str) -> Result<Spec> {
         let f = spanned.get_ref();
         let dim = resolve(&f.dim, span.clone())?;
         if fixed.iter().any(|(d, _)| *d == dim) {
-            return Err(at(span, format!("dimension `{}` is fixed twice", dim_names[dim])));
+            return Err(at(
+                span,
+                format!("dimension `{}` is fixed twice", dim_names[dim]),
+            ));
         }
         let matrix = match &f.matrix {
             RawMatrix::Name(n) if n == "identity" => GenMatrix::identity(field, m, m)?,
-            RawMatrix::Name(n) if n == "reversed-identity" => GenMatrix::reversed_identity(field, m, m)?,
+            RawMatrix::Name(n) if n == "reversed-identity" => {
+                GenMatrix::reversed_identity(field, m, m)?
+            }
             RawMatrix::Name(n) if n.starts_with("sobol:") => {
                 if !field.is_binary() {
                     return Err(at(span, "`sobol:N` matrices are base 2".into()));
                 }
-                let j: usize = n[6..]
-                    .parse()
-                    .map_err(|_| at(span.clone(), format!("`{n}`: expected sobol:N with N a dimension index")))?;
+                let j: usize = n[6..].parse().map_err(|_| {
+                    at(
+                        span.clone(),
+                        format!("`{n}`: expected sobol:N with N a dimension index"),
+                    )
+                })?;
                 JoeKuoTable::embedded()
                     .matrix(j, m, m)
                     .map_err(|e| at(span.clone(), e.to_string()))?
@@ -303,17 +357,28 @@ pub fn parse(text: &str, source: &str) -> Result<Spec> {
             RawMatrix::Name(n) => {
                 return Err(at(
                     span,
-                    format!("unknown matrix `{n}`: expected \"identity\", \"reversed-identity\", \"sobol:N\" or {{ file = \"...\" }}"),
+                    format!(
+                        "unknown matrix `{n}`: expected \"identity\", \"reversed-identity\", \"sobol:N\" or {{ file = \"...\" }}"
+                    ),
                 ));
             }
             RawMatrix::File(RawFile { file }) => {
-                let path = std::path::Path::new(source).parent().unwrap_or(std::path::Path::new(".")).join(file);
-                let text = std::fs::read_to_string(&path)
-                    .map_err(|e| at(span.clone(), format!("cannot read matrix file {}: {e}", path.display())))?;
+                let path = std::path::Path::new(source)
+                    .parent()
+                    .unwrap_or(std::path::Path::new("."))
+                    .join(file);
+                let text = std::fs::read_to_string(&path).map_err(|e| {
+                    at(
+                        span.clone(),
+                        format!("cannot read matrix file {}: {e}", path.display()),
+                    )
+                })?;
                 let name = path.display().to_string();
                 let net = match formats::read_str(&text, &name, None, ReadOptions::default())? {
                     Loaded::Net(n) => n,
-                    Loaded::Sobol { table, .. } => crate::net::DigitalNet::sobol(&table, &[0], m, m)?,
+                    Loaded::Sobol { table, .. } => {
+                        crate::net::DigitalNet::sobol(&table, &[0], m, m)?
+                    }
                 };
                 if net.base() != field.base() || net.n_cols() < m {
                     return Err(at(

@@ -1,0 +1,450 @@
+//! `genmat solve`: bundled specs solve and verify, results are checked by
+//! oracles that share no code with the solver, impossible requests are
+//! named as impossible, bad specs are exit 2 with a line.
+
+mod util;
+
+use std::path::Path;
+
+use genmat::solve::{SolveOptions, check_conditions, solve};
+use genmat::spec::{ShapeFilter, parse_spec};
+use genmat::verify::brute;
+use genmat::{DigitalNet, Error};
+use util::*;
+
+fn spec_path(rel: &str) -> String {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("constraints")
+        .join(rel)
+        .to_str()
+        .unwrap()
+        .to_string()
+}
+
+fn solve_file(rel: &str) -> Result<genmat::solve::Solution, Error> {
+    let path = spec_path(rel);
+    let spec = parse_spec(&std::fs::read_to_string(&path).unwrap(), &path)?;
+    solve(&spec, &SolveOptions::default(), &|_| {})
+}
+
+/// Hard `net` conditions with all shapes, checked by counting points per
+/// elementary interval at every prefix size (small nets only).
+fn brute_check(net: &DigitalNet, spec: &genmat::spec::Spec) {
+    for c in spec
+        .conditions
+        .iter()
+        .filter(|c| c.is_hard() && c.shapes == ShapeFilter::All)
+    {
+        for k in c.from..=c.to {
+            let pre = net.with_cols(k).unwrap();
+            if pre.n_points() > 1 << 16 {
+                continue;
+            }
+            let t = brute::t_value(&pre, &c.dims).unwrap();
+            assert!(t <= c.t, "{}: t = {t} at k = {k}", c.name);
+        }
+    }
+}
+
+#[test]
+fn every_bundled_spec_solves_and_verifies() {
+    let mut files: Vec<String> = vec![
+        "default.toml".into(),
+        "pathtracer.toml".into(),
+        "base3_texture.toml".into(),
+    ];
+    for entry in std::fs::read_dir(spec_path("matbuilder")).unwrap() {
+        let name = entry.unwrap().file_name().to_string_lossy().into_owned();
+        if (name.ends_with(".txt") || name.ends_with(".toml"))
+            && !name.starts_with("optimal_control")
+        {
+            files.push(format!("matbuilder/{name}"));
+        }
+    }
+    assert_eq!(files.len(), 3 + 24);
+    for f in &files {
+        let sol = solve_file(f).unwrap_or_else(|e| panic!("{f}: {e}"));
+        let path = spec_path(f);
+        let spec = parse_spec(&std::fs::read_to_string(&path).unwrap(), &path).unwrap();
+        let again = check_conditions(&sol.net, &spec);
+        assert!(again.iter().filter(|c| c.hard).all(|c| c.ok), "{f}");
+        assert_eq!(again, sol.conditions, "{f}");
+        if sol.stats.soft_max > 0.0 {
+            assert!(
+                sol.stats.soft_score > 0.0,
+                "{f}: soft conditions earned nothing"
+            );
+        }
+        brute_check(&sol.net, &spec);
+    }
+}
+
+#[test]
+fn twins_say_what_their_profiles_say() {
+    for entry in std::fs::read_dir(spec_path("matbuilder")).unwrap() {
+        let name = entry.unwrap().file_name().to_string_lossy().into_owned();
+        let Some(stem) = name.strip_suffix(".txt") else {
+            continue;
+        };
+        let read = |ext: &str| {
+            let p = spec_path(&format!("matbuilder/{stem}.{ext}"));
+            parse_spec(&std::fs::read_to_string(&p).unwrap(), &p).unwrap()
+        };
+        let (a, b) = (read("txt"), read("toml"));
+        assert_eq!(
+            (a.field, a.m, a.n_dims()),
+            (b.field, b.m, b.n_dims()),
+            "{stem}"
+        );
+        assert_eq!(a.conditions.len(), b.conditions.len(), "{stem}");
+        for (x, y) in a.conditions.iter().zip(&b.conditions) {
+            assert_eq!(
+                (&x.name, &x.dims, x.t, x.from, x.to, x.shapes, x.weight),
+                (&y.name, &y.dims, y.t, y.from, y.to, y.shapes, y.weight),
+                "{stem}"
+            );
+        }
+    }
+}
+
+#[test]
+fn the_shipped_profiles_match_matbuilder_s_own_files() {
+    for entry in std::fs::read_dir(reference("matbuilder-profiles")).unwrap() {
+        let e = entry.unwrap();
+        let ours = std::fs::read(spec_path(&format!(
+            "matbuilder/{}",
+            e.file_name().to_string_lossy()
+        )))
+        .unwrap();
+        assert_eq!(
+            ours,
+            std::fs::read(e.path()).unwrap(),
+            "{:?}",
+            e.file_name()
+        );
+    }
+}
+
+#[test]
+fn random_small_specs_are_checked_by_the_counting_oracle() {
+    let mut x = 0x1234_5678_9abc_def1u64;
+    let mut next = |n: u64| {
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        x % n
+    };
+    for case in 0..24 {
+        let (base, m) = [(2u64, 10u64), (3, 6), (5, 4)][case % 3];
+        let s = 2 + next(4) as usize;
+        let mut text = format!("base = {base}\nm = {m}\ndims = {s}\nseed = {case}\n");
+        for _ in 0..1 + next(3) {
+            let q = 2 + next(2.min(s as u64 - 1)) as usize;
+            let mut dims: Vec<usize> = (0..s).collect();
+            for i in (1..dims.len()).rev() {
+                dims.swap(i, next(i as u64 + 1) as usize);
+            }
+            dims.truncate(q);
+            // t = 0 pairs; triples get t = 1 in base 2 (a (0,3) triple needs b >= 3).
+            let t = if q == 3 && base == 2 { 1 } else { 0 };
+            text += &format!(
+                "[[net]]\ndims = {dims:?}\nt = {t}\nfrom = {}\n",
+                1 + next(2)
+            );
+        }
+        let spec = parse_spec(&text, "random").unwrap();
+        let sol = solve(
+            &spec,
+            &SolveOptions {
+                time_limit: Some(std::time::Duration::from_secs(20)),
+                ..Default::default()
+            },
+            &|_| {},
+        )
+        .unwrap_or_else(|e| panic!("{text}\n{e}"));
+        brute_check(&sol.net, &spec);
+    }
+}
+
+#[test]
+fn a_final_size_net_with_b_plus_one_dimensions_solves_by_propagation() {
+    // (0, 10, 3)-net in base 2 at the final size only: s = b + 1.
+    let text = "base = 2\nm = 10\ndims = 3\n[[net]]\ndims = [0, 1, 2]\nfrom = 10\n";
+    let spec = parse_spec(text, "hammersley").unwrap();
+    let sol = solve(&spec, &SolveOptions::default(), &|_| {}).unwrap();
+    assert_eq!(brute::t_value(&sol.net, &[0, 1, 2]).unwrap(), 0);
+}
+
+#[test]
+fn fixed_dimensions_are_kept() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("f.toml");
+    std::fs::write(
+        &p,
+        "base = 2\nm = 12\ndims = [\"a\", \"b\", \"c\"]\n[[fixed]]\ndim = \"a\"\nmatrix = \"sobol:1\"\n\
+         [[fixed]]\ndim = \"c\"\nmatrix = \"identity\"\n[[net]]\ndims = [\"a\", \"b\"]\n[[net]]\ndims = [\"a\", \"c\"]\n",
+    )
+    .unwrap();
+    let spec = parse_spec(&std::fs::read_to_string(&p).unwrap(), p.to_str().unwrap()).unwrap();
+    let sol = solve(&spec, &SolveOptions::default(), &|_| {}).unwrap();
+    assert!(sol.conditions.iter().all(|c| c.ok));
+    let sobol = genmat::JoeKuoTable::embedded().matrix(1, 12, 12).unwrap();
+    assert_eq!(sol.net.matrix(0), &sobol);
+    assert_eq!(
+        sol.net.matrix(2),
+        &genmat::GenMatrix::identity(genmat::Field::BINARY, 12, 12).unwrap()
+    );
+    brute_check(&sol.net, &spec);
+    // b in a (0,2) pair with both Pascal (sobol:1) and the identity: its
+    // first row (1, x) must differ from (1, 1) and (1, 0) — impossible, and
+    // the exhaustive search says so.
+    let text = std::fs::read_to_string(&p)
+        .unwrap()
+        .replace("dims = [\"a\", \"c\"]", "dims = [\"b\", \"c\"]");
+    let spec = parse_spec(&text, "pigeon").unwrap();
+    match solve(&spec, &SolveOptions::default(), &|_| {}) {
+        Err(Error::Infeasible(msg)) => assert!(msg.contains("column 1"), "{msg}"),
+        other => panic!("expected a proof, got {:?}", other.map(|s| s.stats)),
+    }
+}
+
+#[test]
+fn impossible_requests_are_exit_3_naming_the_reason() {
+    let dir = tempfile::tempdir().unwrap();
+    let cases: Vec<(String, &str)> = vec![
+        (
+            spec_path("matbuilder/optimal_control.txt"),
+            "from 3 to 5 stratified 0 1 2 3",
+        ),
+        (spec_path("matbuilder/optimal_control.toml"), "column 2"),
+        (
+            "base = 2\nm = 8\ndims = 3\n[[net]]\ndims = [0, 1, 2]\n".into(),
+            "pigeonhole",
+        ),
+        (
+            "base = 3\nm = 6\ndims = 5\n[[net]]\ndims = \"all\"\nfrom = 6\n".into(),
+            "needs s <= b + 1",
+        ),
+    ];
+    for (i, (spec, words)) in cases.iter().enumerate() {
+        let path = if spec.contains('\n') {
+            let p = dir.path().join(format!("s{i}.toml"));
+            std::fs::write(&p, spec).unwrap();
+            p.to_str().unwrap().to_string()
+        } else {
+            spec.clone()
+        };
+        let out_path = dir.path().join("out.json");
+        let start = std::time::Instant::now();
+        let out = genmat(&["solve", &path, "-o", out_path.to_str().unwrap(), "--quiet"]);
+        assert_eq!(out.status.code(), Some(3), "{path}: {}", stderr(&out));
+        assert!(stderr(&out).contains(words), "{path}: {}", stderr(&out));
+        assert!(start.elapsed().as_secs() < 10, "{path}: slow proof");
+        assert!(!out_path.exists());
+    }
+}
+
+#[test]
+fn a_time_limit_is_exit_4_naming_what_blocked() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("hard.toml");
+    // A t = 1 triple in base 2 with no (0,2) pair to guide it, at m = 24.
+    std::fs::write(
+        &p,
+        "base = 2\nm = 24\ndims = 3\n[[net]]\ndims = [0, 1, 2]\nt = 1\n",
+    )
+    .unwrap();
+    let out_path = dir.path().join("out.json");
+    let out = genmat(&[
+        "solve",
+        p.to_str().unwrap(),
+        "--time-limit",
+        "1",
+        "-o",
+        out_path.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert_eq!(out.status.code(), Some(4), "{}", stderr(&out));
+    assert!(stderr(&out).contains("blocked most"), "{}", stderr(&out));
+    assert!(!out_path.exists());
+}
+
+#[test]
+fn malformed_specs_are_exit_2_with_a_line() {
+    let cases = [
+        (
+            "base = 2\nm = 8\ndims = 2\ncolour = 3\n",
+            4,
+            "unknown field",
+        ),
+        (
+            "base = 2\nm = 8\ndims = [\"x\", \"y\"]\n[[net]]\ndims = [\"x\", \"z\"]\n",
+            4,
+            "unknown dimension `z`",
+        ),
+        (
+            "base = 2\nm = 8\ndims = 2\n[[net]]\ndims = [0, 1]\nt = 8\n",
+            4,
+            "t = 8 is not below",
+        ),
+        (
+            "base = 2\nm = 8\ndims = 2\n[[net]]\ndims = [0, 1]\nfrom = 5\nto = 3\n",
+            4,
+            "from = 5 and to = 3",
+        ),
+        (
+            "base = 2\nm = 8\ndims = 2\n[[net]]\ndims = [0, 1]\nshapes = \"round\"\n",
+            4,
+            "unknown shapes",
+        ),
+        (
+            "base = 2\nm = 8\ndims = 2\n[[net]]\ndims = []\n",
+            4,
+            "names no",
+        ),
+        ("base = 4\nm = 8\ndims = 2\n", 0, "not a prime"),
+        ("base = 2\nm = 80\ndims = 2\n", 2, "out of range"),
+        (
+            "p=3\ns=4\nm=6\nnet 0 1\nstrat 1 2\n",
+            5,
+            "unknown keyword `strat`",
+        ),
+        (
+            "p=3\ns=4\nm=6\nnet 0 1\nnet 2 7\n",
+            5,
+            "dimension 7 does not exist",
+        ),
+        ("p=3\ns=4\nm= 6\nfrom 9 net 0 1\n", 4, "to <= m"),
+        ("p=3\ns=4\nm=6\nweak x net 0 1\n", 4, "weight"),
+    ];
+    let dir = tempfile::tempdir().unwrap();
+    for (i, (text, line, words)) in cases.iter().enumerate() {
+        let p = dir.path().join(format!("bad{i}.toml"));
+        std::fs::write(&p, text).unwrap();
+        let out_path = dir.path().join("out.json");
+        let out = genmat(&[
+            "solve",
+            p.to_str().unwrap(),
+            "-o",
+            out_path.to_str().unwrap(),
+        ]);
+        let err = stderr(&out);
+        assert_eq!(out.status.code(), Some(2), "case {i}: {err}");
+        assert!(err.contains(&format!("bad{i}.toml")), "case {i}: {err}");
+        if *line > 0 {
+            assert!(err.contains(&format!("line {line}")), "case {i}: {err}");
+        }
+        assert!(err.contains(words), "case {i}: {err}");
+        assert!(!err.contains("panicked"), "case {i}: {err}");
+        assert!(!out_path.exists());
+    }
+}
+
+#[test]
+fn the_same_seed_gives_the_same_matrices_on_any_thread_count() {
+    let dir = tempfile::tempdir().unwrap();
+    for spec in [
+        "matbuilder/cascaded.txt",
+        "pathtracer.toml",
+        "matbuilder/rendering.txt",
+    ] {
+        let mut outs = Vec::new();
+        for threads in ["1", "2", "3"] {
+            let p = dir.path().join(format!("o{threads}.json"));
+            let out = genmat(&[
+                "solve",
+                &spec_path(spec),
+                "--threads",
+                threads,
+                "-o",
+                p.to_str().unwrap(),
+                "--quiet",
+            ]);
+            assert!(out.status.success(), "{spec}: {}", stderr(&out));
+            outs.push(std::fs::read_to_string(&p).unwrap());
+        }
+        assert_eq!(outs[0], outs[1], "{spec}");
+        assert_eq!(outs[0], outs[2], "{spec}");
+        // Another seed gives other matrices.
+        let p = dir.path().join("other.json");
+        let out = genmat(&[
+            "solve",
+            &spec_path(spec),
+            "--seed",
+            "99",
+            "-o",
+            p.to_str().unwrap(),
+            "--quiet",
+        ]);
+        assert!(out.status.success());
+        assert_ne!(std::fs::read_to_string(&p).unwrap(), outs[0], "{spec}");
+    }
+}
+
+#[test]
+fn solve_output_verifies_with_the_spec_and_reports() {
+    let dir = tempfile::tempdir().unwrap();
+    let out_path = dir.path().join("m.json");
+    let report = dir.path().join("r.json");
+    let spec = spec_path("matbuilder/rendering_u.txt");
+    let out = genmat(&[
+        "solve",
+        &spec,
+        "-o",
+        out_path.to_str().unwrap(),
+        "--report-json",
+        report.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
+    for key in [
+        "seconds",
+        "restarts",
+        "backtracks",
+        "soft_score",
+        "soft_max",
+        "conditions",
+    ] {
+        assert!(r.get(key).is_some(), "report lacks {key}");
+    }
+    let m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out_path).unwrap()).unwrap();
+    assert_eq!(
+        (m["base"].as_u64(), m["m"].as_u64(), m["s"].as_u64()),
+        (Some(3), Some(8), Some(8))
+    );
+    assert!(m["spec_hash"].is_string() && m["seed"].is_u64());
+    let v = genmat(&[
+        "verify",
+        out_path.to_str().unwrap(),
+        "--spec",
+        &spec,
+        "--json",
+    ]);
+    assert!(v.status.success(), "{}", stderr(&v));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&v)).unwrap();
+    let cs = v["constraints"].as_array().unwrap();
+    assert_eq!(cs.len(), 14);
+    assert!(
+        cs.iter()
+            .filter(|c| c["hard"] == true)
+            .all(|c| c["ok"] == true && c["t"] == 0)
+    );
+    let soft: Vec<_> = cs.iter().filter(|c| c["hard"] == false).collect();
+    assert!(
+        soft.iter()
+            .all(|c| c["weight"].is_number() && c["earned"].is_number())
+    );
+    assert_eq!(r["conditions"].as_array().unwrap().len(), 14);
+}
+
+#[test]
+fn solve_with_no_argument_solves_the_bundled_default() {
+    let out = genmat(&["solve", "--quiet"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let m: serde_json::Value = serde_json::from_str(&stdout(&out)).unwrap();
+    assert_eq!(m["s"], 9);
+    assert_eq!(m["rows"], 32);
+}
