@@ -37,7 +37,9 @@ fn profiles(c: &mut Criterion) {
             ),
             Err(e) => eprintln!("{name}: {e}"),
         }
-        g.bench_function(name.trim_end_matches(".txt"), |b| b.iter(|| black_box(solve(&spec, &opts, &|_| {}).is_ok())));
+        g.bench_function(name.trim_end_matches(".txt"), |b| {
+            b.iter(|| black_box(solve(&spec, &opts, &|_| {}).is_ok()))
+        });
     }
     g.finish();
 }

@@ -48,6 +48,7 @@ pub mod field;
 pub mod formats;
 pub mod linalg;
 pub mod net;
+mod par;
 pub mod points;
 pub mod solve;
 pub mod spec;

@@ -6,7 +6,7 @@ mod util;
 use genmat::formats::{
     self, Format, JsonMetadata, Loaded, ReadOptions, detect, read_str, write_net,
 };
-use genmat::{DigitalNet, Field, GenMatrix, JoeKuoTable};
+use genmat::{DigitalNet, Field, JoeKuoTable};
 use proptest::prelude::*;
 use util::*;
 
@@ -23,28 +23,6 @@ fn read(text: &str) -> DigitalNet {
     }
 }
 
-fn random_net(base: u64, s: usize, m: usize, r: usize, seed: u64) -> DigitalNet {
-    let f = Field::new(base).unwrap();
-    let mut x = seed | 1;
-    let mut next = || {
-        x ^= x << 13;
-        x ^= x >> 7;
-        x ^= x << 17;
-        x
-    };
-    DigitalNet::new(
-        (0..s)
-            .map(|_| {
-                let rows: Vec<Vec<u32>> = (0..r)
-                    .map(|_| (0..m).map(|_| (next() % base) as u32).collect())
-                    .collect();
-                GenMatrix::from_rows(f, &rows).unwrap()
-            })
-            .collect(),
-    )
-    .unwrap()
-}
-
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(64))]
     #[test]
@@ -54,7 +32,7 @@ proptest! {
     ) {
         let f = Field::new(base).unwrap();
         let r = r.min(f.max_digits());
-        let net = random_net(base, s, m, r, seed);
+        let net = random_net(base, s, m, r, seed, false);
         for fmt in [Format::Json, Format::Dnet, Format::MatBuilder] {
             let text = write(&net, fmt);
             prop_assert_eq!(detect(&text), fmt);

@@ -1,42 +1,11 @@
 //! The rank t-value agrees with the counting oracle, and with known facts.
 
+mod util;
+
 use genmat::verify::{VerifyOptions, brute, t_value, verify};
 use genmat::{DigitalNet, Field, GenMatrix, JoeKuoTable};
 use proptest::prelude::*;
-
-fn random_net(base: u64, s: usize, m: usize, r: usize, seed: u64, sparse: bool) -> DigitalNet {
-    let f = Field::new(base).unwrap();
-    let mut x = seed | 1;
-    let mut next = move || {
-        x ^= x << 13;
-        x ^= x >> 7;
-        x ^= x << 17;
-        x
-    };
-    DigitalNet::new(
-        (0..s)
-            .map(|_| {
-                let rows: Vec<Vec<u32>> = (0..r)
-                    .map(|_| {
-                        (0..m)
-                            .map(|_| {
-                                // Sparse matrices have more dependencies: a
-                                // wider spread of t-values.
-                                if sparse && next() % 3 != 0 {
-                                    0
-                                } else {
-                                    (next() % base) as u32
-                                }
-                            })
-                            .collect()
-                    })
-                    .collect();
-                GenMatrix::from_rows(f, &rows).unwrap()
-            })
-            .collect(),
-    )
-    .unwrap()
-}
+use util::random_net;
 
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(120))]

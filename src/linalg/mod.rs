@@ -112,9 +112,21 @@ pub fn rank2(rows: &[u64]) -> usize {
 /// # Panics
 /// With more than 64 rows.
 pub fn left_null_vector2(rows: &[u64]) -> Option<u64> {
-    assert!(rows.len() <= 64, "left_null_vector2 takes at most 64 rows");
+    left_null_vectors2(rows, 1).first().copied()
+}
+
+/// Up to `max` independent combinations of the rows that sum to zero (masks
+/// over the rows), found in row order; fewer when the left null space is
+/// smaller. With `max = 2`, one result means the rank is exactly
+/// `rows.len() - 1`.
+///
+/// # Panics
+/// With more than 64 rows.
+pub fn left_null_vectors2(rows: &[u64], max: usize) -> Vec<u64> {
+    assert!(rows.len() <= 64, "left_null_vectors2 takes at most 64 rows");
     // slot[p] = (row, combination) with pivot p.
     let mut slot: [(u64, u64); 64] = [(0, 0); 64];
+    let mut found = Vec::new();
     for (i, &row) in rows.iter().enumerate() {
         let (mut r, mut comb) = (row, 1u64 << i);
         while r != 0 {
@@ -127,11 +139,15 @@ pub fn left_null_vector2(rows: &[u64]) -> Option<u64> {
             comb ^= c;
         }
         if r == 0 {
-            return Some(comb);
+            found.push(comb);
+            if found.len() >= max {
+                break;
+            }
+        } else {
+            slot[r.trailing_zeros() as usize] = (r, comb);
         }
-        slot[r.trailing_zeros() as usize] = (r, comb);
     }
-    None
+    found
 }
 
 /// An echelon basis of digit rows of a fixed length over GF(b), with push

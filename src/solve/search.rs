@@ -193,31 +193,16 @@ fn status(p: &Problem, st: &State, req: &Req, c: usize) -> Status {
     let n = req.rows.len();
     if p.field.is_binary() {
         let mask = crate::field::bits::low_bits(c);
-        let mut slot: [(u64, u64); 64] = [(0, 0); 64];
-        let mut found: Option<u64> = None;
-        for (q, &(j, i)) in req.rows.iter().enumerate() {
-            let (mut r, mut comb) = (st.rowmask[j][i] & mask, 1u64 << q);
-            while r != 0 {
-                let piv = r.trailing_zeros() as usize;
-                let (s, sc) = slot[piv];
-                if s == 0 {
-                    break;
-                }
-                r ^= s;
-                comb ^= sc;
-            }
-            if r == 0 {
-                if found.is_some() {
-                    return Status::Dead;
-                }
-                found = Some(comb);
-            } else {
-                slot[r.trailing_zeros() as usize] = (r, comb);
-            }
-        }
-        match found {
-            None => Status::Holds,
-            Some(y) => Status::Form((0..n).map(|q| ((y >> q) & 1) as Digit).collect()),
+        let rows: Vec<u64> = req
+            .rows
+            .iter()
+            .map(|&(j, i)| st.rowmask[j][i] & mask)
+            .collect();
+        let null = crate::linalg::left_null_vectors2(&rows, 2);
+        match null.as_slice() {
+            [] => Status::Holds,
+            [y] => Status::Form((0..n).map(|q| ((y >> q) & 1) as Digit).collect()),
+            _ => Status::Dead,
         }
     } else {
         // One pass of elimination on [row | e_q], pivots normalized to 1;
@@ -686,18 +671,6 @@ pub(super) struct RunOutput {
     pub backtracks: u64,
 }
 
-fn map_batch<U: Send>(items: Vec<u64>, f: impl Fn(u64) -> U + Sync + Send) -> Vec<U> {
-    #[cfg(feature = "parallel")]
-    {
-        use rayon::prelude::*;
-        items.into_par_iter().map(f).collect()
-    }
-    #[cfg(not(feature = "parallel"))]
-    {
-        items.into_iter().map(f).collect()
-    }
-}
-
 /// Search with restarts until a solution, a proof, or the deadline.
 pub(super) fn run(
     p: &Problem,
@@ -733,7 +706,7 @@ fn run_batches(
         // not win, and the winner does not depend on timing.
         let won = AtomicU64::new(u64::MAX);
         let batch: Vec<u64> = (first..first + BATCH).collect();
-        let results = map_batch(batch, |restart| {
+        let results = crate::par::map_in_order(batch, |restart| {
             // The stream of restart i depends on (seed, i) only.
             let mut rng =
                 ChaCha8Rng::seed_from_u64(seed ^ restart.wrapping_mul(0x9e37_79b9_7f4a_7c15));

@@ -164,18 +164,6 @@ fn shape_count(rho: usize, q: usize) -> f64 {
     (1..=q).fold(1.0, |acc, i| acc * (rho + i) as f64 / i as f64)
 }
 
-fn map_parallel<T: Send, U: Send>(items: Vec<T>, f: impl Fn(T) -> U + Sync + Send) -> Vec<U> {
-    #[cfg(feature = "parallel")]
-    {
-        use rayon::prelude::*;
-        items.into_par_iter().map(f).collect()
-    }
-    #[cfg(not(feature = "parallel"))]
-    {
-        items.into_iter().map(f).collect()
-    }
-}
-
 /// Run `f` with `threads` workers (or the global pool).
 fn with_threads<R: Send>(threads: Option<usize>, f: impl FnOnce() -> R + Send) -> Result<R> {
     #[cfg(feature = "parallel")]
@@ -249,7 +237,7 @@ fn run(
         let prev_ref = &prev;
         let binom_ref = &binom;
         let table_ref = &table;
-        let results: Vec<Result<(usize, usize)>> = map_parallel(combos, |combo| {
+        let results: Vec<Result<(usize, usize)>> = crate::par::map_in_order(combos, |combo| {
             let net_dims: Vec<usize> = combo.iter().map(|&p| dims[p]).collect();
             let rho = if options.brute_force {
                 m - brute::t_value(net, &net_dims)?

@@ -67,3 +67,44 @@ pub fn read_int_fixture(name: &str) -> IntFixture {
     assert_eq!(rows.len(), n, "{name}: row count");
     IntFixture { dims, n, rows }
 }
+
+/// A net of random matrices (a fixed xorshift stream from `seed`); with
+/// `sparse`, two entries in three are zero, which spreads the t-values.
+pub fn random_net(
+    base: u64,
+    s: usize,
+    m: usize,
+    r: usize,
+    seed: u64,
+    sparse: bool,
+) -> genmat::DigitalNet {
+    let f = genmat::Field::new(base).unwrap();
+    let mut x = seed | 1;
+    let mut next = move || {
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        x
+    };
+    genmat::DigitalNet::new(
+        (0..s)
+            .map(|_| {
+                let rows: Vec<Vec<u32>> = (0..r)
+                    .map(|_| {
+                        (0..m)
+                            .map(|_| {
+                                if sparse && next() % 3 != 0 {
+                                    0
+                                } else {
+                                    (next() % base) as u32
+                                }
+                            })
+                            .collect()
+                    })
+                    .collect();
+                genmat::GenMatrix::from_rows(f, &rows).unwrap()
+            })
+            .collect(),
+    )
+    .unwrap()
+}
