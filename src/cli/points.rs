@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use clap::ValueEnum;
 
-use genmat::points::{Order, PointFormat, write_points};
+use genmat::points::{Order, PointFormat, Randomization, write_randomized_points};
 use genmat::{Error, Result};
 
 use super::common::{MatrixArgs, write_output};
@@ -24,9 +24,21 @@ pub struct Args {
     /// f32le / f64le (raw little-endian floats).
     #[arg(long, value_enum, default_value_t = FormatArg::Text)]
     format: FormatArg,
+    /// Randomization: none, shift (digital shift), owen (nested uniform
+    /// scrambling), lms (linear matrix scrambling + shift), rotation
+    /// (Cranley–Patterson).
+    #[arg(long, value_name = "KIND", default_value = "none", value_parser = parse_randomization)]
+    randomize: Randomization,
+    /// Seed of the randomization.
+    #[arg(long, value_name = "S", default_value_t = 0)]
+    seed: u64,
     /// Output file (default: standard output). Written only on success.
     #[arg(short = 'o', value_name = "OUT")]
     out: Option<PathBuf>,
+}
+
+fn parse_randomization(s: &str) -> std::result::Result<Randomization, String> {
+    s.parse().map_err(|e: Error| e.to_string())
 }
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
@@ -87,6 +99,6 @@ pub fn run(a: Args) -> Result<()> {
     // Check the size before any output exists.
     genmat::points::PointStream::new(net, &dims, a.n, order)?;
     write_output(a.out.as_deref(), |w| {
-        write_points(net, &dims, a.n, order, format, w)
+        write_randomized_points(net, &dims, a.n, order, a.randomize, a.seed, format, w)
     })
 }

@@ -9,9 +9,11 @@
 
 mod convert;
 mod fast;
+pub mod randomize;
 
 pub use convert::{fraction_to_f32, fraction_to_f64, u32_to_f32};
 pub use fast::GrayTable32;
+pub use randomize::{Randomization, Randomizer};
 
 use std::io::Write;
 
@@ -235,10 +237,95 @@ impl PointStream {
                     }
                 }
                 for (d, x) in out.iter_mut().enumerate() {
-                    let value = state[d * r..(d + 1) * r]
-                        .iter()
-                        .fold(0u128, |acc, &y| acc * b as u128 + y as u128);
-                    *x = ((value << 64) / *scale) as u64;
+                    *x = digits_to_fraction(b, *scale, &state[d * r..(d + 1) * r]);
+                }
+            }
+        }
+        Some(pos)
+    }
+}
+
+/// `floor(x · 2^64)` for the digits `y` (most significant first) in base
+/// `b`, with `scale = b^len(y)`.
+#[inline]
+fn digits_to_fraction(b: u64, scale: u128, y: &[Digit]) -> u64 {
+    let value = y.iter().fold(0u128, |acc, &d| acc * b as u128 + d as u128);
+    ((value << 64) / scale) as u64
+}
+
+impl PointStream {
+    /// Base b > 2: the digits of the point last produced, dimension after
+    /// dimension (r each). `None` in base 2.
+    pub fn current_digits(&self) -> Option<&[Digit]> {
+        match &self.kind {
+            StreamKind::Digits { state, .. } => Some(state),
+            StreamKind::Binary { .. } => None,
+        }
+    }
+}
+
+/// Points of a randomized net: [`PointStream`] followed by a
+/// [`Randomizer`] (and, for LMS, of the linearly scrambled net).
+#[derive(Clone, Debug)]
+pub struct RandomizedStream {
+    inner: PointStream,
+    rnd: Randomizer,
+    digits: Vec<Digit>,
+}
+
+impl RandomizedStream {
+    /// The first `n` points of the projection on `dims`, randomized by
+    /// `kind` with `seed`.
+    pub fn new(
+        net: &DigitalNet,
+        dims: &[usize],
+        n: u64,
+        order: Order,
+        kind: Randomization,
+        seed: u64,
+    ) -> Result<Self> {
+        let proj = net.select_dims(dims)?;
+        let proj = if kind == Randomization::Lms {
+            randomize::linear_scramble(&proj, seed)?
+        } else {
+            proj
+        };
+        let all: Vec<usize> = (0..proj.n_dims()).collect();
+        let inner = PointStream::new(&proj, &all, n, order)?;
+        let rnd = Randomizer::new(kind, proj.field(), proj.n_rows(), proj.n_dims(), seed);
+        Ok(RandomizedStream {
+            inner,
+            rnd,
+            digits: Vec::new(),
+        })
+    }
+
+    /// Coordinates per point.
+    pub fn n_dims(&self) -> usize {
+        self.inner.n_dims()
+    }
+
+    /// Like [`PointStream::next_into`], randomized.
+    pub fn next_into(&mut self, out: &mut [u64]) -> Option<u64> {
+        let pos = self.inner.next_into(out)?;
+        let field = self.inner.field;
+        if field.is_binary() {
+            for (d, x) in out.iter_mut().enumerate() {
+                *x = self.rnd.apply_fraction(d, *x);
+            }
+        } else {
+            let r = self.inner.n_rows;
+            let b = field.base() as u64;
+            let scale = field.pow_count(r).expect("r fits");
+            self.digits.clear();
+            self.digits
+                .extend_from_slice(self.inner.current_digits().expect("base b"));
+            for (d, x) in out.iter_mut().enumerate() {
+                let y = &mut self.digits[d * r..(d + 1) * r];
+                self.rnd.apply_digits(d, y);
+                *x = digits_to_fraction(b, scale, y);
+                if self.rnd.kind() == Randomization::Rotation {
+                    *x = self.rnd.apply_fraction(d, *x);
                 }
             }
         }
@@ -267,7 +354,22 @@ pub fn write_points<W: Write + ?Sized>(
     format: PointFormat,
     out: &mut W,
 ) -> Result<()> {
-    let mut stream = PointStream::new(net, dims, n, order)?;
+    write_randomized_points(net, dims, n, order, Randomization::None, 0, format, out)
+}
+
+/// [`write_points`] of the net randomized by `kind` with `seed`.
+#[allow(clippy::too_many_arguments)] // the whole request, as the CLI states it
+pub fn write_randomized_points<W: Write + ?Sized>(
+    net: &DigitalNet,
+    dims: &[usize],
+    n: u64,
+    order: Order,
+    kind: Randomization,
+    seed: u64,
+    format: PointFormat,
+    out: &mut W,
+) -> Result<()> {
+    let mut stream = RandomizedStream::new(net, dims, n, order, kind, seed)?;
     let mut point = vec![0u64; stream.n_dims()];
     let io = |e| Error::io("writing points", e);
     let mut line = String::new();

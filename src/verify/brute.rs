@@ -98,6 +98,37 @@ pub(crate) fn for_each_composition(
     rec(total, &mut Vec::with_capacity(parts), parts, f)
 }
 
+/// The t-value of any point set of `b^m` points (not necessarily a digital
+/// net: scrambled or rotated points too), by counting. `leading[i * s + j]`
+/// is `floor(x_ij · b^m)`, the first m digits of coordinate j of point i.
+///
+/// # Errors
+/// When the number of values is not `b^m · s`.
+pub fn t_value_of_points(base: u32, m: usize, n_dims: usize, leading: Vec<u64>) -> Result<usize> {
+    let n = (base as u64).pow(m as u32) as usize;
+    if leading.len() != n * n_dims {
+        return Err(Error::invalid(format!(
+            "expected {n} points of {n_dims} coordinates, found {} values",
+            leading.len()
+        )));
+    }
+    let lead = Leading {
+        values: leading,
+        n_dims,
+        depth: m,
+        base: base as u64,
+    };
+    let mut counts = Vec::new();
+    for t in 0..=m {
+        if for_each_composition(m - t, n_dims, &mut |shape| {
+            shape_is_fair(&lead, shape, &mut counts)
+        }) {
+            return Ok(t);
+        }
+    }
+    Ok(m)
+}
+
 /// The t-value of the projection of `net` on `dims`, by counting points in
 /// every elementary interval of every shape.
 ///
