@@ -44,6 +44,7 @@
 
 pub mod dims;
 pub mod error;
+pub mod eval;
 pub mod field;
 pub mod formats;
 pub mod linalg;

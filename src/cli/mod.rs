@@ -5,7 +5,9 @@
 
 mod common;
 mod export;
+mod plot;
 mod points;
+mod report;
 mod solve;
 mod verify;
 
@@ -47,6 +49,10 @@ enum Command {
     Export(export::Args),
     /// Exact t-values of a net, its projections and its prefixes.
     Verify(verify::Args),
+    /// Integration error against N and run time, CSV and SVG plots.
+    Report(report::Args),
+    /// SVG of a 2D projection with its elementary intervals, or a t heatmap.
+    Plot(plot::Args),
 }
 
 /// The exit code of an error.
@@ -78,6 +84,8 @@ pub fn run() -> i32 {
         Command::Points(a) => points::run(a),
         Command::Export(a) => export::run(a),
         Command::Verify(a) => verify::run(a),
+        Command::Report(a) => report::run(a),
+        Command::Plot(a) => plot::run(a),
     };
     match result {
         Ok(()) => EXIT_OK,

@@ -1,0 +1,63 @@
+//! `genmat plot`: a 2D projection with its elementary-interval grid, or a
+//! heatmap of pairwise t-values, as SVG.
+
+use std::path::PathBuf;
+
+use genmat::eval::plot::{projection_svg, t_heatmap_svg};
+use genmat::{Error, Result};
+
+use super::common::{MatrixArgs, write_output};
+
+#[derive(clap::Args, Debug)]
+#[command(
+    about = "Plot a 2D projection with its elementary intervals (--dims I,J) or a t-value heatmap (--t-heatmap)"
+)]
+pub struct Args {
+    #[command(flatten)]
+    source: MatrixArgs,
+    /// Digits per axis of the elementary intervals drawn (default: m/2 and m - m/2).
+    #[arg(long, value_name = "D1,D2")]
+    shape: Option<String>,
+    /// A heatmap of the t-values of all pairs of (the selected) dimensions.
+    #[arg(long = "t-heatmap")]
+    t_heatmap: bool,
+    /// Output SVG (default: standard output). Written only on success.
+    #[arg(short = 'o', value_name = "OUT.svg")]
+    out: Option<PathBuf>,
+}
+
+pub fn run(a: Args) -> Result<()> {
+    let sel = a.source.load(None)?;
+    let net = &sel.net;
+    let svg = if a.t_heatmap {
+        t_heatmap_svg(net)?
+    } else {
+        if net.n_dims() != 2 {
+            return Err(Error::invalid(format!(
+                "a projection plot needs two dimensions (--dims I,J); {} are selected",
+                net.n_dims()
+            )));
+        }
+        let m = net.n_cols();
+        let shape = match &a.shape {
+            None => (m / 2, m - m / 2),
+            Some(s) => {
+                let parts: Vec<&str> = s.split(',').collect();
+                let bad =
+                    || Error::invalid(format!("--shape {s}: expected two digit counts D1,D2"));
+                if parts.len() != 2 {
+                    return Err(bad());
+                }
+                (
+                    parts[0].trim().parse().map_err(|_| bad())?,
+                    parts[1].trim().parse().map_err(|_| bad())?,
+                )
+            }
+        };
+        projection_svg(net, 0, 1, shape)?
+    };
+    write_output(a.out.as_deref(), |w| {
+        w.write_all(svg.as_bytes())
+            .map_err(|e| Error::io("writing the plot", e))
+    })
+}

@@ -1,0 +1,299 @@
+//! SVG plots (plotters with its pure-Rust SVG backend): the study's
+//! log-log RMSE plots, a 2D projection with its elementary-interval grid,
+//! and a heatmap of pairwise t-values.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use plotters::prelude::*;
+
+use super::{Row, fit_slope};
+use crate::error::{Error, Result};
+use crate::net::DigitalNet;
+use crate::points::{Order, PointStream, fraction_to_f64};
+use crate::verify::{VerifyOptions, verify};
+
+/// The colour of elementary-interval grid lines in [`projection_svg`]
+/// (tests count the lines by it).
+pub const GRID_COLOUR: RGBColor = RGBColor(200, 30, 30);
+
+fn plot_err<E: std::fmt::Display>(e: E) -> Error {
+    Error::invalid(format!("plotting failed: {e}"))
+}
+
+const PALETTE: [RGBColor; 10] = [
+    RGBColor(31, 119, 180),
+    RGBColor(255, 127, 14),
+    RGBColor(44, 160, 44),
+    RGBColor(214, 39, 40),
+    RGBColor(148, 103, 189),
+    RGBColor(140, 86, 75),
+    RGBColor(227, 119, 194),
+    RGBColor(127, 127, 127),
+    RGBColor(188, 189, 34),
+    RGBColor(23, 190, 207),
+];
+
+/// One log-log chart: a series per sampler of (x, rmse), the fitted slope
+/// in its legend.
+fn loglog(title: &str, x_label: &str, series: &[(String, Vec<(f64, f64)>)]) -> Result<String> {
+    let all: Vec<(f64, f64)> = series
+        .iter()
+        .flat_map(|s| s.1.iter().copied())
+        .filter(|p| p.0 > 0.0 && p.1 > 0.0)
+        .collect();
+    let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+    for &(x, y) in &all {
+        x0 = x0.min(x);
+        x1 = x1.max(x);
+        y0 = y0.min(y);
+        y1 = y1.max(y);
+    }
+    if all.is_empty() {
+        (x0, x1, y0, y1) = (1.0, 10.0, 1e-3, 1.0);
+    }
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (900, 640)).into_drawing_area();
+        root.fill(&WHITE).map_err(plot_err)?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 22))
+            .margin(12)
+            .x_label_area_size(44)
+            .y_label_area_size(70)
+            .build_cartesian_2d(
+                (x0 / 1.5..x1 * 1.5).log_scale(),
+                (y0 / 2.0..y1 * 2.0).log_scale(),
+            )
+            .map_err(plot_err)?;
+        chart
+            .configure_mesh()
+            .x_desc(x_label)
+            .y_desc("RMSE")
+            .y_label_formatter(&|v| format!("{v:.0e}"))
+            .x_label_formatter(&|v| format!("{v:.0e}"))
+            .draw()
+            .map_err(plot_err)?;
+        for (i, (name, pts)) in series.iter().enumerate() {
+            let colour = PALETTE[i % PALETTE.len()];
+            let pts: Vec<(f64, f64)> = pts
+                .iter()
+                .copied()
+                .filter(|p| p.0 > 0.0 && p.1 > 0.0)
+                .collect();
+            let label = match fit_slope(&pts) {
+                Some(s) => format!("{name} (slope {s:.2})"),
+                None => name.clone(),
+            };
+            chart
+                .draw_series(LineSeries::new(pts.clone(), colour.stroke_width(2)))
+                .map_err(plot_err)?
+                .label(label)
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 18, y)], colour.stroke_width(2))
+                });
+            chart
+                .draw_series(pts.iter().map(|&p| Circle::new(p, 3, colour.filled())))
+                .map_err(plot_err)?;
+        }
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .position(SeriesLabelPosition::LowerLeft)
+            .draw()
+            .map_err(plot_err)?;
+        root.present().map_err(plot_err)?;
+    }
+    Ok(svg)
+}
+
+/// Write `DIR/<integrand>_d<dims>_n.svg` (RMSE against N) and
+/// `..._time.svg` (RMSE against seconds) for every integrand and dimension
+/// in `rows`. Returns the paths written.
+pub fn report_plots(rows: &[Row], dir: &Path) -> Result<Vec<PathBuf>> {
+    let mut groups: BTreeMap<(String, usize), BTreeMap<String, Vec<&Row>>> = BTreeMap::new();
+    for r in rows {
+        groups
+            .entry((r.integrand.clone(), r.dims))
+            .or_default()
+            .entry(r.sampler.clone())
+            .or_default()
+            .push(r);
+    }
+    let mut written = Vec::new();
+    for ((integrand, dims), by_sampler) in &groups {
+        for (suffix, label, x_of) in [
+            ("n", "N (points)", (|r: &Row| r.n as f64) as fn(&Row) -> f64),
+            ("time", "seconds per estimate", |r: &Row| r.seconds),
+        ] {
+            let series: Vec<(String, Vec<(f64, f64)>)> = by_sampler
+                .iter()
+                .map(|(s, rs)| (s.clone(), rs.iter().map(|r| (x_of(r), r.rmse)).collect()))
+                .collect();
+            let svg = loglog(
+                &format!("{integrand}, {dims}D: RMSE against {label}"),
+                label,
+                &series,
+            )?;
+            let path = dir.join(format!("{integrand}_d{dims}_{suffix}.svg"));
+            std::fs::write(&path, svg)
+                .map_err(|e| Error::io(format!("writing {}", path.display()), e))?;
+            written.push(path);
+        }
+    }
+    Ok(written)
+}
+
+/// The 2D projection of the net's b^m points on dimensions `i`, `j`, with
+/// the grid of elementary intervals of shape (`d1`, `d2`) drawn over it
+/// (b^d1 - 1 vertical and b^d2 - 1 horizontal lines in [`GRID_COLOUR`]).
+pub fn projection_svg(
+    net: &DigitalNet,
+    i: usize,
+    j: usize,
+    shape: (usize, usize),
+) -> Result<String> {
+    let n = net.n_points();
+    if n > 1 << 20 {
+        return Err(Error::invalid(format!(
+            "{n} points are too many to plot; use --m to keep fewer columns"
+        )));
+    }
+    let b = net.base() as u64;
+    let (d1, d2) = shape;
+    if d1 + d2 > 16 || b.pow((d1.max(d2)) as u32) > 4096 {
+        return Err(Error::invalid(format!(
+            "shape ({d1}, {d2}) draws too many grid lines"
+        )));
+    }
+    let mut st = PointStream::new(net, &[i, j], n as u64, Order::Natural)?;
+    let mut p = [0u64; 2];
+    let mut pts = Vec::with_capacity(n as usize);
+    while st.next_into(&mut p).is_some() {
+        pts.push((fraction_to_f64(p[0]), fraction_to_f64(p[1])));
+    }
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (720, 760)).into_drawing_area();
+        root.fill(&WHITE).map_err(plot_err)?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(
+                format!("dims {i}, {j}: {n} points, shape ({d1}, {d2}) in base {b}"),
+                ("sans-serif", 20),
+            )
+            .margin(12)
+            .x_label_area_size(30)
+            .y_label_area_size(40)
+            .build_cartesian_2d(0f64..1f64, 0f64..1f64)
+            .map_err(plot_err)?;
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .draw()
+            .map_err(plot_err)?;
+        let (nx, ny) = (b.pow(d1 as u32), b.pow(d2 as u32));
+        let grid = GRID_COLOUR.stroke_width(1);
+        chart
+            .draw_series((1..nx).map(|k| {
+                let x = k as f64 / nx as f64;
+                PathElement::new(vec![(x, 0.0), (x, 1.0)], grid)
+            }))
+            .map_err(plot_err)?;
+        chart
+            .draw_series((1..ny).map(|k| {
+                let y = k as f64 / ny as f64;
+                PathElement::new(vec![(0.0, y), (1.0, y)], grid)
+            }))
+            .map_err(plot_err)?;
+        let r = if n <= 1024 { 3 } else { 1 };
+        chart
+            .draw_series(pts.iter().map(|&q| Circle::new(q, r, BLACK.filled())))
+            .map_err(plot_err)?;
+        root.present().map_err(plot_err)?;
+    }
+    Ok(svg)
+}
+
+/// A heatmap of the t-values of all pairs of dimensions (diagonal: the
+/// one-dimensional t), with the values written in the cells.
+pub fn t_heatmap_svg(net: &DigitalNet) -> Result<String> {
+    let s = net.n_dims();
+    if s > 64 {
+        return Err(Error::invalid(format!(
+            "{s} dimensions are too many for a heatmap; use --dims"
+        )));
+    }
+    let rep = verify(net, &VerifyOptions::default(), &|_| {})?;
+    let mut t = vec![vec![0usize; s]; s];
+    for p in &rep.projections {
+        match p.dims.as_slice() {
+            [a] => t[*a][*a] = p.t,
+            [a, b] => {
+                t[*a][*b] = p.t;
+                t[*b][*a] = p.t;
+            }
+            _ => {}
+        }
+    }
+    let max_t = t.iter().flatten().copied().max().unwrap_or(0).max(1);
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (760, 760)).into_drawing_area();
+        root.fill(&WHITE).map_err(plot_err)?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(
+                format!(
+                    "t-values of pairs: base {}, m = {}, s = {s}",
+                    net.base(),
+                    net.n_cols()
+                ),
+                ("sans-serif", 20),
+            )
+            .margin(12)
+            .x_label_area_size(30)
+            .y_label_area_size(30)
+            .build_cartesian_2d(0..s as i32, 0..s as i32)
+            .map_err(plot_err)?;
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .draw()
+            .map_err(plot_err)?;
+        chart
+            .draw_series(
+                (0..s)
+                    .flat_map(|a| (0..s).map(move |b| (a, b)))
+                    .map(|(a, b)| {
+                        let v = t[a][b] as f64 / max_t as f64;
+                        let c = RGBColor(
+                            (255.0 * v) as u8,
+                            (80.0 + 120.0 * (1.0 - v)) as u8,
+                            (255.0 * (1.0 - v)) as u8,
+                        );
+                        Rectangle::new(
+                            [(a as i32, b as i32), (a as i32 + 1, b as i32 + 1)],
+                            c.filled(),
+                        )
+                    }),
+            )
+            .map_err(plot_err)?;
+        if s <= 24 {
+            chart
+                .draw_series(
+                    (0..s)
+                        .flat_map(|a| (0..s).map(move |b| (a, b)))
+                        .map(|(a, b)| {
+                            Text::new(
+                                t[a][b].to_string(),
+                                (a as i32, b as i32 + 1),
+                                ("sans-serif", 12).into_font(),
+                            )
+                        }),
+                )
+                .map_err(plot_err)?;
+        }
+        root.present().map_err(plot_err)?;
+    }
+    Ok(svg)
+}

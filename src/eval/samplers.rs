@@ -1,0 +1,290 @@
+//! Point sets to compare, behind one trait. Each is randomized per
+//! replicate (except unscrambled Sobol'), so an RMSE over replicates is
+//! meaningful.
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use crate::error::{Error, Result};
+use crate::field::is_prime;
+use crate::net::{DigitalNet, JoeKuoTable};
+use crate::points::randomize::mix64;
+use crate::points::{Order, Randomization, RandomizedStream, fraction_to_f64};
+
+/// A point-set generator.
+pub trait Sampler: Sync + Send {
+    /// Its name in reports.
+    fn name(&self) -> String;
+    /// `n` points of `dims` coordinates, point after point, into `out`,
+    /// for replicate `rep` (a seed).
+    fn fill(&self, n: usize, dims: usize, rep: u64, out: &mut Vec<f64>) -> Result<()>;
+}
+
+fn unit(rng: &mut ChaCha8Rng) -> f64 {
+    (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+}
+
+/// Independent uniform points.
+pub struct Random;
+
+impl Sampler for Random {
+    fn name(&self) -> String {
+        "random".into()
+    }
+    fn fill(&self, n: usize, dims: usize, rep: u64, out: &mut Vec<f64>) -> Result<()> {
+        let mut rng = ChaCha8Rng::seed_from_u64(mix64(rep ^ 0x7a4d));
+        out.clear();
+        out.extend((0..n * dims).map(|_| unit(&mut rng)));
+        Ok(())
+    }
+}
+
+/// Jittered (stratified) sampling: one uniform point in each cell of a
+/// g^d grid, g = floor(n^(1/d)); the n - g^d points left over are uniform.
+pub struct Jittered;
+
+impl Sampler for Jittered {
+    fn name(&self) -> String {
+        "jittered".into()
+    }
+    fn fill(&self, n: usize, dims: usize, rep: u64, out: &mut Vec<f64>) -> Result<()> {
+        let mut rng = ChaCha8Rng::seed_from_u64(mix64(rep ^ 0x1177));
+        let mut g = (n as f64).powf(1.0 / dims as f64).round() as usize;
+        while g.pow(dims as u32) > n {
+            g -= 1;
+        }
+        let cells = g.pow(dims as u32);
+        out.clear();
+        for c in 0..cells {
+            let mut rest = c;
+            for _ in 0..dims {
+                out.push(((rest % g) as f64 + unit(&mut rng)) / g as f64);
+                rest /= g;
+            }
+        }
+        out.extend((0..(n - cells) * dims).map(|_| unit(&mut rng)));
+        Ok(())
+    }
+}
+
+/// Latin hypercube: in each dimension one point per 1/n slab.
+pub struct LatinHypercube;
+
+impl Sampler for LatinHypercube {
+    fn name(&self) -> String {
+        "latin-hypercube".into()
+    }
+    fn fill(&self, n: usize, dims: usize, rep: u64, out: &mut Vec<f64>) -> Result<()> {
+        let mut rng = ChaCha8Rng::seed_from_u64(mix64(rep ^ 0x1a7));
+        out.clear();
+        out.resize(n * dims, 0.0);
+        for d in 0..dims {
+            let mut perm: Vec<usize> = (0..n).collect();
+            for i in (1..n).rev() {
+                perm.swap(i, (rng.next_u64() % (i as u64 + 1)) as usize);
+            }
+            for (i, &p) in perm.iter().enumerate() {
+                out[i * dims + d] = (p as f64 + unit(&mut rng)) / n as f64;
+            }
+        }
+        Ok(())
+    }
+}
+
+fn primes(k: usize) -> Vec<u64> {
+    (2u64..).filter(|&p| is_prime(p)).take(k).collect()
+}
+
+/// Radical inverse of `i` in base `b` with a random permutation per digit
+/// position (`perms[k]`).
+fn scrambled_radical_inverse(mut i: u64, b: u64, perms: &[Vec<u64>]) -> f64 {
+    let mut x = 0.0;
+    let mut scale = 1.0 / b as f64;
+    for perm in perms {
+        x += perm[(i % b) as usize] as f64 * scale;
+        i /= b;
+        scale /= b as f64;
+    }
+    x.min(1.0 - f64::EPSILON / 2.0)
+}
+
+fn digit_perms(b: u64, rng: &mut ChaCha8Rng) -> Vec<Vec<u64>> {
+    let n_digits = (53.0 / (b as f64).log2()).ceil() as usize;
+    (0..n_digits)
+        .map(|_| {
+            let mut p: Vec<u64> = (0..b).collect();
+            for i in (1..b as usize).rev() {
+                p.swap(i, (rng.next_u64() % (i as u64 + 1)) as usize);
+            }
+            p
+        })
+        .collect()
+}
+
+/// Halton points (bases 2, 3, 5, ...) with random digit permutations.
+pub struct Halton;
+
+impl Sampler for Halton {
+    fn name(&self) -> String {
+        "halton".into()
+    }
+    fn fill(&self, n: usize, dims: usize, rep: u64, out: &mut Vec<f64>) -> Result<()> {
+        let mut rng = ChaCha8Rng::seed_from_u64(mix64(rep ^ 0x4a17));
+        let bases = primes(dims);
+        let perms: Vec<Vec<Vec<u64>>> = bases.iter().map(|&b| digit_perms(b, &mut rng)).collect();
+        out.clear();
+        for i in 0..n as u64 {
+            for (d, &b) in bases.iter().enumerate() {
+                out.push(scrambled_radical_inverse(i, b, &perms[d]));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Hammersley points (i/n, then Halton in bases 2, 3, ...), with a random
+/// Cranley–Patterson rotation.
+pub struct Hammersley;
+
+impl Sampler for Hammersley {
+    fn name(&self) -> String {
+        "hammersley".into()
+    }
+    fn fill(&self, n: usize, dims: usize, rep: u64, out: &mut Vec<f64>) -> Result<()> {
+        let mut rng = ChaCha8Rng::seed_from_u64(mix64(rep ^ 0x4a33));
+        let shift: Vec<f64> = (0..dims).map(|_| unit(&mut rng)).collect();
+        let bases = primes(dims.saturating_sub(1));
+        let ident: Vec<Vec<Vec<u64>>> = bases.iter().map(|&b| vec![(0..b).collect(); 40]).collect();
+        out.clear();
+        for i in 0..n as u64 {
+            for (d, &s) in shift.iter().enumerate() {
+                let x = if d == 0 {
+                    i as f64 / n as f64
+                } else {
+                    scrambled_radical_inverse(i, bases[d - 1], &ident[d - 1])
+                };
+                let y = x + s;
+                out.push(if y >= 1.0 { y - 1.0 } else { y });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// A rank-1 Korobov lattice `(i / n) (1, a, a^2, ...) mod 1` with a
+/// Fibonacci-like a ≈ n / φ (odd), and a random shift.
+pub struct Lattice;
+
+impl Sampler for Lattice {
+    fn name(&self) -> String {
+        "lattice".into()
+    }
+    fn fill(&self, n: usize, dims: usize, rep: u64, out: &mut Vec<f64>) -> Result<()> {
+        let mut rng = ChaCha8Rng::seed_from_u64(mix64(rep ^ 0x1a77));
+        let shift: Vec<f64> = (0..dims).map(|_| unit(&mut rng)).collect();
+        let nn = n as u64;
+        let a = ((n as f64 / 1.618_033_988_749_895).round() as u64) | 1;
+        let mut z = vec![1u64 % nn.max(1); dims];
+        for d in 1..dims {
+            z[d] = (z[d - 1] as u128 * a as u128 % nn as u128) as u64;
+        }
+        out.clear();
+        for i in 0..nn {
+            for (d, &s) in shift.iter().enumerate() {
+                let x = ((i as u128 * z[d] as u128) % nn as u128) as f64 / n as f64 + s;
+                out.push(if x >= 1.0 { x - 1.0 } else { x });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// A digital net's points (first n, natural order), randomized per
+/// replicate (or not).
+pub struct NetSampler {
+    name: String,
+    net: DigitalNet,
+    kind: Randomization,
+}
+
+impl NetSampler {
+    /// Joe–Kuo Sobol' (32 columns, 32 rows): `owen` scrambled or not.
+    pub fn sobol(owen: bool) -> Self {
+        let dims: Vec<usize> = (0..8).collect();
+        NetSampler {
+            name: if owen { "sobol-owen" } else { "sobol" }.into(),
+            net: DigitalNet::sobol(JoeKuoTable::embedded(), &dims, 32, 32).expect("Sobol' table"),
+            kind: if owen {
+                Randomization::Owen
+            } else {
+                Randomization::None
+            },
+        }
+    }
+
+    /// Any net, Owen-scrambled, named `name`.
+    pub fn owen(name: &str, net: DigitalNet) -> Self {
+        NetSampler {
+            name: name.to_string(),
+            net,
+            kind: Randomization::Owen,
+        }
+    }
+}
+
+impl Sampler for NetSampler {
+    fn name(&self) -> String {
+        self.name.clone()
+    }
+    fn fill(&self, n: usize, dims: usize, rep: u64, out: &mut Vec<f64>) -> Result<()> {
+        if dims > self.net.n_dims() {
+            return Err(Error::invalid(format!(
+                "{} has {} dimensions, {dims} asked",
+                self.name,
+                self.net.n_dims()
+            )));
+        }
+        let sel: Vec<usize> = (0..dims).collect();
+        let mut st = RandomizedStream::new(
+            &self.net,
+            &sel,
+            n as u64,
+            Order::Natural,
+            self.kind,
+            mix64(rep ^ 0x50b0),
+        )?;
+        let mut p = vec![0u64; dims];
+        out.clear();
+        while st.next_into(&mut p).is_some() {
+            out.extend(p.iter().map(|&x| fraction_to_f64(x)));
+        }
+        Ok(())
+    }
+}
+
+/// The built-in samplers by name.
+pub fn sampler(name: &str) -> Option<Box<dyn Sampler>> {
+    Some(match name {
+        "random" => Box::new(Random),
+        "jittered" => Box::new(Jittered),
+        "latin-hypercube" => Box::new(LatinHypercube),
+        "halton" => Box::new(Halton),
+        "hammersley" => Box::new(Hammersley),
+        "lattice" => Box::new(Lattice),
+        "sobol" => Box::new(NetSampler::sobol(false)),
+        "sobol-owen" => Box::new(NetSampler::sobol(true)),
+        _ => return None,
+    })
+}
+
+/// Every built-in sampler name.
+pub const SAMPLERS: [&str; 8] = [
+    "random",
+    "jittered",
+    "latin-hypercube",
+    "halton",
+    "hammersley",
+    "lattice",
+    "sobol",
+    "sobol-owen",
+];

@@ -1,0 +1,319 @@
+//! The error study: exact integrals checked numerically, convergence rates
+//! that match theory, compensated sums, no NaN on stiff cases, and the
+//! report and plot commands' files.
+
+mod util;
+
+use genmat::eval::integrands::{Gaussian, Heaviside};
+use genmat::eval::{
+    Integrand, Neumaier, Study, estimate, fit_slope, integrand, run_study, sampler,
+};
+use rand::{Rng, SeedableRng};
+use util::*;
+
+/// The midpoint rule on a g^d grid (d <= 3).
+fn midpoint(f: &dyn Integrand, g: usize) -> f64 {
+    let d = f.dims();
+    let mut s = Neumaier::default();
+    let mut x = vec![0.0; d];
+    for c in 0..g.pow(d as u32) {
+        let mut r = c;
+        for xi in x.iter_mut() {
+            *xi = ((r % g) as f64 + 0.5) / g as f64;
+            r /= g;
+        }
+        s.add(f.eval(&x));
+    }
+    s.value() / g.pow(d as u32) as f64
+}
+
+#[test]
+fn closed_form_integrals_agree_with_quadrature() {
+    for name in ["gaussian", "genz-oscillatory", "genz-product-peak"] {
+        for d in [1usize, 2] {
+            let f = integrand(name, d, 7).unwrap();
+            let q = midpoint(f.as_ref(), if d == 1 { 200_000 } else { 3000 });
+            let e = f.exact();
+            assert!(
+                (q - e).abs() <= 1e-6 * e.abs().max(1e-3),
+                "{name} {d}D: quadrature {q}, exact {e}"
+            );
+        }
+    }
+    // Narrow Gaussian: 1D with a fine grid.
+    let f = integrand("narrow-gaussian", 1, 3).unwrap();
+    let q = midpoint(f.as_ref(), 400_000);
+    assert!((q - f.exact()).abs() < 1e-9, "{q} vs {}", f.exact());
+    // Heaviside: the volume of a half-space in the cube, by counting cells.
+    for (d, g) in [(2usize, 2000usize), (3, 200)] {
+        for seed in 0..4 {
+            let f = Heaviside::new(d, seed);
+            let q = midpoint(&f, g);
+            assert!(
+                (q - f.exact()).abs() < 3.0 / g as f64,
+                "{d}D seed {seed}: {q} vs {}",
+                f.exact()
+            );
+        }
+    }
+}
+
+#[test]
+fn convergence_rates_match_theory() {
+    let study = |sampler_name: &str, integrand_name: &str| {
+        let s = vec![sampler(sampler_name).unwrap()];
+        let st = Study {
+            integrands: vec![integrand_name.into()],
+            dims: vec![2],
+            log2_n: 6..=14,
+            replicates: 32,
+            seed: 4,
+        };
+        let rows = run_study(&s, &st, &|_| {}).unwrap();
+        fit_slope(
+            &rows
+                .iter()
+                .map(|r| (r.n as f64, r.rmse))
+                .collect::<Vec<_>>(),
+        )
+        .unwrap()
+    };
+    let owen = study("sobol-owen", "gaussian");
+    assert!(
+        owen < -1.2,
+        "Owen-scrambled Sobol' on the smooth 2D Gaussian: N^{owen}"
+    );
+    let random = study("random", "gaussian");
+    assert!(
+        (-0.62..-0.38).contains(&random),
+        "random on the 2D Gaussian: N^{random}"
+    );
+    let step = study("sobol-owen", "heaviside");
+    assert!(
+        step < -0.65,
+        "Owen-scrambled Sobol' on the 2D Heaviside: N^{step}"
+    );
+    // A solver-made or any other net enters the same study.
+    let net = genmat::DigitalNet::faure(genmat::Field::new(2).unwrap(), 2, 20).unwrap();
+    let s: Vec<Box<dyn genmat::eval::Sampler>> = vec![Box::new(
+        genmat::eval::samplers::NetSampler::owen("faure2", net),
+    )];
+    let st = Study {
+        integrands: vec!["gaussian".into()],
+        dims: vec![2],
+        log2_n: 6..=14,
+        replicates: 32,
+        seed: 4,
+    };
+    let rows = run_study(&s, &st, &|_| {}).unwrap();
+    assert!(
+        fit_slope(
+            &rows
+                .iter()
+                .map(|r| (r.n as f64, r.rmse))
+                .collect::<Vec<_>>()
+        )
+        .unwrap()
+            < -1.2
+    );
+}
+
+#[test]
+fn compensated_sums_do_not_depend_on_order_at_2_pow_24() {
+    let f = Gaussian::new("narrow-gaussian", 2, 0.01, 5);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+    let n = 1usize << 24;
+    let mut values: Vec<f64> = (0..n)
+        .map(|_| {
+            let x = [
+                (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64,
+                (rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64,
+            ];
+            f.eval(&x)
+        })
+        .collect();
+    let sum = |v: &[f64]| {
+        let mut s = Neumaier::default();
+        v.iter().for_each(|&x| s.add(x));
+        s.value()
+    };
+    let a = sum(&values);
+    for i in (1..n).rev() {
+        values.swap(i, (rng.next_u64() % (i as u64 + 1)) as usize);
+    }
+    let b = sum(&values);
+    assert!(((a - b) / a).abs() < 1e-12, "{a} vs {b}");
+    // Largest first, the worst order for a naive sum, agrees too.
+    values.sort_by(|x, y| y.partial_cmp(x).unwrap());
+    assert!(((a - sum(&values)) / a).abs() < 1e-12);
+}
+
+#[test]
+fn stiff_cases_give_no_nan_or_infinity() {
+    let mut pts = Vec::new();
+    sampler("sobol-owen")
+        .unwrap()
+        .fill(1 << 12, 8, 3, &mut pts)
+        .unwrap();
+    for sigma in [1e-2, 1e-3, 1e-4] {
+        let f = Gaussian::new("g", 8, sigma, 2);
+        let e = f.exact();
+        assert!(e.is_finite() && e > 0.0, "sigma {sigma}: {e}");
+        assert!(estimate(&f, &pts).is_finite());
+    }
+    for name in genmat::eval::INTEGRANDS {
+        let f = integrand(name, 8, 9).unwrap();
+        assert!(f.exact().is_finite(), "{name}");
+        assert!(estimate(f.as_ref(), &pts).is_finite(), "{name}");
+    }
+    let h = Heaviside::new(8, 1);
+    assert!((0.0..=1.0).contains(&h.exact()));
+}
+
+#[test]
+fn report_writes_csv_and_plots_and_takes_matrix_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = dir.path().join("mine.json");
+    let out = genmat(&[
+        "export",
+        "--sobol",
+        "--dims",
+        "0-7",
+        "--m",
+        "16",
+        "--to",
+        "json",
+        "-o",
+        m.to_str().unwrap(),
+    ]);
+    assert!(out.status.success());
+    let cfg = dir.path().join("study.toml");
+    std::fs::write(
+        &cfg,
+        "samplers = [\"random\", \"jittered\", \"halton\", \"sobol\", \"sobol-owen\"]\nmatrices = [\"mine.json\"]\n\
+         integrands = [\"gaussian\", \"heaviside\"]\ndims = [2, 4]\nmin_log2_n = 4\nmax_log2_n = 9\nreplicates = 4\n",
+    )
+    .unwrap();
+    let rep = dir.path().join("rep");
+    let out = genmat(&[
+        "report",
+        cfg.to_str().unwrap(),
+        "--out",
+        rep.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(stdout(&out).contains("results.csv"));
+    let csv = std::fs::read_to_string(rep.join("results.csv")).unwrap();
+    let mut lines = csv.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "sampler,integrand,dims,n,rmse,rel_rmse,seconds,replicates"
+    );
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 6 * 2 * 2 * 6);
+    for name in [
+        "random",
+        "jittered",
+        "halton",
+        "sobol",
+        "sobol-owen",
+        "mine-owen",
+    ] {
+        assert!(rows.iter().any(|r| r[0] == name), "{name}");
+    }
+    assert!(
+        rows.iter()
+            .all(|r| r[4].parse::<f64>().unwrap().is_finite())
+    );
+    for f in [
+        "gaussian_d2_n.svg",
+        "gaussian_d2_time.svg",
+        "heaviside_d4_n.svg",
+    ] {
+        let svg = std::fs::read_to_string(rep.join(f)).unwrap();
+        assert!(
+            svg.contains("<svg") && svg.matches("<polyline").count() >= 6 && svg.contains("slope"),
+            "{f}"
+        );
+    }
+    // Bad config: exit 2 with the line.
+    std::fs::write(&cfg, "samplers = [\"random\"]\ncolour = 1\n").unwrap();
+    let out = genmat(&[
+        "report",
+        cfg.to_str().unwrap(),
+        "--out",
+        rep.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(stderr(&out).contains("line 2"), "{}", stderr(&out));
+}
+
+#[test]
+fn plot_draws_every_point_and_the_grid_of_the_shape() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("p.svg");
+    for (args, points, lines) in [
+        (
+            vec!["--sobol", "--dims", "0,1", "--m", "8", "--shape", "3,5"],
+            256,
+            7 + 31,
+        ),
+        (vec!["--sobol", "--dims", "3,9", "--m", "6"], 64, 7 + 7),
+    ] {
+        let mut a = vec!["plot"];
+        a.extend(args.iter());
+        a.extend(["-o", p.to_str().unwrap()]);
+        let out = genmat(&a);
+        assert!(out.status.success(), "{}", stderr(&out));
+        let svg = std::fs::read_to_string(&p).unwrap();
+        assert_eq!(svg.matches("<circle").count(), points);
+        let grid = genmat::eval::plot::GRID_COLOUR;
+        let colour = format!("#{:02X}{:02X}{:02X}", grid.0, grid.1, grid.2);
+        assert_eq!(svg.matches(&colour).count(), lines);
+    }
+    // Base 3 through a file.
+    let f = dir.path().join("faure.json");
+    let net = genmat::DigitalNet::faure(genmat::Field::new(3).unwrap(), 3, 4).unwrap();
+    let mut buf = Vec::new();
+    genmat::formats::write_net(
+        &net,
+        genmat::formats::Format::Json,
+        &Default::default(),
+        &mut buf,
+    )
+    .unwrap();
+    std::fs::write(&f, buf).unwrap();
+    let out = genmat(&[
+        "plot",
+        f.to_str().unwrap(),
+        "--dims",
+        "1,2",
+        "--shape",
+        "1,3",
+        "-o",
+        p.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let svg = std::fs::read_to_string(&p).unwrap();
+    assert_eq!(svg.matches("<circle").count(), 81);
+    assert_eq!(svg.matches("#C81E1E").count(), 2 + 26);
+    // The heatmap: one cell per pair, the t-values written.
+    let out = genmat(&[
+        "plot",
+        "--sobol",
+        "--dims",
+        "0-5",
+        "--m",
+        "10",
+        "--t-heatmap",
+        "-o",
+        p.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let svg = std::fs::read_to_string(&p).unwrap();
+    assert_eq!(svg.matches("<rect").count(), 36 + 1);
+    // Three dimensions for a projection plot: exit 2.
+    let out = genmat(&["plot", "--sobol", "--dims", "0-2", "--m", "4"]);
+    assert_eq!(out.status.code(), Some(2));
+}
