@@ -265,7 +265,15 @@ fn a_time_limit_is_exit_4_naming_what_blocked() {
         "--quiet",
     ]);
     assert_eq!(out.status.code(), Some(4), "{}", stderr(&out));
-    assert!(stderr(&out).contains("blocked most"), "{}", stderr(&out));
+    let err = stderr(&out);
+    assert!(
+        err.contains("time limit reached") && err.contains("restarts"),
+        "{err}"
+    );
+    assert!(
+        err.contains("blocked most") || err.contains("no condition blocked yet"),
+        "{err}"
+    );
     assert!(!out_path.exists());
 }
 
@@ -447,4 +455,17 @@ fn solve_with_no_argument_solves_the_bundled_default() {
     let m: serde_json::Value = serde_json::from_str(&stdout(&out)).unwrap();
     assert_eq!(m["s"], 9);
     assert_eq!(m["rows"], 32);
+}
+
+#[test]
+fn a_t1_triple_in_base_2_solves_without_a_guiding_pair() {
+    // DESIGN.md §2: most valid prefixes of a t = 1 triple are dead ends
+    // found late; the look-ahead on the next column's freedom finds one.
+    let spec = parse_spec(
+        "base = 2\nm = 14\ndims = 3\n[[net]]\ndims = [0, 1, 2]\nt = 1\n",
+        "triple",
+    )
+    .unwrap();
+    let sol = solve(&spec, &SolveOptions::default(), &|_| {}).unwrap();
+    brute_check(&sol.net, &spec);
 }

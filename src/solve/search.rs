@@ -19,6 +19,10 @@ const EXHAUSTIVE_BITS: usize = 10;
 const EXHAUSTIVE_ASSIGNMENTS: u64 = 4096;
 /// Candidates tried per column when not enumerating all.
 const TRIES: usize = 12;
+/// Base 2: candidates kept per column (best by look-ahead among all).
+const TRIES_BINARY: usize = 4;
+/// Candidates scored (by look-ahead) per column in a restart that keeps a few.
+const SCORED: usize = 1024;
 /// Candidates drawn and scored per column when soft conditions exist.
 const SOFT_DRAWS: usize = 48;
 /// Restarts run together (the batch size does not depend on the thread count).
@@ -307,6 +311,9 @@ struct Node {
 
 /// Why a column has no candidate.
 struct Failure {
+    /// The column that has no solution (the next one when look-ahead
+    /// rejected every candidate of this one).
+    column: usize,
     blame: Vec<usize>,
 }
 
@@ -332,6 +339,7 @@ fn candidates(
             Status::Holds => soft_fixed += req.weight,
             Status::Dead if req.hard => {
                 return Err(Failure {
+                    column: c,
                     blame: vec![req.cond],
                 });
             }
@@ -345,6 +353,7 @@ fn candidates(
                 };
                 if lf.terms.is_empty() && lf.constant == 0 && req.hard {
                     return Err(Failure {
+                        column: c,
                         blame: vec![req.cond],
                     });
                 }
@@ -370,7 +379,7 @@ fn candidates(
             let i = sys.first_inconsistent().unwrap_or(0);
             let mut blame = vec![p.reqs[c][hard[i].req].cond];
             blame.dedup();
-            return Err(Failure { blame });
+            return Err(Failure { column: c, blame });
         };
         let free = sol.free_vars().len();
         let to_digits = |x: &crate::linalg::Bits| -> Vec<Digit> {
@@ -425,7 +434,7 @@ fn candidates(
             let mut blame: Vec<usize> = hard.iter().map(|lf| p.reqs[c][lf.req].cond).collect();
             blame.sort_unstable();
             blame.dedup();
-            return Err(Failure { blame });
+            return Err(Failure { column: c, blame });
         }
     }
     // Expand variable values into full columns.
@@ -441,11 +450,23 @@ fn candidates(
         }
         col
     };
+    let next_vars = if c + 1 < m { p.vars(c + 1) } else { Vec::new() };
+    let mut next_index = vec![vec![None; m]; p.n_local];
+    for (v, &(j, i)) in next_vars.iter().enumerate() {
+        next_index[j][i] = Some(v);
+    }
     // Score: look one column ahead (a candidate that kills a hard shape of
     // the next prefix is dropped; more shapes already independent there
     // leave more freedom), then the soft weight earned now.
     let binary = f.is_binary();
+    // A restart that keeps a few candidates scores a random sample of them.
+    if limit != usize::MAX {
+        pool.truncate(SCORED);
+    }
     let mut scored: Vec<(f64, f64, Vec<Digit>)> = Vec::with_capacity(pool.len());
+    // Conditions that rejected candidates in the look-ahead, for the
+    // message when every candidate is rejected.
+    let mut ahead_blame: Vec<usize> = Vec::new();
     for x in pool {
         let soft_score: f64 = soft
             .iter()
@@ -457,30 +478,62 @@ fn candidates(
         if c + 1 < m {
             st.assign(c, &col, binary);
             let mut dead = false;
+            // Base 2: the next column's hard equations, to check that they
+            // are consistent and to count its free variables.
+            let mut next_sys = binary.then(|| AffineSystem2::new(next_vars.len()));
+            let mut eq_conds: Vec<usize> = Vec::new();
             for req in p.reqs[c + 1].iter().filter(|r| r.hard) {
                 match status(p, st, req, c + 1) {
                     Status::Dead => {
+                        ahead_blame.push(req.cond);
                         dead = true;
                         break;
                     }
                     Status::Holds => slack += 1.0,
-                    Status::Form(_) => {}
+                    Status::Form(y) => {
+                        if let Some(sys) = next_sys.as_mut() {
+                            let (terms, constant) = form_of(p, req, &y, c + 1, &next_index);
+                            if terms.is_empty() && constant == 0 {
+                                ahead_blame.push(req.cond);
+                                dead = true;
+                                break;
+                            }
+                            sys.add_equation(terms.iter().map(|t| t.0), constant == 0);
+                            eq_conds.push(req.cond);
+                        }
+                    }
                 }
             }
             if dead {
                 continue;
             }
+            if let Some(sys) = next_sys {
+                match sys.solve() {
+                    None => {
+                        let first = sys.first_inconsistent().unwrap_or(0);
+                        ahead_blame.extend(eq_conds.get(first).copied());
+                        continue;
+                    }
+                    // More freedom in the next column: a better bet.
+                    Some(sol) => slack = sol.free_vars().len() as f64,
+                }
+            }
         }
         scored.push((soft_score, slack, col));
-        if scored.len() >= limit && soft.is_empty() {
-            break;
-        }
     }
     scored.sort_by(|a, b| {
         b.0.partial_cmp(&a.0)
             .unwrap_or(std::cmp::Ordering::Equal)
             .then(b.1.partial_cmp(&a.1).unwrap_or(std::cmp::Ordering::Equal))
     });
+    if scored.is_empty() && c + 1 < m {
+        ahead_blame.sort_unstable();
+        ahead_blame.dedup();
+        return Err(Failure {
+            column: c + 1,
+            blame: ahead_blame,
+        });
+    }
     // Only a search that keeps every candidate can prove anything.
     let exhaustive = exhaustive && limit == usize::MAX;
     scored.truncate(limit);
@@ -616,8 +669,8 @@ fn one_restart(
                 for &b in &fail.blame {
                     stats.blame_counts[b] += 1;
                 }
-                if c >= stats.deepest_blame.0 {
-                    stats.deepest_blame = (c, fail.blame.clone());
+                if fail.column >= stats.deepest_blame.0 {
+                    stats.deepest_blame = (fail.column, fail.blame.clone());
                 }
                 stack.push(Node {
                     cands: Vec::new(),
@@ -721,7 +774,11 @@ fn run_batches(
             let budget = 400 * (1 + restart / 8) * p.m as u64;
             // Every fourth restart (3, 7, ...) keeps every candidate (and can prove
             // infeasibility); the others try a few, best first.
-            let tries = if restart % 4 == 3 { usize::MAX } else { TRIES };
+            let tries = match (restart % 4 == 3, p.field.is_binary()) {
+                (true, _) => usize::MAX,
+                (false, true) => TRIES_BINARY,
+                (false, false) => TRIES,
+            };
             let cancelled = || won.load(Ordering::Relaxed) < restart;
             let out = one_restart(
                 p,
