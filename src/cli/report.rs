@@ -159,8 +159,12 @@ pub fn run(a: Args) -> Result<()> {
             .map_err(|e| Error::io("writing results.csv", e))
     })?;
     let plots = genmat::eval::plot::report_plots(&rows, &a.out)?;
-    println!("results: {}", csv.display());
-    println!("plots:   {} SVG files in {}", plots.len(), a.out.display());
+    let mut summary = format!(
+        "results: {}\nplots:   {} SVG files in {}\n",
+        csv.display(),
+        plots.len(),
+        a.out.display()
+    );
     // The headline: fitted slopes on the smooth 2D Gaussian.
     for s in &samplers {
         let pts: Vec<(f64, f64)> = rows
@@ -169,8 +173,11 @@ pub fn run(a: Args) -> Result<()> {
             .map(|r| (r.n as f64, r.rmse))
             .collect();
         if let Some(slope) = genmat::eval::fit_slope(&pts) {
-            println!("  gaussian 2D, {:<16} RMSE ~ N^{slope:.2}", s.name());
+            summary += &format!("  gaussian 2D, {:<16} RMSE ~ N^{slope:.2}\n", s.name());
         }
     }
-    Ok(())
+    write_output(None, |w| {
+        w.write_all(summary.as_bytes())
+            .map_err(|e| Error::io("writing the summary", e))
+    })
 }

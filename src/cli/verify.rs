@@ -140,9 +140,14 @@ pub fn run(a: Args) -> Result<()> {
 fn table(r: &Report, source: &str, worst: usize, seconds: f64) -> String {
     use std::fmt::Write as _;
     let mut s = String::new();
-    println!(
+    line!(
+        s,
         "{source}: base {}, m = {} ({}^{} points), s = {} dimensions",
-        r.base, r.m, r.base, r.m, r.s
+        r.base,
+        r.m,
+        r.base,
+        r.m,
+        r.s
     );
     match r.t {
         Some(t) => line!(s, "t of the whole net: {t}"),
