@@ -364,3 +364,41 @@ fn c_and_rust_sources_hold_the_columns() {
         "{rs}"
     );
 }
+
+#[test]
+fn a_closed_pipe_ends_quietly() {
+    use std::io::Read;
+    use std::process::{Command, Stdio};
+    for args in [
+        vec!["points", "--sobol", "-n", "1000000", "--dims", "0-3"],
+        vec![
+            "verify",
+            "--sobol",
+            "--dims",
+            "0-5",
+            "--m",
+            "12",
+            "--max-order",
+            "3",
+        ],
+    ] {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_genmat"))
+            .args(&args)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        let mut first = [0u8; 16];
+        child
+            .stdout
+            .as_mut()
+            .unwrap()
+            .read_exact(&mut first)
+            .unwrap();
+        drop(child.stdout.take());
+        let out = child.wait_with_output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+        assert_eq!(out.status.code(), Some(0), "{args:?}: {err}");
+    }
+}
