@@ -1,5 +1,7 @@
 //! The one place that chooses between rayon and a plain loop.
 
+use crate::error::Result;
+
 /// `f` over every item, on rayon's pool with the `parallel` feature, in
 /// order either way (results keep the items' order).
 pub(crate) fn map_in_order<T: Send, U: Send>(
@@ -15,4 +17,21 @@ pub(crate) fn map_in_order<T: Send, U: Send>(
     {
         items.into_iter().map(f).collect()
     }
+}
+
+/// Run `f` with `threads` workers (or the global pool).
+pub(crate) fn with_threads<R: Send>(
+    threads: Option<usize>,
+    f: impl FnOnce() -> R + Send,
+) -> Result<R> {
+    #[cfg(feature = "parallel")]
+    if let Some(n) = threads {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(n.max(1))
+            .build()
+            .map_err(|e| crate::error::Error::invalid(format!("cannot start {n} threads: {e}")))?;
+        return Ok(pool.install(f));
+    }
+    let _ = threads;
+    Ok(f())
 }

@@ -732,17 +732,7 @@ pub(super) fn run(
     deadline: Option<Instant>,
     progress: &(dyn Fn(&SolveProgress) + Sync),
 ) -> Result<RunOutput> {
-    let body = || run_batches(p, seed, deadline, progress);
-    #[cfg(feature = "parallel")]
-    if let Some(n) = threads {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(n.max(1))
-            .build()
-            .map_err(|e| Error::invalid(format!("cannot start {n} threads: {e}")))?;
-        return pool.install(body);
-    }
-    let _ = threads;
-    body()
+    crate::par::with_threads(threads, || run_batches(p, seed, deadline, progress))?
 }
 
 fn run_batches(

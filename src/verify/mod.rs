@@ -164,20 +164,6 @@ fn shape_count(rho: usize, q: usize) -> f64 {
     (1..=q).fold(1.0, |acc, i| acc * (rho + i) as f64 / i as f64)
 }
 
-/// Run `f` with `threads` workers (or the global pool).
-fn with_threads<R: Send>(threads: Option<usize>, f: impl FnOnce() -> R + Send) -> Result<R> {
-    #[cfg(feature = "parallel")]
-    if let Some(n) = threads {
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(n.max(1))
-            .build()
-            .map_err(|e| Error::invalid(format!("cannot start {n} threads: {e}")))?;
-        return Ok(pool.install(f));
-    }
-    let _ = threads;
-    Ok(f())
-}
-
 /// Compute t-values of `net` as `options` asks. `progress` is called as
 /// projections finish (from worker threads).
 ///
@@ -209,7 +195,7 @@ pub fn verify(
             brute::MAX_POINTS
         )));
     }
-    with_threads(options.threads, || run(net, &dims, options, progress))?
+    crate::par::with_threads(options.threads, || run(net, &dims, options, progress))?
 }
 
 fn run(
