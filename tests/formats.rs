@@ -402,3 +402,42 @@ fn a_closed_pipe_ends_quietly() {
         assert_eq!(out.status.code(), Some(0), "{args:?}: {err}");
     }
 }
+
+#[test]
+fn latnet_explicit_argument_round_trips_and_matches_latnet_output() {
+    // LatNet Builder's own `net` output of its Sobol' evaluation, written
+    // as its explicit-matrix argument and read back.
+    let text = std::fs::read_to_string(reference("latnet/sobol_jk6_s3_m4_eval.net.txt")).unwrap();
+    let net = read(&text);
+    let arg = write(&net, Format::LatNetExplicit);
+    assert_eq!(
+        arg.trim(),
+        "1073741824,536870912,268435456,134217728-1073741824,1610612736,1342177280,2013265920-\
+         1073741824,1610612736,805306368,1207959552"
+    );
+    assert_eq!(detect(&arg), Format::LatNetExplicit);
+    assert_eq!(read(&arg), net);
+    // More than 31 rows with digits below row 31 cannot be written.
+    let deep = DigitalNet::sobol(JoeKuoTable::embedded(), &[0, 1], 40, 40).unwrap();
+    let mut out = Vec::new();
+    assert!(
+        write_net(
+            &deep,
+            Format::LatNetExplicit,
+            &JsonMetadata::default(),
+            &mut out
+        )
+        .is_err()
+    );
+    // A bad column: exit 2 naming the file.
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("arg.txt");
+    std::fs::write(&p, "1,2-3,4294967296").unwrap();
+    let o = genmat(&["verify", p.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("arg.txt") && stderr(&o).contains("does not fit 31 digits"),
+        "{}",
+        stderr(&o)
+    );
+}

@@ -5,6 +5,7 @@
 
 mod cmx;
 mod dnet;
+mod explicit;
 mod joekuo;
 mod json;
 mod matbuilder;
@@ -33,6 +34,8 @@ pub enum Format {
     JoeKuo,
     /// LatNet Builder's `net` output (base 2, like `dnet` without the base line).
     LatNet,
+    /// LatNet Builder's explicit-matrix argument `c,c,...-c,c,...` (31 rows, base 2).
+    LatNetExplicit,
     /// HIntLib's `.cmx` (read only).
     Cmx,
     /// A C header with `const` tables (write only).
@@ -50,6 +53,7 @@ impl Format {
             Format::MatBuilder => "matbuilder",
             Format::JoeKuo => "joe-kuo",
             Format::LatNet => "latnet",
+            Format::LatNetExplicit => "latnet-explicit",
             Format::Cmx => "cmx",
             Format::C => "c",
             Format::Rust => "rust",
@@ -82,12 +86,13 @@ impl FromStr for Format {
             "matbuilder" => Format::MatBuilder,
             "joe-kuo" | "joekuo" | "jk" | "soboljk" => Format::JoeKuo,
             "latnet" | "net" => Format::LatNet,
+            "latnet-explicit" | "explicit" => Format::LatNetExplicit,
             "cmx" | "hintlib" => Format::Cmx,
             "c" => Format::C,
             "rust" | "rs" => Format::Rust,
             other => {
                 return Err(Error::invalid(format!(
-                    "unknown format `{other}`: expected json, dnet, matbuilder, joe-kuo, latnet, cmx, c or rust"
+                    "unknown format `{other}`: expected json, dnet, matbuilder, joe-kuo, latnet, latnet-explicit, cmx, c or rust"
                 )));
             }
         })
@@ -127,6 +132,9 @@ pub fn detect(text: &str) -> Format {
         return Format::Json;
     }
     let first = trimmed.lines().next().unwrap_or("");
+    if explicit::looks_like(text) {
+        return Format::LatNetExplicit;
+    }
     if first.trim() == "C_MATRIX" {
         return Format::Cmx;
     }
@@ -155,6 +163,7 @@ pub fn read_str(
         Format::Json => Loaded::Net(json::read(text, source)?),
         Format::Dnet => Loaded::Net(dnet::read(text, source, dnet::Flavor::Dnet)?),
         Format::LatNet => Loaded::Net(dnet::read(text, source, dnet::Flavor::LatNet)?),
+        Format::LatNetExplicit => Loaded::Net(explicit::read(text, source)?),
         Format::MatBuilder => Loaded::Net(matbuilder::read(text, source, options.base)?),
         Format::Cmx => Loaded::Net(cmx::read(text, source)?),
         Format::JoeKuo => {
@@ -200,6 +209,7 @@ pub fn write_net<W: Write + ?Sized>(
         Format::MatBuilder => matbuilder::write(net, meta, out).map_err(io),
         Format::C => source::write_c(net, meta, out).map_err(io),
         Format::Rust => source::write_rust(net, meta, out).map_err(io),
+        Format::LatNetExplicit => explicit::write(net, out),
         Format::JoeKuo | Format::LatNet | Format::Cmx => Err(Error::invalid(format!(
             "writing the {format} format is not supported"
         ))),
