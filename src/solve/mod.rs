@@ -66,6 +66,9 @@ pub struct SolveProgress {
     pub n_cols: usize,
     /// Backtracks so far in this group.
     pub backtracks: u64,
+    /// Best soft weight earned by a prefix at the deepest column so far
+    /// (the running counterpart of [`SolveStats::soft_score`]).
+    pub soft: f64,
 }
 
 /// The verified outcome of one condition.

@@ -305,6 +305,8 @@ fn holds(f: Field, form: &LinForm, x: &[Digit]) -> bool {
 /// Candidates for one column, best first.
 struct Node {
     cands: Vec<Vec<Digit>>,
+    /// Soft weight each candidate earns at its column.
+    soft: Vec<f64>,
     next: usize,
     exhaustive: bool,
 }
@@ -537,9 +539,11 @@ fn candidates(
     // Only a search that keeps every candidate can prove anything.
     let exhaustive = exhaustive && limit == usize::MAX;
     scored.truncate(limit);
+    let soft = scored.iter().map(|t| t.0).collect();
     let cands: Vec<Vec<Digit>> = scored.into_iter().map(|t| t.2).collect();
     Ok(Node {
         cands,
+        soft,
         next: 0,
         exhaustive,
     })
@@ -634,6 +638,8 @@ enum Outcome {
 
 struct RunStats {
     backtracks: u64,
+    /// Best soft weight earned along a prefix at the deepest column reached.
+    best_soft: f64,
     deepest: usize,
     blame_counts: Vec<u64>,
     deepest_blame: (usize, Vec<usize>),
@@ -648,7 +654,7 @@ fn one_restart(
     deadline: Option<Instant>,
     cancelled: &dyn Fn() -> bool,
     stats: &mut RunStats,
-    progress: &dyn Fn(usize, u64),
+    progress: &dyn Fn(usize, u64, f64),
 ) -> Outcome {
     let m = p.m;
     let mut st = State::new(p.n_local, m);
@@ -674,6 +680,7 @@ fn one_restart(
                 }
                 stack.push(Node {
                     cands: Vec::new(),
+                    soft: Vec::new(),
                     next: 0,
                     exhaustive: true,
                 });
@@ -699,11 +706,20 @@ fn one_restart(
                 top.next += 1;
                 st.assign(depth, &cand, p.field.is_binary());
                 nodes += 1;
-                if nodes % 16 == 0 {
-                    progress(stats.deepest, stats.backtracks);
-                    if cancelled() || deadline.is_some_and(|d| Instant::now() >= d) {
-                        return Outcome::Budget;
-                    }
+                // Soft weight earned along the current prefix.
+                let path_soft: f64 = stack
+                    .iter()
+                    .map(|n| n.soft.get(n.next - 1).copied().unwrap_or(0.0))
+                    .sum();
+                if depth + 1 >= stats.deepest && path_soft > stats.best_soft {
+                    stats.best_soft = path_soft;
+                }
+                // Nodes cost far more than a progress call (indicatif limits
+                // its own redraws).
+                progress(stats.deepest, stats.backtracks, stats.best_soft);
+                if nodes % 16 == 0 && (cancelled() || deadline.is_some_and(|d| Instant::now() >= d))
+                {
+                    return Outcome::Budget;
                 }
                 break;
             }
@@ -755,6 +771,7 @@ fn run_batches(
                 ChaCha8Rng::seed_from_u64(seed ^ restart.wrapping_mul(0x9e37_79b9_7f4a_7c15));
             let mut stats = RunStats {
                 backtracks: 0,
+                best_soft: 0.0,
                 deepest: 0,
                 blame_counts: vec![0; p.names.len()],
                 deepest_blame: (0, Vec::new()),
@@ -778,7 +795,7 @@ fn run_batches(
                 deadline,
                 &cancelled,
                 &mut stats,
-                &|col, bt| {
+                &|col, bt, soft| {
                     progress(&SolveProgress {
                         group: 0,
                         n_groups: 1,
@@ -786,6 +803,7 @@ fn run_batches(
                         column: col,
                         n_cols: p.m,
                         backtracks: bt,
+                        soft,
                     })
                 },
             );
