@@ -127,6 +127,11 @@ fn matbuilder_base_comes_from_header_flag_or_digits() {
     assert_eq!(three.base(), 3);
     assert_eq!(read("# p=5\n1 0\n0 1\n").base(), 5);
     assert_eq!(read("2 0\n0 1\n").base(), 3);
+    // Regression (found by the round-trip proptest): one row that happens to
+    // read as a Joe–Kuo line `2 s a m_1..m_s` is MatBuilder when a `# p=`
+    // header says so.
+    let one = read("# p=5\n2 4 1 1 3 1 1\n");
+    assert_eq!((one.base(), one.n_rows(), one.n_cols()), (5, 1, 7));
 }
 
 /// Run genmat on a bad file: exit 2, the message names the file (and the

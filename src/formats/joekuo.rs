@@ -19,8 +19,17 @@ pub(super) fn looks_like(text: &str) -> bool {
     if toks.len() >= 3 && toks[0] == "d" && toks[1] == "s" {
         return true;
     }
+    // `d s a m_1 .. m_s`: s numbers m_c, each odd and below 2^c.
     let matches = |line: &str, d: u64| {
-        ints(line).is_some_and(|v| v.len() >= 4 && v[0] == d && v.len() as u64 == 3 + v[1])
+        ints(line).is_some_and(|v| {
+            v.len() >= 4
+                && v[0] == d
+                && v.len() as u64 == 3 + v[1]
+                && v[3..]
+                    .iter()
+                    .enumerate()
+                    .all(|(c, &mc)| mc % 2 == 1 && mc >> (c + 1) == 0)
+        })
     };
     matches(first, 2) && data.next().is_none_or(|l| matches(l, 3))
 }

@@ -141,6 +141,15 @@ pub fn detect(text: &str) -> Format {
     if first.starts_with('#') && first.to_ascii_lowercase().contains("dnet") {
         return Format::Dnet;
     }
+    // MatBuilder's --header (and genmat's matbuilder writer) gives the base
+    // as `# p=B`; that settles it before the Joe–Kuo guess.
+    let matbuilder_header = text.lines().any(|l| {
+        let c = l.trim().trim_start_matches('#').trim();
+        l.trim_start().starts_with('#') && (c.starts_with("p=") || c.starts_with("b="))
+    });
+    if matbuilder_header {
+        return Format::MatBuilder;
+    }
     if text.contains("JK format") || joekuo::looks_like(text) {
         return Format::JoeKuo;
     }
