@@ -35,3 +35,15 @@ pub(crate) fn with_threads<R: Send>(
     let _ = threads;
     Ok(f())
 }
+
+/// Worker threads of the current pool (1 without the `parallel` feature).
+pub(crate) fn threads() -> usize {
+    #[cfg(feature = "parallel")]
+    {
+        rayon::current_num_threads()
+    }
+    #[cfg(not(feature = "parallel"))]
+    {
+        1
+    }
+}

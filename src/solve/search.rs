@@ -25,8 +25,12 @@ const TRIES_BINARY: usize = 4;
 const SCORED: usize = 1024;
 /// Candidates drawn and scored per column when soft conditions exist.
 const SOFT_DRAWS: usize = 48;
-/// Restarts run together (the batch size does not depend on the thread count).
-const BATCH: u64 = 8;
+/// Restarts run together: one per worker thread. The winner (the lowest
+/// index that succeeds) does not depend on the batch size, since every
+/// lower index has finished before a success is accepted.
+fn batch_size() -> u64 {
+    crate::par::threads() as u64
+}
 
 /// One rank condition: the rows of one shape, at one prefix size.
 #[derive(Clone, Debug)]
@@ -764,7 +768,8 @@ fn run_batches(
         // A restart gives up once a lower-index one has succeeded: it could
         // not win, and the winner does not depend on timing.
         let won = AtomicU64::new(u64::MAX);
-        let batch: Vec<u64> = (first..first + BATCH).collect();
+        let size = batch_size();
+        let batch: Vec<u64> = (first..first + size).collect();
         let results = crate::par::map_in_order(batch, |restart| {
             // The stream of restart i depends on (seed, i) only.
             let mut rng =
@@ -856,7 +861,7 @@ fn run_batches(
                 Outcome::Budget => {}
             }
         }
-        first += BATCH;
+        first += size;
         if deadline.is_some_and(|d| Instant::now() >= d) {
             let worst = blame_total
                 .iter()
