@@ -11,8 +11,8 @@ pub fn fixture(name: &str) -> PathBuf {
         .join(name)
 }
 
-/// The path of a file in `../shared/reference` (the published tables), or
-/// the copy of it in the repo when the shared folder is absent.
+/// The path of a file in `../shared/reference` (the published tables, which
+/// lie beside the repo on developer machines and in CI).
 pub fn reference(rel: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("../shared/reference")
