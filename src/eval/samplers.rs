@@ -91,6 +91,11 @@ impl Sampler for LatinHypercube {
     }
 }
 
+/// `x mod 1` for `x` in [0, 2): a point after a random shift.
+fn wrap_unit(x: f64) -> f64 {
+    if x >= 1.0 { x - 1.0 } else { x }
+}
+
 fn primes(k: usize) -> Vec<u64> {
     (2u64..).filter(|&p| is_prime(p)).take(k).collect()
 }
@@ -164,7 +169,7 @@ impl Sampler for Hammersley {
                     scrambled_radical_inverse(i, bases[d - 1], &ident[d - 1])
                 };
                 let y = x + s;
-                out.push(if y >= 1.0 { y - 1.0 } else { y });
+                out.push(wrap_unit(y));
             }
         }
         Ok(())
@@ -192,7 +197,7 @@ impl Sampler for Lattice {
         for i in 0..nn {
             for (d, &s) in shift.iter().enumerate() {
                 let x = ((i as u128 * z[d] as u128) % nn as u128) as f64 / n as f64 + s;
-                out.push(if x >= 1.0 { x - 1.0 } else { x });
+                out.push(wrap_unit(x));
             }
         }
         Ok(())

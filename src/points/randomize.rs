@@ -80,7 +80,6 @@ pub fn owen_scramble_base2(fraction: u64, seed: u64) -> u64 {
 pub struct Randomizer {
     kind: Randomization,
     field: Field,
-    n_rows: usize,
     /// Per dimension: a 64-bit word (base-2 shift mask, rotation offset, Owen seed).
     words: Vec<u64>,
     /// Per dimension: digit shifts (other bases).
@@ -105,7 +104,6 @@ impl Randomizer {
         Randomizer {
             kind,
             field,
-            n_rows,
             words,
             digit_shifts,
         }
@@ -152,7 +150,6 @@ impl Randomizer {
                 }
             }
         }
-        let _ = self.n_rows;
     }
 
     /// The kind.

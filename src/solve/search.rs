@@ -339,10 +339,9 @@ fn candidates(
     }
     let mut hard: Vec<LinForm> = Vec::new();
     let mut soft: Vec<LinForm> = Vec::new();
-    let mut soft_fixed = 0.0;
     for (ri, req) in p.reqs[c].iter().enumerate() {
         match status(p, st, req, c) {
-            Status::Holds => soft_fixed += req.weight,
+            Status::Holds => {}
             Status::Dead if req.hard => {
                 return Err(Failure {
                     column: c,
@@ -371,7 +370,6 @@ fn candidates(
             }
         }
     }
-    let _ = soft_fixed;
     let n_vars = vars.len();
     let mut pool: Vec<Vec<Digit>> = Vec::new();
     let mut exhaustive = false;

@@ -63,6 +63,19 @@ fn shape_is_fair(lead: &Leading, shape: &[usize], counts: &mut Vec<u64>) -> bool
     counts.iter().all(|&c| c == expected)
 }
 
+/// The least t for which every shape of `depth - t` digits is fair. The
+/// property at t implies it at t + 1, so it is found by going up.
+fn least_fair_t(lead: &Leading) -> usize {
+    let mut counts = Vec::new();
+    (0..=lead.depth)
+        .find(|&t| {
+            for_each_composition(lead.depth - t, lead.n_dims, &mut |shape| {
+                shape_is_fair(lead, shape, &mut counts)
+            })
+        })
+        .unwrap_or(lead.depth)
+}
+
 /// Call `f` on every composition of `total` into `parts` non-negative parts
 /// until it returns false; returns false if it did.
 pub(crate) fn for_each_composition(
@@ -118,15 +131,7 @@ pub fn t_value_of_points(base: u32, m: usize, n_dims: usize, leading: Vec<u64>) 
         depth: m,
         base: base as u64,
     };
-    let mut counts = Vec::new();
-    for t in 0..=m {
-        if for_each_composition(m - t, n_dims, &mut |shape| {
-            shape_is_fair(&lead, shape, &mut counts)
-        }) {
-            return Ok(t);
-        }
-    }
-    Ok(m)
+    Ok(least_fair_t(&lead))
 }
 
 /// The t-value of the projection of `net` on `dims`, by counting points in
@@ -145,15 +150,5 @@ pub fn t_value(net: &DigitalNet, dims: &[usize]) -> Result<usize> {
     }
     let m = net.n_cols();
     let lead = Leading::new(net, dims, m);
-    let mut counts = Vec::new();
-    // The property at t implies it at t + 1, so the least fair t is found
-    // by going up.
-    for t in 0..=m {
-        if for_each_composition(m - t, dims.len(), &mut |shape| {
-            shape_is_fair(&lead, shape, &mut counts)
-        }) {
-            return Ok(t);
-        }
-    }
-    Ok(m)
+    Ok(least_fair_t(&lead))
 }
