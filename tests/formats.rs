@@ -54,7 +54,7 @@ fn sobol_64_rows_64_columns_round_trip() {
 
 #[test]
 fn published_tables_load() {
-    let nx = reference("dnet/mps.nxs20m32.txt");
+    let nx = data("dnet/mps.nxs20m32.txt");
     let text = std::fs::read_to_string(&nx).unwrap();
     let net = read(&text);
     assert_eq!(
@@ -75,7 +75,7 @@ fn published_tables_load() {
         .unwrap();
     assert_eq!(net.matrix(0).column_value(0), first);
 
-    let jk = read(&std::fs::read_to_string(reference("dnet/joe_kuo.2.3900.txt")).unwrap());
+    let jk = read(&std::fs::read_to_string(data("dnet/joe_kuo.2.3900.txt")).unwrap());
     assert_eq!(jk.n_dims(), 3900);
 
     for f in [
@@ -83,7 +83,7 @@ fn published_tables_load() {
         "sobol_s10_m20_randomCBC100_maxt23.net.txt",
         "poly_s10_m20_randomCBC100_maxt23.net.txt",
     ] {
-        let text = std::fs::read_to_string(reference(&format!("latnet/{f}"))).unwrap();
+        let text = std::fs::read_to_string(data(&format!("latnet/{f}"))).unwrap();
         assert_eq!(detect(&text), Format::LatNet, "{f}");
         let net = read(&text);
         assert_eq!(net.n_rows(), 31, "{f}");
@@ -91,9 +91,9 @@ fn published_tables_load() {
     // LatNet Builder's Sobol' evaluation: its `net` and `soboljk` outputs
     // describe the same matrices, and they are Joe–Kuo's first 3 dimensions.
     let net =
-        read(&std::fs::read_to_string(reference("latnet/sobol_jk6_s3_m4_eval.net.txt")).unwrap());
+        read(&std::fs::read_to_string(data("latnet/sobol_jk6_s3_m4_eval.net.txt")).unwrap());
     let text =
-        std::fs::read_to_string(reference("latnet/sobol_jk6_s3_m4_eval.soboljk.txt")).unwrap();
+        std::fs::read_to_string(data("latnet/sobol_jk6_s3_m4_eval.soboljk.txt")).unwrap();
     let Loaded::Sobol {
         table,
         n_cols,
@@ -412,7 +412,7 @@ fn a_closed_pipe_ends_quietly() {
 fn latnet_explicit_argument_round_trips_and_matches_latnet_output() {
     // LatNet Builder's own `net` output of its Sobol' evaluation, written
     // as its explicit-matrix argument and read back.
-    let text = std::fs::read_to_string(reference("latnet/sobol_jk6_s3_m4_eval.net.txt")).unwrap();
+    let text = std::fs::read_to_string(data("latnet/sobol_jk6_s3_m4_eval.net.txt")).unwrap();
     let net = read(&text);
     let arg = write(&net, Format::LatNetExplicit);
     assert_eq!(

@@ -91,12 +91,17 @@ fn cli_points_u32_gray_matches_scipy_on_the_last_dimensions() {
 }
 
 #[test]
-fn reference_joe_kuo_file_read_as_matrices_equals_the_embedded_table() {
-    let path = reference("joe-kuo/new-joe-kuo-6.21201");
-    if !path.exists() {
-        return; // shared/ is beside the repo on every developer machine and in CI
-    }
+fn the_embedded_joe_kuo_table_is_the_published_file() {
+    // SHA-256 of new-joe-kuo-6.21201 as published on Kuo's Sobol' page
+    // (identical to scipy 1.17's and LatNet Builder's copies).
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data/new-joe-kuo-6.21201");
+    assert_eq!(
+        sha256_hex(&path),
+        "93649c810951fc77ee501a97ac9d840b29066cb9bb5a70efcad7e5cee6732861"
+    );
+    // And the parsed file is the table the library embeds.
     let text = std::fs::read_to_string(&path).unwrap();
     let table = JoeKuoTable::parse(&text, "new-joe-kuo-6.21201").unwrap();
     assert_eq!(&table, JoeKuoTable::embedded());
+    assert_eq!(table.n_dims(), 21201);
 }

@@ -16,7 +16,7 @@ fn verify_json(args: &[&str]) -> Value {
 }
 
 fn latnet(name: &str) -> String {
-    reference(&format!("latnet/{name}"))
+    data(&format!("latnet/{name}"))
         .to_str()
         .unwrap()
         .to_string()
@@ -67,8 +67,8 @@ fn joe_kuo_s10_m20_matches_the_design_example() {
 #[test]
 fn niederreiter_xing_tables_agree_across_formats_and_have_singular_blocks() {
     for s in ["09", "12"] {
-        let dnet = reference(&format!("dnet/mps.nxs{s}m32.txt"));
-        let cmx = reference(&format!("hintlib-nx/fkmat{s}.cmx"));
+        let dnet = data(&format!("dnet/mps.nxs{s}m32.txt"));
+        let cmx = data(&format!("hintlib-nx/fkmat{s}.cmx"));
         let a = verify_json(&[dnet.to_str().unwrap(), "--m", "24"]);
         let b = verify_json(&[cmx.to_str().unwrap(), "--m", "24"]);
         assert_eq!(a, b, "s = {s}");

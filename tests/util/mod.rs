@@ -11,12 +11,22 @@ pub fn fixture(name: &str) -> PathBuf {
         .join(name)
 }
 
-/// The path of a file in `../shared/reference` (the published tables, which
-/// lie beside the repo on developer machines and in CI).
-pub fn reference(rel: &str) -> PathBuf {
+/// The path of a published table under `tests/data` (provenance, licences
+/// and checksums in `tests/data/README.md`).
+pub fn data(rel: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../shared/reference")
+        .join("tests/data")
         .join(rel)
+}
+
+/// SHA-256 of a file, as lowercase hex.
+pub fn sha256_hex(path: &Path) -> String {
+    use sha2::Digest;
+    let bytes = std::fs::read(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    sha2::Sha256::digest(&bytes)
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
 }
 
 /// Run the genmat binary with `args`.
