@@ -47,6 +47,7 @@ pub mod error;
 pub mod eval;
 pub mod field;
 pub mod formats;
+pub mod limits;
 pub mod linalg;
 pub mod net;
 mod par;

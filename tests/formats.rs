@@ -90,10 +90,8 @@ fn published_tables_load() {
     }
     // LatNet Builder's Sobol' evaluation: its `net` and `soboljk` outputs
     // describe the same matrices, and they are Joe–Kuo's first 3 dimensions.
-    let net =
-        read(&std::fs::read_to_string(data("latnet/sobol_jk6_s3_m4_eval.net.txt")).unwrap());
-    let text =
-        std::fs::read_to_string(data("latnet/sobol_jk6_s3_m4_eval.soboljk.txt")).unwrap();
+    let net = read(&std::fs::read_to_string(data("latnet/sobol_jk6_s3_m4_eval.net.txt")).unwrap());
+    let text = std::fs::read_to_string(data("latnet/sobol_jk6_s3_m4_eval.soboljk.txt")).unwrap();
     let Loaded::Sobol {
         table,
         n_cols,

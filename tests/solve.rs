@@ -31,7 +31,7 @@ fn solve_file(rel: &str) -> Result<genmat::solve::Solution, Error> {
 /// elementary interval at every prefix size (small nets only).
 fn brute_check(net: &DigitalNet, spec: &genmat::spec::Spec) {
     for c in spec
-        .conditions
+        .conditions()
         .iter()
         .filter(|c| c.is_hard() && c.shapes == ShapeFilter::All)
     {
@@ -92,12 +92,12 @@ fn twins_say_what_their_profiles_say() {
         };
         let (a, b) = (read("txt"), read("toml"));
         assert_eq!(
-            (a.field, a.m, a.n_dims()),
-            (b.field, b.m, b.n_dims()),
+            (a.field(), a.m(), a.n_dims()),
+            (b.field(), b.m(), b.n_dims()),
             "{stem}"
         );
-        assert_eq!(a.conditions.len(), b.conditions.len(), "{stem}");
-        for (x, y) in a.conditions.iter().zip(&b.conditions) {
+        assert_eq!(a.conditions().len(), b.conditions().len(), "{stem}");
+        for (x, y) in a.conditions().iter().zip(b.conditions()) {
             assert_eq!(
                 (&x.name, &x.dims, x.t, x.from, x.to, x.shapes, x.weight),
                 (&y.name, &y.dims, y.t, y.from, y.to, y.shapes, y.weight),
@@ -111,19 +111,58 @@ fn twins_say_what_their_profiles_say() {
 fn the_shipped_profiles_are_matbuilder_s_own_files() {
     // SHA-256 of the 13 profiles in MatBuilder's `profiles/` folder.
     let published = [
-        ("cascaded", "7124aad449089abd5bfe1363fe20d5c46f2d43d196fe5306f83364f1b392e7dd"),
-        ("generic_OA", "49515ea1a8dc75f156c15d986d52f71e2509fda73ec77800192c81bc2c38d558"),
-        ("generic_mixed", "7b310df547ab393f6500c212c0dc19a473a6ffce0d597493715e9ecaaf20ff50"),
-        ("generic_net", "4253ebd801c85a2e01ef5549c834b7a222d07a99e2707d138350dcc64d9a07fd"),
-        ("generic_netFullu6", "6bec73c0e8cc85b147fd3e676c2f84ad8296c06fd5ee31a532cce6b875e25cd8"),
-        ("generic_projLDS", "a84fc29329f4a8d1af15958b85cc83cd2546cf5bf680205d07268e12edef6f20"),
-        ("optimal_control", "2afc00a57b4d4024fdbbf953b3eeb14b4e7c14ce69ef95375f820e6fed21654a"),
-        ("rendering", "a1fc2ede0dfa6fcd4364e0415eebf6a3fb49665160ddee975a49c27a8c8c1522"),
-        ("rendering_u", "7cdf1842d9ca27cbac9a7692a10096d5eecdef63b4fd3ec9c6f3a7c7ff43c2df"),
-        ("texture", "dfa9e3ab8ba4fc781bf992dda7ac02cce9890e3ff990f01072afb4f7c35e91a2"),
-        ("texture4d", "7123417d92e78a883dd52f097e548010d5bb6a42859e04f2927b2a339e7ea6d1"),
-        ("textureCasc", "af54af7c0d051d18be132073382ed30184379936d2bd7920eaae6a8f11960209"),
-        ("textureEnglish", "2163bc568c00f068e15fe3c0a0211272543a03d7070ac2895629a24211fd6370"),
+        (
+            "cascaded",
+            "7124aad449089abd5bfe1363fe20d5c46f2d43d196fe5306f83364f1b392e7dd",
+        ),
+        (
+            "generic_OA",
+            "49515ea1a8dc75f156c15d986d52f71e2509fda73ec77800192c81bc2c38d558",
+        ),
+        (
+            "generic_mixed",
+            "7b310df547ab393f6500c212c0dc19a473a6ffce0d597493715e9ecaaf20ff50",
+        ),
+        (
+            "generic_net",
+            "4253ebd801c85a2e01ef5549c834b7a222d07a99e2707d138350dcc64d9a07fd",
+        ),
+        (
+            "generic_netFullu6",
+            "6bec73c0e8cc85b147fd3e676c2f84ad8296c06fd5ee31a532cce6b875e25cd8",
+        ),
+        (
+            "generic_projLDS",
+            "a84fc29329f4a8d1af15958b85cc83cd2546cf5bf680205d07268e12edef6f20",
+        ),
+        (
+            "optimal_control",
+            "2afc00a57b4d4024fdbbf953b3eeb14b4e7c14ce69ef95375f820e6fed21654a",
+        ),
+        (
+            "rendering",
+            "a1fc2ede0dfa6fcd4364e0415eebf6a3fb49665160ddee975a49c27a8c8c1522",
+        ),
+        (
+            "rendering_u",
+            "7cdf1842d9ca27cbac9a7692a10096d5eecdef63b4fd3ec9c6f3a7c7ff43c2df",
+        ),
+        (
+            "texture",
+            "dfa9e3ab8ba4fc781bf992dda7ac02cce9890e3ff990f01072afb4f7c35e91a2",
+        ),
+        (
+            "texture4d",
+            "7123417d92e78a883dd52f097e548010d5bb6a42859e04f2927b2a339e7ea6d1",
+        ),
+        (
+            "textureCasc",
+            "af54af7c0d051d18be132073382ed30184379936d2bd7920eaae6a8f11960209",
+        ),
+        (
+            "textureEnglish",
+            "2163bc568c00f068e15fe3c0a0211272543a03d7070ac2895629a24211fd6370",
+        ),
     ];
     let shipped: Vec<String> = std::fs::read_dir(spec_path("matbuilder"))
         .unwrap()

@@ -77,7 +77,7 @@ pub fn run(a: Args) -> Result<()> {
         time_limit: a.time_limit.map(Duration::from_secs_f64),
     };
     let bar = (!a.quiet && std::io::stderr().is_terminal()).then(|| {
-        let b = ProgressBar::new(spec.m as u64);
+        let b = ProgressBar::new(spec.m() as u64);
         b.set_style(
             ProgressStyle::with_template(
                 "{spinner} group {prefix} column {pos}/{len} {msg} [{elapsed}]",
@@ -108,8 +108,8 @@ pub fn run(a: Args) -> Result<()> {
         "soft_max": sol.stats.soft_max,
     });
     let meta = JsonMetadata {
-        seed: Some(a.seed.unwrap_or(spec.seed)),
-        spec_hash: Some(spec.hash.clone()),
+        seed: Some(a.seed.unwrap_or(spec.seed())),
+        spec_hash: Some(spec.hash().to_string()),
         source: Some(format!("genmat solve {source}")),
         verified: Some(verified),
     };

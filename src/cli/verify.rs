@@ -89,18 +89,21 @@ pub fn run(a: Args) -> Result<()> {
         Some(p) => {
             let name = p.display().to_string();
             let spec = genmat::spec::parse_spec(&super::common::read_text(p)?, &name)?;
-            if spec.field != net.field() || spec.n_dims() != net.n_dims() || spec.m > net.n_cols() {
+            if spec.field() != net.field()
+                || spec.n_dims() != net.n_dims()
+                || spec.m() > net.n_cols()
+            {
                 return Err(genmat::Error::invalid(format!(
                     "{name}: the spec is base {} with {} dimensions and m = {}, the matrices are base {} with {} dimensions and m = {}",
-                    spec.field.base(),
+                    spec.field().base(),
                     spec.n_dims(),
-                    spec.m,
+                    spec.m(),
                     net.base(),
                     net.n_dims(),
                     net.n_cols()
                 )));
             }
-            let sub = net.with_cols(spec.m)?;
+            let sub = net.with_cols(spec.m())?;
             Some(genmat::solve::check_conditions(&sub, &spec))
         }
     };

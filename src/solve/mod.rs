@@ -122,7 +122,10 @@ pub struct Solution {
 /// Check every condition of `spec` on `net` by plain rank computations
 /// (independent of the solver's incremental state).
 pub fn check_conditions(net: &DigitalNet, spec: &Spec) -> Vec<ConditionResult> {
-    spec.conditions.iter().map(|c| check_one(net, c)).collect()
+    spec.conditions()
+        .iter()
+        .map(|c| check_one(net, c))
+        .collect()
 }
 
 /// True when the rows "first `d_j` rows of `C_{dims[j]}`" on the first `k`
@@ -213,9 +216,9 @@ fn check_one(net: &DigitalNet, c: &Condition) -> ConditionResult {
 
 /// Bounds known from theory, checked before any search.
 fn check_bounds(spec: &Spec) -> Result<()> {
-    let b = spec.field.base() as usize;
-    let fixed: Vec<usize> = spec.fixed.iter().map(|(d, _)| *d).collect();
-    for c in spec.conditions.iter().filter(|c| c.is_hard() && c.t == 0) {
+    let b = spec.field().base() as usize;
+    let fixed: Vec<usize> = spec.fixed().iter().map(|(d, _)| *d).collect();
+    for c in spec.conditions().iter().filter(|c| c.is_hard() && c.t == 0) {
         let q = c.dims.len();
         let where_ = c.line.map_or(String::new(), |l| format!(" (line {l})"));
         if c.shapes == ShapeFilter::All && c.to >= 2 && q > b + 1 {
@@ -226,7 +229,7 @@ fn check_bounds(spec: &Spec) -> Result<()> {
                 b + 1
             )));
         }
-        if spec.structure == Structure::UpperTriangular
+        if spec.structure() == Structure::UpperTriangular
             && c.from <= 2
             && c.to >= 2
             && q > b
@@ -300,16 +303,17 @@ pub fn solve(
 ) -> Result<Solution> {
     let start = Instant::now();
     check_bounds(spec)?;
-    let seed = options.seed.unwrap_or(spec.seed);
-    let (s, m) = (spec.n_dims(), spec.m);
-    let field = spec.field;
+    let seed = options.seed.unwrap_or(spec.seed());
+    let (s, m) = (spec.n_dims(), spec.m());
+    let field = spec.field();
 
     // Fixed dimensions, then the final-size reduction.
     let mut fixed: Vec<Option<GenMatrix>> = vec![None; s];
-    for (d, mat) in &spec.fixed {
+    for (d, mat) in spec.fixed() {
         fixed[*d] = Some(mat.clone());
     }
-    let mut conds: Vec<(usize, Condition)> = spec.conditions.iter().cloned().enumerate().collect();
+    let mut conds: Vec<(usize, Condition)> =
+        spec.conditions().iter().cloned().enumerate().collect();
     for i in 0..conds.len() {
         let c = &conds[i].1;
         if !(c.is_hard()
@@ -405,7 +409,7 @@ pub fn solve(
         let touches_fixed = members
             .iter()
             .any(|(_, c)| c.dims.iter().any(|&d| fixed[d].is_some()));
-        let broke = spec.structure == Structure::UpperTriangular && !touches_fixed;
+        let broke = spec.structure() == Structure::UpperTriangular && !touches_fixed;
         let mut gfixed = fixed.clone();
         let parts: Vec<Vec<usize>> = if broke {
             let busiest = *dims
@@ -489,7 +493,7 @@ pub fn solve(
     }
     let full = matrices
         .into_iter()
-        .map(|c| c.expect("every dimension set").with_rows(spec.n_rows))
+        .map(|c| c.expect("every dimension set").with_rows(spec.n_rows()))
         .collect::<Result<Vec<_>>>()?;
     let net = DigitalNet::new(full)?;
     let conditions = check_conditions(&net, spec);

@@ -70,7 +70,7 @@ impl Problem {
         fixed: &[Option<GenMatrix>],
         conds: &[(usize, Condition)],
     ) -> Result<Self> {
-        let m = spec.m;
+        let m = spec.m();
         let mut local: Vec<usize> = searched.to_vec();
         for (_, c) in conds {
             for &d in &c.dims {
@@ -109,9 +109,9 @@ impl Problem {
             return Err(Error::invalid("a shape has more than 64 rows"));
         }
         Ok(Problem {
-            field: spec.field,
+            field: spec.field(),
             m,
-            structure: spec.structure,
+            structure: spec.structure(),
             n_local: local.len(),
             fixed: fixed_local,
             n_searched,

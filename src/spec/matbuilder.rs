@@ -8,7 +8,7 @@
 //! `from` (default 1) to `to` (default m). Anything else is an error with
 //! its line.
 
-use super::{Condition, ShapeFilter, Spec, Structure, text_hash};
+use super::{Condition, MeritParts, ShapeFilter, SpecParts, Structure, text_hash};
 use crate::error::{Error, Location, Result};
 use crate::field::Field;
 
@@ -29,8 +29,9 @@ fn number(tok: Option<&str>, what: &str, source: &str, line: usize) -> Result<u6
     })
 }
 
-/// Parse a profile into an (unvalidated) spec.
-pub fn parse(text: &str, source: &str) -> Result<Spec> {
+/// Parse a profile into the parts [`super::Spec::new`] validates. A
+/// profile has the default merit (DESIGN.md §9).
+pub fn parse(text: &str, source: &str) -> Result<SpecParts> {
     let mut base: Option<u64> = None;
     let mut s: Option<(u64, usize)> = None;
     let mut m: Option<(u64, usize)> = None;
@@ -151,7 +152,17 @@ pub fn parse(text: &str, source: &str) -> Result<Spec> {
     let here = |msg: &str| Error::input_at(Location::source(source), msg.to_string());
     let base = base.ok_or_else(|| here("no `p=` (or `b=`) line giving the base"))?;
     let field = Field::new(base).map_err(|e| e.in_source(source))?;
-    let (s, _) = s.ok_or_else(|| here("no `s=` line giving the number of dimensions"))?;
+    let (s, s_line) = s.ok_or_else(|| here("no `s=` line giving the number of dimensions"))?;
+    if s == 0 || s > crate::limits::MAX_SPEC_DIMS as u64 {
+        return Err(Error::at_line(
+            source,
+            s_line,
+            format!(
+                "s={s}: expected 1 to {} dimensions",
+                crate::limits::MAX_SPEC_DIMS
+            ),
+        ));
+    }
     let (m, m_line) = m.ok_or_else(|| here("no `m=` line giving the number of columns"))?;
     crate::net::check_size(field, m as usize, m as usize).map_err(|e| match e {
         Error::Input(ie) => Error::at_line(source, m_line, ie.message),
@@ -183,7 +194,7 @@ pub fn parse(text: &str, source: &str) -> Result<Spec> {
             line: Some(p.line),
         });
     }
-    Ok(Spec {
+    Ok(SpecParts {
         field,
         m,
         n_rows: m,
@@ -192,6 +203,7 @@ pub fn parse(text: &str, source: &str) -> Result<Spec> {
         conditions,
         fixed: Vec::new(),
         structure: Structure::UpperTriangular,
+        merit: Some(MeritParts::default()),
         source: source.to_string(),
         hash: text_hash(text),
     })

@@ -83,6 +83,23 @@ impl Condition {
         }
     }
 
+    /// An upper bound on the number of shapes over all its prefix sizes
+    /// (compositions of `k - t` into `|dims|` parts), as a float.
+    pub fn shape_count_bound(&self) -> f64 {
+        let q = self.dims.len() as f64;
+        (self.from..=self.to)
+            .filter(|&k| k > self.t)
+            .map(|k| {
+                let n = (k - self.t) as f64;
+                // C(n + q - 1, q - 1) = C(n + q - 1, n)
+                (1..=(k - self.t))
+                    .fold(1.0, |acc, i| acc * (q - 1.0 + i as f64) / i as f64)
+                    .min(f64::MAX / 2.0)
+                    .max(n.min(1.0))
+            })
+            .sum()
+    }
+
     /// Every required shape at prefix size `k` (empty outside `from..=to`
     /// or when `t >= k`).
     pub fn shapes_at(&self, k: usize) -> Vec<Vec<usize>> {
@@ -101,14 +118,149 @@ impl Condition {
     }
 }
 
-/// A validated spec.
+/// How the t-values of the scored projections are folded into one merit
+/// (DESIGN.md §9).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Aggregate {
+    /// Per order and prefix the largest t first, then the sum of t: the
+    /// merit is (Σ maxima + soft penalties, Σ sums), compared
+    /// lexicographically. LatNet Builder's `-q inf` with its `-q 1` as the
+    /// tie-break.
+    MaxThenSum,
+    /// The sums first, then the maxima: (Σ sums + soft penalties, Σ maxima).
+    SumThenMax,
+}
+
+/// The figure of merit a spec optimises under its hard conditions: the
+/// t-values of every projection of the scored orders over the scored
+/// dimensions, at every scored prefix size (DESIGN.md §9).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Merit {
+    orders: Vec<usize>,
+    order_weights: Vec<f64>,
+    dims: Vec<usize>,
+    from: usize,
+    to: usize,
+    aggregate: Aggregate,
+    neighbours: Option<usize>,
+}
+
+/// Most shapes (summed over prefix sizes) one condition may name.
+pub const MAX_SHAPES_PER_CONDITION: f64 = 2e6;
+
+/// Up to this many merit dimensions, the default merit scores pairs and
+/// triples.
+pub const DEFAULT_TRIPLES_UP_TO: usize = 16;
+/// Up to this many merit dimensions, the default merit scores every pair;
+/// past it, only pairs of dimensions less than [`DEFAULT_NEIGHBOURS`]
+/// apart.
+pub const DEFAULT_ALL_PAIRS_UP_TO: usize = 64;
+/// The window of the default merit past [`DEFAULT_ALL_PAIRS_UP_TO`]
+/// dimensions.
+pub const DEFAULT_NEIGHBOURS: usize = 16;
+
+impl Merit {
+    /// The scored projection orders, ascending.
+    pub fn orders(&self) -> &[usize] {
+        &self.orders
+    }
+
+    /// The weight of each order in [`orders`](Self::orders).
+    pub fn order_weights(&self) -> &[f64] {
+        &self.order_weights
+    }
+
+    /// The scored dimensions, ascending.
+    pub fn dims(&self) -> &[usize] {
+        &self.dims
+    }
+
+    /// The first scored prefix size k.
+    pub fn from(&self) -> usize {
+        self.from
+    }
+
+    /// The last scored prefix size k.
+    pub fn to(&self) -> usize {
+        self.to
+    }
+
+    /// How t-values are folded.
+    pub fn aggregate(&self) -> Aggregate {
+        self.aggregate
+    }
+
+    /// `Some(w)`: only projections whose dimensions lie within `w`
+    /// consecutive entries of [`dims`](Self::dims) are scored.
+    pub fn neighbours(&self) -> Option<usize> {
+        self.neighbours
+    }
+
+    /// Every scored projection of order `q` (dimension indices of the
+    /// net, ascending), in lexicographic order.
+    pub fn projections(&self, q: usize) -> Vec<Vec<usize>> {
+        let n = self.dims.len();
+        if q == 0 || q > n {
+            return Vec::new();
+        }
+        let mut out = Vec::new();
+        let mut idx: Vec<usize> = (0..q).collect();
+        loop {
+            if self.neighbours.is_none_or(|w| idx[q - 1] - idx[0] < w) {
+                out.push(idx.iter().map(|&i| self.dims[i]).collect());
+            }
+            let Some(i) = (0..q).rev().find(|&i| idx[i] < n - q + i) else {
+                return out;
+            };
+            idx[i] += 1;
+            for j in i + 1..q {
+                idx[j] = idx[j - 1] + 1;
+            }
+        }
+    }
+
+    /// The weight of order `q` (0 when it is not scored).
+    pub fn weight_of(&self, q: usize) -> f64 {
+        self.orders
+            .iter()
+            .position(|&o| o == q)
+            .map_or(0.0, |i| self.order_weights[i])
+    }
+}
+
+/// A merit as written, before validation: `None` fields take the
+/// documented defaults (see [`Spec::new`]).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct MeritParts {
+    /// Projection orders (default `[2, 3]`, narrowed past
+    /// [`DEFAULT_TRIPLES_UP_TO`] dimensions).
+    pub orders: Option<Vec<usize>>,
+    /// Weight per order, same length as `orders` (default 1 each).
+    pub weights: Option<Vec<f64>>,
+    /// Scored dimensions (default all).
+    pub dims: Option<Vec<usize>>,
+    /// First scored prefix (default 1).
+    pub from: Option<usize>,
+    /// Last scored prefix (default m).
+    pub to: Option<usize>,
+    /// Folding (default [`Aggregate::MaxThenSum`]).
+    pub aggregate: Option<Aggregate>,
+    /// Window of consecutive scored dimensions (default none, or
+    /// [`DEFAULT_NEIGHBOURS`] past [`DEFAULT_ALL_PAIRS_UP_TO`] dimensions).
+    pub neighbours: Option<usize>,
+    /// Where the `[merit]` table was written (a line), for messages.
+    pub line: Option<usize>,
+}
+
+/// Everything a spec says, as read: the input of [`Spec::new`], which
+/// checks it. Readers fill it; nothing else builds a [`Spec`].
 #[derive(Clone, Debug)]
-pub struct Spec {
+pub struct SpecParts {
     /// GF(b).
     pub field: Field,
     /// Columns m.
     pub m: usize,
-    /// Rows r (at least m).
+    /// Rows r.
     pub n_rows: usize,
     /// Dimension names (or their indices as text).
     pub dim_names: Vec<String>,
@@ -116,45 +268,111 @@ pub struct Spec {
     pub seed: u64,
     /// Conditions, in the order written.
     pub conditions: Vec<Condition>,
-    /// Dimensions given, not searched: (dimension, m x m matrix).
-    pub fixed: Vec<(usize, GenMatrix)>,
+    /// Dimensions given, not searched: (dimension, matrix, line).
+    pub fixed: Vec<(usize, GenMatrix, Option<usize>)>,
     /// The structure to search.
     pub structure: Structure,
+    /// `None`: no merit (`merit = false`); otherwise the merit as written.
+    pub merit: Option<MeritParts>,
     /// The spec's source name.
     pub source: String,
-    /// A hash of the spec's text (FNV-1a, 64 bits, hex).
+    /// A hash of the spec's text.
     pub hash: String,
 }
 
-impl Spec {
-    /// The number of dimensions s.
-    pub fn n_dims(&self) -> usize {
-        self.dim_names.len()
-    }
+/// A validated spec: every condition names existing dimensions with a
+/// meaningful range, fixed matrices have the spec's base and size, the
+/// merit's orders, dimensions and range fit. Built only by [`Spec::new`].
+#[derive(Clone, Debug)]
+pub struct Spec {
+    field: Field,
+    m: usize,
+    n_rows: usize,
+    dim_names: Vec<String>,
+    seed: u64,
+    conditions: Vec<Condition>,
+    fixed: Vec<(usize, GenMatrix)>,
+    structure: Structure,
+    merit: Option<Merit>,
+    source: String,
+    hash: String,
+}
 
-    /// Check the conditions against each other and the sizes; called by
-    /// both readers.
-    fn validate(&self) -> Result<()> {
-        for c in &self.conditions {
-            let at = |msg: String| match c.line {
-                Some(l) => Error::at_line(&self.source, l, msg),
-                None => Error::input_at(Location::source(&self.source), msg),
-            };
+impl Spec {
+    /// Check `parts` and build the spec.
+    ///
+    /// # Errors
+    /// [`Error::Input`] naming the source and line of the first problem:
+    /// a size out of range, duplicate or unknown dimensions, a condition
+    /// whose range is empty or whose t says nothing, a non-positive weight,
+    /// a fixed matrix of the wrong base or size or fixed twice, a merit
+    /// order of 0 or above the number of its dimensions.
+    pub fn new(parts: SpecParts) -> Result<Spec> {
+        let SpecParts {
+            field,
+            m,
+            n_rows,
+            dim_names,
+            seed,
+            conditions,
+            fixed,
+            structure,
+            merit,
+            source,
+            hash,
+        } = parts;
+        let whole = || Location::source(&source);
+        let at = |line: Option<usize>, msg: String| match line {
+            Some(l) => Error::at_line(&source, l, msg),
+            None => Error::input_at(whole(), msg),
+        };
+        crate::net::check_size(field, m, m).map_err(|e| e.in_source(&source))?;
+        if n_rows < m {
+            return Err(at(
+                None,
+                format!("rows = {n_rows} is below m = {m}: expected at least m"),
+            ));
+        }
+        crate::net::check_size(field, n_rows, m).map_err(|e| e.in_source(&source))?;
+        let s = dim_names.len();
+        if s == 0 {
+            return Err(at(None, "the spec has no dimension".into()));
+        }
+        if s > crate::limits::MAX_SPEC_DIMS {
+            return Err(at(
+                None,
+                format!(
+                    "{s} dimensions: a spec has at most {}",
+                    crate::limits::MAX_SPEC_DIMS
+                ),
+            ));
+        }
+        let mut seen = std::collections::HashSet::with_capacity(s);
+        if let Some(n) = dim_names.iter().find(|n| !seen.insert(n.as_str())) {
+            return Err(at(None, format!("dimension name `{n}` appears twice")));
+        }
+        for c in &conditions {
+            let at = |msg: String| at(c.line, msg);
             if c.dims.is_empty() {
                 return Err(at(format!("`{}` names no dimension", c.name)));
             }
-            if let Some(&d) = c.dims.iter().find(|&&d| d >= self.n_dims()) {
+            if c.dims.windows(2).any(|w| w[0] >= w[1]) {
                 return Err(at(format!(
-                    "`{}`: dimension {d} does not exist (the spec has {} dimensions, 0 to {})",
-                    c.name,
-                    self.n_dims(),
-                    self.n_dims() - 1
+                    "`{}`: dimensions must be distinct (and are kept sorted)",
+                    c.name
                 )));
             }
-            if c.from == 0 || c.from > c.to || c.to > self.m {
+            if let Some(&d) = c.dims.iter().find(|&&d| d >= s) {
                 return Err(at(format!(
-                    "`{}`: from = {} and to = {} must satisfy 1 <= from <= to <= m = {}",
-                    c.name, c.from, c.to, self.m
+                    "`{}`: dimension {d} does not exist (the spec has {s} dimensions, 0 to {})",
+                    c.name,
+                    s - 1
+                )));
+            }
+            if c.from == 0 || c.from > c.to || c.to > m {
+                return Err(at(format!(
+                    "`{}`: from = {} and to = {} must satisfy 1 <= from <= to <= m = {m}",
+                    c.name, c.from, c.to
                 )));
             }
             if c.t >= c.to {
@@ -171,9 +389,235 @@ impl Spec {
                     c.name
                 )));
             }
+            let shapes = c.shape_count_bound();
+            if shapes > MAX_SHAPES_PER_CONDITION {
+                return Err(at(format!(
+                    "`{}`: its {} dimensions at prefix sizes {} to {} have about {shapes:.1e} shapes, \
+                     more than the {MAX_SHAPES_PER_CONDITION:.0e} a condition may check; \
+                     split it into smaller projections or raise t",
+                    c.name,
+                    c.dims.len(),
+                    c.from,
+                    c.to
+                )));
+            }
         }
-        Ok(())
+        let mut fixed_ok: Vec<(usize, GenMatrix)> = Vec::with_capacity(fixed.len());
+        for (d, mat, line) in fixed {
+            if d >= s {
+                return Err(at(
+                    line,
+                    format!(
+                        "fixed dimension {d} does not exist (the spec has {s}, 0 to {})",
+                        s - 1
+                    ),
+                ));
+            }
+            if fixed_ok.iter().any(|(x, _)| *x == d) {
+                return Err(at(
+                    line,
+                    format!("dimension `{}` is fixed twice", dim_names[d]),
+                ));
+            }
+            if mat.field() != field || mat.n_cols() != m || mat.n_rows() != m {
+                return Err(at(
+                    line,
+                    format!(
+                        "the matrix fixed for `{}` is {}x{} in base {}; the spec needs {m}x{m} in base {}",
+                        dim_names[d],
+                        mat.n_rows(),
+                        mat.n_cols(),
+                        mat.base(),
+                        field.base()
+                    ),
+                ));
+            }
+            fixed_ok.push((d, mat));
+        }
+        let merit = match merit {
+            None => None,
+            Some(mp) => Some(validate_merit(mp, s, m, &at)?),
+        };
+        Ok(Spec {
+            field,
+            m,
+            n_rows,
+            dim_names,
+            seed,
+            conditions,
+            fixed: fixed_ok,
+            structure,
+            merit,
+            source,
+            hash,
+        })
     }
+
+    /// GF(b).
+    pub fn field(&self) -> Field {
+        self.field
+    }
+
+    /// Columns m: the largest net has b^m points.
+    pub fn m(&self) -> usize {
+        self.m
+    }
+
+    /// Rows r (at least m).
+    pub fn n_rows(&self) -> usize {
+        self.n_rows
+    }
+
+    /// The number of dimensions s.
+    pub fn n_dims(&self) -> usize {
+        self.dim_names.len()
+    }
+
+    /// Dimension names (their indices as text where the spec gave a count).
+    pub fn dim_names(&self) -> &[String] {
+        &self.dim_names
+    }
+
+    /// The search seed.
+    pub fn seed(&self) -> u64 {
+        self.seed
+    }
+
+    /// Conditions, in the order written.
+    pub fn conditions(&self) -> &[Condition] {
+        &self.conditions
+    }
+
+    /// Dimensions given, not searched: (dimension, m x m matrix).
+    pub fn fixed(&self) -> &[(usize, GenMatrix)] {
+        &self.fixed
+    }
+
+    /// The structure to search.
+    pub fn structure(&self) -> Structure {
+        self.structure
+    }
+
+    /// The figure of merit, `None` with `merit = false`.
+    pub fn merit(&self) -> Option<&Merit> {
+        self.merit.as_ref()
+    }
+
+    /// The spec's source name.
+    pub fn source(&self) -> &str {
+        &self.source
+    }
+
+    /// A hash of the spec's text (FNV-1a, 64 bits, hex).
+    pub fn hash(&self) -> &str {
+        &self.hash
+    }
+}
+
+fn validate_merit(
+    mp: MeritParts,
+    s: usize,
+    m: usize,
+    at: &dyn Fn(Option<usize>, String) -> Error,
+) -> Result<Merit> {
+    let line = mp.line;
+    let mut dims = mp.dims.unwrap_or_else(|| (0..s).collect());
+    dims.sort_unstable();
+    if dims.windows(2).any(|w| w[0] == w[1]) {
+        return Err(at(line, "[merit] names a dimension twice".into()));
+    }
+    if let Some(&d) = dims.iter().find(|&&d| d >= s) {
+        return Err(at(
+            line,
+            format!(
+                "[merit]: dimension {d} does not exist (the spec has {s}, 0 to {})",
+                s - 1
+            ),
+        ));
+    }
+    if dims.is_empty() {
+        return Err(at(line, "[merit] scores no dimension".into()));
+    }
+    let n = dims.len();
+    let (default_orders, default_neighbours) = if n <= DEFAULT_TRIPLES_UP_TO {
+        (vec![2, 3], None)
+    } else if n <= DEFAULT_ALL_PAIRS_UP_TO {
+        (vec![2], None)
+    } else {
+        (vec![2], Some(DEFAULT_NEIGHBOURS))
+    };
+    let explicit_orders = mp.orders.is_some();
+    // The default orders stop at the number of scored dimensions (one
+    // dimension: its own 1-D t).
+    let default_orders: Vec<usize> = match default_orders
+        .into_iter()
+        .filter(|&q| q <= n)
+        .collect::<Vec<_>>()
+    {
+        v if v.is_empty() => vec![1],
+        v => v,
+    };
+    let mut orders = mp.orders.unwrap_or(default_orders);
+    let weights = match mp.weights {
+        None => vec![1.0; orders.len()],
+        Some(w) if w.len() == orders.len() => w,
+        Some(w) => {
+            return Err(at(
+                line,
+                format!(
+                    "[merit]: {} weights for {} orders: expected one weight per order",
+                    w.len(),
+                    orders.len()
+                ),
+            ));
+        }
+    };
+    if let Some(w) = weights.iter().find(|w| !(w.is_finite() && **w >= 0.0)) {
+        return Err(at(
+            line,
+            format!("[merit]: weight {w} must be a number >= 0"),
+        ));
+    }
+    let mut pairs: Vec<(usize, f64)> = orders.drain(..).zip(weights).collect();
+    pairs.sort_by_key(|p| p.0);
+    if pairs.windows(2).any(|w| w[0].0 == w[1].0) {
+        return Err(at(line, "[merit]: an order is listed twice".into()));
+    }
+    if let Some(&(q, _)) = pairs.iter().find(|p| p.0 == 0 || p.0 > n.max(1)) {
+        return Err(at(
+            line,
+            format!("[merit]: order {q} is out of range: expected 1 to the {n} scored dimensions"),
+        ));
+    }
+    if let Some(&(q, _)) = pairs.iter().find(|p| p.0 > 8) {
+        return Err(at(
+            line,
+            format!("[merit]: order {q}: orders above 8 are not scored (their cost explodes)"),
+        ));
+    }
+    let from = mp.from.unwrap_or(1);
+    let to = mp.to.unwrap_or(m);
+    if from == 0 || from > to || to > m {
+        return Err(at(
+            line,
+            format!("[merit]: from = {from} and to = {to} must satisfy 1 <= from <= to <= m = {m}"),
+        ));
+    }
+    let neighbours = match mp.neighbours {
+        Some(0) => return Err(at(line, "[merit]: neighbours must be at least 1".into())),
+        Some(w) => Some(w),
+        None if explicit_orders => None,
+        None => default_neighbours,
+    };
+    Ok(Merit {
+        orders: pairs.iter().map(|p| p.0).collect(),
+        order_weights: pairs.iter().map(|p| p.1).collect(),
+        dims,
+        from,
+        to,
+        aggregate: mp.aggregate.unwrap_or(Aggregate::MaxThenSum),
+        neighbours,
+    })
 }
 
 /// FNV-1a of a text, as 16 hex digits.
@@ -201,15 +645,15 @@ pub fn looks_like_matbuilder(text: &str) -> bool {
     })
 }
 
-/// Read a spec, TOML or MatBuilder profile (detected by content).
+/// Read a spec, TOML or MatBuilder profile (detected by content), and
+/// validate it.
 pub fn parse_spec(text: &str, source: &str) -> Result<Spec> {
-    let spec = if looks_like_matbuilder(text) {
+    let parts = if looks_like_matbuilder(text) {
         matbuilder::parse(text, source)?
     } else {
         toml_spec::parse(text, source)?
     };
-    spec.validate()?;
-    Ok(spec)
+    Spec::new(parts)
 }
 
 /// 1-based line and column of a byte offset.

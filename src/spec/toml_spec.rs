@@ -20,12 +20,23 @@
 //! [[fixed]]
 //! dim = "time"
 //! matrix = "identity"        # "identity" | "reversed-identity" | "sobol:N" | { file = "m.json" }
+//!
+//! [merit]                    # or `merit = false`; absent = the default merit
+//! orders = [2, 3]
+//! weights = [1.0, 1.0]
+//! dims = ["px", "py", "lu", "lv"]   # default all
+//! from = 1
+//! to = 16
+//! aggregate = "max-then-sum" # or "sum-then-max"
+//! neighbours = 8             # only projections within 8 consecutive merit dims
 //! ```
 
 use serde::Deserialize;
 use toml::Spanned;
 
-use super::{Condition, ShapeFilter, Spec, Structure, line_col, text_hash};
+use super::{
+    Aggregate, Condition, MeritParts, ShapeFilter, SpecParts, Structure, line_col, text_hash,
+};
 use crate::error::{Error, Location, Result};
 use crate::field::Field;
 use crate::formats::{self, Loaded, ReadOptions};
@@ -46,6 +57,26 @@ struct RawSpec {
     net: Vec<Spanned<RawNet>>,
     #[serde(default)]
     fixed: Vec<Spanned<RawFixed>>,
+    merit: Option<Spanned<RawMerit>>,
+}
+
+#[derive(Deserialize)]
+#[serde(untagged)]
+enum RawMerit {
+    Switch(bool),
+    Table(RawMeritTable),
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawMeritTable {
+    orders: Option<Vec<u64>>,
+    weights: Option<Vec<f64>>,
+    dims: Option<RawSelection>,
+    from: Option<u64>,
+    to: Option<u64>,
+    aggregate: Option<String>,
+    neighbours: Option<u64>,
 }
 
 fn default_base() -> u64 {
@@ -124,8 +155,8 @@ struct RawFixed {
     matrix: RawMatrix,
 }
 
-/// Parse a TOML spec (not yet cross-validated).
-pub fn parse(text: &str, source: &str) -> Result<Spec> {
+/// Parse a TOML spec into the parts [`super::Spec::new`] validates.
+pub fn parse(text: &str, source: &str) -> Result<SpecParts> {
     let raw: RawSpec = toml::from_str(text).map_err(|e| {
         let (line, column) = e.span().map(|s| line_col(text, s.start)).unwrap_or((1, 1));
         Error::input_at(
@@ -163,23 +194,35 @@ pub fn parse(text: &str, source: &str) -> Result<Spec> {
             rows
         }
     };
-    let dim_names: Vec<String> = match raw.dims.get_ref() {
-        RawDims::Count(n) => (0..*n as usize).map(|d| d.to_string()).collect(),
-        RawDims::Names(v) => v.clone(),
+    let count = match raw.dims.get_ref() {
+        RawDims::Count(n) => *n,
+        RawDims::Names(v) => v.len() as u64,
     };
-    if dim_names.is_empty() {
+    if count == 0 {
         return Err(at(
             raw.dims.span(),
             "`dims` is empty: expected names or a count >= 1".into(),
         ));
     }
-    for (i, n) in dim_names.iter().enumerate() {
-        if dim_names[..i].contains(n) {
-            return Err(at(
-                raw.dims.span(),
-                format!("dimension name `{n}` appears twice"),
-            ));
-        }
+    if count > crate::limits::MAX_SPEC_DIMS as u64 {
+        return Err(at(
+            raw.dims.span(),
+            format!(
+                "`dims` = {count}: a spec has at most {} dimensions",
+                crate::limits::MAX_SPEC_DIMS
+            ),
+        ));
+    }
+    let dim_names: Vec<String> = match raw.dims.get_ref() {
+        RawDims::Count(n) => (0..*n as usize).map(|d| d.to_string()).collect(),
+        RawDims::Names(v) => v.clone(),
+    };
+    let mut seen = std::collections::HashSet::with_capacity(dim_names.len());
+    if let Some(n) = dim_names.iter().find(|n| !seen.insert(n.as_str())) {
+        return Err(at(
+            raw.dims.span(),
+            format!("dimension name `{n}` appears twice"),
+        ));
     }
     let resolve = |r: &RawDimRef, span: std::ops::Range<usize>| -> Result<usize> {
         match r {
@@ -329,7 +372,7 @@ pub fn parse(text: &str, source: &str) -> Result<Spec> {
         let span = spanned.span();
         let f = spanned.get_ref();
         let dim = resolve(&f.dim, span.clone())?;
-        if fixed.iter().any(|(d, _)| *d == dim) {
+        if fixed.iter().any(|(d, _, _)| *d == dim) {
             return Err(at(
                 span,
                 format!("dimension `{}` is fixed twice", dim_names[dim]),
@@ -394,9 +437,76 @@ pub fn parse(text: &str, source: &str) -> Result<Spec> {
                 net.matrix(0).with_cols(m)?.with_rows(m)?
             }
         };
-        fixed.push((dim, matrix));
+        fixed.push((dim, matrix, Some(line_col(text, span.start).0)));
     }
-    Ok(Spec {
+    let merit = match &raw.merit {
+        None => Some(MeritParts::default()),
+        Some(m) => match m.get_ref() {
+            RawMerit::Switch(true) => Some(MeritParts::default()),
+            RawMerit::Switch(false) => None,
+            RawMerit::Table(t) => {
+                let span = m.span();
+                let line = line_col(text, span.start).0;
+                let dims = match &t.dims {
+                    None => None,
+                    Some(RawSelection::Keyword(k)) if k == "all" => None,
+                    Some(RawSelection::Keyword(k)) => {
+                        return Err(at(
+                            span,
+                            format!(
+                                "[merit] dims = \"{k}\": expected a list of dimensions or \"all\""
+                            ),
+                        ));
+                    }
+                    Some(RawSelection::List(v)) => Some(
+                        v.iter()
+                            .map(|r| resolve(r, span.clone()))
+                            .collect::<Result<Vec<_>>>()?,
+                    ),
+                };
+                let aggregate = match t.aggregate.as_deref() {
+                    None => None,
+                    Some("max-then-sum") => Some(Aggregate::MaxThenSum),
+                    Some("sum-then-max") => Some(Aggregate::SumThenMax),
+                    Some(other) => {
+                        return Err(at(
+                            span,
+                            format!(
+                                "[merit] aggregate = \"{other}\": expected \"max-then-sum\" or \"sum-then-max\""
+                            ),
+                        ));
+                    }
+                };
+                let small = |v: Option<u64>, what: &str| -> Result<Option<usize>> {
+                    match v {
+                        Some(x) if x > 1 << 20 => Err(at(
+                            span.clone(),
+                            format!("[merit] {what} = {x} is out of range"),
+                        )),
+                        other => Ok(other.map(|x| x as usize)),
+                    }
+                };
+                Some(MeritParts {
+                    orders: match &t.orders {
+                        None => None,
+                        Some(v) => Some(
+                            v.iter()
+                                .map(|&q| small(Some(q), "orders").map(|x| x.unwrap_or(0)))
+                                .collect::<Result<Vec<_>>>()?,
+                        ),
+                    },
+                    weights: t.weights.clone(),
+                    dims,
+                    from: small(t.from, "from")?,
+                    to: small(t.to, "to")?,
+                    aggregate,
+                    neighbours: small(t.neighbours, "neighbours")?,
+                    line: Some(line),
+                })
+            }
+        },
+    };
+    Ok(SpecParts {
         field,
         m,
         n_rows,
@@ -405,6 +515,7 @@ pub fn parse(text: &str, source: &str) -> Result<Spec> {
         conditions,
         fixed,
         structure,
+        merit,
         source: source.to_string(),
         hash: text_hash(text),
     })
