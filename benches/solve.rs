@@ -31,10 +31,14 @@ fn profiles(c: &mut Criterion) {
         let spec = parse_spec(&std::fs::read_to_string(&path).unwrap(), &name).unwrap();
         let opts = SolveOptions::default();
         match solve(&spec, &opts, &|_| {}) {
-            Ok(s) => eprintln!(
-                "{name}: soft {:.3} of {:.3}, {} restarts, {} backtracks",
-                s.stats.soft_score, s.stats.soft_max, s.stats.restarts, s.stats.backtracks
-            ),
+            Ok(s) => {
+                let earned: f64 = s.report.conditions.iter().filter_map(|c| c.earned).sum();
+                let merit = s.report.merit.as_ref().map(|m| (m.primary, m.secondary));
+                eprintln!(
+                    "{name}: soft earned {earned:.3}, merit {merit:?}, {} restarts, {} backtracks",
+                    s.stats.restarts, s.stats.backtracks
+                )
+            }
             Err(e) => eprintln!("{name}: {e}"),
         }
         g.bench_function(name.trim_end_matches(".txt"), |b| {

@@ -1,6 +1,6 @@
 //! Typed errors of the library. The binary maps them to exit codes
 //! (DESIGN.md §5): [`Error::Input`] is 2, [`Error::Infeasible`] 3,
-//! [`Error::TimeLimit`] 4, everything else 1.
+//! [`Error::TimeLimit`] 4, [`Error::CheckFailed`] 5, everything else 1.
 
 use std::fmt;
 
@@ -86,6 +86,11 @@ pub enum Error {
     /// A time limit ended a search before it found a solution. Exit code 4.
     #[error("time limit reached: {0}")]
     TimeLimit(String),
+    /// A check the user asked for failed (`verify --spec` found a hard
+    /// condition unmet, `compare --fail-if-worse` found the net worse).
+    /// Exit code 5.
+    #[error("check failed: {0}")]
+    CheckFailed(String),
     /// A bug: a result failed its own re-check. Exit code 1.
     #[error("internal error: {0}")]
     Internal(String),

@@ -6,9 +6,10 @@ mod util;
 
 use std::path::Path;
 
-use genmat::solve::{SolveOptions, check_conditions, solve};
-use genmat::spec::{ShapeFilter, parse_spec};
+use genmat::solve::{SolveOptions, solve};
+use genmat::spec::parse_spec;
 use genmat::verify::brute;
+use genmat::verify::spec_check::check_spec;
 use genmat::{DigitalNet, Error};
 use util::*;
 
@@ -27,21 +28,55 @@ fn solve_file(rel: &str) -> Result<genmat::solve::Solution, Error> {
     solve(&spec, &SolveOptions::default(), &|_| {})
 }
 
-/// Hard `net` conditions with all shapes, checked by counting points per
-/// elementary interval at every prefix size (small nets only).
-fn brute_check(net: &DigitalNet, spec: &genmat::spec::Spec) {
-    for c in spec
-        .conditions()
-        .iter()
-        .filter(|c| c.is_hard() && c.shapes == ShapeFilter::All)
-    {
-        for k in c.from..=c.to {
-            let pre = net.with_cols(k).unwrap();
-            if pre.n_points() > 1 << 16 {
-                continue;
+/// Every condition, hard and soft, every shape filter, checked by
+/// counting points per elementary interval at every prefix size up to
+/// 2^16 points: hard ones must hold, soft ones must have earned what the
+/// solver's report says (which the independent checker computed).
+fn brute_check(
+    net: &DigitalNet,
+    spec: &genmat::spec::Spec,
+    report: &genmat::verify::spec_check::SpecReport,
+) {
+    for (c, r) in spec.conditions().iter().zip(&report.conditions) {
+        let b = net.base() as u128;
+        let to = (c.from..=c.to)
+            .take_while(|&k| b.pow(k as u32) <= 1 << 16)
+            .last();
+        let Some(to) = to else { continue };
+        // Counting costs (points x shapes); keep each check under ~1e8.
+        let shapes = c.shape_count_bound();
+        let to = (c.from..=to)
+            .take_while(|&k| b.pow(k as u32) as f64 * shapes <= 1e8)
+            .last();
+        let Some(to) = to else { continue };
+        let counted =
+            brute::condition_by_counting_at_t(net, &c.dims, c.t, c.from, to, c.shapes).unwrap();
+        if c.is_hard() {
+            for p in &counted {
+                assert_eq!(
+                    p.fair, p.shapes,
+                    "{}: {} of {} shapes fair at k = {}",
+                    c.name, p.fair, p.shapes, p.k
+                );
             }
-            let t = brute::t_value(&pre, &c.dims).unwrap();
-            assert!(t <= c.t, "{}: t = {t} at k = {k}", c.name);
+        } else if to == c.to {
+            let fr: Vec<f64> = counted
+                .iter()
+                .filter(|p| p.shapes > 0)
+                .map(|p| p.fair as f64 / p.shapes as f64)
+                .collect();
+            let w = c.weight.unwrap();
+            let earned = if fr.is_empty() {
+                w
+            } else {
+                w * fr.iter().sum::<f64>() / fr.len() as f64
+            };
+            assert!(
+                (earned - r.earned.unwrap()).abs() < 1e-9,
+                "{}: counted {earned}, reported {:?}",
+                c.name,
+                r.earned
+            );
         }
     }
 }
@@ -66,16 +101,17 @@ fn every_bundled_spec_solves_and_verifies() {
         let sol = solve_file(f).unwrap_or_else(|e| panic!("{f}: {e}"));
         let path = spec_path(f);
         let spec = parse_spec(&std::fs::read_to_string(&path).unwrap(), &path).unwrap();
-        let again = check_conditions(&sol.net, &spec);
-        assert!(again.iter().filter(|c| c.hard).all(|c| c.ok), "{f}");
-        assert_eq!(again, sol.conditions, "{f}");
-        if sol.stats.soft_max > 0.0 {
+        let again = check_spec(&sol.net, &spec, None).unwrap();
+        assert!(again.hard_ok(), "{f}");
+        assert_eq!(again, sol.report, "{f}");
+        let soft: Vec<_> = again.conditions.iter().filter(|c| !c.hard).collect();
+        if !soft.is_empty() {
             assert!(
-                sol.stats.soft_score > 0.0,
+                soft.iter().any(|c| c.earned.unwrap() > 0.0),
                 "{f}: soft conditions earned nothing"
             );
         }
-        brute_check(&sol.net, &spec);
+        brute_check(&sol.net, &spec, &sol.report);
     }
 }
 
@@ -213,7 +249,7 @@ fn random_small_specs_are_checked_by_the_counting_oracle() {
             &|_| {},
         )
         .unwrap_or_else(|e| panic!("{text}\n{e}"));
-        brute_check(&sol.net, &spec);
+        brute_check(&sol.net, &spec, &sol.report);
     }
 }
 
@@ -238,14 +274,14 @@ fn fixed_dimensions_are_kept() {
     .unwrap();
     let spec = parse_spec(&std::fs::read_to_string(&p).unwrap(), p.to_str().unwrap()).unwrap();
     let sol = solve(&spec, &SolveOptions::default(), &|_| {}).unwrap();
-    assert!(sol.conditions.iter().all(|c| c.ok));
+    assert!(sol.report.conditions.iter().all(|c| c.ok));
     let sobol = genmat::JoeKuoTable::embedded().matrix(1, 12, 12).unwrap();
     assert_eq!(sol.net.matrix(0), &sobol);
     assert_eq!(
         sol.net.matrix(2),
         &genmat::GenMatrix::identity(genmat::Field::BINARY, 12, 12).unwrap()
     );
-    brute_check(&sol.net, &spec);
+    brute_check(&sol.net, &spec, &sol.report);
     // b in a (0,2) pair with both Pascal (sobol:1) and the identity: its
     // first row (1, x) must differ from (1, 1) and (1, 0) — impossible, and
     // the exhaustive search says so.
@@ -458,14 +494,7 @@ fn solve_output_verifies_with_the_spec_and_reports() {
     assert!(out.status.success(), "{}", stderr(&out));
     let r: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&report).unwrap()).unwrap();
-    for key in [
-        "seconds",
-        "restarts",
-        "backtracks",
-        "soft_score",
-        "soft_max",
-        "conditions",
-    ] {
+    for key in ["seconds", "stats", "conditions", "merit", "warnings"] {
         assert!(r.get(key).is_some(), "report lacks {key}");
     }
     let m: serde_json::Value =
@@ -518,5 +547,5 @@ fn a_t1_triple_in_base_2_solves_without_a_guiding_pair() {
     )
     .unwrap();
     let sol = solve(&spec, &SolveOptions::default(), &|_| {}).unwrap();
-    brute_check(&sol.net, &spec);
+    brute_check(&sol.net, &spec, &sol.report);
 }

@@ -49,6 +49,12 @@ fn parse_format(s: &str) -> std::result::Result<Format, String> {
 #[derive(Clone, Debug)]
 pub struct DimList(pub Vec<usize>);
 
+/// The `--dims` parser, for subcommands that take a list outside
+/// [`MatrixArgs`].
+pub fn parse_dims_arg(s: &str) -> std::result::Result<DimList, String> {
+    parse_dims(s)
+}
+
 fn parse_dims(s: &str) -> std::result::Result<DimList, String> {
     parse_dim_list(s).map(DimList).map_err(|e| e.to_string())
 }

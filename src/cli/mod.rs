@@ -1,9 +1,10 @@
 //! Command-line parsing, dispatch and exit codes. One file per subcommand.
 //!
 //! Exit codes: 0 ok; 1 internal error; 2 bad input; 3 proved infeasible;
-//! 4 time limit reached without a solution.
+//! 4 time limit reached without a solution; 5 a check failed.
 
 mod common;
+mod compare;
 mod export;
 mod plot;
 mod points;
@@ -25,13 +26,16 @@ pub const EXIT_BAD_INPUT: i32 = 2;
 pub const EXIT_INFEASIBLE: i32 = 3;
 /// Exit code: the time limit ended the search.
 pub const EXIT_TIME_LIMIT: i32 = 4;
+/// Exit code: a check asked for failed.
+pub const EXIT_CHECK_FAILED: i32 = 5;
 
 #[derive(Parser, Debug)]
 #[command(
     name = "genmat",
     version,
     about = "Design, verify and export generator matrices of digital nets",
-    after_help = "Exit codes: 0 ok, 1 internal error, 2 bad input, 3 proved infeasible, 4 time limit reached.\n\
+    after_help = "Exit codes: 0 ok, 1 internal error, 2 bad input, 3 proved infeasible, 4 time limit reached \
+                  without a net that meets the hard conditions, 5 a check failed (verify --spec, compare --fail-if-worse).\n\
                   Dimension lists are 0-based: `0-9,21190-21200`; `--dims 10` is dimension 10 alone."
 )]
 struct Cli {
@@ -53,6 +57,8 @@ enum Command {
     Report(report::Args),
     /// SVG of a 2D projection with its elementary intervals, or a t heatmap.
     Plot(plot::Args),
+    /// Compare a net with a baseline (Joe–Kuo Sobol'), per order and prefix.
+    Compare(compare::Args),
 }
 
 /// The exit code of an error.
@@ -61,6 +67,7 @@ pub fn exit_code(e: &Error) -> i32 {
         Error::Input(_) => EXIT_BAD_INPUT,
         Error::Infeasible(_) => EXIT_INFEASIBLE,
         Error::TimeLimit(_) => EXIT_TIME_LIMIT,
+        Error::CheckFailed(_) => EXIT_CHECK_FAILED,
         Error::Internal(_) => EXIT_INTERNAL,
         _ => EXIT_INTERNAL,
     }
@@ -86,6 +93,7 @@ pub fn run() -> i32 {
         Command::Verify(a) => verify::run(a),
         Command::Report(a) => report::run(a),
         Command::Plot(a) => plot::run(a),
+        Command::Compare(a) => compare::run(a),
     };
     match result {
         Ok(()) => EXIT_OK,

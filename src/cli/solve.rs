@@ -8,7 +8,7 @@ use std::time::Duration;
 use indicatif::{ProgressBar, ProgressStyle};
 
 use genmat::formats::{Format, JsonMetadata, write_net};
-use genmat::solve::{SolveOptions, solve};
+use genmat::solve::{Phase, Solution, SolveOptions, solve};
 use genmat::spec::parse_spec;
 use genmat::{Error, Result};
 
@@ -26,7 +26,7 @@ pub struct Args {
     /// Output file (default: standard output). Written only on success.
     #[arg(short = 'o', value_name = "OUT")]
     out: Option<PathBuf>,
-    /// Output format: json, dnet, matbuilder, c or rust.
+    /// Output format: json, dnet, matbuilder, latnet-explicit, c or rust.
     #[arg(long = "to", value_name = "FORMAT", default_value = "json", value_parser = parse_writable)]
     to: Format,
     /// Search seed (default: the spec's).
@@ -35,13 +35,21 @@ pub struct Args {
     /// Worker threads (default: all cores). The result does not depend on it.
     #[arg(long, value_name = "N")]
     threads: Option<usize>,
-    /// Give up after this many seconds (exit 4).
+    /// Optimise the merit until this many seconds have passed, then write
+    /// the best net found (exit 0); exit 4 if no net meets the hard
+    /// conditions by then. Without it, a fixed number of passes runs and
+    /// the result depends on the seed only.
     #[arg(long = "time-limit", value_name = "SECS")]
     time_limit: Option<f64>,
-    /// No progress bar.
+    /// Scale the merit optimisation's candidates and passes (default 1;
+    /// 0 stops at the first net that meets the hard conditions).
+    #[arg(long, value_name = "X", default_value_t = 1.0)]
+    effort: f64,
+    /// No progress bar and no summary.
     #[arg(long)]
     quiet: bool,
-    /// Write time, restarts, backtracks, soft score and every condition's result here.
+    /// Write time, statistics, every condition's result, the merit and the
+    /// warnings here (only when the run succeeds).
     #[arg(long = "report-json", value_name = "PATH")]
     report_json: Option<PathBuf>,
 }
@@ -55,6 +63,15 @@ fn parse_writable(s: &str) -> std::result::Result<Format, String> {
     }
 }
 
+/// The verified summary that goes into the output's metadata and the report.
+fn summary(sol: &Solution) -> serde_json::Value {
+    serde_json::json!({
+        "conditions": sol.report.conditions,
+        "merit": sol.report.merit,
+        "warnings": sol.warnings,
+    })
+}
+
 pub fn run(a: Args) -> Result<()> {
     let (text, source) = match &a.spec {
         Some(p) => (read_text(p)?, p.display().to_string()),
@@ -65,24 +82,30 @@ pub fn run(a: Args) -> Result<()> {
     };
     let spec = parse_spec(&text, &source)?;
     if let Some(t) = a.time_limit
-        && !(t.is_finite() && t > 0.0)
+        && !(t.is_finite() && t > 0.0 && t <= genmat::limits::MAX_TIME_LIMIT_SECS)
     {
         return Err(Error::invalid(format!(
-            "--time-limit {t}: expected a positive number of seconds"
+            "--time-limit {t}: expected a number of seconds above 0 and at most {}",
+            genmat::limits::MAX_TIME_LIMIT_SECS
+        )));
+    }
+    if !(a.effort.is_finite() && (0.0..=1000.0).contains(&a.effort)) {
+        return Err(Error::invalid(format!(
+            "--effort {}: expected a number from 0 to 1000",
+            a.effort
         )));
     }
     let options = SolveOptions {
         seed: a.seed,
         threads: a.threads,
         time_limit: a.time_limit.map(Duration::from_secs_f64),
+        effort: a.effort,
     };
     let bar = (!a.quiet && std::io::stderr().is_terminal()).then(|| {
-        let b = ProgressBar::new(spec.m() as u64);
+        let b = ProgressBar::new_spinner();
         b.set_style(
-            ProgressStyle::with_template(
-                "{spinner} group {prefix} column {pos}/{len} {msg} [{elapsed}]",
-            )
-            .expect("valid template"),
+            ProgressStyle::with_template("{spinner} {prefix} {msg} [{elapsed}]")
+                .expect("valid template"),
         );
         b.enable_steady_tick(Duration::from_millis(120));
         b
@@ -90,57 +113,102 @@ pub fn run(a: Args) -> Result<()> {
     let bar_ref = Mutex::new(bar);
     let result = solve(&spec, &options, &|p| {
         if let Some(b) = bar_ref.lock().expect("progress lock").as_ref() {
-            b.set_prefix(format!("{}/{}", p.group + 1, p.n_groups));
-            b.set_position(p.column as u64);
-            b.set_message(format!(
-                "restarts {} backtracks {}",
-                p.restarts, p.backtracks
-            ));
+            match p.phase {
+                Phase::Construct => b.set_prefix(format!("block {}/{}", p.block + 1, p.n_blocks)),
+                Phase::Improve => b.set_prefix(format!(
+                    "improving, pass {} block {}/{}",
+                    p.pass + 1,
+                    p.block + 1,
+                    p.n_blocks
+                )),
+            }
+            let merit = p
+                .merit
+                .map_or(String::new(), |(a, b)| format!(" merit {a:.1} / {b:.1}"));
+            let column = if p.column > 0 {
+                format!(" column {}/{} restarts {}", p.column, p.n_cols, p.restarts)
+            } else {
+                String::new()
+            };
+            b.set_message(format!("{} candidates{merit}{column}", p.candidates));
         }
     });
     if let Some(b) = bar_ref.lock().expect("progress lock").take() {
         b.finish_and_clear();
     }
     let sol = result?;
-    let verified = serde_json::json!({
-        "conditions": sol.conditions,
-        "soft_score": sol.stats.soft_score,
-        "soft_max": sol.stats.soft_max,
-    });
     let meta = JsonMetadata {
         seed: Some(a.seed.unwrap_or(spec.seed())),
         spec_hash: Some(spec.hash().to_string()),
         source: Some(format!("genmat solve {source}")),
-        verified: Some(verified),
+        verified: Some(summary(&sol)),
     };
+    write_output(a.out.as_deref(), |w| write_net(&sol.net, a.to, &meta, w))?;
+    // The side report only once the matrices are written.
     if let Some(path) = &a.report_json {
-        let report = serde_json::json!({
+        let mut report = serde_json::json!({
             "spec": source,
             "seconds": sol.stats.seconds,
-            "restarts": sol.stats.restarts,
-            "backtracks": sol.stats.backtracks,
-            "groups": sol.stats.groups,
-            "soft_score": sol.stats.soft_score,
-            "soft_max": sol.stats.soft_max,
-            "conditions": sol.conditions,
+            "stats": sol.stats,
+            "cut": sol.cut,
         });
+        if let (Some(obj), serde_json::Value::Object(more)) =
+            (report.as_object_mut(), summary(&sol))
+        {
+            obj.extend(more);
+        }
         write_output(Some(path), |w| {
-            w.write_all(report.to_string().as_bytes())
-                .and_then(|_| w.write_all(b"\n"))
+            serde_json::to_writer_pretty(&mut *w, &report)
+                .map_err(|e| Error::io("writing the report", e.into()))?;
+            w.write_all(b"\n")
                 .map_err(|e| Error::io("writing the report", e))
         })?;
     }
-    write_output(a.out.as_deref(), |w| write_net(&sol.net, a.to, &meta, w))?;
     if !a.quiet {
-        let hard = sol.conditions.iter().filter(|c| c.hard).count();
-        eprintln!(
-            "genmat: solved {source}: {hard} hard conditions met, soft score {:.3} of {:.3}, {:.3} s, {} restarts, {} backtracks",
-            sol.stats.soft_score,
-            sol.stats.soft_max,
+        for w in &sol.warnings {
+            eprintln!("genmat: warning: {}", w.message);
+        }
+        let hard = sol.report.conditions.iter().filter(|c| c.hard).count();
+        let soft: Vec<_> = sol.report.conditions.iter().filter(|c| !c.hard).collect();
+        let mut line = format!(
+            "genmat: solved {source} in {:.2} s: {hard} hard condition{} met",
             sol.stats.seconds,
-            sol.stats.restarts,
-            sol.stats.backtracks
+            if hard == 1 { "" } else { "s" }
         );
+        if !soft.is_empty() {
+            let earned: f64 = soft.iter().filter_map(|c| c.earned).sum();
+            let weight: f64 = soft.iter().filter_map(|c| c.weight).sum();
+            line += &format!(", soft conditions earned {earned:.3} of weight {weight:.3}");
+        }
+        if let Some(m) = &sol.report.merit {
+            let parts: Vec<String> = m
+                .by_order
+                .iter()
+                .map(|(q, o)| {
+                    format!(
+                        "order {q}: max t {} / sum {} at k = {}",
+                        o.max.last().copied().unwrap_or(0),
+                        o.sum.last().copied().unwrap_or(0),
+                        m.to
+                    )
+                })
+                .collect();
+            line += &format!(
+                "; merit {:.1} / {:.1} ({})",
+                m.primary,
+                m.secondary,
+                parts.join(", ")
+            );
+        }
+        if let Some(c) = &sol.cut {
+            line += &format!(
+                "; the time limit stopped the optimisation after {} improvement pass{} ({} candidates)",
+                c.passes_done,
+                if c.passes_done == 1 { "" } else { "es" },
+                c.candidates
+            );
+        }
+        eprintln!("{line}");
     }
     Ok(())
 }

@@ -84,60 +84,103 @@ pub fn run(a: Args) -> Result<()> {
             *d = names[*d];
         }
     }
-    let constraints = match &a.spec {
+    let checked = match &a.spec {
         None => None,
         Some(p) => {
             let name = p.display().to_string();
             let spec = genmat::spec::parse_spec(&super::common::read_text(p)?, &name)?;
-            if spec.field() != net.field()
-                || spec.n_dims() != net.n_dims()
-                || spec.m() > net.n_cols()
-            {
-                return Err(genmat::Error::invalid(format!(
-                    "{name}: the spec is base {} with {} dimensions and m = {}, the matrices are base {} with {} dimensions and m = {}",
-                    spec.field().base(),
-                    spec.n_dims(),
-                    spec.m(),
-                    net.base(),
-                    net.n_dims(),
-                    net.n_cols()
-                )));
-            }
-            let sub = net.with_cols(spec.m())?;
-            Some(genmat::solve::check_conditions(&sub, &spec))
+            let r =
+                genmat::verify::spec_check::check_spec(net, &spec, a.threads).map_err(
+                    |e| match e {
+                        genmat::Error::Input(ie) => {
+                            genmat::Error::invalid(format!("{name}: {}", ie.message))
+                        }
+                        other => other,
+                    },
+                )?;
+            Some(r)
         }
     };
     let text = if a.json {
         let mut v = serde_json::to_value(&report).expect("report serializes");
-        if let Some(c) = &constraints {
-            v["constraints"] = serde_json::to_value(c).expect("constraints serialize");
+        if let Some(c) = &checked {
+            v["constraints"] = serde_json::to_value(&c.conditions).expect("constraints serialize");
+            if let Some(m) = &c.merit {
+                v["merit"] = serde_json::to_value(m).expect("merit serializes");
+            }
         }
-        v.to_string() + "\n"
+        serde_json::to_string_pretty(&v).expect("JSON") + "\n"
     } else {
         let mut t = table(&report, &sel.source, a.worst, start.elapsed().as_secs_f64());
-        if let Some(cs) = &constraints {
-            use std::fmt::Write as _;
-            let _ = writeln!(t, "\nconditions of the spec:");
-            for c in cs {
-                let kind = if c.hard { "hard" } else { "soft" };
-                let earned = c.earned.map_or(String::new(), |e| {
-                    format!(" earned {e:.3} of {:.3}", c.weight.unwrap_or(0.0))
-                });
-                let _ = writeln!(
-                    t,
-                    "  {} {kind} t={}{earned}  {}",
-                    if c.ok { "ok  " } else { "FAIL" },
-                    c.t,
-                    c.name
-                );
-            }
+        if let Some(r) = &checked {
+            t += &conditions_table(r);
         }
         t
     };
     write_output(None, |w| {
         w.write_all(text.as_bytes())
             .map_err(|e| genmat::Error::io("writing the report", e))
-    })
+    })?;
+    if let Some(r) = &checked
+        && !r.hard_ok()
+    {
+        let failed: Vec<&str> = r
+            .conditions
+            .iter()
+            .filter(|c| c.hard && !c.ok)
+            .map(|c| c.name.as_str())
+            .collect();
+        return Err(genmat::Error::CheckFailed(format!(
+            "{} hard condition{} of the spec fail{}: {}",
+            failed.len(),
+            if failed.len() == 1 { "" } else { "s" },
+            if failed.len() == 1 { "s" } else { "" },
+            failed.join(", ")
+        )));
+    }
+    Ok(())
+}
+
+/// The conditions and merit of a spec, as a table.
+fn conditions_table(r: &genmat::verify::spec_check::SpecReport) -> String {
+    use std::fmt::Write as _;
+    let mut t = String::new();
+    line!(t, "\nconditions of the spec:");
+    for c in &r.conditions {
+        let kind = if c.hard { "hard" } else { "soft" };
+        let status = if c.ok { "ok  " } else { "FAIL" };
+        let detail = match (c.weight, c.earned) {
+            (Some(w), Some(e)) => format!("worst t {}, earned {e:.3} of weight {w:.3}", c.t),
+            _ if c.ok => format!("worst t {}", c.t),
+            _ => format!("worst t {}, fails at k = {:?}", c.t, c.failed_at),
+        };
+        line!(t, "  {status} {kind}  {:<32} {detail}", c.name);
+    }
+    if let Some(m) = &r.merit {
+        line!(
+            t,
+            "\nmerit ({}, prefixes {}..{}): {:.1} / {:.1}",
+            m.aggregate,
+            m.from,
+            m.to,
+            m.primary,
+            m.secondary
+        );
+        for (q, o) in &m.by_order {
+            line!(
+                t,
+                "  order {q} ({} projections, weight {}): max t by k {:?}",
+                o.count,
+                o.weight,
+                o.max
+            );
+            line!(t, "  {:>w$}sum t by k {:?}", "", o.sum, w = 0);
+        }
+        if m.soft_penalty > 0.0 {
+            line!(t, "  soft conditions add {:.3}", m.soft_penalty);
+        }
+    }
+    t
 }
 
 fn table(r: &Report, source: &str, worst: usize, seconds: f64) -> String {

@@ -21,6 +21,10 @@ pub type Digit = u32;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct Field {
     base: u32,
+    /// `u64::MAX / base + 1`: reduction by two multiplications instead of a
+    /// division (Lemire, Kaser and Kurz, "Faster remainder by direct
+    /// computation", 2019), exact for every `u32`.
+    magic: u64,
 }
 
 /// True when `n` is a prime (trial division; `n` is small here).
@@ -43,7 +47,10 @@ impl Field {
     pub const MAX_BASE: u32 = 65521;
 
     /// GF(2).
-    pub const BINARY: Field = Field { base: 2 };
+    pub const BINARY: Field = Field {
+        base: 2,
+        magic: u64::MAX / 2 + 1,
+    };
 
     /// The field with `base` elements.
     ///
@@ -62,7 +69,10 @@ impl Field {
                 Self::MAX_BASE
             )));
         }
-        Ok(Field { base: base as u32 })
+        Ok(Field {
+            base: base as u32,
+            magic: u64::MAX / base + 1,
+        })
     }
 
     /// The number of elements b.
@@ -99,17 +109,25 @@ impl Field {
         if a == 0 { 0 } else { self.base - a }
     }
 
+    /// `x mod b` for any `u32` x.
+    #[inline]
+    fn rem32(self, x: u32) -> Digit {
+        let low = self.magic.wrapping_mul(x as u64);
+        ((low as u128 * self.base as u128) >> 64) as Digit
+    }
+
     /// `a · b`.
     #[inline]
     pub fn mul(self, a: Digit, b: Digit) -> Digit {
         debug_assert!(a < self.base && b < self.base);
-        ((a as u64 * b as u64) % self.base as u64) as Digit
+        self.rem32(a * b)
     }
 
-    /// `a · b + c`.
+    /// `a · b + c` (all digits: below b <= 65521, so it fits a `u32`).
     #[inline]
     pub fn mul_add(self, a: Digit, b: Digit, c: Digit) -> Digit {
-        ((a as u64 * b as u64 + c as u64) % self.base as u64) as Digit
+        debug_assert!(a < self.base && b < self.base && c < self.base);
+        self.rem32(a * b + c)
     }
 
     /// The multiplicative inverse of `a`, or `None` for `a = 0`.

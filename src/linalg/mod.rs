@@ -150,6 +150,43 @@ pub fn left_null_vectors2(rows: &[u64], max: usize) -> Vec<u64> {
     found
 }
 
+/// The rank deficiency of row masks, capped at 2, and the first
+/// combination that sums to zero (a mask over the rows), without
+/// allocating: `(0, None)` when independent, `(1, Some(y))` when the rank
+/// is exactly `rows.len() - 1`, `(2, Some(y))` when it is lower.
+///
+/// # Panics
+/// With more than 64 rows.
+pub fn null_space2_summary(rows: &[u64]) -> (u8, Option<u64>) {
+    assert!(
+        rows.len() <= 64,
+        "null_space2_summary takes at most 64 rows"
+    );
+    let mut slot: [(u64, u64); 64] = [(0, 0); 64];
+    let mut first: Option<u64> = None;
+    for (i, &row) in rows.iter().enumerate() {
+        let (mut r, mut comb) = (row, 1u64 << i);
+        while r != 0 {
+            let p = r.trailing_zeros() as usize;
+            let (s, c) = slot[p];
+            if s == 0 {
+                break;
+            }
+            r ^= s;
+            comb ^= c;
+        }
+        if r == 0 {
+            if first.is_some() {
+                return (2, first);
+            }
+            first = Some(comb);
+        } else {
+            slot[r.trailing_zeros() as usize] = (r, comb);
+        }
+    }
+    (first.is_some() as u8, first)
+}
+
 /// An echelon basis of digit rows of a fixed length over GF(b), with push
 /// and pop like [`Echelon2`]. Each stored row is scaled so its pivot (first
 /// nonzero entry) is 1.

@@ -1,94 +1,123 @@
-//! The solver (DESIGN.md §2): fill the matrices one column at a time.
+//! The solver (DESIGN.md §2 and §9): meet every hard condition exactly,
+//! then make every projection the merit scores as good as the search can.
 //!
-//! With columns `0..c` fixed, every rank condition on a shape at prefix
-//! size `k = c + 1` depends linearly on the new column: if the fixed part of
-//! the shape's rows has rank `rows - 1`, its left null vector `y` gives the
-//! condition `y · x != 0` on the new column's entries `x`; full rank means
-//! it already holds; lower rank means the prefix is dead.
+//! A solve is a plan of passes:
+//! 1. **Bounds**: theorems that rule a spec out before any search, and
+//!    hard conditions on given (fixed) dimensions alone, checked as they
+//!    are.
+//! 2. **Blocks**: dimensions linked by hard conditions form a block (soft
+//!    conditions link nothing: they are merit terms). A hard condition that
+//!    holds only at the final size may be reduced to a progressive one plus
+//!    a reversed identity (Hammersley's construction), but only where
+//!    nothing scores that dimension's prefixes — or where the condition
+//!    cannot hold progressively, with a warning.
+//! 3. **Internal solutions**: each block's hard conditions are solved
+//!    column by column ([`search`]: one affine system per column in base 2,
+//!    propagation in base b), its busiest dimension fixed to the identity
+//!    (right-multiplying every matrix of a block by one invertible
+//!    upper-triangular matrix changes none of its conditions), candidates
+//!    ordered by the merit of the block's own projections at each prefix.
+//! 4. **Orientations**: a block's solution times a unit upper-triangular T
+//!    keeps its own conditions and changes every projection it shares with
+//!    other blocks. Component by component, each block takes the (internal
+//!    solution, T) that gives the best merit with the blocks placed before
+//!    it; T is drawn from Sobol' direction numbers (base 2: a primitive
+//!    polynomial and random initial numbers, the space Joe and Kuo and
+//!    LatNet Builder search) or at random. With no given dimension, the
+//!    first block keeps T = identity: one common right factor of the whole
+//!    net changes nothing at all.
+//! 5. **Improvement**: further passes redraw each block (new T, small
+//!    changes of the current T, new internal solutions) against all the
+//!    others and keep what improves the merit — a fixed number of passes,
+//!    or until the time limit (the anytime mode).
 //!
-//! - Base 2: `y · x = 1`, so all hard conditions of a column are one affine
-//!   system over GF(2), solved by elimination; candidates are its solutions
-//!   (all of them when few, random ones otherwise).
-//! - Base b > 2: each condition excludes a hyperplane; candidates come from
-//!   random assignment with propagation (all valid ones when few).
-//! - Soft conditions order the candidates: best weighted score first.
-//! - Depth-first over columns with backtracking; a budget per restart, then
-//!   a restart on a new random stream `(seed, restart index)`; restarts run
-//!   in parallel batches and the lowest-index success wins, so the answer
-//!   depends on the seed only. A search in which every column's candidates
-//!   were enumerated completely and that still fails is a proof (exit 3).
-//! - Symmetry breaking: with upper-triangular matrices and nothing fixed,
-//!   one dimension per independent group is fixed to the identity (right-
-//!   multiplying all matrices by one invertible upper-triangular matrix
-//!   changes no condition). Groups of conditions that share no dimension
-//!   are solved apart. A hard net that holds only at the final size is
-//!   reduced to a progressive one on one dimension fewer plus a reversed
-//!   identity (Hammersley's construction, the propagation rule).
-//!
-//! Every result is re-checked by [`check_conditions`], which uses plain
-//! rank computations, before it is returned.
+//! Every candidate is scored by the exact t-values of the projections it
+//! touches ([`score`]); every step is reproducible from the seed alone
+//! (candidate i of block j in pass p draws from a stream of (seed, p, j,
+//! i); parallel evaluation keeps the lowest index among equals), except
+//! where a time limit cuts the passes. The result is checked by
+//! [`crate::verify::spec_check::check_spec`], which shares no code with the
+//! search, before it is returned.
 
+mod orient;
+mod score;
 mod search;
 
 use std::time::{Duration, Instant};
 
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 
+use score::{Rows, Scorer, Value};
+
 use crate::error::{Error, Result};
-use crate::field::{Digit, Field};
-use crate::linalg::{rank, rank2};
-use crate::net::{DigitalNet, GenMatrix};
+use crate::field::Field;
+use crate::net::{DigitalNet, GenMatrix, JoeKuoEntry, JoeKuoTable};
 use crate::spec::{Condition, ShapeFilter, Spec, Structure};
+use crate::verify::spec_check::{SpecReport, check_spec};
 
 /// How to search.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug)]
 pub struct SolveOptions {
     /// Overrides the spec's seed.
     pub seed: Option<u64>,
-    /// Worker threads for parallel restarts (default: rayon's pool).
+    /// Worker threads (default: rayon's pool). The result does not depend
+    /// on it.
     pub threads: Option<usize>,
-    /// Stop after this long without a solution (exit 4).
+    /// Search until this much time has passed: without a net that meets
+    /// the hard conditions by then, [`Error::TimeLimit`]; with one, the
+    /// merit optimisation stops there and the best net found is returned
+    /// (its [`Solution::cut`] says how far it got). Without a limit the
+    /// optimisation runs a fixed number of passes.
     pub time_limit: Option<Duration>,
+    /// Scales the candidates and passes of the merit optimisation (1 =
+    /// the default; 0 keeps only the first feasible net's construction).
+    pub effort: f64,
+}
+
+impl Default for SolveOptions {
+    fn default() -> Self {
+        SolveOptions {
+            seed: None,
+            threads: None,
+            time_limit: None,
+            effort: 1.0,
+        }
+    }
+}
+
+/// Which pass a solve is in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Phase {
+    /// Solving a block's hard conditions and placing it.
+    Construct,
+    /// Redrawing blocks to improve the merit.
+    Improve,
 }
 
 /// What a progress callback sees.
 #[derive(Clone, Copy, Debug)]
 pub struct SolveProgress {
-    /// Index of the independent group being solved, and how many there are.
-    pub group: usize,
-    /// Number of groups.
-    pub n_groups: usize,
-    /// Restarts begun in this group.
-    pub restarts: u64,
-    /// Deepest column reached in this group (1-based count of columns).
+    /// The pass.
+    pub phase: Phase,
+    /// Index of the block being worked on.
+    pub block: usize,
+    /// Number of blocks.
+    pub n_blocks: usize,
+    /// Improvement passes done.
+    pub pass: usize,
+    /// Deepest column reached by the current block's hard search (1-based).
     pub column: usize,
     /// Columns to fill.
     pub n_cols: usize,
-    /// Backtracks so far in this group.
-    pub backtracks: u64,
-    /// Best soft weight earned by a prefix at the deepest column so far
-    /// (the running counterpart of [`SolveStats::soft_score`]).
-    pub soft: f64,
-}
-
-/// The verified outcome of one condition.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct ConditionResult {
-    /// The condition's name.
-    pub name: String,
-    /// Hard (required) or soft.
-    pub hard: bool,
-    /// Every required shape at every prefix size is independent.
-    pub ok: bool,
-    /// The largest t at any prefix size in the condition's range, over its
-    /// shapes.
-    pub t: usize,
-    /// Soft conditions: the weight.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub weight: Option<f64>,
-    /// Soft conditions: weight × the fraction of (prefix, shape) pairs met.
-    #[serde(skip_serializing_if = "Option::is_none")]
-    pub earned: Option<f64>,
+    /// Restarts of the current block's hard search.
+    pub restarts: u64,
+    /// Candidates scored so far.
+    pub candidates: u64,
+    /// The merit of the blocks placed so far: (first term, tie-break).
+    pub merit: Option<(f64, f64)>,
 }
 
 /// Search statistics.
@@ -96,16 +125,43 @@ pub struct ConditionResult {
 pub struct SolveStats {
     /// Wall time.
     pub seconds: f64,
-    /// Restarts begun, over all groups.
+    /// Restarts of the hard searches, over all blocks.
     pub restarts: u64,
-    /// Backtracks, over all groups.
+    /// Backtracks of the hard searches.
     pub backtracks: u64,
-    /// Soft weight earned (see [`ConditionResult::earned`]).
-    pub soft_score: f64,
-    /// Soft weight available.
-    pub soft_max: f64,
-    /// Independent groups solved.
-    pub groups: usize,
+    /// Blocks of hard-linked dimensions (free dimensions are blocks of one).
+    pub blocks: usize,
+    /// Candidates scored.
+    pub candidates: u64,
+    /// Improvement passes completed.
+    pub passes: usize,
+    /// Candidates that replaced a block during improvement.
+    pub improvements: u64,
+}
+
+/// Where a time limit stopped the optimisation.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Cut {
+    /// Improvement passes completed before the limit.
+    pub passes_done: usize,
+    /// Passes the default plan has (`None`: unbounded, the anytime mode).
+    pub passes_planned: Option<usize>,
+    /// Candidates scored.
+    pub candidates: u64,
+}
+
+/// Something about the net a user should know.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Warning {
+    /// The dimensions concerned.
+    pub dims: Vec<usize>,
+    /// The prefix sizes concerned.
+    pub prefixes: Vec<usize>,
+    /// `Some(conditions)` when the hard conditions force it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub forced_by: Option<Vec<String>>,
+    /// A sentence.
+    pub message: String,
 }
 
 /// A solved spec.
@@ -113,105 +169,15 @@ pub struct SolveStats {
 pub struct Solution {
     /// The matrices (`rows` x `m`, one per dimension of the spec).
     pub net: DigitalNet,
-    /// Every condition, verified.
-    pub conditions: Vec<ConditionResult>,
+    /// Every condition and the merit, as the independent checker found
+    /// them.
+    pub report: SpecReport,
     /// Statistics.
     pub stats: SolveStats,
-}
-
-/// Check every condition of `spec` on `net` by plain rank computations
-/// (independent of the solver's incremental state).
-pub fn check_conditions(net: &DigitalNet, spec: &Spec) -> Vec<ConditionResult> {
-    spec.conditions()
-        .iter()
-        .map(|c| check_one(net, c))
-        .collect()
-}
-
-/// True when the rows "first `d_j` rows of `C_{dims[j]}`" on the first `k`
-/// columns are independent.
-fn shape_independent(net: &DigitalNet, dims: &[usize], shape: &[usize], k: usize) -> bool {
-    let field = net.field();
-    let n: usize = shape.iter().sum();
-    if shape
-        .iter()
-        .zip(dims)
-        .any(|(&d, &j)| d > net.matrix(j).n_rows())
-    {
-        return false;
-    }
-    if field.is_binary() {
-        let mask = crate::field::bits::low_bits(k);
-        let rows: Vec<u64> = dims
-            .iter()
-            .zip(shape)
-            .flat_map(|(&j, &d)| (0..d).map(move |i| net.matrix(j).row_mask(i) & mask))
-            .collect();
-        rank2(&rows) == n
-    } else {
-        let rows: Vec<Vec<Digit>> = dims
-            .iter()
-            .zip(shape)
-            .flat_map(|(&j, &d)| (0..d).map(move |i| net.matrix(j).row_digits(i)[..k].to_vec()))
-            .collect();
-        rank(field, &rows) == n
-    }
-}
-
-fn check_one(net: &DigitalNet, c: &Condition) -> ConditionResult {
-    let (mut met, mut total) = (0usize, 0usize);
-    let mut worst_t = 0usize;
-    for k in c.from..=c.to.min(net.n_cols()) {
-        let shapes = c.shapes_at(k);
-        let ok_here = shapes
-            .iter()
-            .filter(|s| {
-                total += 1;
-                let ok = shape_independent(net, &c.dims, s, k);
-                met += ok as usize;
-                ok
-            })
-            .count()
-            == shapes.len();
-        // The t at this k: the least t' >= t whose shapes all hold.
-        let mut tk = c.t.min(k);
-        if !ok_here {
-            tk += 1;
-            while tk < k {
-                let probe = Condition {
-                    t: tk,
-                    from: k,
-                    to: k,
-                    ..c.clone()
-                };
-                if probe
-                    .shapes_at(k)
-                    .iter()
-                    .all(|s| shape_independent(net, &c.dims, s, k))
-                {
-                    break;
-                }
-                tk += 1;
-            }
-        }
-        worst_t = worst_t.max(tk);
-    }
-    let ok = met == total;
-    let earned = c.weight.map(|w| {
-        if total == 0 {
-            w
-        } else {
-            w * met as f64 / total as f64
-        }
-    });
-    ConditionResult {
-        name: c.name.clone(),
-        hard: c.is_hard(),
-        ok,
-        t: worst_t,
-        weight: c.weight,
-        earned,
-    }
+    /// `Some` when the time limit stopped the optimisation.
+    pub cut: Option<Cut>,
+    /// Degenerate projections and what forced them.
+    pub warnings: Vec<Warning>,
 }
 
 /// Bounds known from theory, checked before any search.
@@ -275,28 +241,407 @@ fn components(
     parts
 }
 
-/// A random unit upper-triangular m x m matrix, for dimensions no condition names.
-fn random_triangular(field: Field, m: usize, seed: u64) -> Result<GenMatrix> {
-    let mut c = GenMatrix::identity(field, m, m)?;
-    let mut x = seed ^ 0x9e37_79b9_7f4a_7c15;
-    for col in 0..m {
-        for row in 0..col {
-            x = x
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            c.set(row, col, field.reduce(x >> 33));
+/// A random unit upper-triangular m x m matrix.
+fn random_triangular(field: Field, m: usize, rng: &mut ChaCha8Rng) -> Rows {
+    if field.is_binary() {
+        Rows::Binary(
+            (0..m)
+                .map(|i| {
+                    let above =
+                        !crate::field::bits::low_bits(i + 1) & crate::field::bits::low_bits(m);
+                    (1u64 << i) | (rng.next_u64() & above)
+                })
+                .collect(),
+        )
+    } else {
+        let mut d = vec![0; m * m];
+        for i in 0..m {
+            d[i * m + i] = 1;
+            for c in i + 1..m {
+                d[i * m + c] = field.reduce(rng.next_u64());
+            }
+        }
+        Rows::Digits(d)
+    }
+}
+
+/// The m x m identity.
+fn identity_rows(field: Field, m: usize) -> Rows {
+    if field.is_binary() {
+        Rows::Binary((0..m).map(|i| 1u64 << i).collect())
+    } else {
+        let mut d = vec![0; m * m];
+        for i in 0..m {
+            d[i * m + i] = 1;
+        }
+        Rows::Digits(d)
+    }
+}
+
+/// `a · b` for m x m matrices.
+fn mul_rows(field: Field, m: usize, a: &Rows, b: &Rows) -> Rows {
+    match (a, b) {
+        (Rows::Binary(a), Rows::Binary(b)) => Rows::Binary(
+            a.iter()
+                .map(|&row| {
+                    let mut out = 0u64;
+                    let mut bits = row;
+                    while bits != 0 {
+                        let l = bits.trailing_zeros() as usize;
+                        out ^= b[l];
+                        bits &= bits - 1;
+                    }
+                    out
+                })
+                .collect(),
+        ),
+        (Rows::Digits(a), Rows::Digits(b)) => {
+            let mut out = vec![0; m * m];
+            for i in 0..m {
+                for l in 0..m {
+                    let x = a[i * m + l];
+                    if x != 0 {
+                        field.axpy(&mut out[i * m..(i + 1) * m], x, &b[l * m..(l + 1) * m]);
+                    }
+                }
+            }
+            Rows::Digits(out)
+        }
+        _ => unreachable!("one base"),
+    }
+}
+
+/// The right factor a block's internal solution is multiplied by.
+#[derive(Clone, Debug, PartialEq)]
+enum Orientation {
+    /// T = I.
+    Identity,
+    /// Sobol' matrix of a primitive polynomial (the one of Joe–Kuo
+    /// dimension `poly`) with these initial direction numbers.
+    Sobol { poly: usize, initial: Vec<u64> },
+    /// Any unit upper-triangular matrix.
+    Free(Rows),
+}
+
+impl Orientation {
+    fn rows(&self, field: Field, m: usize) -> Rows {
+        match self {
+            Orientation::Identity => identity_rows(field, m),
+            Orientation::Sobol { poly, initial } => {
+                let base = &JoeKuoTable::embedded().entries()[poly - 1];
+                let table = JoeKuoTable::from_entries(vec![JoeKuoEntry {
+                    degree: base.degree,
+                    coefficients: base.coefficients,
+                    initial: initial.clone(),
+                }]);
+                let c = table
+                    .matrix(1, m, m)
+                    .expect("Sobol' matrices of at most 64 columns");
+                Rows::of(&c, m)
+            }
+            Orientation::Free(r) => r.clone(),
         }
     }
-    Ok(c)
+}
+
+/// A hard-linked set of dimensions and how it may be searched.
+#[derive(Clone, Debug)]
+struct Block {
+    dims: Vec<usize>,
+    /// The hard conditions whose searched dimensions are in the block.
+    hard: Vec<(usize, Condition)>,
+    /// Its solutions may be multiplied on the right by any unit
+    /// upper-triangular T (no given matrix is involved).
+    orientable: bool,
+    /// Holds the net's one free right factor: T stays the identity.
+    anchored: bool,
+    /// Index among the orientable, unanchored blocks (for its pool of
+    /// Sobol' polynomials).
+    slot: usize,
+}
+
+/// One candidate for a block: its internal solution and orientation.
+#[derive(Clone, Debug)]
+struct Placement {
+    /// Index into the block's internal solutions.
+    internal: usize,
+    orientation: Orientation,
+}
+
+/// Everything the passes share.
+struct Plan<'a> {
+    spec: &'a Spec,
+    field: Field,
+    m: usize,
+    /// Given matrices and reductions, per dimension.
+    fixed: Vec<Option<GenMatrix>>,
+    blocks: Vec<Block>,
+    deadline: Option<Instant>,
+}
+
+/// The hard search's statistics of one block.
+#[derive(Default)]
+struct InternalStats {
+    restarts: u64,
+    backtracks: u64,
+}
+
+impl Plan<'_> {
+    /// One internal solution of block `b` from stream `stream`: matrices
+    /// for its dimensions (in `dims` order).
+    fn internal(
+        &self,
+        b: usize,
+        stream: u64,
+        stats: &mut InternalStats,
+        progress: &(dyn Fn(search::SearchProgress) + Sync),
+    ) -> Result<Vec<Rows>> {
+        let block = &self.blocks[b];
+        let (field, m) = (self.field, self.m);
+        if block.hard.is_empty() {
+            // Nothing to satisfy: the identity, which its orientation turns
+            // into anything (or a random triangular matrix when it has none).
+            let mut rng = ChaCha8Rng::seed_from_u64(stream);
+            return Ok(block
+                .dims
+                .iter()
+                .map(|_| {
+                    if block.orientable || block.anchored {
+                        identity_rows(field, m)
+                    } else {
+                        random_triangular(field, m, &mut rng)
+                    }
+                })
+                .collect());
+        }
+        let mut gfixed = self.fixed.clone();
+        let mut out: Vec<Option<Rows>> = vec![None; self.spec.n_dims()];
+        let parts: Vec<Vec<usize>> = if block.orientable || block.anchored {
+            // Symmetry breaking: the busiest dimension is the identity; the
+            // rest may fall apart into parts that only met in it.
+            let busiest = *block
+                .dims
+                .iter()
+                .max_by_key(|&&d| {
+                    let n = block
+                        .hard
+                        .iter()
+                        .filter(|(_, c)| c.dims.contains(&d))
+                        .count();
+                    (n, std::cmp::Reverse(d))
+                })
+                .expect("a block has a dimension");
+            let id = GenMatrix::identity(field, m, m)?;
+            gfixed[busiest] = Some(id);
+            out[busiest] = Some(identity_rows(field, m));
+            let rest: Vec<usize> = block
+                .dims
+                .iter()
+                .copied()
+                .filter(|&d| d != busiest)
+                .collect();
+            components(&rest, &block.hard, &gfixed)
+        } else {
+            vec![block.dims.clone()]
+        };
+        for (pi, part) in parts.iter().enumerate() {
+            let pm: Vec<(usize, Condition)> = block
+                .hard
+                .iter()
+                .filter(|(_, c)| {
+                    c.dims.iter().any(|d| part.contains(d))
+                        && c.dims
+                            .iter()
+                            .all(|d| part.contains(d) || gfixed[*d].is_some())
+                })
+                .cloned()
+                .collect();
+            if pm.is_empty() {
+                let mut rng = ChaCha8Rng::seed_from_u64(stream ^ (pi as u64) << 32);
+                for &d in part {
+                    out[d] = Some(random_triangular(field, m, &mut rng));
+                    gfixed[d] = Some(out[d].as_ref().expect("set").to_matrix(field, m)?);
+                }
+                continue;
+            }
+            let problem = search::Problem::new(self.spec, part, &gfixed, &pm)?;
+            let got = search::run(
+                &problem,
+                stream.wrapping_add((pi as u64) << 20),
+                self.deadline,
+                progress,
+            )?;
+            stats.restarts += got.restarts;
+            stats.backtracks += got.backtracks;
+            for (local, &d) in part.iter().enumerate() {
+                out[d] = Some(Rows::of(&got.matrices[local], m));
+                gfixed[d] = Some(got.matrices[local].clone());
+            }
+        }
+        Ok(block
+            .dims
+            .iter()
+            .map(|&d| out[d].take().expect("every dimension of the block solved"))
+            .collect())
+    }
+
+    /// The block's matrices for a placement.
+    fn matrices(&self, b: usize, internal: &[Rows], o: &Orientation) -> Vec<(usize, Rows)> {
+        let block = &self.blocks[b];
+        let t = match o {
+            Orientation::Identity => None,
+            other => Some(other.rows(self.field, self.m)),
+        };
+        block
+            .dims
+            .iter()
+            .zip(internal)
+            .map(|(&d, s)| {
+                let r = match &t {
+                    None => s.clone(),
+                    Some(t) => mul_rows(self.field, self.m, s, t),
+                };
+                (d, r)
+            })
+            .collect()
+    }
+
+    /// A fresh orientation for block `b`.
+    fn fresh_orientation(&self, b: usize, rng: &mut ChaCha8Rng) -> Orientation {
+        let block = &self.blocks[b];
+        if block.anchored || !block.orientable {
+            return Orientation::Identity;
+        }
+        let table = JoeKuoTable::embedded();
+        // Any of the first primitive polynomials but x + 1 (Pascal, the
+        // identity's partner); the scorer rejects pairs that clash.
+        if self.field.is_binary() && rng.next_u64() % 8 != 0 {
+            let poly = 2 + (rng.next_u64() % (SOBOL_POLYS as u64 - 1)) as usize;
+            let deg = table.entries()[poly - 1].degree as usize;
+            let initial = (0..deg.min(self.m))
+                .map(|c| (rng.next_u64() & crate::field::bits::low_bits(c + 1)) | 1)
+                .collect();
+            Orientation::Sobol { poly, initial }
+        } else {
+            Orientation::Free(random_triangular(self.field, self.m, rng))
+        }
+    }
+
+    /// A small change of orientation `o`.
+    fn perturb(&self, o: &Orientation, rng: &mut ChaCha8Rng) -> Orientation {
+        let m = self.m;
+        match o {
+            Orientation::Identity => Orientation::Identity,
+            Orientation::Sobol { poly, initial }
+                if initial.len() >= 2 && rng.next_u64() % 2 == 0 =>
+            {
+                // Flip one free bit of one initial number (odd, below 2^c).
+                let mut initial = initial.clone();
+                let c = 1 + (rng.next_u64() % (initial.len() as u64 - 1)) as usize;
+                let bit = 1 + (rng.next_u64() % c as u64) as u32;
+                initial[c] ^= 1 << bit;
+                Orientation::Sobol {
+                    poly: *poly,
+                    initial,
+                }
+            }
+            other => {
+                let mut r = other.rows(self.field, m);
+                let flips = 1 + (rng.next_u64() % 3) as usize;
+                for _ in 0..flips {
+                    if m < 2 {
+                        break;
+                    }
+                    let c = 1 + (rng.next_u64() % (m as u64 - 1)) as usize;
+                    let i = (rng.next_u64() % c as u64) as usize;
+                    match &mut r {
+                        Rows::Binary(rows) => rows[i] ^= 1 << c,
+                        Rows::Digits(d) => {
+                            let v = d[i * m + c];
+                            d[i * m + c] = self.field.add(
+                                v,
+                                1 + self.field.reduce(rng.next_u64()) % (self.field.base() - 1),
+                            );
+                        }
+                    }
+                }
+                Orientation::Free(r)
+            }
+        }
+    }
+}
+
+/// Fresh Sobol' orientations use the polynomials of Joe–Kuo dimensions
+/// 2..=SOBOL_POLYS (degrees 2 to 7).
+const SOBOL_POLYS: usize = 64;
+
+/// An orientation for block `b` chosen column by column against what the
+/// scorer has placed (see [`orient`]); `None` when nothing scores it.
+fn greedy_orientation(
+    plan: &Plan,
+    scorer: &Scorer,
+    b: usize,
+    internal: &[Rows],
+    commute: bool,
+    seed: u64,
+    effort: f64,
+) -> Option<Orientation> {
+    let block = &plan.blocks[b];
+    let problem = orient::OrientProblem {
+        field: plan.field,
+        m: plan.m,
+        internal,
+        block: &block.dims,
+        mats: scorer.matrices(),
+        projs: scorer.touching(&block.dims),
+    };
+    if problem.projs.is_empty() {
+        return None;
+    }
+    let scale = effort.clamp(0.25, 16.0);
+    let e = if plan.field.is_binary() {
+        orient::Effort {
+            beam: ((4.0 * scale).round() as usize).max(1),
+            per_column: 256,
+        }
+    } else {
+        orient::Effort {
+            beam: (scale.round() as usize).max(1),
+            per_column: 16,
+        }
+    };
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    problem.greedy(commute, e, &mut rng).map(Orientation::Free)
+}
+
+/// The stream of candidate `i` of block `b` in pass `pass`.
+fn stream(seed: u64, pass: usize, b: usize, i: usize) -> u64 {
+    let mut x = seed ^ 0x9e37_79b9_7f4a_7c15;
+    for v in [pass as u64, b as u64, i as u64] {
+        x = (x ^ v).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        x ^= x >> 31;
+    }
+    x
 }
 
 /// Solve `spec`. `progress` is called from worker threads now and then.
 ///
 /// # Errors
 /// [`Error::Infeasible`] when a theorem or an exhaustive search shows no
-/// solution exists (with the searched structure); [`Error::TimeLimit`] when
-/// the time limit ends the search; [`Error::Input`] for a bad thread count.
+/// solution exists (with the searched structure) or given matrices break a
+/// hard condition; [`Error::TimeLimit`] when the time limit ends the
+/// search before every hard condition is met; [`Error::Input`] for a bad
+/// thread count; [`Error::Internal`] if the result fails the independent
+/// check (a bug).
 pub fn solve(
+    spec: &Spec,
+    options: &SolveOptions,
+    progress: &(dyn Fn(&SolveProgress) + Sync),
+) -> Result<Solution> {
+    crate::par::with_threads(options.threads, || solve_in_pool(spec, options, progress))?
+}
+
+fn solve_in_pool(
     spec: &Spec,
     options: &SolveOptions,
     progress: &(dyn Fn(&SolveProgress) + Sync),
@@ -304,43 +649,110 @@ pub fn solve(
     let start = Instant::now();
     check_bounds(spec)?;
     let seed = options.seed.unwrap_or(spec.seed());
-    let (s, m) = (spec.n_dims(), spec.m());
-    let field = spec.field();
+    let (s, m, field) = (spec.n_dims(), spec.m(), spec.field());
+    let deadline = options.time_limit.map(|t| start + t);
+    let mut scorer = Scorer::new(spec);
 
-    // Fixed dimensions, then the final-size reduction.
+    // Given matrices, then hard conditions on them alone.
     let mut fixed: Vec<Option<GenMatrix>> = vec![None; s];
     for (d, mat) in spec.fixed() {
         fixed[*d] = Some(mat.clone());
     }
-    let mut conds: Vec<(usize, Condition)> =
-        spec.conditions().iter().cloned().enumerate().collect();
+    if !spec.fixed().is_empty() {
+        let partial: Vec<GenMatrix> = (0..s)
+            .map(|d| {
+                fixed[d]
+                    .clone()
+                    .unwrap_or(GenMatrix::identity(field, m, m).expect("size"))
+            })
+            .collect();
+        let net = DigitalNet::new(partial)?;
+        for c in spec
+            .conditions()
+            .iter()
+            .filter(|c| c.is_hard() && c.dims.iter().all(|&d| fixed[d].is_some()))
+        {
+            let r = crate::verify::spec_check::check_condition(&net, c);
+            if !r.ok {
+                return Err(Error::Infeasible(format!(
+                    "`{}`{} involves given matrices only, and they break it at prefix size{} {}",
+                    c.name,
+                    c.line.map_or(String::new(), |l| format!(" (line {l})")),
+                    if r.failed_at.len() > 1 { "s" } else { "" },
+                    r.failed_at
+                        .iter()
+                        .map(|k| k.to_string())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                )));
+            }
+        }
+    }
+
+    // The final-size reduction, where nothing scores the dimension's
+    // prefixes or where the condition cannot hold progressively.
+    let mut warnings: Vec<Warning> = Vec::new();
+    let mut conds: Vec<(usize, Condition)> = spec
+        .conditions()
+        .iter()
+        .cloned()
+        .enumerate()
+        .filter(|(_, c)| c.is_hard() && c.dims.iter().any(|&d| fixed[d].is_none()))
+        .collect();
+    let b = field.base() as usize;
     for i in 0..conds.len() {
         let c = &conds[i].1;
-        if !(c.is_hard()
-            && c.from == m
-            && c.to == m
-            && c.shapes == ShapeFilter::All
-            && c.dims.len() >= 2)
-        {
+        if !(c.from == m && c.to == m && c.shapes == ShapeFilter::All && c.dims.len() >= 2) {
             continue;
         }
-        let lonely = c.dims.iter().copied().find(|&d| {
-            fixed[d].is_none()
-                && conds
-                    .iter()
-                    .enumerate()
-                    .all(|(j, (_, o))| j == i || !o.dims.contains(&d))
+        let lonely: Vec<usize> = c
+            .dims
+            .iter()
+            .copied()
+            .filter(|&d| {
+                fixed[d].is_none()
+                    && conds
+                        .iter()
+                        .enumerate()
+                        .all(|(j, (_, o))| j == i || !o.dims.contains(&d))
+            })
+            .collect();
+        let unscored = lonely
+            .iter()
+            .copied()
+            .find(|&d| scorer.first_prefix_of(d).is_none_or(|k| k >= m));
+        let needed = c.t == 0 && c.dims.len() > b;
+        let pick = unscored.or(if needed {
+            lonely.first().copied()
+        } else {
+            None
         });
-        if let Some(d) = lonely {
+        if let Some(d) = pick {
             fixed[d] = Some(GenMatrix::reversed_identity(field, m, m)?);
+            if unscored.is_none() {
+                warnings.push(Warning {
+                    dims: vec![d],
+                    prefixes: (1..m).collect(),
+                    forced_by: Some(vec![describe(c)]),
+                    message: format!(
+                        "dimension {} ({}) is the reversed identity (Hammersley's i/b^m): `{}` asks for a \
+                         (0,{m},{})-net at the final size only, which needs it; every prefix k < {m} of it is degenerate",
+                        d,
+                        spec.dim_names()[d],
+                        c.name,
+                        c.dims.len()
+                    ),
+                });
+            }
             let c = &mut conds[i].1;
             c.dims.retain(|&x| x != d);
             c.from = 1;
         }
     }
+    conds.retain(|(_, c)| c.dims.iter().any(|&d| fixed[d].is_none()));
 
-    // Independent groups: union-find over dimensions through conditions
-    // (soft ones too, so that their weight is maximised during the search).
+    // Blocks: union-find over the searched dimensions through hard
+    // conditions.
     let mut parent: Vec<usize> = (0..s).collect();
     fn find(p: &mut [usize], x: usize) -> usize {
         let mut r = x;
@@ -362,159 +774,472 @@ pub fn solve(
             parent[a] = b;
         }
     }
-    let mut group_of_root = vec![usize::MAX; s];
-    let mut groups: Vec<Vec<usize>> = Vec::new();
-    for (_, c) in &conds {
-        if let Some(&d) = c.dims.iter().find(|&&d| fixed[d].is_none()) {
-            let root = find(&mut parent, d);
-            if group_of_root[root] == usize::MAX {
-                group_of_root[root] = groups.len();
-                groups.push(Vec::new());
+    let mut members: std::collections::BTreeMap<usize, Vec<usize>> = Default::default();
+    for d in (0..s).filter(|&d| fixed[d].is_none()) {
+        let r = find(&mut parent, d);
+        members.entry(r).or_default().push(d);
+    }
+    let global_symmetry = spec.fixed().is_empty()
+        && spec.structure() == Structure::UpperTriangular
+        && fixed.iter().all(|f| f.is_none());
+    let mut blocks: Vec<Block> = members
+        .into_values()
+        .map(|dims| {
+            let hard: Vec<(usize, Condition)> = conds
+                .iter()
+                .filter(|(_, c)| c.dims.iter().any(|d| dims.contains(d)))
+                .cloned()
+                .collect();
+            let touches_fixed = hard
+                .iter()
+                .any(|(_, c)| c.dims.iter().any(|&d| fixed[d].is_some()));
+            Block {
+                orientable: spec.structure() == Structure::UpperTriangular && !touches_fixed,
+                anchored: false,
+                slot: 0,
+                dims,
+                hard,
             }
-        }
+        })
+        .collect();
+    // Most constrained first; free dimensions last, in order.
+    blocks.sort_by_key(|bl| {
+        (
+            std::cmp::Reverse(bl.hard.len()),
+            std::cmp::Reverse(bl.dims.len()),
+            bl.dims[0],
+        )
+    });
+    if global_symmetry && let Some(first) = blocks.iter_mut().find(|bl| bl.orientable) {
+        first.anchored = true;
     }
-    let mut group_of = vec![usize::MAX; s];
-    for d in 0..s {
-        let root = find(&mut parent, d);
-        if fixed[d].is_none() && group_of_root[root] != usize::MAX {
-            group_of[d] = group_of_root[root];
-            groups[group_of[d]].push(d);
-        }
+    for (slot, bl) in blocks
+        .iter_mut()
+        .filter(|bl| bl.orientable && !bl.anchored)
+        .enumerate()
+    {
+        bl.slot = slot;
     }
-    // The group a condition belongs to, if one.
-    let home = |c: &Condition| -> Option<usize> {
-        let mut gs = c
-            .dims
-            .iter()
-            .filter(|&&d| fixed[d].is_none())
-            .map(|&d| group_of[d]);
-        let first = gs.next()?;
-        (first != usize::MAX && gs.all(|g| g == first)).then_some(first)
+    let n_blocks = blocks.len();
+    let plan = Plan {
+        spec,
+        field,
+        m,
+        fixed: fixed.clone(),
+        blocks,
+        deadline,
     };
-    let n_groups = groups.len();
-    let mut matrices: Vec<Option<GenMatrix>> = fixed.clone();
+    for (d, f) in fixed.iter().enumerate() {
+        if let Some(f) = f {
+            scorer.commit(&[(d, Rows::of(f, m))]);
+        }
+    }
+
+    // Budgets (deterministic; a time limit only cuts them).
+    let effort = options.effort.max(0.0);
+    let scale = |n: f64| ((n * effort).round() as usize).max(1);
+    let optimise = !scorer.is_empty() && effort > 0.0;
+    let n_orient_max = if optimise { scale(32.0) } else { 1 };
+    // Candidates per block within a work budget (deterministic: counted
+    // in estimated rank-search units, not seconds), at least a few.
+    let budget = 1.5e7 * effort.max(0.05);
+    let n_orient_for = |scorer: &Scorer, b: &Block| -> usize {
+        let per = scorer.cost_estimate(&b.dims).max(1.0);
+        ((budget / per) as usize).clamp(4.min(n_orient_max), n_orient_max)
+    };
+    let n_internal = if optimise { scale(3.0).min(8) } else { 1 };
+    let planned_passes = if optimise { Some(scale(2.0)) } else { Some(0) };
     let mut stats = SolveStats {
-        groups: n_groups,
+        blocks: n_blocks,
         ..SolveStats::default()
     };
-    for (g, dims) in groups.iter().enumerate() {
-        let members: Vec<(usize, Condition)> = conds
-            .iter()
-            .filter(|(_, c)| home(c) == Some(g))
-            .cloned()
-            .collect();
-        // Symmetry breaking: with triangular matrices and nothing fixed in
-        // the group, its busiest dimension may be the identity; the rest
-        // may then fall apart into groups that only met in it.
-        let touches_fixed = members
-            .iter()
-            .any(|(_, c)| c.dims.iter().any(|&d| fixed[d].is_some()));
-        let broke = spec.structure() == Structure::UpperTriangular && !touches_fixed;
-        let mut gfixed = fixed.clone();
-        let parts: Vec<Vec<usize>> = if broke {
-            let busiest = *dims
-                .iter()
-                .max_by_key(|&&d| {
-                    let hard = members
-                        .iter()
-                        .filter(|(_, c)| c.is_hard() && c.dims.contains(&d))
-                        .count();
-                    (hard, std::cmp::Reverse(d))
-                })
-                .expect("a group has a dimension");
-            let id = GenMatrix::identity(field, m, m)?;
-            gfixed[busiest] = Some(id.clone());
-            matrices[busiest] = Some(id);
-            let rest: Vec<usize> = dims.iter().copied().filter(|&d| d != busiest).collect();
-            let hard: Vec<(usize, Condition)> = members
-                .iter()
-                .filter(|(_, c)| c.is_hard())
-                .cloned()
-                .collect();
-            if hard.is_empty() {
-                vec![rest]
-            } else {
-                components(&rest, &hard, &gfixed)
-            }
-        } else {
-            vec![dims.clone()]
+    let mut internals: Vec<Vec<Vec<Rows>>> = vec![Vec::new(); n_blocks];
+    let mut current: Vec<Option<Placement>> = vec![None; n_blocks];
+    let report = |phase: Phase, block: usize, pass: usize, cands: u64, value: Option<Value>| {
+        progress(&SolveProgress {
+            phase,
+            block,
+            n_blocks,
+            pass,
+            column: 0,
+            n_cols: m,
+            restarts: 0,
+            candidates: cands,
+            merit: value.map(|v| (v.primary, v.secondary)),
+        })
+    };
+
+    // Construction: block by block.
+    for bi in 0..n_blocks {
+        let block = &plan.blocks[bi];
+        let has_freedom = !block.hard.is_empty();
+        let wanted = if has_freedom { n_internal } else { 1 };
+        let mut ist = InternalStats::default();
+        let sp = |p: search::SearchProgress| {
+            progress(&SolveProgress {
+                phase: Phase::Construct,
+                block: bi,
+                n_blocks,
+                pass: 0,
+                column: p.column,
+                n_cols: m,
+                restarts: p.restarts,
+                candidates: stats.candidates,
+                merit: None,
+            })
         };
-        // Parts are solved in turn; a solved part is fixed for the next, so
-        // a soft condition across parts is maximised by the last part it
-        // touches.
-        for (pi, part) in parts.iter().enumerate() {
-            let pm: Vec<(usize, Condition)> = members
-                .iter()
-                .filter(|(_, c)| {
-                    c.dims.iter().any(|d| part.contains(d))
-                        && c.dims
-                            .iter()
-                            .all(|d| part.contains(d) || gfixed[*d].is_some())
-                })
-                .cloned()
-                .collect();
-            let problem = search::Problem::new(spec, part, &gfixed, &pm)?;
-            let limit = options.time_limit.map(|t| start + t);
-            let stream = seed
-                .wrapping_add((g as u64) << 40)
-                .wrapping_add((pi as u64) << 20);
-            let out = search::run(&problem, stream, options.threads, limit, &|p| {
-                progress(&SolveProgress {
-                    group: g,
-                    n_groups,
-                    ..*p
-                })
-            })?;
-            stats.restarts += out.restarts;
-            stats.backtracks += out.backtracks;
-            for (local, &d) in part.iter().enumerate() {
-                matrices[d] = Some(out.matrices[local].clone());
-                gfixed[d] = Some(out.matrices[local].clone());
+        for i in 0..wanted {
+            // Later internal solutions are extras: a time limit skips them,
+            // and so does a block whose first solution took many restarts
+            // (a hard one: its search is the cost, not the choice).
+            if i > 0
+                && (deadline.is_some_and(|d| Instant::now() >= d)
+                    || ist.restarts > 2 * i as u64
+                    || ist.backtracks > 64 * i as u64)
+            {
+                break;
+            }
+            // Kept even when equal to an earlier one: equal solutions from
+            // different streams tell that the hard conditions leave no choice.
+            let sol = plan.internal(bi, stream(seed, 0, bi, i), &mut ist, &sp)?;
+            internals[bi].push(sol);
+        }
+        stats.restarts += ist.restarts;
+        stats.backtracks += ist.backtracks;
+        let mut cands: Vec<Placement> = Vec::new();
+        for internal in 0..internals[bi].len() {
+            cands.push(Placement {
+                internal,
+                orientation: if block.anchored || !block.orientable {
+                    Orientation::Identity
+                } else {
+                    // Joe–Kuo's own direction numbers for the slot's first
+                    // polynomial: a good start that costs nothing.
+                    let poly = 2 + 3 * block.slot;
+                    match JoeKuoTable::embedded().entries().get(poly - 1) {
+                        Some(e) if field.is_binary() => Orientation::Sobol {
+                            poly,
+                            initial: e.initial.iter().copied().take(m).collect(),
+                        },
+                        _ => Orientation::Free(random_triangular(
+                            field,
+                            m,
+                            &mut ChaCha8Rng::seed_from_u64(stream(seed, 0, bi, 1 << 20)),
+                        )),
+                    }
+                },
+            });
+            if block.orientable && !block.anchored && optimise && internal == 0 {
+                for commute in [true, false] {
+                    if commute && block.dims.len() < 2 {
+                        continue;
+                    }
+                    let g = stream(seed, 0, bi, (1 << 22) + commute as usize);
+                    if let Some(o) = greedy_orientation(
+                        &plan,
+                        &scorer,
+                        bi,
+                        &internals[bi][0],
+                        commute,
+                        g,
+                        effort,
+                    ) {
+                        cands.push(Placement {
+                            internal,
+                            orientation: o,
+                        });
+                    }
+                }
+            }
+            let n_orient = n_orient_for(&scorer, block);
+            if block.orientable && !block.anchored && optimise {
+                for j in 1..n_orient {
+                    let mut rng =
+                        ChaCha8Rng::seed_from_u64(stream(seed, 0, bi, (internal << 16) + j));
+                    cands.push(Placement {
+                        internal,
+                        orientation: plan.fresh_orientation(bi, &mut rng),
+                    });
+                }
             }
         }
-        // Undo the symmetry breaking with a random T: C_j · T keeps every
-        // condition and keeps separate groups from being copies of each other.
-        if broke {
-            let t = random_triangular(field, m, seed ^ 0x5851_f42d_4c95_7f2d ^ g as u64)?;
-            for &d in dims {
-                let c = matrices[d].take().expect("solved");
-                matrices[d] = Some(c.mul_right(&t)?);
+        let (best, value) = best_of(&plan, &scorer, bi, &internals[bi], cands);
+        stats.candidates += value.1;
+        let best = best.expect("at least one candidate");
+        scorer.commit(&plan.matrices(bi, &internals[bi][best.internal], &best.orientation));
+        current[bi] = Some(best);
+        report(
+            Phase::Construct,
+            bi,
+            0,
+            stats.candidates,
+            Some(scorer.value()),
+        );
+    }
+
+    // Improvement passes.
+    let mut cut: Option<Cut> = None;
+    let mut quiet_passes = 0;
+    let mut pass = 0;
+    'passes: loop {
+        if !optimise {
+            break;
+        }
+        if deadline.is_none() && planned_passes.is_some_and(|p| pass >= p) {
+            break;
+        }
+        if deadline.is_some() && quiet_passes >= 3 {
+            break;
+        }
+        let mut improved = false;
+        for bi in 0..n_blocks {
+            if deadline.is_some_and(|d| Instant::now() >= d) {
+                cut = Some(Cut {
+                    passes_done: pass,
+                    passes_planned: None,
+                    candidates: stats.candidates,
+                });
+                break 'passes;
             }
+            let block = &plan.blocks[bi];
+            let cur = current[bi].clone().expect("placed");
+            let mut cands: Vec<Placement> = Vec::new();
+            // New internal solutions with the current orientation (where
+            // the first ones came cheaply).
+            if !block.hard.is_empty() && internals[bi].len() >= 2 && internals[bi].len() < 16 {
+                let mut ist = InternalStats::default();
+                let extra = stream(seed, pass + 1, bi, 1 << 24);
+                if let Ok(sol) = plan.internal(bi, extra, &mut ist, &|_| {}) {
+                    stats.restarts += ist.restarts;
+                    stats.backtracks += ist.backtracks;
+                    if !internals[bi].contains(&sol) {
+                        internals[bi].push(sol);
+                        cands.push(Placement {
+                            internal: internals[bi].len() - 1,
+                            orientation: cur.orientation.clone(),
+                        });
+                    }
+                }
+            }
+            if block.orientable && !block.anchored {
+                let commute = block.dims.len() >= 2 && pass % 2 == 0;
+                let g = stream(seed, pass + 1, bi, 1 << 22);
+                if let Some(o) = greedy_orientation(
+                    &plan,
+                    &scorer,
+                    bi,
+                    &internals[bi][cur.internal],
+                    commute,
+                    g,
+                    effort,
+                ) {
+                    cands.push(Placement {
+                        internal: cur.internal,
+                        orientation: o,
+                    });
+                }
+                for j in 0..n_orient_for(&scorer, block) {
+                    let mut rng = ChaCha8Rng::seed_from_u64(stream(seed, pass + 1, bi, j));
+                    let orientation = if j % 2 == 0 {
+                        plan.perturb(&cur.orientation, &mut rng)
+                    } else {
+                        plan.fresh_orientation(bi, &mut rng)
+                    };
+                    cands.push(Placement {
+                        internal: cur.internal,
+                        orientation,
+                    });
+                }
+            }
+            if cands.is_empty() {
+                continue;
+            }
+            let now = scorer.value();
+            let (best, (value, n)) = best_of(&plan, &scorer, bi, &internals[bi], cands);
+            stats.candidates += n;
+            if let Some(best) = best
+                && value.better_than(&now)
+            {
+                scorer.commit(&plan.matrices(bi, &internals[bi][best.internal], &best.orientation));
+                current[bi] = Some(best);
+                stats.improvements += 1;
+                improved = true;
+            }
+            report(
+                Phase::Improve,
+                bi,
+                pass,
+                stats.candidates,
+                Some(scorer.value()),
+            );
         }
+        pass += 1;
+        quiet_passes = if improved { 0 } else { quiet_passes + 1 };
     }
-    for (d, slot) in matrices.iter_mut().enumerate() {
-        if slot.is_none() {
-            *slot = Some(random_triangular(
-                field,
-                m,
-                seed ^ (d as u64).wrapping_mul(0x2545_f491_4f6c_dd1d),
-            )?);
-        }
+    stats.passes = pass;
+
+    // Assemble, check independently, warn.
+    let mut mats: Vec<GenMatrix> = Vec::with_capacity(s);
+    for (d, f) in fixed.iter().enumerate() {
+        let c = match (f, scorer.matrix(d)) {
+            (Some(f), _) => f.clone(),
+            (None, Some(r)) => r.to_matrix(field, m)?,
+            (None, None) => unreachable!("every dimension is in a block"),
+        };
+        mats.push(c.with_rows(spec.n_rows())?);
     }
-    let full = matrices
-        .into_iter()
-        .map(|c| c.expect("every dimension set").with_rows(spec.n_rows()))
-        .collect::<Result<Vec<_>>>()?;
-    let net = DigitalNet::new(full)?;
-    let conditions = check_conditions(&net, spec);
-    if let Some(bad) = conditions.iter().find(|c| c.hard && !c.ok) {
+    let net = DigitalNet::new(mats)?;
+    let report = check_spec(&net, spec, None)?;
+    if let Some(bad) = report.conditions.iter().find(|c| c.hard && !c.ok) {
         return Err(Error::Internal(format!(
-            "the solver's matrices fail `{}` on re-checking; please report this spec",
-            bad.name
+            "the solver's matrices fail `{}` at prefix sizes {:?} on the independent check; please report this spec",
+            bad.name, bad.failed_at
         )));
     }
-    stats.soft_score = conditions
-        .iter()
-        .filter_map(|c| c.earned)
-        .fold(0.0, |a, b| a + b);
-    stats.soft_max = conditions
-        .iter()
-        .filter_map(|c| c.weight)
-        .fold(0.0, |a, b| a + b);
+    warnings.extend(degeneracy_warnings(&net, spec, &plan, &internals));
     stats.seconds = start.elapsed().as_secs_f64();
     Ok(Solution {
         net,
-        conditions,
+        report,
         stats,
+        cut,
+        warnings,
     })
+}
+
+/// Score every candidate for block `b` (in parallel, in order) and return
+/// the best (lowest index among equals), its value and the count.
+fn best_of(
+    plan: &Plan,
+    scorer: &Scorer,
+    b: usize,
+    internals: &[Vec<Rows>],
+    cands: Vec<Placement>,
+) -> (Option<Placement>, (Value, u64)) {
+    let n = cands.len() as u64;
+    let values: Vec<(Placement, Value)> = crate::par::map_in_order(cands, |c| {
+        let mats = plan.matrices(b, &internals[c.internal], &c.orientation);
+        let refs: Vec<(usize, &Rows)> = mats.iter().map(|(d, r)| (*d, r)).collect();
+        let v = scorer.evaluate(&refs);
+        (c, v)
+    });
+    let mut best: Option<(Placement, Value)> = None;
+    for (c, v) in values {
+        if best.as_ref().is_none_or(|(_, bv)| v.better_than(bv)) {
+            best = Some((c, v));
+        }
+    }
+    match best {
+        Some((c, v)) => (Some(c), (v, n)),
+        None => (
+            None,
+            (
+                Value {
+                    primary: f64::INFINITY,
+                    secondary: f64::INFINITY,
+                },
+                n,
+            ),
+        ),
+    }
+}
+
+fn describe(c: &Condition) -> String {
+    match c.line {
+        Some(l) => format!("`{}` (line {l})", c.name),
+        None => format!("`{}`", c.name),
+    }
+}
+
+/// Pairs whose t at some prefix k >= 3 is k - 1 or more (all but the
+/// coarsest intervals empty), and pairs whose matrices share their leading
+/// columns; with the hard conditions that force them, when they do.
+pub fn degenerate_pairs(net: &DigitalNet, dims: &[usize]) -> Vec<(Vec<usize>, Vec<usize>, usize)> {
+    let mut out = Vec::new();
+    let m = net.n_cols();
+    let pairs = crate::verify::merit::subsets(dims, 2);
+    let projections: std::collections::BTreeMap<usize, Vec<Vec<usize>>> =
+        [(2, pairs.clone())].into_iter().collect();
+    let Ok(profile) = crate::verify::merit::t_profile(net, projections, 1, m, None) else {
+        return out;
+    };
+    for (i, p) in pairs.iter().enumerate() {
+        let bad: Vec<usize> = (3..=m).filter(|&k| profile.at(2, k)[i] + 1 >= k).collect();
+        if bad.is_empty() {
+            continue;
+        }
+        let (a, b) = (net.matrix(p[0]), net.matrix(p[1]));
+        let same = (0..m)
+            .take_while(|&c| a.column_digits(c) == b.column_digits(c))
+            .count();
+        out.push((p.clone(), bad, same));
+    }
+    out
+}
+
+fn degeneracy_warnings(
+    net: &DigitalNet,
+    spec: &Spec,
+    plan: &Plan,
+    internals: &[Vec<Vec<Rows>>],
+) -> Vec<Warning> {
+    let s = net.n_dims();
+    // Pairs of every dimension up to 64; past that, pairs of neighbours.
+    let dims: Vec<usize> = (0..s).collect();
+    let found: Vec<(Vec<usize>, Vec<usize>, usize)> = if s <= 64 {
+        degenerate_pairs(net, &dims)
+    } else {
+        dims.chunks(32)
+            .flat_map(|ch| degenerate_pairs(net, ch))
+            .collect()
+    };
+    let names = spec.dim_names();
+    found
+        .into_iter()
+        .map(|(p, ks, same)| {
+            // Forced: both in one block whose internal solutions were all
+            // alike there (every search found the same matrices up to the
+            // common right factor), so the hard conditions leave no choice.
+            let forced_by = plan.blocks.iter().enumerate().find_map(|(bi, bl)| {
+                let (ia, ib) = (
+                    bl.dims.iter().position(|&d| d == p[0])?,
+                    bl.dims.iter().position(|&d| d == p[1])?,
+                );
+                let sols = &internals[bi];
+                let alike = sols.len() >= 2
+                    && sols.iter().all(|x| x[ia] == sols[0][ia] && x[ib] == sols[0][ib]);
+                alike.then(|| {
+                    bl.hard
+                        .iter()
+                        .filter(|(_, c)| c.dims.contains(&p[0]) || c.dims.contains(&p[1]))
+                        .map(|(_, c)| describe(c))
+                        .collect::<Vec<_>>()
+                })
+            });
+            let range = match (ks.first(), ks.last()) {
+                (Some(a), Some(b)) if a == b => format!("k = {a}"),
+                (Some(a), Some(b)) => format!("{} of the prefix sizes {a}..{b}", ks.len()),
+                _ => String::new(),
+            };
+            let mut message = format!(
+                "pair ({}, {}) [{} x {}] has t >= k - 1 at {range}: its points lie on few lines there",
+                p[0], p[1], names[p[0]], names[p[1]]
+            );
+            if same > 0 {
+                message += &format!(
+                    "; the two matrices share their first {same} column{}",
+                    if same > 1 { "s" } else { "" }
+                );
+            }
+            if let Some(f) = &forced_by {
+                message += &format!("; forced by the hard conditions {}", f.join(", "));
+            }
+            Warning {
+                dims: p,
+                prefixes: ks,
+                forced_by,
+                message,
+            }
+        })
+        .collect()
 }

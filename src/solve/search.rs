@@ -6,7 +6,6 @@ use std::time::Instant;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use super::SolveProgress;
 use crate::error::{Error, Result};
 use crate::field::{Digit, Field};
 use crate::linalg::AffineSystem2;
@@ -23,8 +22,12 @@ const TRIES: usize = 12;
 const TRIES_BINARY: usize = 4;
 /// Candidates scored (by look-ahead) per column in a restart that keeps a few.
 const SCORED: usize = 1024;
-/// Candidates drawn and scored per column when soft conditions exist.
+/// Candidates drawn and scored per column when soft conditions or merit
+/// terms exist.
 const SOFT_DRAWS: usize = 48;
+/// Candidates (the ones leaving the next column most freedom) whose merit
+/// at the current prefix is computed to order them.
+const MERIT_SCORED: usize = 24;
 /// Restarts run together: one per worker thread. The winner (the lowest
 /// index that succeeds) does not depend on the batch size, since every
 /// lower index has finished before a success is accepted.
@@ -61,6 +64,14 @@ pub(super) struct Problem {
     reqs: Vec<Vec<Req>>,
     /// Names and lines of the group's conditions, for messages.
     names: Vec<(String, Option<usize>)>,
+    /// The merit's projections that lie in the local dimensions (local
+    /// indices, order index), scored at each column to order candidates.
+    scored: Vec<(Vec<usize>, usize)>,
+    /// (order, weight) of the merit's orders.
+    orders: Vec<(usize, f64)>,
+    /// The merit's prefix range.
+    merit_range: (usize, usize),
+    aggregate: crate::spec::Aggregate,
 }
 
 impl Problem {
@@ -85,9 +96,10 @@ impl Problem {
         let mut reqs: Vec<Vec<Req>> = vec![Vec::new(); m];
         for (ci, (_, c)) in conds.iter().enumerate() {
             let per_k: Vec<Vec<Vec<usize>>> = (1..=m).map(|k| c.shapes_at(k)).collect();
-            let total: usize = per_k.iter().map(|v| v.len()).sum();
-            let weight = c.weight.map_or(0.0, |w| w / total.max(1) as f64);
             for (col, shapes) in per_k.into_iter().enumerate() {
+                // A soft condition costs its weight times the fraction of
+                // its shapes unmet at each prefix (the merit's soft term).
+                let weight = c.weight.map_or(0.0, |w| w / shapes.len().max(1) as f64);
                 for shape in shapes {
                     let rows = c
                         .dims
@@ -108,6 +120,34 @@ impl Problem {
         if reqs.iter().flatten().any(|r| r.rows.len() > 64) {
             return Err(Error::invalid("a shape has more than 64 rows"));
         }
+        let (scored, orders, merit_range, aggregate) = match spec.merit() {
+            Some(mr) => {
+                let mut scored = Vec::new();
+                for (oi, &q) in mr.orders().iter().enumerate() {
+                    for pdims in mr.projections(q) {
+                        if pdims.len() >= 2 && pdims.iter().all(|d| local.contains(d)) {
+                            scored.push((pdims.iter().map(|&d| index(d)).collect(), oi));
+                        }
+                    }
+                }
+                (
+                    scored,
+                    mr.orders()
+                        .iter()
+                        .copied()
+                        .zip(mr.order_weights().iter().copied())
+                        .collect(),
+                    (mr.from(), mr.to()),
+                    mr.aggregate(),
+                )
+            }
+            None => (
+                Vec::new(),
+                Vec::new(),
+                (1, 0),
+                crate::spec::Aggregate::MaxThenSum,
+            ),
+        };
         Ok(Problem {
             field: spec.field(),
             m,
@@ -120,7 +160,42 @@ impl Problem {
                 .iter()
                 .map(|(_, c)| (c.name.clone(), c.line))
                 .collect(),
+            scored,
+            orders,
+            merit_range,
+            aggregate,
         })
+    }
+
+    /// The merit of the internal projections at prefix size `k` (columns
+    /// `0..k` assigned in `st`): (first term, tie-break), smaller better.
+    fn merit_at(&self, st: &State, k: usize) -> (f64, f64) {
+        if self.scored.is_empty() || k < self.merit_range.0 || k > self.merit_range.1 {
+            return (0.0, 0.0);
+        }
+        let mut max = vec![0usize; self.orders.len()];
+        let mut sum = vec![0usize; self.orders.len()];
+        for (dims, oi) in &self.scored {
+            let r = if self.field.is_binary() {
+                let rows: Vec<&[u64]> = dims.iter().map(|&j| st.rowmask[j].as_slice()).collect();
+                crate::verify::tvalue::strength_binary(&rows, k, k, false)
+            } else {
+                let rows: Vec<&[Digit]> = dims.iter().map(|&j| st.rows_rm[j].as_slice()).collect();
+                crate::verify::tvalue::strength_digits(self.field, &rows, self.m, k, k, false)
+            };
+            let t = k - r;
+            max[*oi] = max[*oi].max(t);
+            sum[*oi] += t;
+        }
+        let (mut a, mut b) = (0.0, 0.0);
+        for (oi, &(_, w)) in self.orders.iter().enumerate() {
+            a += w * max[oi] as f64;
+            b += w * sum[oi] as f64;
+        }
+        match self.aggregate {
+            crate::spec::Aggregate::MaxThenSum => (a, b),
+            crate::spec::Aggregate::SumThenMax => (b, a),
+        }
     }
 
     /// The entry of local dimension `j`, row `i`, column `c` when it is not
@@ -156,6 +231,8 @@ struct State {
     cols: Vec<Vec<Digit>>,
     /// Base 2: row masks over assigned columns, `rowmask[j][i]`.
     rowmask: Vec<Vec<u64>>,
+    /// Other bases: the same entries row-major, `rows_rm[j][i * m + c]`.
+    rows_rm: Vec<Vec<Digit>>,
     /// Reused elimination buffer (other bases).
     scratch: std::cell::RefCell<Vec<Digit>>,
 }
@@ -166,6 +243,7 @@ impl State {
             m,
             cols: vec![vec![0; m * m]; n_local],
             rowmask: vec![vec![0; m]; n_local],
+            rows_rm: vec![vec![0; m * m]; n_local],
             scratch: std::cell::RefCell::new(Vec::new()),
         }
     }
@@ -183,6 +261,8 @@ impl State {
                     } else {
                         self.rowmask[j][i] &= !bit
                     }
+                } else {
+                    self.rows_rm[j][i * m + c] = v;
                 }
             }
         }
@@ -309,8 +389,6 @@ fn holds(f: Field, form: &LinForm, x: &[Digit]) -> bool {
 /// Candidates for one column, best first.
 struct Node {
     cands: Vec<Vec<Digit>>,
-    /// Soft weight each candidate earns at its column.
-    soft: Vec<f64>,
     next: usize,
     exhaustive: bool,
 }
@@ -323,12 +401,15 @@ struct Failure {
     blame: Vec<usize>,
 }
 
+/// `merit`: order the candidates by the merit at this prefix too (the
+/// first descent of a restart; backtracking is about feasibility).
 fn candidates(
     p: &Problem,
     st: &mut State,
     c: usize,
     rng: &mut ChaCha8Rng,
     limit: usize,
+    merit: bool,
 ) -> std::result::Result<Node, Failure> {
     let f = p.field;
     let m = p.m;
@@ -399,7 +480,11 @@ fn candidates(
                     .map(|code| to_digits(&sol.from_code(code))),
             );
         } else {
-            let draws = if soft.is_empty() { TRIES } else { SOFT_DRAWS };
+            let draws = if soft.is_empty() && (p.scored.is_empty() || !merit) {
+                TRIES
+            } else {
+                SOFT_DRAWS
+            };
             pool.extend((0..draws).map(|_| to_digits(&sol.sample(rng))));
         }
     } else {
@@ -423,7 +508,11 @@ fn candidates(
                 }
             }
         } else {
-            let draws = if soft.is_empty() { TRIES } else { SOFT_DRAWS };
+            let draws = if soft.is_empty() && (p.scored.is_empty() || !merit) {
+                TRIES
+            } else {
+                SOFT_DRAWS / 2
+            };
             for _ in 0..draws * 4 {
                 if let Some(x) = propagate(f, n_vars, &hard, rng) {
                     pool.push(x);
@@ -467,14 +556,15 @@ fn candidates(
     if limit != usize::MAX {
         pool.truncate(SCORED);
     }
+    // (soft weight lost at this prefix, slack, column)
     let mut scored: Vec<(f64, f64, Vec<Digit>)> = Vec::with_capacity(pool.len());
     // Conditions that rejected candidates in the look-ahead, for the
     // message when every candidate is rejected.
     let mut ahead_blame: Vec<usize> = Vec::new();
     for x in pool {
-        let soft_score: f64 = soft
+        let soft_lost: f64 = soft
             .iter()
-            .filter(|lf| holds(f, lf, &x))
+            .filter(|lf| !holds(f, lf, &x))
             .map(|lf| p.reqs[c][lf.req].weight)
             .sum();
         let col = expand(&x);
@@ -523,13 +613,39 @@ fn candidates(
                 }
             }
         }
-        scored.push((soft_score, slack, col));
+        scored.push((soft_lost, slack, col));
     }
-    scored.sort_by(|a, b| {
-        b.0.partial_cmp(&a.0)
-            .unwrap_or(std::cmp::Ordering::Equal)
-            .then(b.1.partial_cmp(&a.1).unwrap_or(std::cmp::Ordering::Equal))
+    // Most freedom for the next column first; among the few with the most
+    // freedom, equal freedom is ordered by the merit at this prefix
+    // (internal projections and soft conditions); the rest keep their order.
+    scored.sort_by(|a, b| b.1.total_cmp(&a.1));
+    let head = if merit || !soft.is_empty() {
+        scored.len().min(MERIT_SCORED)
+    } else {
+        0
+    };
+    type Keyed = ((f64, f64), (f64, f64, Vec<Digit>));
+    let mut keyed: Vec<Keyed> = scored
+        .drain(..head)
+        .map(|cand| {
+            st.assign(c, &cand.2, binary);
+            let (a, b) = if merit {
+                p.merit_at(st, c + 1)
+            } else {
+                (0.0, 0.0)
+            };
+            ((a + cand.0, b), cand)
+        })
+        .collect();
+    // Freedom for the next column first (feasibility), then the merit.
+    keyed.sort_by(|x, y| {
+        y.1.1
+            .total_cmp(&x.1.1)
+            .then(x.0.0.total_cmp(&y.0.0))
+            .then(x.0.1.total_cmp(&y.0.1))
     });
+    let rest = std::mem::take(&mut scored);
+    scored = keyed.into_iter().map(|(_, c)| c).chain(rest).collect();
     if scored.is_empty() && c + 1 < m {
         ahead_blame.sort_unstable();
         ahead_blame.dedup();
@@ -541,11 +657,9 @@ fn candidates(
     // Only a search that keeps every candidate can prove anything.
     let exhaustive = exhaustive && limit == usize::MAX;
     scored.truncate(limit);
-    let soft = scored.iter().map(|t| t.0).collect();
     let cands: Vec<Vec<Digit>> = scored.into_iter().map(|t| t.2).collect();
     Ok(Node {
         cands,
-        soft,
         next: 0,
         exhaustive,
     })
@@ -640,8 +754,6 @@ enum Outcome {
 
 struct RunStats {
     backtracks: u64,
-    /// Best soft weight earned along a prefix at the deepest column reached.
-    best_soft: f64,
     deepest: usize,
     blame_counts: Vec<u64>,
     deepest_blame: (usize, Vec<usize>),
@@ -656,7 +768,7 @@ fn one_restart(
     deadline: Option<Instant>,
     cancelled: &dyn Fn() -> bool,
     stats: &mut RunStats,
-    progress: &dyn Fn(usize, u64, f64),
+    progress: &dyn Fn(usize, u64),
 ) -> Outcome {
     let m = p.m;
     let mut st = State::new(p.n_local, m);
@@ -668,7 +780,8 @@ fn one_restart(
         if c == m {
             return Outcome::Found(st.cols);
         }
-        match candidates(p, &mut st, c, rng, tries) {
+        // The merit orders candidates on the first descent only.
+        match candidates(p, &mut st, c, rng, tries, nodes <= m as u64) {
             Ok(node) => {
                 all_exhaustive &= node.exhaustive;
                 stack.push(node);
@@ -682,7 +795,6 @@ fn one_restart(
                 }
                 stack.push(Node {
                     cands: Vec::new(),
-                    soft: Vec::new(),
                     next: 0,
                     exhaustive: true,
                 });
@@ -708,17 +820,9 @@ fn one_restart(
                 top.next += 1;
                 st.assign(depth, &cand, p.field.is_binary());
                 nodes += 1;
-                // Soft weight earned along the current prefix.
-                let path_soft: f64 = stack
-                    .iter()
-                    .map(|n| n.soft.get(n.next - 1).copied().unwrap_or(0.0))
-                    .sum();
-                if depth + 1 >= stats.deepest && path_soft > stats.best_soft {
-                    stats.best_soft = path_soft;
-                }
-                // Nodes cost far more than a progress call (indicatif limits
-                // its own redraws).
-                progress(stats.deepest, stats.backtracks, stats.best_soft);
+                // Nodes cost far more than a progress call (the caller
+                // limits its own redraws).
+                progress(stats.deepest, stats.backtracks);
                 if nodes % 16 == 0 && (cancelled() || deadline.is_some_and(|d| Instant::now() >= d))
                 {
                     return Outcome::Budget;
@@ -743,21 +847,20 @@ pub(super) struct RunOutput {
 }
 
 /// Search with restarts until a solution, a proof, or the deadline.
+/// Where one block's search is.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct SearchProgress {
+    pub restarts: u64,
+    pub column: usize,
+}
+
+/// Search with restarts until a solution, a proof, or the deadline, on the
+/// current thread pool.
 pub(super) fn run(
     p: &Problem,
     seed: u64,
-    threads: Option<usize>,
     deadline: Option<Instant>,
-    progress: &(dyn Fn(&SolveProgress) + Sync),
-) -> Result<RunOutput> {
-    crate::par::with_threads(threads, || run_batches(p, seed, deadline, progress))?
-}
-
-fn run_batches(
-    p: &Problem,
-    seed: u64,
-    deadline: Option<Instant>,
-    progress: &(dyn Fn(&SolveProgress) + Sync),
+    progress: &(dyn Fn(SearchProgress) + Sync),
 ) -> Result<RunOutput> {
     let mut backtracks = 0u64;
     let mut blame_total = vec![0u64; p.names.len()];
@@ -774,7 +877,6 @@ fn run_batches(
                 ChaCha8Rng::seed_from_u64(seed ^ restart.wrapping_mul(0x9e37_79b9_7f4a_7c15));
             let mut stats = RunStats {
                 backtracks: 0,
-                best_soft: 0.0,
                 deepest: 0,
                 blame_counts: vec![0; p.names.len()],
                 deepest_blame: (0, Vec::new()),
@@ -798,15 +900,10 @@ fn run_batches(
                 deadline,
                 &cancelled,
                 &mut stats,
-                &|col, bt, soft| {
-                    progress(&SolveProgress {
-                        group: 0,
-                        n_groups: 1,
+                &|col, _| {
+                    progress(SearchProgress {
                         restarts: restart + 1,
                         column: col,
-                        n_cols: p.m,
-                        backtracks: bt,
-                        soft,
                     })
                 },
             );

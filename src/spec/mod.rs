@@ -119,15 +119,17 @@ impl Condition {
 }
 
 /// How the t-values of the scored projections are folded into one merit
-/// (DESIGN.md §9).
+/// (DESIGN.md §9). With t_k(P) the t-value of projection P on the first
+/// b^k points, per order q: `M_q` = the largest t_k(P) over the scored
+/// projections of order q and the scored prefixes k, `S_q` = the sum of
+/// t_k(P) over both. Merits compare lexicographically, smaller better.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Aggregate {
-    /// Per order and prefix the largest t first, then the sum of t: the
-    /// merit is (Σ maxima + soft penalties, Σ sums), compared
-    /// lexicographically. LatNet Builder's `-q inf` with its `-q 1` as the
-    /// tie-break.
+    /// (Σ_q w_q M_q + soft penalties, Σ_q w_q S_q): the worst projection
+    /// first, then the total. With one prefix this is LatNet Builder's
+    /// `-q inf` merit with its `-q 1` as the tie-break.
     MaxThenSum,
-    /// The sums first, then the maxima: (Σ sums + soft penalties, Σ maxima).
+    /// (Σ_q w_q S_q + soft penalties, Σ_q w_q M_q).
     SumThenMax,
 }
 

@@ -152,3 +152,154 @@ pub fn t_value(net: &DigitalNet, dims: &[usize]) -> Result<usize> {
     let lead = Leading::new(net, dims, m);
     Ok(least_fair_t(&lead))
 }
+
+/// The shapes of `total` digits over `parts` dimensions that `filter`
+/// keeps, generated from each filter's definition: every composition for
+/// all shapes and for an unbalance bound (then filtered on its nonzero
+/// parts), and the distinct arrangements of `floor(total/parts)` and one
+/// more for stratified shapes.
+fn filtered_shapes(
+    filter: crate::spec::ShapeFilter,
+    total: usize,
+    parts: usize,
+) -> Vec<Vec<usize>> {
+    use crate::spec::ShapeFilter;
+    let mut out = Vec::new();
+    match filter {
+        ShapeFilter::Stratified => {
+            // `extra` parts of low + 1, the rest low: choose their places.
+            let (low, extra) = (total / parts, total % parts);
+            for mask in 0u64..1 << parts {
+                if mask.count_ones() as usize == extra {
+                    out.push(
+                        (0..parts)
+                            .map(|j| low + ((mask >> j) & 1) as usize)
+                            .collect(),
+                    );
+                }
+            }
+            out.sort();
+        }
+        ShapeFilter::All | ShapeFilter::MaxUnbalance(_) => {
+            for_each_composition(total, parts, &mut |d| {
+                let nz: Vec<usize> = d.iter().copied().filter(|&x| x > 0).collect();
+                let keep = match filter {
+                    ShapeFilter::MaxUnbalance(u) => {
+                        nz.is_empty() || nz.iter().max().unwrap() - nz.iter().min().unwrap() <= u
+                    }
+                    _ => true,
+                };
+                if keep {
+                    out.push(d.to_vec());
+                }
+                true
+            });
+        }
+    }
+    out
+}
+
+/// One prefix size of a condition, by counting points.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct CountedPrefix {
+    /// The prefix size k (the first b^k points).
+    pub k: usize,
+    /// The least t' whose kept shapes of `k - t'` digits are all fair.
+    pub t: usize,
+    /// Kept shapes of `k - t` digits (t the condition's) that are fair.
+    pub fair: usize,
+    /// Kept shapes of `k - t` digits.
+    pub shapes: usize,
+}
+
+/// A spec condition checked by counting: for each prefix size k in
+/// `from..=to`, the first b^k points of `net` projected on `dims`, every
+/// elementary interval of every kept shape counted. The t reached is
+/// found by going up from t' = 0 (the least t' whose kept shapes are all
+/// fair); [`condition_by_counting_at_t`] skips that search.
+///
+/// # Errors
+/// When b^to exceeds [`MAX_POINTS`] or a dimension does not exist.
+pub fn condition_by_counting(
+    net: &DigitalNet,
+    dims: &[usize],
+    t: usize,
+    from: usize,
+    to: usize,
+    filter: crate::spec::ShapeFilter,
+) -> Result<Vec<CountedPrefix>> {
+    counting(net, dims, t, from, to, filter, true)
+}
+
+/// Like [`condition_by_counting`] at the condition's own t only (the
+/// returned `t` is then the condition's t when every shape is fair and
+/// one more otherwise, a lower bound on the t reached).
+///
+/// # Errors
+/// As [`condition_by_counting`].
+pub fn condition_by_counting_at_t(
+    net: &DigitalNet,
+    dims: &[usize],
+    t: usize,
+    from: usize,
+    to: usize,
+    filter: crate::spec::ShapeFilter,
+) -> Result<Vec<CountedPrefix>> {
+    counting(net, dims, t, from, to, filter, false)
+}
+
+fn counting(
+    net: &DigitalNet,
+    dims: &[usize],
+    t: usize,
+    from: usize,
+    to: usize,
+    filter: crate::spec::ShapeFilter,
+    reached: bool,
+) -> Result<Vec<CountedPrefix>> {
+    crate::dims::check_dims(dims, net.n_dims(), "the net")?;
+    let mut out = Vec::new();
+    for k in from..=to.min(net.n_cols()) {
+        let pre = net.with_cols(k)?;
+        if pre.n_points() > MAX_POINTS {
+            return Err(Error::invalid(format!(
+                "brute force counts every point: {} points is more than {MAX_POINTS}",
+                pre.n_points()
+            )));
+        }
+        let lead = Leading::new(&pre, dims, k);
+        let mut counts = Vec::new();
+        let fair_at = |size: usize, counts: &mut Vec<u64>| -> (usize, usize) {
+            let shapes = filtered_shapes(filter, size, dims.len());
+            let fair = shapes
+                .iter()
+                .filter(|d| shape_is_fair(&lead, d, counts))
+                .count();
+            (fair, shapes.len())
+        };
+        let (fair, shapes) = if k > t {
+            fair_at(k - t, &mut counts)
+        } else {
+            (0, 0)
+        };
+        let reached = if reached {
+            (0..=k)
+                .find(|&tp| {
+                    let (f, n) = fair_at(k - tp, &mut counts);
+                    f == n
+                })
+                .unwrap_or(k)
+        } else if fair == shapes {
+            t.min(k)
+        } else {
+            t + 1
+        };
+        out.push(CountedPrefix {
+            k,
+            t: reached,
+            fair,
+            shapes,
+        });
+    }
+    Ok(out)
+}

@@ -10,6 +10,9 @@
 //! on the thread count.
 
 pub mod brute;
+pub mod compare;
+pub mod merit;
+pub mod spec_check;
 pub mod tvalue;
 
 use std::collections::BTreeMap;

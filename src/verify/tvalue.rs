@@ -86,30 +86,19 @@ impl RowTable {
     }
 
     fn strength_impl(&self, dims: &[usize], upper: usize, positive: bool) -> usize {
-        let upper = upper.min(self.n_cols);
-        if dims.is_empty() || upper == 0 {
-            return upper;
-        }
         let r = self.n_rows;
         match &self.rows {
             RowData::Binary(masks) => {
-                let mut p = Bin {
-                    masks,
-                    dims,
-                    r,
-                    e: Echelon2::new(),
-                };
-                run(&mut p, dims.len(), r, upper, positive)
+                let rows: Vec<&[u64]> = dims.iter().map(|&d| &masks[d * r..(d + 1) * r]).collect();
+                strength_binary(&rows, self.n_cols, upper, positive)
             }
             RowData::Digits(digits) => {
-                let mut p = Gen {
-                    digits,
-                    dims,
-                    r,
-                    k: self.n_cols,
-                    e: Echelon::new(self.field, self.n_cols),
-                };
-                run(&mut p, dims.len(), r, upper, positive)
+                let k = self.n_cols;
+                let rows: Vec<&[Digit]> = dims
+                    .iter()
+                    .map(|&d| &digits[d * r * k..(d + 1) * r * k])
+                    .collect();
+                strength_digits(self.field, &rows, k, k, upper, positive)
             }
         }
     }
@@ -120,6 +109,51 @@ impl RowTable {
     }
 }
 
+/// The strength (k - t) of a projection in base 2, at most `upper`:
+/// `rows[j][i]` is row i of the projection's j-th matrix as a row mask
+/// (bit c = column c), used on its first `k` columns. With `positive`,
+/// `upper` must be at most the strength of every sub-projection with one
+/// dimension fewer, and only shapes whose every part is at least 1 are
+/// searched.
+pub fn strength_binary(rows: &[&[u64]], k: usize, upper: usize, positive: bool) -> usize {
+    let upper = upper.min(k);
+    if rows.is_empty() || upper == 0 {
+        return upper;
+    }
+    let r = rows.iter().map(|x| x.len()).min().unwrap_or(0);
+    let mut p = Bin {
+        rows,
+        mask: low_bits(k),
+        e: Echelon2::new(),
+    };
+    run(&mut p, rows.len(), r, upper, positive && rows.len() > 1)
+}
+
+/// Like [`strength_binary`] in any base: `rows[j]` holds the j-th matrix's
+/// rows one after another, `row_len` digits each, used on their first `k`
+/// (`k <= row_len`).
+pub fn strength_digits(
+    field: Field,
+    rows: &[&[Digit]],
+    row_len: usize,
+    k: usize,
+    upper: usize,
+    positive: bool,
+) -> usize {
+    let upper = upper.min(k);
+    if rows.is_empty() || upper == 0 {
+        return upper;
+    }
+    let r = rows.iter().map(|x| x.len() / row_len).min().unwrap_or(0);
+    let mut p = Gen {
+        rows,
+        row_len,
+        k,
+        e: Echelon::new(field, k),
+    };
+    run(&mut p, rows.len(), r, upper, positive && rows.len() > 1)
+}
+
 /// Push row `row` of projection dimension `j`; pop the last pushed.
 trait Pusher {
     fn push(&mut self, j: usize, row: usize) -> bool;
@@ -127,16 +161,15 @@ trait Pusher {
 }
 
 struct Bin<'a> {
-    masks: &'a [u64],
-    dims: &'a [usize],
-    r: usize,
+    rows: &'a [&'a [u64]],
+    mask: u64,
     e: Echelon2,
 }
 
 impl Pusher for Bin<'_> {
     #[inline]
     fn push(&mut self, j: usize, row: usize) -> bool {
-        self.e.push(self.masks[self.dims[j] * self.r + row])
+        self.e.push(self.rows[j][row] & self.mask)
     }
     #[inline]
     fn pop(&mut self) {
@@ -145,17 +178,16 @@ impl Pusher for Bin<'_> {
 }
 
 struct Gen<'a> {
-    digits: &'a [Digit],
-    dims: &'a [usize],
-    r: usize,
+    rows: &'a [&'a [Digit]],
+    row_len: usize,
     k: usize,
     e: Echelon,
 }
 
 impl Pusher for Gen<'_> {
     fn push(&mut self, j: usize, row: usize) -> bool {
-        let at = (self.dims[j] * self.r + row) * self.k;
-        self.e.push(&self.digits[at..at + self.k])
+        let at = row * self.row_len;
+        self.e.push(&self.rows[j][at..at + self.k])
     }
     fn pop(&mut self) {
         self.e.pop()

@@ -1,0 +1,207 @@
+//! `genmat compare`: a net against a baseline, per order and prefix.
+
+use std::path::PathBuf;
+
+use genmat::dims::check_dims;
+use genmat::formats::{self, Loaded, ReadOptions};
+use genmat::verify::compare::{Comparison, compare};
+use genmat::{DigitalNet, Error, JoeKuoTable, Result};
+
+use super::common::{DimList, read_text, write_output};
+
+#[derive(clap::Args, Debug)]
+#[command(
+    about = "Compare a net with a baseline (a matrix file, or `sobol` for Joe–Kuo Sobol'): max and sum of t per order and prefix",
+    after_help = "With --fail-if-worse the exit code is 5 when the net's max or sum of t is above the baseline's \
+                  for any order and prefix compared."
+)]
+pub struct Args {
+    /// The net: a matrix file in any readable format.
+    #[arg(value_name = "NET")]
+    net: PathBuf,
+    /// The baseline: a matrix file, or `sobol` for Joe–Kuo Sobol' with as
+    /// many dimensions, columns and rows as NET.
+    #[arg(value_name = "BASELINE")]
+    baseline: String,
+    /// Projections of every order from 2 up to K (default 3).
+    #[arg(long = "max-order", value_name = "K", default_value_t = 3)]
+    max_order: usize,
+    /// Compare at every prefix size k = 1..m (default: the full net only).
+    #[arg(long)]
+    prefixes: bool,
+    /// Dimensions to compare, 0-based (default: all of NET's).
+    #[arg(long, value_name = "LIST", value_parser = super::common::parse_dims_arg)]
+    dims: Option<DimList>,
+    /// Columns to use (default: NET's m).
+    #[arg(long = "m", value_name = "K")]
+    n_cols: Option<usize>,
+    /// One JSON object instead of the table.
+    #[arg(long)]
+    json: bool,
+    /// Exit with code 5 when the net is worse on any compared max or sum.
+    #[arg(long = "fail-if-worse")]
+    fail_if_worse: bool,
+    /// Worker threads (default: all cores).
+    #[arg(long, value_name = "N")]
+    threads: Option<usize>,
+}
+
+fn load(path: &std::path::Path) -> Result<DigitalNet> {
+    let name = path.display().to_string();
+    let text = read_text(path)?;
+    match formats::read_str(&text, &name, None, ReadOptions::default())
+        .map_err(|e| e.in_source(&name))?
+    {
+        Loaded::Net(n) => Ok(n),
+        Loaded::Sobol {
+            table,
+            n_cols,
+            n_dims,
+        } => {
+            let m = n_cols.unwrap_or(32);
+            let dims: Vec<usize> = (0..n_dims.unwrap_or(table.n_dims())).collect();
+            DigitalNet::sobol(&table, &dims, m, m.clamp(32, 64))
+        }
+    }
+}
+
+pub fn run(a: Args) -> Result<()> {
+    let net = load(&a.net)?;
+    let m = a.n_cols.unwrap_or(net.n_cols());
+    if m == 0 || m > net.n_cols() {
+        return Err(Error::invalid(format!(
+            "--m {m}: expected 1 to the net's {} columns",
+            net.n_cols()
+        )));
+    }
+    let baseline = if a.baseline == "sobol" {
+        if net.n_dims() > JoeKuoTable::embedded().n_dims() {
+            return Err(Error::invalid(format!(
+                "the net has {} dimensions; the Joe–Kuo table {}",
+                net.n_dims(),
+                JoeKuoTable::embedded().n_dims()
+            )));
+        }
+        let dims: Vec<usize> = (0..net.n_dims()).collect();
+        DigitalNet::sobol(JoeKuoTable::embedded(), &dims, m, net.n_rows().min(64))?
+    } else {
+        load(std::path::Path::new(&a.baseline))?
+    };
+    if m > baseline.n_cols() {
+        return Err(Error::invalid(format!(
+            "{}: the baseline has {} columns, fewer than the m = {m} compared",
+            a.baseline,
+            baseline.n_cols()
+        )));
+    }
+    let dims: Vec<usize> = match &a.dims {
+        Some(d) => d.0.clone(),
+        None => (0..net.n_dims()).collect(),
+    };
+    check_dims(&dims, net.n_dims(), "the net")?;
+    check_dims(&dims, baseline.n_dims(), "the baseline")?;
+    if a.max_order < 2 {
+        return Err(Error::invalid(format!(
+            "--max-order {}: expected at least 2",
+            a.max_order
+        )));
+    }
+    let orders: Vec<usize> = (2..=a.max_order.min(dims.len())).collect();
+    let (from, to) = if a.prefixes { (1, m) } else { (m, m) };
+    let net_m = net.with_cols(m)?;
+    let base_m = baseline.with_cols(m)?;
+    let c = compare(&net_m, &base_m, &dims, &orders, from, to, a.threads)?;
+    let text = if a.json {
+        let v = serde_json::json!({
+            "net": a.net.display().to_string(),
+            "baseline": a.baseline,
+            "m": m,
+            "dims": c.dims,
+            "rows": c.rows,
+            "net_is_worse": c.net_is_worse,
+        });
+        serde_json::to_string_pretty(&v).expect("JSON") + "\n"
+    } else {
+        table(&c, &a.net.display().to_string(), &a.baseline, m)
+    };
+    write_output(None, |w| {
+        w.write_all(text.as_bytes())
+            .map_err(|e| Error::io("writing the comparison", e))
+    })?;
+    if a.fail_if_worse && c.net_is_worse {
+        let worst: Vec<String> = c
+            .rows
+            .iter()
+            .filter(|r| r.net_is_worse())
+            .take(5)
+            .map(|r| {
+                format!(
+                    "order {} at k = {}: max {} vs {}, sum {} vs {}",
+                    r.order, r.k, r.net_max, r.base_max, r.net_sum, r.base_sum
+                )
+            })
+            .collect();
+        return Err(Error::CheckFailed(format!(
+            "the net is worse than {} ({}{})",
+            a.baseline,
+            worst.join("; "),
+            if c.rows.iter().filter(|r| r.net_is_worse()).count() > 5 {
+                "; ..."
+            } else {
+                ""
+            }
+        )));
+    }
+    Ok(())
+}
+
+fn table(c: &Comparison, net: &str, base: &str, m: usize) -> String {
+    use std::fmt::Write as _;
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "net: {net}\nbaseline: {base}\n{} dimensions, m = {m}\n",
+        c.dims.len()
+    );
+    let _ = writeln!(
+        s,
+        "{:>5} {:>3} {:>6}  {:>9} {:>9}  {:>9} {:>9}  {:>6} {:>6} {:>6}",
+        "order",
+        "k",
+        "count",
+        "net max",
+        "base max",
+        "net sum",
+        "base sum",
+        "better",
+        "equal",
+        "worse"
+    );
+    for r in &c.rows {
+        let _ = writeln!(
+            s,
+            "{:>5} {:>3} {:>6}  {:>9} {:>9}  {:>9} {:>9}  {:>6} {:>6} {:>6}{}",
+            r.order,
+            r.k,
+            r.count,
+            r.net_max,
+            r.base_max,
+            r.net_sum,
+            r.base_sum,
+            r.better,
+            r.equal,
+            r.worse,
+            if r.net_is_worse() { "  worse" } else { "" }
+        );
+    }
+    let _ = writeln!(
+        s,
+        "\n{}",
+        if c.net_is_worse {
+            "the net is worse than the baseline on at least one max or sum"
+        } else {
+            "the net is no worse than the baseline on every max and sum"
+        }
+    );
+    s
+}

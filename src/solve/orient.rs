@@ -1,0 +1,611 @@
+//! Choosing a block's orientation T column by column (DESIGN.md §9).
+//!
+//! A block's matrices are `S_j · T` for its internal solution S and a unit
+//! upper-triangular T. Column c of `S_j · T` is `S_j` times column c of T,
+//! so the columns of T can be chosen in turn, each scored by the t-values
+//! at prefix size c + 1 of every projection the block shares with the
+//! dimensions already placed. A beam keeps the best few partial T by their
+//! cumulative score.
+//!
+//! Scoring is exact and incremental. With columns `0..c` fixed, a shape's
+//! rows on the first c + 1 columns are independent iff (rank on c columns
+//! full) or (rank one short and `y · x != 0`, y the left null vector, x the
+//! new column's entries in those rows) — DESIGN.md §2. So for each
+//! projection and each strength level above its strength at prefix c the
+//! null vectors ("forms") are computed once per column, and a candidate
+//! column costs one parity per form (base 2). Other bases score a
+//! candidate by a direct rank search.
+//!
+//! Optionally T is kept in the centraliser of the block's internal
+//! matrices (T S_j = S_j T, a linear condition on each new column given the
+//! earlier ones): then every pair of blocks built from the same internal
+//! solution is one solution times `T_a^{-1} T_b` on either side, so their
+//! cross projections come in fewer, better kinds (for base-2 (0,2) pairs
+//! `(T, P T)` this lowers the pairs' t-values markedly).
+
+use rand::Rng;
+use rand_chacha::ChaCha8Rng;
+
+use super::score::Rows;
+use crate::field::bits::low_bits;
+use crate::field::{Digit, Field};
+use crate::linalg::solve_affine;
+use crate::verify::tvalue::strength_digits;
+
+/// What the greedy needs to know.
+pub(super) struct OrientProblem<'a> {
+    pub field: Field,
+    pub m: usize,
+    /// The block's internal matrices S_j (one per block dimension).
+    pub internal: &'a [Rows],
+    /// Global dimension of each block dimension.
+    pub block: &'a [usize],
+    /// Every dimension's matrix where placed (block dimensions ignored).
+    pub mats: &'a [Option<Rows>],
+    /// Projections that touch the block and whose other dimensions are
+    /// placed (global dimensions), with their order's weight.
+    pub projs: Vec<(Vec<usize>, f64)>,
+}
+
+/// How hard to look.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Effort {
+    /// Partial T kept per column.
+    pub beam: usize,
+    /// Candidate columns scored per partial T and column (all of them
+    /// when there are fewer).
+    pub per_column: usize,
+}
+
+/// A partial T: its columns as row masks (binary) or digits, the block's
+/// matrices so far, strengths of the projections at the current prefix.
+#[derive(Clone)]
+struct Partial {
+    /// T's entries `t[i][c]` for columns so far (row-major m x m).
+    t: Vec<Digit>,
+    /// The block's matrices `S_j T` so far (columns < c), as Rows.
+    rows: Vec<Rows>,
+    /// Strength of each projection on the columns so far.
+    strength: Vec<usize>,
+    /// Cumulative (sum of weighted t, sum of weighted max).
+    score: (f64, f64),
+    /// False once the centraliser condition could not be kept.
+    commuting: bool,
+}
+
+/// One projection's forms at a column: for each strength level above the
+/// current one, the null vectors of its shapes that are one short of full
+/// rank; `None` ends the levels (a shape two or more short: no column can
+/// make that level).
+struct Forms {
+    start: usize,
+    /// The projection's order q.
+    q: usize,
+    /// Per level: the forms one after another, q masks each (the mask of
+    /// each dimension's rows in the null vector).
+    levels: Vec<Option<Vec<u64>>>,
+}
+
+impl OrientProblem<'_> {
+    fn block_pos(&self, d: usize) -> Option<usize> {
+        self.block.iter().position(|&x| x == d)
+    }
+
+    /// The rows of dimension `d` under partial `p`.
+    fn rows_of<'a>(&'a self, p: &'a Partial, d: usize) -> &'a Rows {
+        match self.block_pos(d) {
+            Some(j) => &p.rows[j],
+            None => self.mats[d].as_ref().expect("placed"),
+        }
+    }
+
+    /// Column `c` of dimension `d` as row bits (binary), given a candidate
+    /// column of T (`tcol`, bit i = T[i][c]) for block dimensions.
+    fn column_bits(&self, d: usize, c: usize, tcol: u64, scol: &[Vec<u64>]) -> u64 {
+        match self.block_pos(d) {
+            Some(j) => {
+                let mut out = 0u64;
+                let mut bits = tcol;
+                while bits != 0 {
+                    let l = bits.trailing_zeros() as usize;
+                    out ^= scol[j][l];
+                    bits &= bits - 1;
+                }
+                out
+            }
+            None => match self.mats[d].as_ref().expect("placed") {
+                Rows::Binary(r) => (0..self.m).fold(0u64, |acc, i| acc | (((r[i] >> c) & 1) << i)),
+                Rows::Digits(_) => unreachable!("binary"),
+            },
+        }
+    }
+
+    fn forms(&self, p: &Partial, dims: &[usize], c: usize, start: usize) -> Forms {
+        let k = c + 1;
+        let mask = low_bits(c);
+        let q = dims.len();
+        let rows: Vec<&[u64]> = dims
+            .iter()
+            .map(|&d| match self.rows_of(p, d) {
+                Rows::Binary(r) => r.as_slice(),
+                Rows::Digits(_) => unreachable!("binary"),
+            })
+            .collect();
+        let mut levels = Vec::new();
+        let mut sigma = start + 1;
+        let mut shape_rows: Vec<u64> = Vec::with_capacity(64);
+        let mut shape = vec![0usize; q];
+        while sigma <= k && sigma <= 64 {
+            let mut forms = Vec::new();
+            let mut dead = false;
+            // Every composition of sigma into q parts, in place.
+            shape.iter_mut().for_each(|x| *x = 0);
+            shape[q - 1] = sigma;
+            loop {
+                shape_rows.clear();
+                for (j, &dj) in shape.iter().enumerate() {
+                    shape_rows.extend((0..dj).map(|i| rows[j].get(i).map_or(0, |r| r & mask)));
+                }
+                match crate::linalg::null_space2_summary(&shape_rows) {
+                    (0, _) => {}
+                    (1, Some(y)) => {
+                        let mut off = 0;
+                        for &dj in &shape {
+                            forms.push((y >> off) & low_bits(dj));
+                            off += dj;
+                        }
+                    }
+                    _ => {
+                        dead = true;
+                        break;
+                    }
+                }
+                if !next_composition(&mut shape) {
+                    break;
+                }
+            }
+            if dead {
+                levels.push(None);
+                break;
+            }
+            levels.push(Some(forms));
+            sigma += 1;
+        }
+        Forms { start, q, levels }
+    }
+
+    /// Greedy over T's columns with a beam; the best complete T by its
+    /// cumulative score, or `None` when the block has no dimension.
+    pub(super) fn greedy(
+        &self,
+        commute: bool,
+        effort: Effort,
+        rng: &mut ChaCha8Rng,
+    ) -> Option<Rows> {
+        let (field, m) = (self.field, self.m);
+        if self.block.is_empty() {
+            return None;
+        }
+        let nq = self.block.len();
+        let empty_rows = || -> Rows {
+            if field.is_binary() {
+                Rows::Binary(vec![0; m])
+            } else {
+                Rows::Digits(vec![0; m * m])
+            }
+        };
+        let mut beam = vec![Partial {
+            t: vec![0; m * m],
+            rows: (0..nq).map(|_| empty_rows()).collect(),
+            strength: vec![0; self.projs.len()],
+            score: (0.0, 0.0),
+            commuting: commute,
+        }];
+        // Columns of each S_j as row bits (binary).
+        let scol: Vec<Vec<u64>> = if field.is_binary() {
+            self.internal
+                .iter()
+                .map(|s| match s {
+                    Rows::Binary(r) => (0..m)
+                        .map(|l| (0..m).fold(0u64, |acc, i| acc | (((r[i] >> l) & 1) << i)))
+                        .collect(),
+                    Rows::Digits(_) => unreachable!("one base"),
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
+        // Slots: the block's dimensions first, then every placed dimension a
+        // projection names; each projection as its dimensions' slots.
+        let mut slots: Vec<usize> = self.block.to_vec();
+        for (dims, _) in &self.projs {
+            for &d in dims {
+                if !slots.contains(&d) {
+                    slots.push(d);
+                }
+            }
+        }
+        let pslots: Vec<Vec<usize>> = self
+            .projs
+            .iter()
+            .map(|(dims, _)| {
+                dims.iter()
+                    .map(|d| slots.iter().position(|x| x == d).expect("slot"))
+                    .collect()
+            })
+            .collect();
+        for c in 0..m {
+            let k = c + 1;
+            // Candidates per partial drawn in order (reproducible), scored
+            // in parallel.
+            let drawn: Vec<(usize, Vec<Vec<Digit>>, bool)> = beam
+                .iter()
+                .enumerate()
+                .map(|(i, part)| {
+                    let (mut cands, commuting) =
+                        self.candidate_columns(part, c, effort.per_column, rng);
+                    // Equal scores keep this random order.
+                    for x in (1..cands.len()).rev() {
+                        let y = (rng.next_u64() % (x as u64 + 1)) as usize;
+                        cands.swap(x, y);
+                    }
+                    (i, cands, commuting)
+                })
+                .collect();
+            let children: Vec<Vec<Partial>> =
+                crate::par::map_in_order(drawn, |(i, cands, commuting)| {
+                    let part = &beam[i];
+                    let mut next: Vec<Partial> = Vec::new();
+                    let scored: Vec<(f64, f64, Vec<Digit>, Vec<usize>)> = if field.is_binary() {
+                        let forms: Vec<Forms> = self
+                            .projs
+                            .iter()
+                            .enumerate()
+                            .map(|(pi, (dims, _))| self.forms(part, dims, c, part.strength[pi]))
+                            .collect();
+                        // New columns: placed dimensions' are fixed; the block's
+                        // depend on the candidate.
+                        let mut cols: Vec<u64> = slots
+                            .iter()
+                            .map(|&d| match self.block_pos(d) {
+                                Some(_) => 0,
+                                None => self.column_bits(d, c, 0, &scol),
+                            })
+                            .collect();
+                        cands
+                            .into_iter()
+                            .map(|col| {
+                                let tcol = col
+                                    .iter()
+                                    .enumerate()
+                                    .fold(1u64 << c, |acc, (i, &v)| acc | ((v as u64) << i));
+                                for (j, sc) in scol.iter().enumerate() {
+                                    let mut out = 0u64;
+                                    let mut bits = tcol;
+                                    while bits != 0 {
+                                        let l = bits.trailing_zeros() as usize;
+                                        out ^= sc[l];
+                                        bits &= bits - 1;
+                                    }
+                                    cols[j] = out;
+                                }
+                                let strengths: Vec<usize> = pslots
+                                    .iter()
+                                    .zip(&forms)
+                                    .map(|(ps, f)| eval_forms(f, |i| cols[ps[i]]))
+                                    .collect();
+                                let (a, b) = self.fold(&strengths, k);
+                                (a, b, col, strengths)
+                            })
+                            .collect()
+                    } else {
+                        cands
+                            .into_iter()
+                            .map(|col| {
+                                let mut trial = part.clone();
+                                self.assign(&mut trial, c, &col);
+                                let strengths: Vec<usize> = self
+                                    .projs
+                                    .iter()
+                                    .map(|(dims, _)| {
+                                        let rows: Vec<&[Digit]> = dims
+                                            .iter()
+                                            .map(|&d| match self.rows_of(&trial, d) {
+                                                Rows::Digits(x) => x.as_slice(),
+                                                Rows::Binary(_) => unreachable!("one base"),
+                                            })
+                                            .collect();
+                                        strength_digits(field, &rows, m, k, k, false)
+                                    })
+                                    .collect();
+                                let (a, b) = self.fold(&strengths, k);
+                                (a, b, col, strengths)
+                            })
+                            .collect()
+                    };
+                    let mut scored = scored;
+                    scored.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.total_cmp(&y.1)));
+                    for (a, b, col, strengths) in scored.into_iter().take(effort.beam.max(1) * 2) {
+                        let mut child = part.clone();
+                        self.assign(&mut child, c, &col);
+                        child.strength = strengths;
+                        child.score = (part.score.0 + a, part.score.1 + b);
+                        child.commuting = commuting;
+                        next.push(child);
+                    }
+                    next
+                });
+            let mut next: Vec<Partial> = children.into_iter().flatten().collect();
+            next.sort_by(|x, y| {
+                x.score
+                    .0
+                    .total_cmp(&y.score.0)
+                    .then(x.score.1.total_cmp(&y.score.1))
+            });
+            next.dedup_by(|x, y| x.t == y.t);
+            next.truncate(effort.beam.max(1));
+            if next.is_empty() {
+                return None;
+            }
+            beam = next;
+        }
+        let best = &beam[0];
+        Some(match field.is_binary() {
+            true => Rows::Binary(
+                (0..m)
+                    .map(|i| (0..m).fold(0u64, |acc, c| acc | ((best.t[i * m + c] as u64) << c)))
+                    .collect(),
+            ),
+            false => Rows::Digits(best.t.clone()),
+        })
+    }
+
+    /// (weighted sum of t, weighted max of t) over the projections at
+    /// prefix k: the greedy steers by the sums first, which keeps late
+    /// prefixes good, and leaves the maxima to the merit that judges
+    /// complete candidates.
+    fn fold(&self, strengths: &[usize], k: usize) -> (f64, f64) {
+        let mut sum = 0.0;
+        let mut max = 0.0f64;
+        for ((_, w), &r) in self.projs.iter().zip(strengths) {
+            let t = (k - r.min(k)) as f64;
+            sum += w * t;
+            max = max.max(w * t);
+        }
+        (sum, max)
+    }
+
+    /// Set column c of T in `p` and update the block's matrices.
+    fn assign(&self, p: &mut Partial, c: usize, col: &[Digit]) {
+        let (field, m) = (self.field, self.m);
+        for i in 0..m {
+            p.t[i * m + c] = col.get(i).copied().unwrap_or((i == c) as Digit);
+        }
+        // Column c of S_j T = S_j · T[:, c].
+        for (j, s) in self.internal.iter().enumerate() {
+            match (s, &mut p.rows[j]) {
+                (Rows::Binary(srows), Rows::Binary(out)) => {
+                    for i in 0..m {
+                        let mut bit = 0u64;
+                        for l in 0..=c {
+                            if p.t[l * m + c] == 1 {
+                                bit ^= (srows[i] >> l) & 1;
+                            }
+                        }
+                        out[i] = (out[i] & !(1 << c)) | (bit << c);
+                    }
+                }
+                (Rows::Digits(sd), Rows::Digits(out)) => {
+                    for i in 0..m {
+                        let mut v = 0;
+                        for l in 0..=c {
+                            v = field.mul_add(sd[i * m + l], p.t[l * m + c], v);
+                        }
+                        out[i * m + c] = v;
+                    }
+                }
+                _ => unreachable!("one base"),
+            }
+        }
+    }
+
+    /// The candidate values of T's column c (entries of rows 0..c), and
+    /// whether they keep T in the centraliser.
+    fn candidate_columns(
+        &self,
+        p: &Partial,
+        c: usize,
+        limit: usize,
+        rng: &mut ChaCha8Rng,
+    ) -> (Vec<Vec<Digit>>, bool) {
+        let (field, m) = (self.field, self.m);
+        let b = field.base() as u64;
+        if c == 0 {
+            return (vec![Vec::new()], p.commuting);
+        }
+        // The centraliser's condition on column c, one equation per
+        // (S_j, row r < c): Σ_{r<l<c} S_j[r][l] T[l][c]
+        //   = Σ_{r<l<c} T[r][l] S_j[l][c].
+        if p.commuting {
+            let mut eq_rows: Vec<Vec<Digit>> = Vec::new();
+            let mut rhs: Vec<Digit> = Vec::new();
+            for s in self.internal {
+                let sget = |i: usize, j: usize| -> Digit {
+                    match s {
+                        Rows::Binary(r) => ((r[i] >> j) & 1) as Digit,
+                        Rows::Digits(d) => d[i * m + j],
+                    }
+                };
+                for r in 0..c {
+                    let mut row = vec![0; c];
+                    for (l, x) in row.iter_mut().enumerate().take(c).skip(r + 1) {
+                        *x = sget(r, l);
+                    }
+                    let mut v = 0;
+                    for l in r + 1..c {
+                        v = field.mul_add(p.t[r * m + l], sget(l, c), v);
+                    }
+                    if row.iter().any(|&x| x != 0) || v != 0 {
+                        eq_rows.push(row);
+                        rhs.push(v);
+                    }
+                }
+            }
+            if let Some(sol) = solve_affine(field, c, &eq_rows, &rhs) {
+                let dim = sol.null_basis.len();
+                if field.is_binary() && dim <= 12 && (1usize << dim) <= limit.max(1) * 4 {
+                    // Every solution.
+                    let mut out = Vec::with_capacity(1 << dim);
+                    for code in 0u64..1 << dim {
+                        let mut x = sol.particular.clone();
+                        for (i, v) in sol.null_basis.iter().enumerate() {
+                            if (code >> i) & 1 == 1 {
+                                field.axpy(&mut x, 1, v);
+                            }
+                        }
+                        out.push(x);
+                    }
+                    return (out, true);
+                }
+                let out = (0..limit.max(1)).map(|_| sol.sample(field, rng)).collect();
+                return (out, true);
+            }
+            // The condition cannot be kept from here: free from now on.
+        }
+        let total = b
+            .checked_pow(c as u32)
+            .filter(|&n| n <= (limit.max(1) as u64) * 4);
+        let out: Vec<Vec<Digit>> = match total {
+            Some(n) => (0..n)
+                .map(|code| {
+                    let mut x = vec![0; c];
+                    let mut r = code;
+                    for v in x.iter_mut() {
+                        *v = (r % b) as Digit;
+                        r /= b;
+                    }
+                    x
+                })
+                .collect(),
+            None => (0..limit.max(1))
+                .map(|_| (0..c).map(|_| field.reduce(rng.next_u64())).collect())
+                .collect(),
+        };
+        (out, false)
+    }
+}
+
+/// The next composition in lexicographic order (same total, same number of
+/// parts); false after the last.
+fn next_composition(d: &mut [usize]) -> bool {
+    let q = d.len();
+    if q < 2 {
+        return false;
+    }
+    let i = if d[q - 1] > 0 {
+        q - 2
+    } else {
+        match (0..q - 1).rev().find(|&j| d[j] > 0) {
+            Some(j) if j > 0 => j - 1,
+            _ => return false,
+        }
+    };
+    let tail: usize = d[i + 1..].iter().sum();
+    d[i] += 1;
+    for x in d[i + 1..].iter_mut() {
+        *x = 0;
+    }
+    d[q - 1] = tail - 1;
+    true
+}
+
+/// The strength a candidate column gives: levels above the start whose
+/// forms all evaluate to 1. `col(i)` is the new column (row bits) of the
+/// projection's i-th dimension.
+#[inline]
+fn eval_forms(f: &Forms, col: impl Fn(usize) -> u64) -> usize {
+    let mut rho = f.start;
+    let q = f.q;
+    for level in &f.levels {
+        match level {
+            None => return rho,
+            Some(forms) => {
+                let ok = forms.chunks_exact(q).all(|y| {
+                    let mut par = 0u32;
+                    for (i, &yi) in y.iter().enumerate() {
+                        par ^= (yi & col(i)).count_ones();
+                    }
+                    par & 1 == 1
+                });
+                if !ok {
+                    return rho;
+                }
+                rho += 1;
+            }
+        }
+    }
+    rho
+}
+
+/// The same strengths by a direct rank search (the slow twin of
+/// [`OrientProblem::greedy`]'s forms, for tests).
+#[cfg(test)]
+pub(super) fn direct_strength(rows: &[&[u64]], k: usize) -> usize {
+    crate::verify::tvalue::strength_binary(rows, k, k, false)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+
+    /// Forms at column c give the same strength as a rank search at k.
+    #[test]
+    fn forms_agree_with_a_rank_search() {
+        let m = 10;
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        for _ in 0..40 {
+            let tri = |rng: &mut ChaCha8Rng| -> Vec<u64> {
+                (0..m)
+                    .map(|i| (1u64 << i) | (rng.next_u64() & !low_bits(i + 1) & low_bits(m)))
+                    .collect()
+            };
+            let mats: Vec<Option<Rows>> =
+                (0..3).map(|_| Some(Rows::Binary(tri(&mut rng)))).collect();
+            let internal = [Rows::Binary((0..m).map(|i| 1u64 << i).collect())];
+            let p = OrientProblem {
+                field: Field::BINARY,
+                m,
+                internal: &internal,
+                block: &[9],
+                mats: &mats,
+                projs: Vec::new(),
+            };
+            let part = Partial {
+                t: vec![0; m * m],
+                rows: vec![Rows::Binary(vec![0; m])],
+                strength: Vec::new(),
+                score: (0.0, 0.0),
+                commuting: false,
+            };
+            for c in 1..m {
+                let dims = [0usize, 1, 2];
+                let rows: Vec<&[u64]> = dims
+                    .iter()
+                    .map(|&d| match mats[d].as_ref().unwrap() {
+                        Rows::Binary(r) => r.as_slice(),
+                        _ => unreachable!(),
+                    })
+                    .collect();
+                let start = direct_strength(&rows, c);
+                let f = p.forms(&part, &dims, c, start);
+                let cols: Vec<u64> = dims.iter().map(|&d| p.column_bits(d, c, 0, &[])).collect();
+                assert_eq!(
+                    eval_forms(&f, |i| cols[i]),
+                    direct_strength(&rows, c + 1),
+                    "c = {c}"
+                );
+            }
+        }
+    }
+}

@@ -1,0 +1,118 @@
+//! A net against a baseline (Joe–Kuo Sobol' by default in the CLI): per
+//! order and prefix size, the largest and the summed t of both, and how
+//! many projections are better, equal or worse. The regression gate of
+//! DESIGN.md §9.
+
+use std::collections::BTreeMap;
+
+use serde::Serialize;
+
+use super::merit::{subsets, t_profile};
+use crate::error::{Error, Result};
+use crate::net::DigitalNet;
+
+/// One order at one prefix size.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize)]
+pub struct CompareRow {
+    /// The projection order.
+    pub order: usize,
+    /// The prefix size k (the first b^k points).
+    pub k: usize,
+    /// Projections compared.
+    pub count: usize,
+    /// Largest t of the net.
+    pub net_max: usize,
+    /// Sum of t of the net.
+    pub net_sum: usize,
+    /// Largest t of the baseline.
+    pub base_max: usize,
+    /// Sum of t of the baseline.
+    pub base_sum: usize,
+    /// Projections where the net's t is lower.
+    pub better: usize,
+    /// Projections where both are equal.
+    pub equal: usize,
+    /// Projections where the net's t is higher.
+    pub worse: usize,
+}
+
+impl CompareRow {
+    /// True when the net's max or sum exceeds the baseline's.
+    pub fn net_is_worse(&self) -> bool {
+        self.net_max > self.base_max || self.net_sum > self.base_sum
+    }
+}
+
+/// Everything [`compare`] found.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize)]
+pub struct Comparison {
+    /// The dimensions compared (indices of both nets).
+    pub dims: Vec<usize>,
+    /// Rows by order, then prefix size.
+    pub rows: Vec<CompareRow>,
+    /// Any row where the net's max or sum is above the baseline's.
+    pub net_is_worse: bool,
+}
+
+/// Compare the projections of orders `orders` over `dims` of `net` and
+/// `baseline` at the prefix sizes `from..=to`.
+///
+/// # Errors
+/// When the nets differ in base, a dimension is missing from either, or
+/// the prefix range exceeds either net's columns.
+pub fn compare(
+    net: &DigitalNet,
+    baseline: &DigitalNet,
+    dims: &[usize],
+    orders: &[usize],
+    from: usize,
+    to: usize,
+    threads: Option<usize>,
+) -> Result<Comparison> {
+    if net.base() != baseline.base() {
+        return Err(Error::invalid(format!(
+            "the net is base {} and the baseline base {}: t-values compare only in one base",
+            net.base(),
+            baseline.base()
+        )));
+    }
+    let projections: BTreeMap<usize, Vec<Vec<usize>>> = orders
+        .iter()
+        .filter(|&&q| q >= 1 && q <= dims.len())
+        .map(|&q| (q, subsets(dims, q)))
+        .collect();
+    let a = t_profile(net, projections.clone(), from, to, threads)?;
+    let b = t_profile(baseline, projections.clone(), from, to, threads)?;
+    let mut rows = Vec::new();
+    for &q in projections.keys() {
+        for k in from..=to {
+            let (ta, tb) = (a.at(q, k), b.at(q, k));
+            let mut row = CompareRow {
+                order: q,
+                k,
+                count: ta.len(),
+                net_max: a.max(q, k),
+                net_sum: a.sum(q, k),
+                base_max: b.max(q, k),
+                base_sum: b.sum(q, k),
+                better: 0,
+                equal: 0,
+                worse: 0,
+            };
+            for (x, y) in ta.iter().zip(tb) {
+                match x.cmp(y) {
+                    std::cmp::Ordering::Less => row.better += 1,
+                    std::cmp::Ordering::Equal => row.equal += 1,
+                    std::cmp::Ordering::Greater => row.worse += 1,
+                }
+            }
+            rows.push(row);
+        }
+    }
+    let net_is_worse = rows.iter().any(|r| r.net_is_worse());
+    Ok(Comparison {
+        dims: dims.to_vec(),
+        rows,
+        net_is_worse,
+    })
+}

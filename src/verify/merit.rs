@@ -1,0 +1,261 @@
+//! The figure of merit of a net, computed by the verifier from exact
+//! t-values (DESIGN.md §9): for each scored order q and prefix size k, the
+//! t-value `t_k(P)` of every scored projection P on the first b^k points,
+//! and per (q, k) their maximum and sum. `genmat verify --spec`, `genmat
+//! compare` and the report `genmat solve` writes all come from here, never
+//! from the search's own bookkeeping.
+
+use std::collections::BTreeMap;
+
+use serde::Serialize;
+
+use super::tvalue::RowTable;
+use crate::error::{Error, Result};
+use crate::net::DigitalNet;
+use crate::spec::{Aggregate, Merit};
+
+/// Exact t-values of a set of projections at a range of prefix sizes.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct TProfile {
+    /// The first prefix size.
+    pub from: usize,
+    /// The last prefix size.
+    pub to: usize,
+    /// The projections of each order (dimension indices, ascending).
+    pub projections: BTreeMap<usize, Vec<Vec<usize>>>,
+    /// `t[q][k - from][i]`: the t-value of projection i of order q on the
+    /// first b^k points.
+    pub t: BTreeMap<usize, Vec<Vec<usize>>>,
+}
+
+impl TProfile {
+    /// The largest t of order q at prefix size k (0 with no projection).
+    pub fn max(&self, q: usize, k: usize) -> usize {
+        self.at(q, k).iter().copied().max().unwrap_or(0)
+    }
+
+    /// The sum of t of order q at prefix size k.
+    pub fn sum(&self, q: usize, k: usize) -> usize {
+        self.at(q, k).iter().sum()
+    }
+
+    /// The t-values of order q at prefix size k, one per projection.
+    pub fn at(&self, q: usize, k: usize) -> &[usize] {
+        self.t
+            .get(&q)
+            .and_then(|v| v.get(k.wrapping_sub(self.from)))
+            .map_or(&[], |v| v.as_slice())
+    }
+}
+
+/// Every `q`-subset of `dims` (ascending), in lexicographic order.
+pub fn subsets(dims: &[usize], q: usize) -> Vec<Vec<usize>> {
+    let n = dims.len();
+    let mut out = Vec::new();
+    if q == 0 || q > n {
+        return out;
+    }
+    let mut idx: Vec<usize> = (0..q).collect();
+    loop {
+        out.push(idx.iter().map(|&i| dims[i]).collect());
+        let Some(i) = (0..q).rev().find(|&i| idx[i] < n - q + i) else {
+            return out;
+        };
+        idx[i] += 1;
+        for j in i + 1..q {
+            idx[j] = idx[j - 1] + 1;
+        }
+    }
+}
+
+/// The t-values of `projections` (by order) of `net` at every prefix size
+/// `from..=to`, by the rank method. A projection of order q uses the
+/// strengths of its sub-projections of order q − 1 as an upper bound when
+/// they are among the projections too (or q = 2: 1-D strengths are always
+/// computed), and searches every shape otherwise.
+///
+/// # Errors
+/// When the range is empty or exceeds the net's columns, or a projection
+/// names a dimension the net does not have.
+pub fn t_profile(
+    net: &DigitalNet,
+    projections: BTreeMap<usize, Vec<Vec<usize>>>,
+    from: usize,
+    to: usize,
+    threads: Option<usize>,
+) -> Result<TProfile> {
+    if from == 0 || from > to || to > net.n_cols() {
+        return Err(Error::invalid(format!(
+            "prefix sizes {from} to {to}: expected 1 <= from <= to <= m = {}",
+            net.n_cols()
+        )));
+    }
+    for p in projections.values().flatten() {
+        crate::dims::check_dims(p, net.n_dims(), "the net")?;
+    }
+    crate::par::with_threads(threads, || {
+        let mut t: BTreeMap<usize, Vec<Vec<usize>>> =
+            projections.keys().map(|&q| (q, Vec::new())).collect();
+        for k in from..=to {
+            let table = RowTable::new(net, k);
+            // 1-D strengths of every dimension, for the pairs' bound.
+            let one: Vec<usize> = (0..net.n_dims()).map(|d| table.strength(&[d], k)).collect();
+            let mut prev: Option<(usize, std::collections::HashMap<Vec<usize>, usize>)> = None;
+            for (&q, projs) in &projections {
+                let sub_known = |p: &[usize]| -> Option<usize> {
+                    let mut upper = k;
+                    for skip in 0..p.len() {
+                        let sub: Vec<usize> = p
+                            .iter()
+                            .enumerate()
+                            .filter(|&(i, _)| i != skip)
+                            .map(|(_, &d)| d)
+                            .collect();
+                        let s = if sub.len() == 1 {
+                            one[sub[0]]
+                        } else {
+                            match &prev {
+                                Some((pq, map)) if *pq == q - 1 => *map.get(&sub)?,
+                                _ => return None,
+                            }
+                        };
+                        upper = upper.min(s);
+                    }
+                    Some(upper)
+                };
+                let strengths: Vec<usize> = crate::par::map_in_order(projs.clone(), |p| {
+                    if p.len() == 1 {
+                        return one[p[0]];
+                    }
+                    match sub_known(&p) {
+                        Some(upper) => table.strength_given_subs(&p, upper),
+                        None => table.strength(&p, k),
+                    }
+                });
+                t.get_mut(&q)
+                    .expect("order present")
+                    .push(strengths.iter().map(|&r| k - r).collect());
+                prev = Some((q, projs.iter().cloned().zip(strengths).collect()));
+            }
+        }
+        TProfile {
+            from,
+            to,
+            projections,
+            t,
+        }
+    })
+}
+
+/// The merit of one order.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct OrderMerit {
+    /// Projections scored.
+    pub count: usize,
+    /// The order's weight.
+    pub weight: f64,
+    /// Largest t at each prefix size `from..=to`.
+    pub max: Vec<usize>,
+    /// Sum of t at each prefix size `from..=to`.
+    pub sum: Vec<usize>,
+}
+
+/// A net's figure of merit under a spec (DESIGN.md §9).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct MeritReport {
+    /// The scored dimensions.
+    pub dims: Vec<usize>,
+    /// The first scored prefix size.
+    pub from: usize,
+    /// The last scored prefix size.
+    pub to: usize,
+    /// `"max-then-sum"` or `"sum-then-max"`.
+    pub aggregate: &'static str,
+    /// Per order.
+    pub by_order: BTreeMap<usize, OrderMerit>,
+    /// What the soft conditions did not earn (weight − earned, summed).
+    pub soft_penalty: f64,
+    /// The first term, smaller better: with `max-then-sum`, Σ_q w_q · (the
+    /// largest t of order q at any scored prefix); with `sum-then-max`,
+    /// Σ_q w_q · (the sum of t over projections and prefixes); plus the
+    /// soft penalty.
+    pub primary: f64,
+    /// The second term, the tie-break.
+    pub secondary: f64,
+}
+
+impl MeritReport {
+    /// `Less` when `self` is the better merit.
+    pub fn cmp_merit(&self, other: &MeritReport) -> std::cmp::Ordering {
+        self.primary
+            .total_cmp(&other.primary)
+            .then(self.secondary.total_cmp(&other.secondary))
+    }
+}
+
+/// The scored projections of a merit, by order.
+pub fn merit_projections(merit: &Merit) -> BTreeMap<usize, Vec<Vec<usize>>> {
+    merit
+        .orders()
+        .iter()
+        .map(|&q| (q, merit.projections(q)))
+        .collect()
+}
+
+/// The merit of `net` (its first `merit.to()` columns matter) with the
+/// soft conditions' penalty already computed by the spec checker.
+///
+/// # Errors
+/// When the merit's range or dimensions exceed the net.
+pub fn merit_report(
+    net: &DigitalNet,
+    merit: &Merit,
+    soft_penalty: f64,
+    threads: Option<usize>,
+) -> Result<MeritReport> {
+    let profile = t_profile(
+        net,
+        merit_projections(merit),
+        merit.from(),
+        merit.to(),
+        threads,
+    )?;
+    Ok(report_from_profile(merit, &profile, soft_penalty))
+}
+
+/// Fold a [`TProfile`] of a merit's projections into its report.
+pub fn report_from_profile(merit: &Merit, profile: &TProfile, soft_penalty: f64) -> MeritReport {
+    let mut by_order = BTreeMap::new();
+    let (mut maxes, mut sums) = (0.0, 0.0);
+    for (i, &q) in merit.orders().iter().enumerate() {
+        let w = merit.order_weights()[i];
+        let ks = merit.from()..=merit.to();
+        let max: Vec<usize> = ks.clone().map(|k| profile.max(q, k)).collect();
+        let sum: Vec<usize> = ks.map(|k| profile.sum(q, k)).collect();
+        maxes += w * max.iter().copied().max().unwrap_or(0) as f64;
+        sums += w * sum.iter().sum::<usize>() as f64;
+        by_order.insert(
+            q,
+            OrderMerit {
+                count: profile.projections.get(&q).map_or(0, |v| v.len()),
+                weight: w,
+                max,
+                sum,
+            },
+        );
+    }
+    let (primary, secondary, aggregate) = match merit.aggregate() {
+        Aggregate::MaxThenSum => (maxes + soft_penalty, sums, "max-then-sum"),
+        Aggregate::SumThenMax => (sums + soft_penalty, maxes, "sum-then-max"),
+    };
+    MeritReport {
+        dims: merit.dims().to_vec(),
+        from: merit.from(),
+        to: merit.to(),
+        aggregate,
+        by_order,
+        soft_penalty,
+        primary,
+        secondary,
+    }
+}
