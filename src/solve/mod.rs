@@ -513,10 +513,13 @@ impl Plan<'_> {
             return Orientation::Identity;
         }
         let table = JoeKuoTable::embedded();
-        // Any of the first primitive polynomials but x + 1 (Pascal, the
-        // identity's partner); the scorer rejects pairs that clash.
+        // One of the first few primitive polynomials, more of them for
+        // later blocks (low degrees keep t low: a Sobol' projection has t
+        // at most the sum of its degrees less one each); the scorer rejects
+        // the ones that clash with what is placed.
         if self.field.is_binary() && rng.next_u64() % 8 != 0 {
-            let poly = 2 + (rng.next_u64() % (SOBOL_POLYS as u64 - 1)) as usize;
+            let pool = (2 * block.slot + 3).min(SOBOL_POLYS) as u64;
+            let poly = 1 + (rng.next_u64() % pool) as usize;
             let deg = table.entries()[poly - 1].degree as usize;
             let initial = (0..deg.min(self.m))
                 .map(|c| (rng.next_u64() & crate::field::bits::low_bits(c + 1)) | 1)
@@ -570,6 +573,10 @@ impl Plan<'_> {
         }
     }
 }
+
+/// Under a time limit, the optimisation also stops after this many passes
+/// in a row that improve nothing (a small spec has nothing left to find).
+const QUIET_PASSES: usize = 25;
 
 /// Fresh Sobol' orientations use the polynomials of Joe–Kuo dimensions
 /// 2..=SOBOL_POLYS (degrees 2 to 7).
@@ -988,7 +995,7 @@ fn solve_in_pool(
         if deadline.is_none() && planned_passes.is_some_and(|p| pass >= p) {
             break;
         }
-        if deadline.is_some() && quiet_passes >= 3 {
+        if deadline.is_some() && quiet_passes >= QUIET_PASSES {
             break;
         }
         let mut improved = false;
@@ -1022,21 +1029,27 @@ fn solve_in_pool(
                 }
             }
             if block.orientable && !block.anchored {
-                let commute = block.dims.len() >= 2 && pass % 2 == 0;
-                let g = stream(seed, pass + 1, bi, 1 << 22);
-                if let Some(o) = greedy_orientation(
-                    &plan,
-                    &scorer,
-                    bi,
-                    &internals[bi][cur.internal],
-                    commute,
-                    g,
-                    effort,
-                ) {
-                    cands.push(Placement {
-                        internal: cur.internal,
-                        orientation: o,
-                    });
+                // The column-by-column greedy again, with all other blocks
+                // now placed, for blocks of several dimensions (a single
+                // dimension does better with Sobol' direction numbers,
+                // whose recurrence keeps late prefixes good).
+                if block.dims.len() >= 2 {
+                    let commute = pass % 2 == 0;
+                    let g = stream(seed, pass + 1, bi, 1 << 22);
+                    if let Some(o) = greedy_orientation(
+                        &plan,
+                        &scorer,
+                        bi,
+                        &internals[bi][cur.internal],
+                        commute,
+                        g,
+                        effort,
+                    ) {
+                        cands.push(Placement {
+                            internal: cur.internal,
+                            orientation: o,
+                        });
+                    }
                 }
                 for j in 0..n_orient_for(&scorer, block) {
                     let mut rng = ChaCha8Rng::seed_from_u64(stream(seed, pass + 1, bi, j));
