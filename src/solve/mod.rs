@@ -137,6 +137,9 @@ pub struct SolveStats {
     pub passes: usize,
     /// Candidates that replaced a block during improvement.
     pub improvements: u64,
+    /// Rounds of placement and improvement (more than one only under a
+    /// time limit).
+    pub rounds: usize,
 }
 
 /// Where a time limit stopped the optimisation.
@@ -861,7 +864,6 @@ fn solve_in_pool(
         ..SolveStats::default()
     };
     let mut internals: Vec<Vec<Vec<Rows>>> = vec![Vec::new(); n_blocks];
-    let mut current: Vec<Option<Placement>> = vec![None; n_blocks];
     let report = |phase: Phase, block: usize, pass: usize, cands: u64, value: Option<Value>| {
         progress(&SolveProgress {
             phase,
@@ -876,7 +878,7 @@ fn solve_in_pool(
         })
     };
 
-    // Construction: block by block.
+    // Internal solutions: each block's hard conditions.
     for bi in 0..n_blocks {
         let block = &plan.blocks[bi];
         let has_freedom = !block.hard.is_empty();
@@ -891,7 +893,7 @@ fn solve_in_pool(
                 column: p.column,
                 n_cols: m,
                 restarts: p.restarts,
-                candidates: stats.candidates,
+                candidates: 0,
                 merit: None,
             })
         };
@@ -913,183 +915,222 @@ fn solve_in_pool(
         }
         stats.restarts += ist.restarts;
         stats.backtracks += ist.backtracks;
-        let mut cands: Vec<Placement> = Vec::new();
-        for internal in 0..internals[bi].len() {
-            cands.push(Placement {
-                internal,
-                orientation: if block.anchored || !block.orientable {
-                    Orientation::Identity
-                } else {
-                    // Joe–Kuo's own direction numbers for the slot's first
-                    // polynomial: a good start that costs nothing.
-                    let poly = 2 + 3 * block.slot;
-                    match JoeKuoTable::embedded().entries().get(poly - 1) {
-                        Some(e) if field.is_binary() => Orientation::Sobol {
-                            poly,
-                            initial: e.initial.iter().copied().take(m).collect(),
-                        },
-                        _ => Orientation::Free(random_triangular(
-                            field,
-                            m,
-                            &mut ChaCha8Rng::seed_from_u64(stream(seed, 0, bi, 1 << 20)),
-                        )),
-                    }
-                },
-            });
-            if block.orientable && !block.anchored && optimise && internal == 0 {
-                for commute in [true, false] {
-                    if commute && block.dims.len() < 2 {
-                        continue;
-                    }
-                    let g = stream(seed, 0, bi, (1 << 22) + commute as usize);
-                    if let Some(o) = greedy_orientation(
-                        &plan,
-                        &scorer,
-                        bi,
-                        &internals[bi][0],
-                        commute,
-                        g,
-                        effort,
-                    ) {
-                        cands.push(Placement {
-                            internal,
-                            orientation: o,
-                        });
-                    }
-                }
-            }
-            let n_orient = n_orient_for(&scorer, block);
-            if block.orientable && !block.anchored && optimise {
-                for j in 1..n_orient {
-                    let mut rng =
-                        ChaCha8Rng::seed_from_u64(stream(seed, 0, bi, (internal << 16) + j));
-                    cands.push(Placement {
-                        internal,
-                        orientation: plan.fresh_orientation(bi, &mut rng),
-                    });
-                }
-            }
-        }
-        let (best, value) = best_of(&plan, &scorer, bi, &internals[bi], cands);
-        stats.candidates += value.1;
-        let best = best.expect("at least one candidate");
-        scorer.commit(&plan.matrices(bi, &internals[bi][best.internal], &best.orientation));
-        current[bi] = Some(best);
-        report(
-            Phase::Construct,
-            bi,
-            0,
-            stats.candidates,
-            Some(scorer.value()),
-        );
     }
 
-    // Improvement passes.
+    // Rounds of placement and improvement. Without a time limit one round
+    // (the result depends on the seed only); with one, a round that stops
+    // improving is followed by a fresh one from another stream while time
+    // remains, and the best net of all rounds is kept.
+    let base = scorer.clone();
+    let mut best_round: Option<Scorer> = None;
     let mut cut: Option<Cut> = None;
-    let mut quiet_passes = 0;
-    let mut pass = 0;
-    'passes: loop {
-        if !optimise {
-            break;
-        }
-        if deadline.is_none() && planned_passes.is_some_and(|p| pass >= p) {
-            break;
-        }
-        if deadline.is_some() && quiet_passes >= QUIET_PASSES {
-            break;
-        }
-        let mut improved = false;
+    let mut round = 0usize;
+    let mut total_passes = 0usize;
+    loop {
+        let rseed = if round == 0 {
+            seed
+        } else {
+            stream(seed, usize::MAX - round, 0, 0)
+        };
+        let mut scorer = base.clone();
+        let mut current: Vec<Option<Placement>> = vec![None; n_blocks];
+        // Placement, block by block.
         for bi in 0..n_blocks {
-            if deadline.is_some_and(|d| Instant::now() >= d) {
-                cut = Some(Cut {
-                    passes_done: pass,
-                    passes_planned: None,
-                    candidates: stats.candidates,
-                });
-                break 'passes;
-            }
             let block = &plan.blocks[bi];
-            let cur = current[bi].clone().expect("placed");
             let mut cands: Vec<Placement> = Vec::new();
-            // New internal solutions with the current orientation (where
-            // the first ones came cheaply).
-            if !block.hard.is_empty() && internals[bi].len() >= 2 && internals[bi].len() < 16 {
-                let mut ist = InternalStats::default();
-                let extra = stream(seed, pass + 1, bi, 1 << 24);
-                if let Ok(sol) = plan.internal(bi, extra, &mut ist, &|_| {}) {
-                    stats.restarts += ist.restarts;
-                    stats.backtracks += ist.backtracks;
-                    if !internals[bi].contains(&sol) {
-                        internals[bi].push(sol);
-                        cands.push(Placement {
-                            internal: internals[bi].len() - 1,
-                            orientation: cur.orientation.clone(),
-                        });
-                    }
-                }
-            }
-            if block.orientable && !block.anchored {
-                // The column-by-column greedy again, with all other blocks
-                // now placed, for blocks of several dimensions (a single
-                // dimension does better with Sobol' direction numbers,
-                // whose recurrence keeps late prefixes good).
-                if block.dims.len() >= 2 {
-                    let commute = pass % 2 == 0;
-                    let g = stream(seed, pass + 1, bi, 1 << 22);
-                    if let Some(o) = greedy_orientation(
-                        &plan,
-                        &scorer,
-                        bi,
-                        &internals[bi][cur.internal],
-                        commute,
-                        g,
-                        effort,
-                    ) {
-                        cands.push(Placement {
-                            internal: cur.internal,
-                            orientation: o,
-                        });
-                    }
-                }
-                for j in 0..n_orient_for(&scorer, block) {
-                    let mut rng = ChaCha8Rng::seed_from_u64(stream(seed, pass + 1, bi, j));
-                    let orientation = if j % 2 == 0 {
-                        plan.perturb(&cur.orientation, &mut rng)
+            for internal in 0..internals[bi].len() {
+                cands.push(Placement {
+                    internal,
+                    orientation: if block.anchored || !block.orientable {
+                        Orientation::Identity
                     } else {
-                        plan.fresh_orientation(bi, &mut rng)
-                    };
-                    cands.push(Placement {
-                        internal: cur.internal,
-                        orientation,
-                    });
+                        // Joe–Kuo's own direction numbers for the slot's
+                        // polynomial: a good start that costs nothing.
+                        let poly = 1 + block.slot;
+                        match JoeKuoTable::embedded().entries().get(poly - 1) {
+                            Some(e) if field.is_binary() => Orientation::Sobol {
+                                poly,
+                                initial: e.initial.iter().copied().take(m).collect(),
+                            },
+                            _ => Orientation::Free(random_triangular(
+                                field,
+                                m,
+                                &mut ChaCha8Rng::seed_from_u64(stream(rseed, 0, bi, 1 << 20)),
+                            )),
+                        }
+                    },
+                });
+                if block.orientable && !block.anchored && optimise && internal == 0 {
+                    for commute in [true, false] {
+                        if commute && block.dims.len() < 2 {
+                            continue;
+                        }
+                        let g = stream(rseed, 0, bi, (1 << 22) + commute as usize);
+                        if let Some(o) = greedy_orientation(
+                            &plan,
+                            &scorer,
+                            bi,
+                            &internals[bi][0],
+                            commute,
+                            g,
+                            effort,
+                        ) {
+                            cands.push(Placement {
+                                internal,
+                                orientation: o,
+                            });
+                        }
+                    }
+                }
+                let n_orient = n_orient_for(&scorer, block);
+                if block.orientable && !block.anchored && optimise {
+                    for j in 1..n_orient {
+                        let mut rng =
+                            ChaCha8Rng::seed_from_u64(stream(rseed, 0, bi, (internal << 16) + j));
+                        cands.push(Placement {
+                            internal,
+                            orientation: plan.fresh_orientation(bi, &mut rng),
+                        });
+                    }
                 }
             }
-            if cands.is_empty() {
-                continue;
-            }
-            let now = scorer.value();
-            let (best, (value, n)) = best_of(&plan, &scorer, bi, &internals[bi], cands);
-            stats.candidates += n;
-            if let Some(best) = best
-                && value.better_than(&now)
-            {
-                scorer.commit(&plan.matrices(bi, &internals[bi][best.internal], &best.orientation));
-                current[bi] = Some(best);
-                stats.improvements += 1;
-                improved = true;
-            }
+            let (best, value) = best_of(&plan, &scorer, bi, &internals[bi], cands);
+            stats.candidates += value.1;
+            let best = best.expect("at least one candidate");
+            scorer.commit(&plan.matrices(bi, &internals[bi][best.internal], &best.orientation));
+            current[bi] = Some(best);
             report(
-                Phase::Improve,
+                Phase::Construct,
                 bi,
-                pass,
+                0,
                 stats.candidates,
                 Some(scorer.value()),
             );
         }
-        pass += 1;
-        quiet_passes = if improved { 0 } else { quiet_passes + 1 };
+
+        // Improvement passes.
+        let mut quiet_passes = 0;
+        let mut pass = 0;
+        'passes: loop {
+            if !optimise {
+                break;
+            }
+            if deadline.is_none() && planned_passes.is_some_and(|p| pass >= p) {
+                break;
+            }
+            if deadline.is_some() && quiet_passes >= QUIET_PASSES {
+                break;
+            }
+            let mut improved = false;
+            for bi in 0..n_blocks {
+                if deadline.is_some_and(|d| Instant::now() >= d) {
+                    cut = Some(Cut {
+                        passes_done: total_passes + pass,
+                        passes_planned: None,
+                        candidates: stats.candidates,
+                    });
+                    break 'passes;
+                }
+                let block = &plan.blocks[bi];
+                let cur = current[bi].clone().expect("placed");
+                let mut cands: Vec<Placement> = Vec::new();
+                // New internal solutions with the current orientation
+                // (where the first ones came cheaply).
+                if !block.hard.is_empty() && internals[bi].len() >= 2 && internals[bi].len() < 16 {
+                    let mut ist = InternalStats::default();
+                    let extra = stream(rseed, pass + 1, bi, 1 << 24);
+                    if let Ok(sol) = plan.internal(bi, extra, &mut ist, &|_| {}) {
+                        stats.restarts += ist.restarts;
+                        stats.backtracks += ist.backtracks;
+                        if !internals[bi].contains(&sol) {
+                            internals[bi].push(sol);
+                            cands.push(Placement {
+                                internal: internals[bi].len() - 1,
+                                orientation: cur.orientation.clone(),
+                            });
+                        }
+                    }
+                }
+                if block.orientable && !block.anchored {
+                    // The column-by-column greedy again, with all other
+                    // blocks now placed, for blocks of several dimensions (a
+                    // single dimension does better with Sobol' direction
+                    // numbers, whose recurrence keeps late prefixes good).
+                    if block.dims.len() >= 2 {
+                        let commute = pass % 2 == 0;
+                        let g = stream(rseed, pass + 1, bi, 1 << 22);
+                        if let Some(o) = greedy_orientation(
+                            &plan,
+                            &scorer,
+                            bi,
+                            &internals[bi][cur.internal],
+                            commute,
+                            g,
+                            effort,
+                        ) {
+                            cands.push(Placement {
+                                internal: cur.internal,
+                                orientation: o,
+                            });
+                        }
+                    }
+                    for j in 0..n_orient_for(&scorer, block) {
+                        let mut rng = ChaCha8Rng::seed_from_u64(stream(rseed, pass + 1, bi, j));
+                        let orientation = if j % 2 == 0 {
+                            plan.perturb(&cur.orientation, &mut rng)
+                        } else {
+                            plan.fresh_orientation(bi, &mut rng)
+                        };
+                        cands.push(Placement {
+                            internal: cur.internal,
+                            orientation,
+                        });
+                    }
+                }
+                if cands.is_empty() {
+                    continue;
+                }
+                let now = scorer.value();
+                let (best, (value, n)) = best_of(&plan, &scorer, bi, &internals[bi], cands);
+                stats.candidates += n;
+                if let Some(best) = best
+                    && value.better_than(&now)
+                {
+                    scorer.commit(&plan.matrices(
+                        bi,
+                        &internals[bi][best.internal],
+                        &best.orientation,
+                    ));
+                    current[bi] = Some(best);
+                    stats.improvements += 1;
+                    improved = true;
+                }
+                report(
+                    Phase::Improve,
+                    bi,
+                    pass,
+                    stats.candidates,
+                    Some(scorer.value()),
+                );
+            }
+            pass += 1;
+            quiet_passes = if improved { 0 } else { quiet_passes + 1 };
+        }
+        total_passes += pass;
+        if best_round
+            .as_ref()
+            .is_none_or(|b| scorer.value().better_than(&b.value()))
+        {
+            best_round = Some(scorer);
+        }
+        round += 1;
+        if !optimise || cut.is_some() || deadline.is_none_or(|d| Instant::now() >= d) {
+            break;
+        }
     }
-    stats.passes = pass;
+    stats.passes = total_passes;
+    stats.rounds = round;
+    let scorer = best_round.expect("one round ran");
 
     // Assemble, check independently, warn.
     let mut mats: Vec<GenMatrix> = Vec::with_capacity(s);

@@ -69,6 +69,7 @@ impl Value {
     }
 }
 
+#[derive(Clone)]
 struct Proj {
     dims: Vec<usize>,
     /// Index into `Scorer::orders`.
@@ -78,6 +79,7 @@ struct Proj {
     subs: Option<Vec<usize>>,
 }
 
+#[derive(Clone)]
 struct Soft {
     cond: Condition,
     /// Allowed shapes at each prefix k (index k), which no matrix changes.
@@ -85,6 +87,7 @@ struct Soft {
 }
 
 /// Exact merit of a partial or complete set of matrices.
+#[derive(Clone)]
 pub(super) struct Scorer {
     field: Field,
     m: usize,
