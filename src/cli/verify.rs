@@ -101,8 +101,10 @@ pub fn run(a: Args) -> Result<()> {
             Some(r)
         }
     };
+    let degenerate = genmat::verify::degenerate::pairs(net, &(0..net.n_dims()).collect::<Vec<_>>());
     let text = if a.json {
         let mut v = serde_json::to_value(&report).expect("report serializes");
+        v["degenerate"] = serde_json::to_value(&degenerate).expect("serializes");
         if let Some(c) = &checked {
             v["constraints"] = serde_json::to_value(&c.conditions).expect("constraints serialize");
             if let Some(m) = &c.merit {
@@ -111,7 +113,13 @@ pub fn run(a: Args) -> Result<()> {
         }
         serde_json::to_string_pretty(&v).expect("JSON") + "\n"
     } else {
-        let mut t = table(&report, &sel.source, a.worst, start.elapsed().as_secs_f64());
+        let mut t = table(
+            &report,
+            &sel.source,
+            a.worst,
+            &degenerate,
+            start.elapsed().as_secs_f64(),
+        );
         if let Some(r) = &checked {
             t += &conditions_table(r);
         }
@@ -183,7 +191,13 @@ fn conditions_table(r: &genmat::verify::spec_check::SpecReport) -> String {
     t
 }
 
-fn table(r: &Report, source: &str, worst: usize, seconds: f64) -> String {
+fn table(
+    r: &Report,
+    source: &str,
+    worst: usize,
+    degenerate: &[genmat::verify::degenerate::Degenerate],
+    seconds: f64,
+) -> String {
     use std::fmt::Write as _;
     let mut s = String::new();
     line!(
@@ -245,6 +259,13 @@ fn table(r: &Report, source: &str, worst: usize, seconds: f64) -> String {
     }
     for n in &r.notes {
         line!(s, "note: {n}");
+    }
+    for d in degenerate {
+        line!(
+            s,
+            "warning: {}",
+            genmat::verify::degenerate::describe(d, None)
+        );
     }
     line!(s, "\n({seconds:.3} s)");
     s

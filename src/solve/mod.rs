@@ -1205,63 +1205,31 @@ fn describe(c: &Condition) -> String {
     }
 }
 
-/// Pairs whose t at some prefix k >= 3 is k - 1 or more (all but the
-/// coarsest intervals empty), and pairs whose matrices share their leading
-/// columns; with the hard conditions that force them, when they do.
-pub fn degenerate_pairs(net: &DigitalNet, dims: &[usize]) -> Vec<(Vec<usize>, Vec<usize>, usize)> {
-    let mut out = Vec::new();
-    let m = net.n_cols();
-    let pairs = crate::verify::merit::subsets(dims, 2);
-    let projections: std::collections::BTreeMap<usize, Vec<Vec<usize>>> =
-        [(2, pairs.clone())].into_iter().collect();
-    let Ok(profile) = crate::verify::merit::t_profile(net, projections, 1, m, None) else {
-        return out;
-    };
-    for (i, p) in pairs.iter().enumerate() {
-        let bad: Vec<usize> = (3..=m).filter(|&k| profile.at(2, k)[i] + 1 >= k).collect();
-        if bad.is_empty() {
-            continue;
-        }
-        let (a, b) = (net.matrix(p[0]), net.matrix(p[1]));
-        let same = (0..m)
-            .take_while(|&c| a.column_digits(c) == b.column_digits(c))
-            .count();
-        out.push((p.clone(), bad, same));
-    }
-    out
-}
-
 fn degeneracy_warnings(
     net: &DigitalNet,
     spec: &Spec,
     plan: &Plan,
     internals: &[Vec<Vec<Rows>>],
 ) -> Vec<Warning> {
-    let s = net.n_dims();
-    // Pairs of every dimension up to 64; past that, pairs of neighbours.
-    let dims: Vec<usize> = (0..s).collect();
-    let found: Vec<(Vec<usize>, Vec<usize>, usize)> = if s <= 64 {
-        degenerate_pairs(net, &dims)
-    } else {
-        dims.chunks(32)
-            .flat_map(|ch| degenerate_pairs(net, ch))
-            .collect()
-    };
-    let names = spec.dim_names();
-    found
+    let dims: Vec<usize> = (0..net.n_dims()).collect();
+    crate::verify::degenerate::pairs(net, &dims)
         .into_iter()
-        .map(|(p, ks, same)| {
+        .map(|d| {
+            let p = d.dims;
             // Forced: both in one block whose internal solutions were all
-            // alike there (every search found the same matrices up to the
-            // common right factor), so the hard conditions leave no choice.
+            // alike there (searches from different streams found the same
+            // matrices up to the common right factor), so the hard
+            // conditions leave no choice.
             let forced_by = plan.blocks.iter().enumerate().find_map(|(bi, bl)| {
                 let (ia, ib) = (
-                    bl.dims.iter().position(|&d| d == p[0])?,
-                    bl.dims.iter().position(|&d| d == p[1])?,
+                    bl.dims.iter().position(|&x| x == p[0])?,
+                    bl.dims.iter().position(|&x| x == p[1])?,
                 );
                 let sols = &internals[bi];
                 let alike = sols.len() >= 2
-                    && sols.iter().all(|x| x[ia] == sols[0][ia] && x[ib] == sols[0][ib]);
+                    && sols
+                        .iter()
+                        .all(|x| x[ia] == sols[0][ia] && x[ib] == sols[0][ib]);
                 alike.then(|| {
                     bl.hard
                         .iter()
@@ -1270,27 +1238,13 @@ fn degeneracy_warnings(
                         .collect::<Vec<_>>()
                 })
             });
-            let range = match (ks.first(), ks.last()) {
-                (Some(a), Some(b)) if a == b => format!("k = {a}"),
-                (Some(a), Some(b)) => format!("{} of the prefix sizes {a}..{b}", ks.len()),
-                _ => String::new(),
-            };
-            let mut message = format!(
-                "pair ({}, {}) [{} x {}] has t >= k - 1 at {range}: its points lie on few lines there",
-                p[0], p[1], names[p[0]], names[p[1]]
-            );
-            if same > 0 {
-                message += &format!(
-                    "; the two matrices share their first {same} column{}",
-                    if same > 1 { "s" } else { "" }
-                );
-            }
+            let mut message = crate::verify::degenerate::describe(&d, Some(spec.dim_names()));
             if let Some(f) = &forced_by {
                 message += &format!("; forced by the hard conditions {}", f.join(", "));
             }
             Warning {
-                dims: p,
-                prefixes: ks,
+                dims: p.to_vec(),
+                prefixes: d.prefixes,
                 forced_by,
                 message,
             }

@@ -11,6 +11,7 @@
 
 pub mod brute;
 pub mod compare;
+pub mod degenerate;
 pub mod merit;
 pub mod spec_check;
 pub mod tvalue;
