@@ -240,15 +240,8 @@ fn random_small_specs_are_checked_by_the_counting_oracle() {
             );
         }
         let spec = parse_spec(&text, "random").unwrap();
-        let sol = solve(
-            &spec,
-            &SolveOptions {
-                time_limit: Some(std::time::Duration::from_secs(20)),
-                ..Default::default()
-            },
-            &|_| {},
-        )
-        .unwrap_or_else(|e| panic!("{text}\n{e}"));
+        let sol = solve(&spec, &SolveOptions::default(), &|_| {})
+            .unwrap_or_else(|e| panic!("{text}\n{e}"));
         brute_check(&sol.net, &spec, &sol.report);
     }
 }
@@ -548,4 +541,287 @@ fn a_t1_triple_in_base_2_solves_without_a_guiding_pair() {
     .unwrap();
     let sol = solve(&spec, &SolveOptions::default(), &|_| {}).unwrap();
     brute_check(&sol.net, &spec, &sol.report);
+}
+
+/// The merit a solve reports, recomputed from t-values found by counting
+/// points (no rank code): per order and prefix, the largest and the summed
+/// t of every scored projection.
+#[test]
+fn the_reported_merit_is_what_counting_finds() {
+    for text in [
+        "base = 2\nm = 8\ndims = 5\nseed = 3\n[[net]]\ndims = [0, 1]\n[[net]]\ndims = [1, 2, 3]\nt = 1\nweight = 2.0\n",
+        "base = 3\nm = 5\ndims = 4\n[[net]]\ndims = [0, 1]\n[[net]]\ndims = [2, 3]\n",
+        "base = 2\nm = 9\ndims = 6\n[merit]\norders = [2]\nfrom = 4\naggregate = \"sum-then-max\"\n",
+    ] {
+        let spec = parse_spec(text, "merit").unwrap();
+        let sol = solve(&spec, &SolveOptions::default(), &|_| {}).unwrap();
+        let merit = spec.merit().unwrap();
+        let report = sol.report.merit.as_ref().unwrap();
+        let (mut maxes, mut sums) = (0.0, 0.0);
+        for (i, &q) in merit.orders().iter().enumerate() {
+            let w = merit.order_weights()[i];
+            let got = &report.by_order[&q];
+            let mut order_max = 0;
+            for (ki, k) in (merit.from()..=merit.to()).enumerate() {
+                let pre = sol.net.with_cols(k).unwrap();
+                let ts: Vec<usize> = merit
+                    .projections(q)
+                    .iter()
+                    .map(|p| brute::t_value(&pre, p).unwrap())
+                    .collect();
+                let (mx, sm) = (*ts.iter().max().unwrap(), ts.iter().sum::<usize>());
+                assert_eq!(
+                    (got.max[ki], got.sum[ki]),
+                    (mx, sm),
+                    "{text}: order {q}, k = {k}"
+                );
+                order_max = order_max.max(mx);
+                sums += w * sm as f64;
+            }
+            maxes += w * order_max as f64;
+        }
+        // Soft conditions: weight minus what counting says they earned.
+        let mut pen = 0.0;
+        for c in spec.conditions().iter().filter(|c| !c.is_hard()) {
+            let counted =
+                brute::condition_by_counting_at_t(&sol.net, &c.dims, c.t, c.from, c.to, c.shapes)
+                    .unwrap();
+            let fr: Vec<f64> = counted
+                .iter()
+                .filter(|p| p.shapes > 0)
+                .map(|p| p.fair as f64 / p.shapes as f64)
+                .collect();
+            pen += c.weight.unwrap() * (1.0 - fr.iter().sum::<f64>() / fr.len() as f64);
+        }
+        let (primary, secondary) = match merit.aggregate() {
+            genmat::spec::Aggregate::MaxThenSum => (maxes + pen, sums),
+            genmat::spec::Aggregate::SumThenMax => (sums + pen, maxes),
+        };
+        assert!(
+            (report.primary - primary).abs() < 1e-9,
+            "{text}: {} vs {primary}",
+            report.primary
+        );
+        assert!((report.secondary - secondary).abs() < 1e-9, "{text}");
+    }
+}
+
+#[test]
+fn the_general_purpose_spec_beats_joe_kuo_sobol_at_its_size() {
+    // The regression gate: the bundled general-purpose net is no worse than
+    // Joe–Kuo Sobol' on the max and the sum of t of pairs and triples.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("g.json");
+    let o = genmat(&[
+        "solve",
+        &spec_path("general.toml"),
+        "-o",
+        out.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let c = genmat(&[
+        "compare",
+        out.to_str().unwrap(),
+        "sobol",
+        "--fail-if-worse",
+        "--json",
+    ]);
+    assert_eq!(c.status.code(), Some(0), "{}{}", stdout(&c), stderr(&c));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&c)).unwrap();
+    assert_eq!(v["net_is_worse"], false);
+    assert_eq!(v["rows"].as_array().unwrap().len(), 2);
+}
+
+#[test]
+fn the_scene_specs_stay_near_joe_kuo_sobol_at_every_prefix() {
+    // What the path-tracer specs reach (see BENCHMARKS.md): pairs within
+    // Sobol's max + 1 and 1.15 x its sum at every prefix; triples within
+    // max + 1 and 1.2 x. A regression gate, not the target (DESIGN.md §9).
+    for f in ["default.toml"] {
+        let sol = solve_file(f).unwrap();
+        let dims: Vec<usize> = (0..sol.net.n_dims()).collect();
+        let m = sol.net.n_cols();
+        let sobol = DigitalNet::sobol(genmat::JoeKuoTable::embedded(), &dims, m, 32).unwrap();
+        let c =
+            genmat::verify::compare::compare(&sol.net, &sobol, &dims, &[2, 3], 1, m, None).unwrap();
+        for r in &c.rows {
+            let slack = if r.order == 2 { 1.15 } else { 1.2 };
+            assert!(r.net_max <= r.base_max + 1, "{f}: {r:?}");
+            assert!(r.net_sum as f64 <= slack * r.base_sum as f64, "{f}: {r:?}");
+        }
+    }
+}
+
+#[test]
+fn the_merit_search_gives_the_same_net_on_any_thread_count() {
+    for f in ["general.toml", "default.toml", "matbuilder/rendering_u.txt"] {
+        let path = spec_path(f);
+        let spec = parse_spec(&std::fs::read_to_string(&path).unwrap(), &path).unwrap();
+        let nets: Vec<DigitalNet> = [1, 2, 3]
+            .iter()
+            .map(|&t| {
+                solve(
+                    &spec,
+                    &SolveOptions {
+                        threads: Some(t),
+                        ..Default::default()
+                    },
+                    &|_| {},
+                )
+                .unwrap()
+                .net
+            })
+            .collect();
+        assert_eq!(nets[0], nets[1], "{f}");
+        assert_eq!(nets[0], nets[2], "{f}");
+    }
+}
+
+#[test]
+fn a_time_limit_ends_the_optimisation_with_the_best_net_so_far() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("g.json");
+    let rep = dir.path().join("r.json");
+    let start = std::time::Instant::now();
+    let o = genmat(&[
+        "solve",
+        &spec_path("general.toml"),
+        "--time-limit",
+        "1.5",
+        "-o",
+        out.to_str().unwrap(),
+        "--report-json",
+        rep.to_str().unwrap(),
+    ]);
+    let took = start.elapsed().as_secs_f64();
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(took < 4.0, "took {took} s");
+    assert!(
+        stderr(&o).contains("the time limit stopped the optimisation"),
+        "{}",
+        stderr(&o)
+    );
+    let r: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&rep).unwrap()).unwrap();
+    assert!(r["cut"]["passes_done"].is_u64(), "{r}");
+    // The net written is a complete, verified one.
+    let v = genmat(&[
+        "verify",
+        out.to_str().unwrap(),
+        "--spec",
+        &spec_path("general.toml"),
+    ]);
+    assert_eq!(v.status.code(), Some(0), "{}", stderr(&v));
+}
+
+#[test]
+fn hard_conditions_that_force_a_degenerate_pair_are_named() {
+    // Base 2: chained (0,2)-sequences (0,1) and (1,2) make dims 0 and 2
+    // the same matrix (each is the Pascal partner of dim 1).
+    let text = "base = 2\nm = 12\ndims = [\"a\", \"b\", \"c\"]\n[[net]]\ndims = [\"a\", \"b\"]\n[[net]]\ndims = [\"b\", \"c\"]\n";
+    let spec = parse_spec(text, "chain").unwrap();
+    let sol = solve(&spec, &SolveOptions::default(), &|_| {}).unwrap();
+    let w = sol
+        .warnings
+        .iter()
+        .find(|w| w.dims == vec![0, 2])
+        .expect("a warning on (0, 2)");
+    let forced = w.forced_by.as_ref().expect("forced");
+    assert_eq!(forced.len(), 2, "{forced:?}");
+    assert!(
+        w.message.contains("share their first 12 columns"),
+        "{}",
+        w.message
+    );
+    assert_eq!(w.prefixes, (6..=12).collect::<Vec<_>>());
+    // A spec that forces nothing of the kind gets no warning.
+    let ok = parse_spec("base = 2\nm = 12\ndims = 3\n[[net]]\ndims = [0, 1]\n", "ok").unwrap();
+    assert!(
+        solve(&ok, &SolveOptions::default(), &|_| {})
+            .unwrap()
+            .warnings
+            .is_empty()
+    );
+    // The CLI says it on stderr.
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("chain.toml");
+    std::fs::write(&p, text).unwrap();
+    let o = genmat(&[
+        "solve",
+        p.to_str().unwrap(),
+        "-o",
+        dir.path().join("o.json").to_str().unwrap(),
+    ]);
+    assert!(o.status.success());
+    assert!(
+        stderr(&o).contains("forced by the hard conditions `net a b` (line 4), `net b c` (line 6)"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn compare_exit_codes() {
+    let dir = tempfile::tempdir().unwrap();
+    let sobol = dir.path().join("sobol.json");
+    let o = genmat(&[
+        "export",
+        "--sobol",
+        "--dims",
+        "0-9",
+        "--m",
+        "20",
+        "--to",
+        "json",
+        "-o",
+        sobol.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let designed = dir.path().join("g.json");
+    let o = genmat(&[
+        "solve",
+        &spec_path("general.toml"),
+        "-o",
+        designed.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(o.status.success());
+    // Sobol' against itself: equal everywhere, never worse.
+    let same = genmat(&[
+        "compare",
+        sobol.to_str().unwrap(),
+        "sobol",
+        "--fail-if-worse",
+        "--prefixes",
+    ]);
+    assert_eq!(same.status.code(), Some(0), "{}", stderr(&same));
+    assert!(stdout(&same).contains("no worse"));
+    // Sobol' against the designed net: worse, exit 5 with --fail-if-worse only.
+    let worse = genmat(&[
+        "compare",
+        sobol.to_str().unwrap(),
+        designed.to_str().unwrap(),
+        "--fail-if-worse",
+    ]);
+    assert_eq!(worse.status.code(), Some(5), "{}", stderr(&worse));
+    assert!(stderr(&worse).contains("worse than"), "{}", stderr(&worse));
+    let plain = genmat(&[
+        "compare",
+        sobol.to_str().unwrap(),
+        designed.to_str().unwrap(),
+    ]);
+    assert_eq!(plain.status.code(), Some(0));
+    // Bad input: exit 2, naming the file.
+    let bad = genmat(&["compare", sobol.to_str().unwrap(), "/nonexistent/m.json"]);
+    assert_eq!(bad.status.code(), Some(2), "{}", stderr(&bad));
+    assert!(stderr(&bad).contains("/nonexistent/m.json"));
+    let o = genmat(&[
+        "compare",
+        sobol.to_str().unwrap(),
+        "sobol",
+        "--dims",
+        "0-30",
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
 }
