@@ -170,11 +170,11 @@ pub fn run(a: Args) -> Result<()> {
         }
         let hard = sol.report.conditions.iter().filter(|c| c.hard).count();
         let soft: Vec<_> = sol.report.conditions.iter().filter(|c| !c.hard).collect();
-        let mut line = format!(
-            "genmat: solved {source} in {:.2} s: {hard} hard condition{} met",
-            sol.stats.seconds,
-            if hard == 1 { "" } else { "s" }
-        );
+        let mut line = match hard {
+            0 => format!("genmat: solved {source} in {:.2} s: no hard condition", sol.stats.seconds),
+            1 => format!("genmat: solved {source} in {:.2} s: the hard condition is met", sol.stats.seconds),
+            n => format!("genmat: solved {source} in {:.2} s: all {n} hard conditions met", sol.stats.seconds),
+        };
         if !soft.is_empty() {
             let earned: f64 = soft.iter().filter_map(|c| c.earned).sum();
             let weight: f64 = soft.iter().filter_map(|c| c.weight).sum();
