@@ -33,7 +33,12 @@ fn profiles(c: &mut Criterion) {
         let opts = SolveOptions::default();
         match solve(&spec, &opts, &|_| {}) {
             Ok(s) => {
-                let earned: f64 = s.report.conditions.iter().filter_map(|c| c.earned).fold(0.0, |a, b| a + b);
+                let earned: f64 = s
+                    .report
+                    .conditions
+                    .iter()
+                    .filter_map(|c| c.earned)
+                    .fold(0.0, |a, b| a + b);
                 let merit = s.report.merit.as_ref().map(|m| (m.primary, m.secondary));
                 eprintln!(
                     "{name}: soft earned {earned:.3}, merit {merit:?}, {} restarts, {} backtracks",
@@ -69,7 +74,8 @@ fn scenes(c: &mut Criterion) {
         let sol = solve(&spec, &opts, &|_| {}).unwrap();
         let dims: Vec<usize> = (0..spec.n_dims()).collect();
         let m = spec.m();
-        let sobol = genmat::DigitalNet::sobol(genmat::JoeKuoTable::embedded(), &dims, m, 32).unwrap();
+        let sobol =
+            genmat::DigitalNet::sobol(genmat::JoeKuoTable::embedded(), &dims, m, 32).unwrap();
         let merit = spec.merit().unwrap();
         let cmp = genmat::verify::compare::compare(
             &sol.net,
@@ -89,10 +95,18 @@ fn scenes(c: &mut Criterion) {
                 .filter(|r| r.base_sum > 0)
                 .map(|r| r.net_sum as f64 / r.base_sum as f64)
                 .fold(0.0, f64::max);
-            let worst_max = rows.iter().map(|r| r.net_max as i64 - r.base_max as i64).max().unwrap();
+            let worst_max = rows
+                .iter()
+                .map(|r| r.net_max as i64 - r.base_max as i64)
+                .max()
+                .unwrap();
             eprintln!(
                 "{name} order {q}: at k = {m} max {} (Sobol' {}) sum {} (Sobol' {}); over k = {}..{m}: sum ratio <= {worst_sum:.3}, max - Sobol's max <= {worst_max}",
-                last.net_max, last.base_max, last.net_sum, last.base_sum, merit.from()
+                last.net_max,
+                last.base_max,
+                last.net_sum,
+                last.base_sum,
+                merit.from()
             );
         }
         g.bench_function(name.trim_end_matches(".toml"), |b| {

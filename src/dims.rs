@@ -8,7 +8,9 @@ use crate::error::{Error, Result};
 ///
 /// # Errors
 /// On an empty list, a token that is not an index or range, a range whose
-/// end is below its start, or a repeated dimension.
+/// end is below its start, a repeated dimension, or more than
+/// [`crate::limits::MAX_FILE_DIMS`] dimensions in all (checked before any
+/// is stored).
 pub fn parse_dim_list(text: &str) -> Result<Vec<usize>> {
     let mut dims = Vec::new();
     let bad = |tok: &str, why: &str| {
@@ -25,16 +27,23 @@ pub fn parse_dim_list(text: &str) -> Result<Vec<usize>> {
                 .parse::<usize>()
                 .map_err(|_| bad(tok, "is not an index"))
         };
-        match tok.split_once('-') {
-            Some((a, b)) => {
-                let (a, b) = (num(a)?, num(b)?);
-                if b < a {
-                    return Err(bad(tok, "ends before it starts"));
-                }
-                dims.extend(a..=b);
+        let (a, b) = match tok.split_once('-') {
+            Some((a, b)) => (num(a)?, num(b)?),
+            None => {
+                let a = num(tok)?;
+                (a, a)
             }
-            None => dims.push(num(tok)?),
+        };
+        if b < a {
+            return Err(bad(tok, "ends before it starts"));
         }
+        let max = crate::limits::MAX_FILE_DIMS;
+        if a >= max || b - a >= max - dims.len() {
+            return Err(Error::invalid(format!(
+                "dimension list `{text}`: more than {max} dimensions, or an index of {max} or more"
+            )));
+        }
+        dims.extend(a..=b);
     }
     let mut seen = dims.clone();
     seen.sort_unstable();
@@ -67,7 +76,18 @@ mod tests {
         assert_eq!(parse_dim_list("10").unwrap(), vec![10]);
         assert_eq!(parse_dim_list("0-3,7").unwrap(), vec![0, 1, 2, 3, 7]);
         assert_eq!(parse_dim_list("21199-21200").unwrap(), vec![21199, 21200]);
-        for bad in ["", "a", "3-1", "1,,2", "1,1", "0-2,2", "-1"] {
+        for bad in [
+            "",
+            "a",
+            "3-1",
+            "1,,2",
+            "1,1",
+            "0-2,2",
+            "-1",
+            "0-18446744073709551615",
+            "0-4294967295",
+            "18446744073709551615",
+        ] {
             assert!(parse_dim_list(bad).is_err(), "`{bad}` accepted");
         }
     }

@@ -20,16 +20,28 @@ pub(crate) fn map_in_order<T: Send, U: Send>(
 }
 
 /// Run `f` with `threads` workers (or the global pool).
+///
+/// # Errors
+/// [`crate::Error::Input`] for 0 or more than [`crate::limits::MAX_THREADS`]
+/// threads; [`crate::Error::Internal`] when the pool cannot start.
 pub(crate) fn with_threads<R: Send>(
     threads: Option<usize>,
     f: impl FnOnce() -> R + Send,
 ) -> Result<R> {
+    if let Some(n) = threads
+        && !(1..=crate::limits::MAX_THREADS).contains(&n)
+    {
+        return Err(crate::error::Error::invalid(format!(
+            "threads = {n}: expected 1 to {}",
+            crate::limits::MAX_THREADS
+        )));
+    }
     #[cfg(feature = "parallel")]
     if let Some(n) = threads {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(n.max(1))
             .build()
-            .map_err(|e| crate::error::Error::invalid(format!("cannot start {n} threads: {e}")))?;
+            .map_err(|e| crate::error::Error::Internal(format!("cannot start {n} threads: {e}")))?;
         return Ok(pool.install(f));
     }
     let _ = threads;

@@ -84,6 +84,22 @@ impl MatrixArgs {
     /// Read and select. `min_cols` is the column count a point count needs
     /// (used for Sobol', whose matrices have any size).
     pub fn load(&self, min_cols: Option<usize>) -> Result<Selected> {
+        let max = genmat::limits::MAX_COLS;
+        if let Some(k) = self.n_cols
+            && !(1..=max).contains(&k)
+        {
+            return Err(Error::invalid(format!(
+                "--m {k}: expected 1 to {max} columns"
+            )));
+        }
+        if let Some(r) = self.n_rows
+            && !(1..=genmat::limits::MAX_ROWS).contains(&r)
+        {
+            return Err(Error::invalid(format!(
+                "--rows {r}: expected 1 to {} digits per coordinate",
+                genmat::limits::MAX_ROWS
+            )));
+        }
         let (loaded, source) = if self.sobol {
             if self.dims.is_none() {
                 return Err(Error::invalid(
@@ -130,8 +146,20 @@ impl MatrixArgs {
                 n_cols,
                 n_dims,
             } => {
-                let m = self.n_cols.or(min_cols).or(n_cols).unwrap_or(32).max(1);
-                let r = self.n_rows.unwrap_or(m.max(32)).min(64);
+                let m = self.n_cols.or(min_cols).or(n_cols).unwrap_or(32);
+                if !(1..=max).contains(&m) {
+                    return Err(Error::invalid(format!(
+                        "{m} columns: Sobol' matrices here have 1 to {max}"
+                    )));
+                }
+                let r = self
+                    .n_rows
+                    .unwrap_or(m.max(32).min(genmat::limits::MAX_ROWS));
+                if r < m {
+                    return Err(Error::invalid(format!(
+                        "--rows {r} is below the {m} columns: expected at least m digits"
+                    )));
+                }
                 let dims = match &self.dims {
                     Some(d) => d.0.clone(),
                     None => (0..n_dims.unwrap_or(table.n_dims())).collect(),

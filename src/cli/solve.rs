@@ -85,7 +85,7 @@ pub fn run(a: Args) -> Result<()> {
         && !(t.is_finite() && t > 0.0 && t <= genmat::limits::MAX_TIME_LIMIT_SECS)
     {
         return Err(Error::invalid(format!(
-            "--time-limit {t}: expected a number of seconds above 0 and at most {}",
+            "--time-limit {t:?}: expected a number of seconds above 0 and at most {}",
             genmat::limits::MAX_TIME_LIMIT_SECS
         )));
     }
@@ -171,9 +171,18 @@ pub fn run(a: Args) -> Result<()> {
         let hard = sol.report.conditions.iter().filter(|c| c.hard).count();
         let soft: Vec<_> = sol.report.conditions.iter().filter(|c| !c.hard).collect();
         let mut line = match hard {
-            0 => format!("genmat: solved {source} in {:.2} s: no hard condition", sol.stats.seconds),
-            1 => format!("genmat: solved {source} in {:.2} s: the hard condition is met", sol.stats.seconds),
-            n => format!("genmat: solved {source} in {:.2} s: all {n} hard conditions met", sol.stats.seconds),
+            0 => format!(
+                "genmat: solved {source} in {:.2} s: no hard condition",
+                sol.stats.seconds
+            ),
+            1 => format!(
+                "genmat: solved {source} in {:.2} s: the hard condition is met",
+                sol.stats.seconds
+            ),
+            n => format!(
+                "genmat: solved {source} in {:.2} s: all {n} hard conditions met",
+                sol.stats.seconds
+            ),
         };
         if !soft.is_empty() {
             let earned: f64 = soft.iter().filter_map(|c| c.earned).sum();

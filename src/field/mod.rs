@@ -33,7 +33,7 @@ pub fn is_prime(n: u64) -> bool {
         return false;
     }
     let mut d = 2u64;
-    while d * d <= n {
+    while d <= n / d {
         if n % d == 0 {
             return false;
         }

@@ -89,8 +89,9 @@ pub struct JsonNet {
     /// Verified t-values.
     #[serde(default)]
     pub verified: Option<serde_json::Value>,
-    /// One entry per dimension.
-    pub matrices: Vec<JsonMatrix>,
+    /// One entry per dimension (checked key by key on reading: see
+    /// [`JsonMatrix`]).
+    pub matrices: Vec<serde_json::Value>,
 }
 
 pub(super) fn write<W: Write + ?Sized>(
@@ -98,7 +99,7 @@ pub(super) fn write<W: Write + ?Sized>(
     meta: &JsonMetadata,
     out: &mut W,
 ) -> Result<()> {
-    let matrices = net
+    let matrices: Vec<JsonMatrix> = net
         .matrices()
         .iter()
         .map(|c| {
@@ -124,16 +125,31 @@ pub(super) fn write<W: Write + ?Sized>(
         spec_hash: meta.spec_hash.clone(),
         source: meta.source.clone(),
         verified: meta.verified.clone(),
-        matrices,
+        matrices: matrices
+            .into_iter()
+            .map(|m: JsonMatrix| serde_json::to_value(m).expect("a matrix serializes"))
+            .collect(),
     };
-    let text = serde_json::to_string(&doc).map_err(|e| Error::invalid(e.to_string()))?;
-    // One matrix per line keeps large files readable and diffable.
-    let text = text
-        .replace("},{", "},\n{")
-        .replace("\"matrices\":[", "\"matrices\":[\n");
+    let text = serde_json::to_string_pretty(&doc)
+        .map_err(|e| Error::Internal(format!("serializing the net: {e}")))?;
     out.write_all(text.as_bytes())
         .and_then(|_| out.write_all(b"\n"))
         .map_err(|e| Error::io("writing json", e))
+}
+
+/// One `matrices` entry: an object with exactly one key, `columns` (base 2)
+/// or `rows`.
+fn matrix_entry(v: &serde_json::Value) -> std::result::Result<JsonMatrix, String> {
+    let obj = v.as_object().ok_or_else(|| {
+        "expected an object {\"columns\": [...]} or {\"rows\": [[...]]}".to_string()
+    })?;
+    if let Some(k) = obj.keys().find(|k| *k != "columns" && *k != "rows") {
+        return Err(format!("unknown key `{k}`: expected `columns` or `rows`"));
+    }
+    if obj.len() != 1 {
+        return Err("expected exactly one of `columns` and `rows`".to_string());
+    }
+    serde_json::from_value(v.clone()).map_err(|e| format!("{e}"))
 }
 
 pub(super) fn read(text: &str, source: &str) -> Result<DigitalNet> {
@@ -163,12 +179,13 @@ pub(super) fn read(text: &str, source: &str) -> Result<DigitalNet> {
         )));
     }
     let mut matrices = Vec::with_capacity(doc.s);
-    for (j, m) in doc.matrices.iter().enumerate() {
+    for (j, raw) in doc.matrices.iter().enumerate() {
         let at = |e: Error| match e {
             Error::Input(ie) => here(format!("matrices[{j}]: {}", ie.message)),
             other => other,
         };
-        let c = match m {
+        let m = matrix_entry(raw).map_err(|msg| here(format!("matrices[{j}]: {msg}")))?;
+        let c = match &m {
             JsonMatrix::Columns { columns } => {
                 if columns.len() != doc.m {
                     return Err(here(format!(

@@ -14,17 +14,26 @@ use crate::net::{DigitalNet, GenMatrix};
 
 pub(super) fn read(text: &str, source: &str, base: Option<u32>) -> Result<DigitalNet> {
     let mut header_base: Option<(u64, usize)> = None;
+    let mut header_s: Option<(u64, usize)> = None;
+    let mut header_m: Option<(u64, usize)> = None;
     let mut blocks: Vec<Vec<(usize, Vec<u64>)>> = vec![Vec::new()];
     for (i, raw) in text.lines().enumerate() {
         let line_no = i + 1;
         let line = raw.trim();
         if let Some(comment) = line.strip_prefix('#') {
             // `# p=3` or `# b=3` from a --header profile.
+            // `# s=…` and `# m=…` (which genmat writes) are checked against
+            // the matrices that follow.
             let c = comment.trim();
-            for key in ["p=", "b="] {
-                if let Some(v) = c.strip_prefix(key) {
-                    header_base = Some((parse_int(v.trim(), "a base", source, line_no)?, line_no));
-                }
+            let value = |v: &str, what: &str| -> Result<Option<(u64, usize)>> {
+                Ok(Some((parse_int(v.trim(), what, source, line_no)?, line_no)))
+            };
+            if let Some(v) = c.strip_prefix("p=").or_else(|| c.strip_prefix("b=")) {
+                header_base = value(v, "a base")?;
+            } else if let Some(v) = c.strip_prefix("s=") {
+                header_s = value(v, "a dimension count")?;
+            } else if let Some(v) = c.strip_prefix("m=") {
+                header_m = value(v, "a column count")?;
             }
             continue;
         }
@@ -68,10 +77,48 @@ pub(super) fn read(text: &str, source: &str, base: Option<u32>) -> Result<Digita
         }
         (Some(b), _) => b as u64,
         (None, Some((h, _))) => h,
-        (None, None) => (max_digit + 1..)
+        (None, None) => (max_digit + 1..=Field::MAX_BASE as u64)
             .find(|&p| is_prime(p))
-            .expect("primes are infinite"),
+            .ok_or_else(|| {
+                Error::input_at(
+                    Location::source(source),
+                    format!(
+                        "digit {max_digit} is too large for any base genmat supports (primes up to {})",
+                        Field::MAX_BASE
+                    ),
+                )
+            })?,
     };
+    if let Some((s, line)) = header_s
+        && s != blocks.len() as u64
+    {
+        return Err(Error::at_line(
+            source,
+            line,
+            format!(
+                "the header says s={s}, but {} {} follow{}",
+                blocks.len(),
+                if blocks.len() == 1 {
+                    "matrix"
+                } else {
+                    "matrices"
+                },
+                if blocks.len() == 1 { "s" } else { "" }
+            ),
+        ));
+    }
+    if let Some((m, line)) = header_m
+        && m != blocks[0][0].1.len() as u64
+    {
+        return Err(Error::at_line(
+            source,
+            line,
+            format!(
+                "the header says m={m}, but the rows have {} digits",
+                blocks[0][0].1.len()
+            ),
+        ));
+    }
     let field = Field::new(base).map_err(|e| e.in_source(source))?;
     let (n_rows, n_cols) = (blocks[0].len(), blocks[0][0].1.len());
     let mut matrices = Vec::with_capacity(blocks.len());

@@ -180,10 +180,40 @@ pub fn read_str(
             if table.entries().is_empty() && !text.trim().is_empty() && header.is_empty() {
                 return Err(Error::at_line(source, 1, "no direction numbers found"));
             }
+            // LatNet Builder's `soboljk` header: s, then k (2^k points);
+            // dimension 0 is implicit, so s is one more than the lines.
+            let n_dims = match header.first() {
+                Some(&(s, line)) if s != table.n_dims() as u64 => {
+                    return Err(Error::at_line(
+                        source,
+                        line,
+                        format!(
+                            "the header declares s = {s} dimensions, but the direction numbers give {} (dimension 0 and one per line)",
+                            table.n_dims()
+                        ),
+                    ));
+                }
+                Some(&(s, _)) => Some(s as usize),
+                None => None,
+            };
+            let n_cols = match header.get(1) {
+                Some(&(k, line)) if k == 0 || k > crate::net::MAX_COLS as u64 => {
+                    return Err(Error::at_line(
+                        source,
+                        line,
+                        format!(
+                            "the header declares k = {k} columns: expected 1 to {}",
+                            crate::net::MAX_COLS
+                        ),
+                    ));
+                }
+                Some(&(k, _)) => Some(k as usize),
+                None => None,
+            };
             Loaded::Sobol {
                 table,
-                n_dims: header.first().map(|&s| s as usize),
-                n_cols: header.get(1).map(|&k| k as usize),
+                n_dims,
+                n_cols,
             }
         }
         Format::C | Format::Rust => {

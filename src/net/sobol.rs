@@ -79,7 +79,7 @@ impl JoeKuoTable {
 
     /// Like [`parse`](Self::parse), and also returns the numbers found on
     /// lines before the direction numbers (LatNet Builder's `s` and `k`).
-    pub fn parse_with_header(text: &str, source: &str) -> Result<(Self, Vec<u64>)> {
+    pub fn parse_with_header(text: &str, source: &str) -> Result<(Self, Vec<(u64, usize)>)> {
         let mut entries: Vec<JoeKuoEntry> = Vec::new();
         let mut header_numbers = Vec::new();
         for (i, raw) in text.lines().enumerate() {
@@ -94,7 +94,10 @@ impl JoeKuoTable {
                 continue; // Joe–Kuo header `d s a m_i`
             }
             if entries.is_empty() && toks.len() == 1 {
-                header_numbers.push(parse_u64(toks[0], "a header number", source, line_no)?);
+                header_numbers.push((
+                    parse_u64(toks[0], "a header number", source, line_no)?,
+                    line_no,
+                ));
                 continue;
             }
             if toks.len() < 4 {
