@@ -49,12 +49,15 @@ pub struct Args {
 pub fn run(a: Args) -> Result<()> {
     let sel = a.source.load(None)?;
     let net = &sel.net;
+    // The table lists the worst few; JSON lists every projection up to a
+    // million of them, the worst million past that (max and sum cover all).
     let options = VerifyOptions {
         max_order: a.max_order,
         dims: None,
         prefixes: a.prefixes,
         brute_force: a.brute_force,
         threads: a.threads,
+        keep_worst: Some(if a.json { 1_000_000 } else { a.worst.max(1) }),
         ..VerifyOptions::default()
     };
     let show = std::io::stderr().is_terminal();
@@ -232,11 +235,7 @@ fn table(
         "sum t"
     );
     for (order, max) in &r.max_t_by_order {
-        let count = r
-            .projections
-            .iter()
-            .filter(|p| p.dims.len() == *order)
-            .count();
+        let count = r.count_by_order[order];
         line!(
             s,
             "{order:>5}  {count:>9}  {max:>5}  {:>7}",

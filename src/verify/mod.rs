@@ -52,6 +52,10 @@ pub struct VerifyOptions {
     /// The whole-net t is skipped when its search would visit more shapes
     /// than this (default 2e9): reported as `None` with a note.
     pub max_shapes: f64,
+    /// `Some(k)`: keep only the k worst projections in the report (ties by
+    /// dimensions), so memory does not grow with their count; the per-order
+    /// max and sum still cover every projection.
+    pub keep_worst: Option<usize>,
 }
 
 impl Default for VerifyOptions {
@@ -63,6 +67,7 @@ impl Default for VerifyOptions {
             brute_force: false,
             threads: None,
             max_shapes: 2e9,
+            keep_worst: None,
         }
     }
 }
@@ -103,6 +108,9 @@ pub struct Report {
     pub max_t_by_order: BTreeMap<usize, usize>,
     /// Sum of t per order.
     pub sum_t_by_order: BTreeMap<usize, usize>,
+    /// Projections per order (all of them, also when only the worst are
+    /// listed in `projections`).
+    pub count_by_order: BTreeMap<usize, u128>,
     /// Per prefix size, with `prefixes`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub prefixes: Option<Vec<PrefixT>>,
@@ -134,6 +142,18 @@ fn binomials(max_n: usize, max_k: usize) -> Vec<Vec<usize>> {
     b
 }
 
+/// Keep the `k` projections with the largest t (ties: by order, then
+/// dimensions), in the report's order (by order, then dimensions).
+fn trim_worst(projections: &mut Vec<Projection>, k: usize) {
+    projections.sort_by(|a, b| {
+        b.t.cmp(&a.t)
+            .then(a.dims.len().cmp(&b.dims.len()))
+            .then(a.dims.cmp(&b.dims))
+    });
+    projections.truncate(k);
+    projections.sort_by(|a, b| a.dims.len().cmp(&b.dims.len()).then(a.dims.cmp(&b.dims)));
+}
+
 /// Colexicographic rank of a sorted combination.
 fn colex_rank(combo: &[usize], binom: &[Vec<usize>]) -> usize {
     combo
@@ -141,25 +161,6 @@ fn colex_rank(combo: &[usize], binom: &[Vec<usize>]) -> usize {
         .enumerate()
         .map(|(i, &c)| binom[c][i + 1])
         .sum()
-}
-
-/// Every sorted `k`-subset of `0..n`, lexicographic.
-fn combinations(n: usize, k: usize) -> Vec<Vec<usize>> {
-    let mut out = Vec::new();
-    if k > n {
-        return out;
-    }
-    let mut c: Vec<usize> = (0..k).collect();
-    loop {
-        out.push(c.clone());
-        let Some(i) = (0..k).rev().find(|&i| c[i] < n - k + i) else {
-            return out;
-        };
-        c[i] += 1;
-        for j in i + 1..k {
-            c[j] = c[j - 1] + 1;
-        }
-    }
 }
 
 /// Approximate count of shapes the rank search visits for `q` dimensions
@@ -202,6 +203,38 @@ pub fn verify(
     crate::par::with_threads(options.threads, || run(net, &dims, options, progress))?
 }
 
+/// Projections are enumerated and scored in chunks of this many, so that
+/// memory does not grow with their count.
+const CHUNK: usize = 1 << 15;
+
+/// The strengths of one order are kept (for the next order's bounds) only
+/// when there are at most this many.
+const MAX_KEPT_STRENGTHS: u128 = 1 << 28;
+
+/// The next sorted `k`-subset of `0..n` after `c` (lexicographic), false
+/// after the last.
+fn next_combination(c: &mut [usize], n: usize) -> bool {
+    let k = c.len();
+    let Some(i) = (0..k).rev().find(|&i| c[i] < n - k + i) else {
+        return false;
+    };
+    c[i] += 1;
+    for j in i + 1..k {
+        c[j] = c[j - 1] + 1;
+    }
+    true
+}
+
+/// C(n, k) without overflow (saturating at u128::MAX).
+fn binomial(n: usize, k: usize) -> u128 {
+    if k > n {
+        return 0;
+    }
+    (0..k).fold(1u128, |acc, i| {
+        acc.saturating_mul((n - i) as u128) / (i as u128 + 1)
+    })
+}
+
 fn run(
     net: &DigitalNet,
     dims: &[usize],
@@ -212,70 +245,117 @@ fn run(
     let n = dims.len();
     let table = RowTable::new(net, m);
     let max_order = options.max_order.min(n);
-    let binom = binomials(n, max_order);
-    let mut projections = Vec::new();
+    let mut projections: Vec<Projection> = Vec::new();
     let mut max_t = BTreeMap::new();
     let mut sum_t = BTreeMap::new();
+    let mut count_by_order = BTreeMap::new();
     let mut notes = Vec::new();
-    // Strengths of the previous order, by colex rank.
-    let mut prev: Vec<u8> = Vec::new();
+    // Strengths of the previous order, by colex rank (when not too many).
+    let mut prev: Option<Vec<u8>> = None;
+    let mut binom = binomials(n, 1);
     let mut min_rho = m;
+    let keep = options.keep_worst;
     for order in 1..=max_order {
-        let combos = combinations(n, order);
-        let total = combos.len();
+        let total_u = binomial(n, order);
+        let total = usize::try_from(total_u).unwrap_or(usize::MAX);
+        let keep_this = total_u <= MAX_KEPT_STRENGTHS && order < max_order;
+        if keep_this || prev.is_some() {
+            binom = binomials(n, order);
+        }
+        let mut cur: Option<Vec<u8>> = keep_this.then(|| vec![0u8; total]);
         let done = AtomicUsize::new(0);
-        let prev_ref = &prev;
-        let binom_ref = &binom;
-        let table_ref = &table;
-        let results: Vec<Result<(usize, usize)>> = crate::par::map_in_order(combos, |combo| {
-            let net_dims: Vec<usize> = combo.iter().map(|&p| dims[p]).collect();
-            let rho = if options.brute_force {
-                m - brute::t_value(net, &net_dims)?
-            } else {
-                // A projection is no stronger than any sub-projection.
-                let mut upper = m;
-                if order > 1 {
+        let mut combo: Vec<usize> = (0..order).collect();
+        let mut more = true;
+        let mut order_max = 0usize;
+        let mut order_sum = 0usize;
+        let mut kept_min_t = 0usize;
+        while more {
+            // A chunk of combinations, flat: `order` indices each.
+            let mut flat: Vec<usize> = Vec::with_capacity(CHUNK * order);
+            while more && flat.len() < CHUNK * order {
+                flat.extend_from_slice(&combo);
+                more = next_combination(&mut combo, n);
+            }
+            let chunk: Vec<&[usize]> = flat.chunks_exact(order).collect();
+            let prev_ref = prev.as_deref();
+            let binom_ref = &binom;
+            let table_ref = &table;
+            let results: Vec<Result<usize>> = crate::par::map_in_order(chunk.clone(), |c| {
+                let net_dims: Vec<usize> = c.iter().map(|&p| dims[p]).collect();
+                let rho = if options.brute_force {
+                    m - brute::t_value(net, &net_dims)?
+                } else if let (Some(prev), true) = (prev_ref, order > 1) {
+                    // A projection is no stronger than any sub-projection.
+                    let mut upper = m;
                     let mut sub = Vec::with_capacity(order - 1);
                     for skip in 0..order {
                         sub.clear();
                         sub.extend(
-                            combo
-                                .iter()
+                            c.iter()
                                 .enumerate()
                                 .filter(|&(i, _)| i != skip)
-                                .map(|(_, &c)| c),
+                                .map(|(_, &x)| x),
                         );
-                        upper = upper.min(prev_ref[colex_rank(&sub, binom_ref)] as usize);
+                        upper = upper.min(prev[colex_rank(&sub, binom_ref)] as usize);
                     }
+                    table_ref.strength_given_subs(&net_dims, upper)
+                } else {
+                    table_ref.strength(&net_dims, m)
+                };
+                let d = done.fetch_add(1, Ordering::Relaxed) + 1;
+                if d % 256 == 0 || d == total {
+                    progress(Progress {
+                        order,
+                        done: d,
+                        total,
+                    });
                 }
-                table_ref.strength_given_subs(&net_dims, upper)
-            };
-            let d = done.fetch_add(1, Ordering::Relaxed) + 1;
-            if d % 256 == 0 || d == total {
-                progress(Progress {
-                    order,
-                    done: d,
-                    total,
-                });
-            }
-            Ok((colex_rank(&combo, binom_ref), rho))
-        });
-        let mut cur = vec![0u8; binom[n][order]];
-        let combos = combinations(n, order);
-        for (combo, res) in combos.into_iter().zip(results) {
-            let (rank, rho) = res?;
-            cur[rank] = rho as u8;
-            min_rho = min_rho.min(rho);
-            let t = m - rho;
-            let worst = max_t.entry(order).or_insert(0);
-            *worst = (*worst).max(t);
-            *sum_t.entry(order).or_insert(0) += t;
-            projections.push(Projection {
-                dims: combo.iter().map(|&p| dims[p]).collect(),
-                t,
+                Ok(rho)
             });
+            for (c, res) in chunk.into_iter().zip(results) {
+                let rho = res?;
+                if let Some(cur) = cur.as_mut() {
+                    cur[colex_rank(c, &binom)] = rho as u8;
+                }
+                min_rho = min_rho.min(rho);
+                let t = m - rho;
+                order_max = order_max.max(t);
+                order_sum += t;
+                // With a bound on what is kept, a projection that ties the
+                // worst kept comes later in order and loses the tie.
+                if keep.is_none_or(|k| projections.len() < k || t > kept_min_t) {
+                    projections.push(Projection {
+                        dims: c.iter().map(|&p| dims[p]).collect(),
+                        t,
+                    });
+                }
+                if let Some(k) = keep
+                    && projections.len() >= 2 * k.max(1024)
+                {
+                    trim_worst(&mut projections, k);
+                    kept_min_t = projections.iter().map(|p| p.t).min().unwrap_or(0);
+                }
+            }
+        }
+        max_t.insert(order, order_max);
+        sum_t.insert(order, order_sum);
+        count_by_order.insert(order, total_u);
+        if order < max_order && cur.is_none() {
+            notes.push(format!(
+                "order {}: {total_u} projections, too many to keep for the next order's bounds; its projections are searched in full",
+                order
+            ));
         }
         prev = cur;
+    }
+    if let Some(k) = keep {
+        let all: u128 = (1..=max_order).map(|q| binomial(n, q)).sum();
+        if all > k as u128 {
+            trim_worst(&mut projections, k);
+            notes.push(format!(
+                "projections: the {k} worst of {all} are listed; max and sum cover all of them"
+            ));
+        }
     }
     let whole = |table: &RowTable,
                  k: usize,
@@ -296,7 +376,7 @@ fn run(
         Ok(Some(k - table.strength(dims, upper)))
     };
     let t = if n == max_order {
-        projections.last().map(|p| p.t)
+        max_t.get(&n).copied()
     } else {
         whole(&table, m, min_rho, &mut notes)?
     };
@@ -322,6 +402,7 @@ fn run(
         projections,
         max_t_by_order: max_t,
         sum_t_by_order: sum_t,
+        count_by_order,
         prefixes,
         notes,
     })
@@ -330,6 +411,38 @@ fn run(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Every sorted `k`-subset of `0..n`, lexicographic.
+    fn combinations(n: usize, k: usize) -> Vec<Vec<usize>> {
+        let mut out = Vec::new();
+        if k > n {
+            return out;
+        }
+        let mut c: Vec<usize> = (0..k).collect();
+        loop {
+            out.push(c.clone());
+            let Some(i) = (0..k).rev().find(|&i| c[i] < n - k + i) else {
+                return out;
+            };
+            c[i] += 1;
+            for j in i + 1..k {
+                c[j] = c[j - 1] + 1;
+            }
+        }
+    }
+
+    #[test]
+    fn next_combination_walks_every_subset_once() {
+        let all = combinations(9, 4);
+        let mut c: Vec<usize> = (0..4).collect();
+        let mut walked = vec![c.clone()];
+        while next_combination(&mut c, 9) {
+            walked.push(c.clone());
+        }
+        assert_eq!(walked, all);
+        assert_eq!(binomial(9, 4), all.len() as u128);
+        assert_eq!(binomial(21201, 2), 224_730_600);
+    }
 
     #[test]
     fn combinations_and_ranks_agree() {

@@ -89,8 +89,18 @@ impl RowTable {
         let r = self.n_rows;
         match &self.rows {
             RowData::Binary(masks) => {
-                let rows: Vec<&[u64]> = dims.iter().map(|&d| &masks[d * r..(d + 1) * r]).collect();
-                strength_binary(&rows, self.n_cols, upper, positive)
+                // Up to 16 dimensions without allocating (the common case).
+                let mut small: [&[u64]; 16] = [&[]; 16];
+                if dims.len() <= 16 {
+                    for (slot, &d) in small.iter_mut().zip(dims) {
+                        *slot = &masks[d * r..(d + 1) * r];
+                    }
+                    strength_binary(&small[..dims.len()], self.n_cols, upper, positive)
+                } else {
+                    let rows: Vec<&[u64]> =
+                        dims.iter().map(|&d| &masks[d * r..(d + 1) * r]).collect();
+                    strength_binary(&rows, self.n_cols, upper, positive)
+                }
             }
             RowData::Digits(digits) => {
                 let k = self.n_cols;
