@@ -467,7 +467,7 @@ impl Plan<'_> {
                 }
                 continue;
             }
-            let problem = search::Problem::new(self.spec, part, &gfixed, &pm)?;
+            let problem = search::Problem::new(self.spec, part, &gfixed, &pm, self.deadline)?;
             let got = search::run(
                 &problem,
                 stream.wrapping_add((pi as u64) << 20),

@@ -75,11 +75,15 @@ pub(super) struct Problem {
 }
 
 impl Problem {
+    /// # Errors
+    /// [`Error::TimeLimit`] when `deadline` passes while the conditions are
+    /// lowered; [`Error::Input`] for a shape of more than 64 rows.
     pub(super) fn new(
         spec: &Spec,
         searched: &[usize],
         fixed: &[Option<GenMatrix>],
         conds: &[(usize, Condition)],
+        deadline: Option<Instant>,
     ) -> Result<Self> {
         let m = spec.m();
         let mut local: Vec<usize> = searched.to_vec();
@@ -95,6 +99,13 @@ impl Problem {
         let index = |d: usize| local.iter().position(|&x| x == d).expect("local dimension");
         let mut reqs: Vec<Vec<Req>> = vec![Vec::new(); m];
         for (ci, (_, c)) in conds.iter().enumerate() {
+            if ci % 256 == 255 && deadline.is_some_and(|d| Instant::now() >= d) {
+                return Err(Error::TimeLimit(format!(
+                    "the time limit passed while {} of {} conditions were lowered to rank conditions",
+                    ci,
+                    conds.len()
+                )));
+            }
             let per_k: Vec<Vec<Vec<usize>>> = (1..=m).map(|k| c.shapes_at(k)).collect();
             for (col, shapes) in per_k.into_iter().enumerate() {
                 // A soft condition costs its weight times the fraction of

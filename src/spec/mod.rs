@@ -150,6 +150,13 @@ pub struct Merit {
 /// Most shapes (summed over prefix sizes) one condition may name.
 pub const MAX_SHAPES_PER_CONDITION: f64 = 2e6;
 
+/// Most shapes all conditions of a spec may name together: each is a rank
+/// condition the solver keeps in memory.
+pub const MAX_SHAPES_PER_SPEC: f64 = 2e6;
+
+/// Most conditions a spec may have (after `all-pairs` and the like expand).
+pub const MAX_CONDITIONS: usize = 100_000;
+
 /// Up to this many merit dimensions, the default merit scores pairs and
 /// triples.
 pub const DEFAULT_TRIPLES_UP_TO: usize = 16;
@@ -403,6 +410,25 @@ impl Spec {
                     c.to
                 )));
             }
+        }
+        if conditions.len() > MAX_CONDITIONS {
+            return Err(at(
+                None,
+                format!(
+                    "{} conditions: a spec has at most {MAX_CONDITIONS}",
+                    conditions.len()
+                ),
+            ));
+        }
+        let total: f64 = conditions.iter().map(|c| c.shape_count_bound()).sum();
+        if total > MAX_SHAPES_PER_SPEC {
+            return Err(at(
+                None,
+                format!(
+                    "the conditions name about {total:.1e} rank conditions (shapes over their prefix sizes), \
+                     more than the {MAX_SHAPES_PER_SPEC:.0e} a spec may: ask for fewer projections, fewer prefix sizes or a larger t"
+                ),
+            ));
         }
         let mut fixed_ok: Vec<(usize, GenMatrix)> = Vec::with_capacity(fixed.len());
         for (d, mat, line) in fixed {

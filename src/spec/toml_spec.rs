@@ -300,6 +300,22 @@ pub fn parse(text: &str, source: &str) -> Result<SpecParts> {
         if sorted.windows(2).any(|w| w[0] == w[1]) {
             return Err(at(span, "a dimension is named twice in `dims`".into()));
         }
+        // The count before the expansion allocates anything.
+        let l = listed.len() as u128;
+        let count = match group {
+            Some("all-pairs") => l * l.saturating_sub(1) / 2,
+            Some("all-triples") => l * l.saturating_sub(1) * l.saturating_sub(2) / 6,
+            _ => 1,
+        };
+        if count + conditions.len() as u128 > super::MAX_CONDITIONS as u128 {
+            return Err(at(
+                span,
+                format!(
+                    "this [[net]] names {count} projections; a spec has at most {} conditions",
+                    super::MAX_CONDITIONS
+                ),
+            ));
+        }
         let sets: Vec<Vec<usize>> = match group {
             None => vec![listed.clone()],
             Some("all-pairs") => pairs(&listed, 2),
