@@ -172,9 +172,94 @@ impl MatrixArgs {
     }
 }
 
-/// Run `write` into the output: standard output when `path` is `None`,
-/// else a temporary file beside `path` renamed over it only on success, so
-/// nothing is left at `path` when anything fails.
+/// Temporary files being written, removed if a signal ends the process.
+static IN_FLIGHT: std::sync::Mutex<Vec<PathBuf>> = std::sync::Mutex::new(Vec::new());
+
+/// Remove the temporary files in flight and exit with 128 + the signal
+/// number on SIGINT, SIGTERM and SIGHUP (a thread waits for them).
+pub fn install_signal_cleanup() {
+    use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
+    let Ok(mut signals) = signal_hook::iterator::Signals::new([SIGINT, SIGTERM, SIGHUP]) else {
+        return;
+    };
+    std::thread::spawn(move || {
+        if let Some(sig) = signals.forever().next() {
+            if let Ok(list) = IN_FLIGHT.lock() {
+                for p in list.iter() {
+                    let _ = fs::remove_file(p);
+                }
+            }
+            std::process::exit(128 + sig);
+        }
+    });
+}
+
+fn track(tmp: &Path, on: bool) {
+    if let Ok(mut list) = IN_FLIGHT.lock() {
+        if on {
+            list.push(tmp.to_path_buf());
+        } else {
+            list.retain(|p| p != tmp);
+        }
+    }
+}
+
+/// Bad output path: exit 2, naming the path as the user gave it.
+fn output_error(given: &str, what: &str, e: io::Error) -> Error {
+    Error::input_at(Location::source(given), format!("cannot {what}: {e}"))
+}
+
+/// Where writing to `path` really goes: a symlink is followed to its
+/// target (which may not exist yet), never replaced.
+fn resolve(path: &Path) -> PathBuf {
+    let mut p = path.to_path_buf();
+    for _ in 0..40 {
+        match fs::symlink_metadata(&p) {
+            Ok(md) if md.file_type().is_symlink() => match fs::read_link(&p) {
+                Ok(target) if target.is_absolute() => p = target,
+                Ok(target) => {
+                    p = p
+                        .parent()
+                        .map_or_else(|| target.clone(), |dir| dir.join(&target));
+                }
+                Err(_) => return p,
+            },
+            _ => return p,
+        }
+    }
+    p
+}
+
+/// Remove `.NAME.genmat-PID.tmp` files beside `target` left by runs that
+/// were killed (their PID no longer runs; Linux's /proc tells).
+fn remove_stale_temps(dir: &Path, file_name: &str) {
+    if !Path::new("/proc/self").exists() {
+        return;
+    }
+    let prefix = format!(".{file_name}.genmat-");
+    let Ok(entries) = fs::read_dir(dir) else {
+        return;
+    };
+    for e in entries.flatten() {
+        let name = e.file_name().to_string_lossy().into_owned();
+        let Some(pid) = name
+            .strip_prefix(&prefix)
+            .and_then(|r| r.strip_suffix(".tmp"))
+            .and_then(|p| p.parse::<u32>().ok())
+        else {
+            continue;
+        };
+        if pid != std::process::id() && !Path::new(&format!("/proc/{pid}")).exists() {
+            let _ = fs::remove_file(e.path());
+        }
+    }
+}
+
+/// Run `write` into the output: standard output when `path` is `None`.
+/// A regular file (or a new one) gets a temporary file beside it, renamed
+/// over it only on success, so nothing is left at the path when anything
+/// fails or a signal stops the run; a device or FIFO is written directly;
+/// a symlink is followed, never replaced.
 pub fn write_output(
     path: Option<&Path>,
     write: impl FnOnce(&mut dyn Write) -> Result<()>,
@@ -187,30 +272,62 @@ pub fn write_output(
             .flush()
             .map_err(|e| Error::io("writing standard output", e));
     };
-    let name = path.display().to_string();
-    let dir = path
+    let given = path.display().to_string();
+    let target = resolve(path);
+    match fs::metadata(&target) {
+        Ok(md) if md.is_dir() => {
+            return Err(Error::input_at(
+                Location::source(&given),
+                "is a directory: expected a file to write",
+            ));
+        }
+        Ok(md) if !md.is_file() => {
+            // A device, FIFO or socket: write straight into it.
+            let f = fs::OpenOptions::new()
+                .write(true)
+                .open(&target)
+                .map_err(|e| output_error(&given, "open it for writing", e))?;
+            let mut w = BufWriter::with_capacity(1 << 16, f);
+            write(&mut w)?;
+            return w
+                .flush()
+                .map_err(|e| Error::io(format!("writing {given}"), e));
+        }
+        _ => {}
+    }
+    let dir = target
         .parent()
         .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let file_name = path
+        .unwrap_or(Path::new("."))
+        .to_path_buf();
+    let file_name = target
         .file_name()
         .map(|f| f.to_string_lossy().into_owned())
         .unwrap_or_default();
     let tmp = dir.join(format!(".{file_name}.genmat-{}.tmp", std::process::id()));
+    track(&tmp, true);
     let result = (|| {
-        let f = fs::File::create(&tmp)
-            .map_err(|e| Error::io(format!("creating {}", tmp.display()), e))?;
+        let f =
+            fs::File::create(&tmp).map_err(|e| output_error(&given, "create a file there", e))?;
         let mut w = BufWriter::with_capacity(1 << 16, f);
         write(&mut w)?;
         let f = w
             .into_inner()
-            .map_err(|e| Error::io(format!("writing {name}"), e.into_error()))?;
+            .map_err(|e| Error::io(format!("writing {given}"), e.into_error()))?;
         f.sync_all()
-            .map_err(|e| Error::io(format!("writing {name}"), e))?;
-        fs::rename(&tmp, path).map_err(|e| Error::io(format!("renaming onto {name}"), e))
+            .map_err(|e| Error::io(format!("writing {given}"), e))?;
+        // Keep the permissions of a file being replaced.
+        if let Ok(md) = fs::metadata(&target) {
+            let _ = fs::set_permissions(&tmp, md.permissions());
+        }
+        fs::rename(&tmp, &target).map_err(|e| output_error(&given, "replace it", e))
     })();
     if result.is_err() {
         let _ = fs::remove_file(&tmp);
+    }
+    track(&tmp, false);
+    if result.is_ok() {
+        remove_stale_temps(&dir, &file_name);
     }
     result
 }

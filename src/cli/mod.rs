@@ -86,6 +86,7 @@ pub fn run() -> i32 {
             };
         }
     };
+    common::install_signal_cleanup();
     let result = match cli.command {
         Command::Solve(a) => solve::run(a),
         Command::Points(a) => points::run(a),
