@@ -81,11 +81,26 @@ pub enum Error {
     #[error("{0}")]
     Input(InputError),
     /// A request proved impossible (by a theorem or by exhaustive search). Exit code 3.
-    #[error("infeasible: {0}")]
-    Infeasible(String),
+    #[error("infeasible: {reason}")]
+    Infeasible {
+        /// What rules it out, in a sentence.
+        reason: String,
+        /// The column (0-based; prefix size k = column + 1) where the
+        /// exhaustive search ran out of candidates, when it was one.
+        column: Option<usize>,
+        /// The conditions to blame, as `name (line L)`.
+        conditions: Vec<String>,
+    },
     /// A time limit ended a search before it found a solution. Exit code 4.
-    #[error("time limit reached: {0}")]
-    TimeLimit(String),
+    #[error("time limit reached: {reason}")]
+    TimeLimit {
+        /// How far it got, in a sentence.
+        reason: String,
+        /// Restarts of the search that was cut.
+        restarts: u64,
+        /// The condition that blocked the search most, when one did.
+        blocking: Option<String>,
+    },
     /// A check the user asked for failed (`verify --spec` found a hard
     /// condition unmet, `compare --fail-if-worse` found the net worse).
     /// Exit code 5.
@@ -106,6 +121,15 @@ pub enum Error {
 }
 
 impl Error {
+    /// A proof of infeasibility from a theorem (no column involved).
+    pub fn infeasible(reason: impl Into<String>, conditions: Vec<String>) -> Self {
+        Error::Infeasible {
+            reason: reason.into(),
+            column: None,
+            conditions,
+        }
+    }
+
     /// Bad input with no location (an argument of a library call).
     pub fn invalid(message: impl Into<String>) -> Self {
         Error::Input(InputError {

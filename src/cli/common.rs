@@ -152,9 +152,7 @@ impl MatrixArgs {
                         "{m} columns: Sobol' matrices here have 1 to {max}"
                     )));
                 }
-                let r = self
-                    .n_rows
-                    .unwrap_or(m.max(32).min(genmat::limits::MAX_ROWS));
+                let r = self.n_rows.unwrap_or(m.clamp(32, genmat::limits::MAX_ROWS));
                 if r < m {
                     return Err(Error::invalid(format!(
                         "--rows {r} is below the {m} columns: expected at least m digits"

@@ -65,8 +65,8 @@ enum Command {
 pub fn exit_code(e: &Error) -> i32 {
     match e {
         Error::Input(_) => EXIT_BAD_INPUT,
-        Error::Infeasible(_) => EXIT_INFEASIBLE,
-        Error::TimeLimit(_) => EXIT_TIME_LIMIT,
+        Error::Infeasible { .. } => EXIT_INFEASIBLE,
+        Error::TimeLimit { .. } => EXIT_TIME_LIMIT,
         Error::CheckFailed(_) => EXIT_CHECK_FAILED,
         Error::Internal(_) => EXIT_INTERNAL,
         _ => EXIT_INTERNAL,

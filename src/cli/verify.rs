@@ -259,11 +259,18 @@ fn table(
     for n in &r.notes {
         line!(s, "note: {n}");
     }
-    for d in degenerate {
+    for d in degenerate.iter().take(20) {
         line!(
             s,
             "warning: {}",
             genmat::verify::degenerate::describe(d, None)
+        );
+    }
+    if degenerate.len() > 20 {
+        line!(
+            s,
+            "warning: ... and {} more degenerate pairs (--json lists them all)",
+            degenerate.len() - 20
         );
     }
     line!(s, "\n({seconds:.3} s)");

@@ -18,7 +18,7 @@ use crate::verify::{VerifyOptions, verify};
 pub const GRID_COLOUR: RGBColor = RGBColor(200, 30, 30);
 
 fn plot_err<E: std::fmt::Display>(e: E) -> Error {
-    Error::invalid(format!("plotting failed: {e}"))
+    Error::Internal(format!("plotting failed: {e}"))
 }
 
 const PALETTE: [RGBColor; 10] = [
@@ -157,14 +157,14 @@ pub fn projection_svg(
     let n = net.n_points();
     if n > 1 << 20 {
         return Err(Error::invalid(format!(
-            "{n} points are too many to plot; use --m to keep fewer columns"
+            "{n} points are too many to plot: keep fewer columns (at most 2^20 points)"
         )));
     }
     let b = net.base() as u64;
     let (d1, d2) = shape;
-    if d1 + d2 > 16 || b.pow((d1.max(d2)) as u32) > 4096 {
+    if d1 > 12 || d2 > 12 || b.pow((d1.max(d2)) as u32) > 4096 {
         return Err(Error::invalid(format!(
-            "shape ({d1}, {d2}) draws too many grid lines"
+            "shape ({d1}, {d2}) draws too many grid lines: at most b^d <= 4096 lines each way"
         )));
     }
     let mut st = PointStream::new(net, &[i, j], n as u64, Order::Natural)?;
@@ -221,7 +221,7 @@ pub fn t_heatmap_svg(net: &DigitalNet) -> Result<String> {
     let s = net.n_dims();
     if s > 64 {
         return Err(Error::invalid(format!(
-            "{s} dimensions are too many for a heatmap; use --dims"
+            "{s} dimensions are too many for a heatmap: select at most 64"
         )));
     }
     let rep = verify(net, &VerifyOptions::default(), &|_| {})?;

@@ -191,12 +191,15 @@ fn check_bounds(spec: &Spec) -> Result<()> {
         let q = c.dims.len();
         let where_ = c.line.map_or(String::new(), |l| format!(" (line {l})"));
         if c.shapes == ShapeFilter::All && c.to >= 2 && q > b + 1 {
-            return Err(Error::Infeasible(format!(
-                "`{}`{where_} asks for a (0,{},{q})-net in base {b}, but a (0,m,s)-net with m >= 2 needs s <= b + 1 = {}",
-                c.name,
-                c.to,
-                b + 1
-            )));
+            return Err(Error::infeasible(
+                format!(
+                    "`{}`{where_} asks for a (0,{},{q})-net in base {b}, but a (0,m,s)-net with m >= 2 needs s <= b + 1 = {}",
+                    c.name,
+                    c.to,
+                    b + 1
+                ),
+                vec![describe(c)],
+            ));
         }
         if spec.structure() == Structure::UpperTriangular
             && c.from <= 2
@@ -204,12 +207,15 @@ fn check_bounds(spec: &Spec) -> Result<()> {
             && q > b
             && c.dims.iter().all(|d| !fixed.contains(d))
         {
-            return Err(Error::Infeasible(format!(
-                "`{}`{where_} asks for t = 0 at k = 2 on {q} dimensions in base {b}: with upper-triangular matrices \
-                 the rows (1, a_j) of all {q} dimensions must be pairwise independent, so at most b = {b} \
-                 dimensions (pigeonhole; a (0,s)-sequence needs s <= b)",
-                c.name
-            )));
+            return Err(Error::infeasible(
+                format!(
+                    "`{}`{where_} asks for t = 0 at k = 2 on {q} dimensions in base {b}: with upper-triangular matrices \
+                     the rows (1, a_j) of all {q} dimensions must be pairwise independent, so at most b = {b} \
+                     dimensions (pigeonhole; a (0,s)-sequence needs s <= b)",
+                    c.name
+                ),
+                vec![describe(c)],
+            ));
         }
     }
     Ok(())
@@ -684,17 +690,20 @@ fn solve_in_pool(
         {
             let r = crate::verify::spec_check::check_condition(&net, c);
             if !r.ok {
-                return Err(Error::Infeasible(format!(
-                    "`{}`{} involves given matrices only, and they break it at prefix size{} {}",
-                    c.name,
-                    c.line.map_or(String::new(), |l| format!(" (line {l})")),
-                    if r.failed_at.len() > 1 { "s" } else { "" },
-                    r.failed_at
-                        .iter()
-                        .map(|k| k.to_string())
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                )));
+                return Err(Error::infeasible(
+                    format!(
+                        "`{}`{} involves given matrices only, and they break it at prefix size{} {}",
+                        c.name,
+                        c.line.map_or(String::new(), |l| format!(" (line {l})")),
+                        if r.failed_at.len() > 1 { "s" } else { "" },
+                        r.failed_at
+                            .iter()
+                            .map(|k| k.to_string())
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    ),
+                    vec![describe(c)],
+                ));
             }
         }
     }
@@ -879,8 +888,7 @@ fn solve_in_pool(
     };
 
     // Internal solutions: each block's hard conditions.
-    for bi in 0..n_blocks {
-        let block = &plan.blocks[bi];
+    for (bi, block) in plan.blocks.iter().enumerate() {
         let has_freedom = !block.hard.is_empty();
         let wanted = if has_freedom { n_internal } else { 1 };
         let mut ist = InternalStats::default();

@@ -100,11 +100,15 @@ impl Problem {
         let mut reqs: Vec<Vec<Req>> = vec![Vec::new(); m];
         for (ci, (_, c)) in conds.iter().enumerate() {
             if ci % 256 == 255 && deadline.is_some_and(|d| Instant::now() >= d) {
-                return Err(Error::TimeLimit(format!(
-                    "the time limit passed while {} of {} conditions were lowered to rank conditions",
-                    ci,
-                    conds.len()
-                )));
+                return Err(Error::TimeLimit {
+                    reason: format!(
+                        "the time limit passed while {} of {} conditions were lowered to rank conditions",
+                        ci,
+                        conds.len()
+                    ),
+                    restarts: 0,
+                    blocking: None,
+                });
             }
             let per_k: Vec<Vec<Vec<usize>>> = (1..=m).map(|k| c.shapes_at(k)).collect();
             for (col, shapes) in per_k.into_iter().enumerate() {
@@ -951,18 +955,22 @@ pub(super) fn run(
                         Structure::UpperTriangular => "upper-triangular ",
                         Structure::Full => "",
                     };
-                    return Err(Error::Infeasible(format!(
-                        "no {structure}solution: an exhaustive search over the first {} columns finds no column {} \
-                         (prefix size k = {}) satisfying {}",
-                        column,
-                        column,
-                        column + 1,
-                        if names.is_empty() {
-                            "the conditions".to_string()
-                        } else {
-                            names.join(" + ")
-                        }
-                    )));
+                    return Err(Error::Infeasible {
+                        reason: format!(
+                            "no {structure}solution: an exhaustive search over the first {} columns finds no column {} \
+                             (prefix size k = {}) satisfying {}",
+                            column,
+                            column,
+                            column + 1,
+                            if names.is_empty() {
+                                "the conditions".to_string()
+                            } else {
+                                names.join(" + ")
+                            }
+                        ),
+                        column: Some(column),
+                        conditions: names,
+                    });
                 }
                 Outcome::Budget => {}
             }
@@ -978,9 +986,11 @@ pub(super) fn run(
                 Some((i, b)) => format!("`{}` blocked most ({b} dead ends)", describe(&p.names[i])),
                 None => "no condition blocked".to_string(),
             };
-            return Err(Error::TimeLimit(format!(
-                "no solution after {first} restarts; {what}"
-            )));
+            return Err(Error::TimeLimit {
+                reason: format!("no solution after {first} restarts; {what}"),
+                restarts: first,
+                blocking: worst.map(|(i, _)| describe(&p.names[i])),
+            });
         }
     }
 }

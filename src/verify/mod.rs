@@ -191,11 +191,11 @@ pub fn verify(
         return Err(Error::invalid("no dimensions selected"));
     }
     if options.max_order == 0 {
-        return Err(Error::invalid("--max-order must be at least 1"));
+        return Err(Error::invalid("max_order must be at least 1"));
     }
     if options.brute_force && net.n_points() > brute::MAX_POINTS {
         return Err(Error::invalid(format!(
-            "brute force counts every point: b^m = {} is more than {}; use --m to keep fewer columns",
+            "brute force counts every point: b^m = {} is more than {}; keep fewer columns",
             net.n_points(),
             brute::MAX_POINTS
         )));

@@ -1,0 +1,502 @@
+//! One test per reproducer of issue 9 (bad or extreme inputs that
+//! panicked, hung, ate memory, replaced files or gave the wrong exit code),
+//! each named for the bug it pins. Every run here is bounded in time and
+//! in memory (`ulimit -v`), so an allocation before validation fails the
+//! test instead of the machine.
+
+mod util;
+
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+use util::*;
+
+/// Run genmat with at most `mem_mb` MB of address space and `secs`
+/// seconds; returns the output and the time taken.
+fn bounded(args: &[&str], mem_mb: u64, secs: u64) -> (Output, Duration) {
+    let start = Instant::now();
+    let mut child = Command::new("sh")
+        .arg("-c")
+        .arg(format!("ulimit -v {}; exec \"$0\" \"$@\"", mem_mb * 1024))
+        .arg(env!("CARGO_BIN_EXE_genmat"))
+        .args(args)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("sh runs");
+    // Read both pipes while waiting, so a chatty child never blocks.
+    let mut so = child.stdout.take().unwrap();
+    let mut se = child.stderr.take().unwrap();
+    let ro = std::thread::spawn(move || {
+        let mut v = Vec::new();
+        std::io::Read::read_to_end(&mut so, &mut v).unwrap();
+        v
+    });
+    let re = std::thread::spawn(move || {
+        let mut v = Vec::new();
+        std::io::Read::read_to_end(&mut se, &mut v).unwrap();
+        v
+    });
+    let status = loop {
+        if let Some(st) = child.try_wait().unwrap() {
+            break st;
+        }
+        if start.elapsed() > Duration::from_secs(secs) {
+            let _ = child.kill();
+            panic!("{args:?} ran over {secs} s");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    };
+    let out = Output {
+        status,
+        stdout: ro.join().unwrap(),
+        stderr: re.join().unwrap(),
+    };
+    (out, start.elapsed())
+}
+
+/// Exit code 2, a message, no panic, within the bounds.
+fn bad_input(args: &[&str], words: &str) {
+    let (out, _) = bounded(args, 1500, 20);
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+    assert!(!err.contains("panicked"), "{args:?}: {err}");
+    assert!(err.contains(words), "{args:?}: {err}");
+}
+
+fn write(dir: &tempfile::TempDir, name: &str, text: &str) -> String {
+    let p = dir.path().join(name);
+    std::fs::write(&p, text).unwrap();
+    p.to_str().unwrap().to_string()
+}
+
+#[test]
+fn dims_up_to_u64_max_is_exit_2_in_every_subcommand() {
+    let list = "0-18446744073709551615";
+    bad_input(
+        &["points", "--sobol", "--dims", list, "-n", "4"],
+        "more than",
+    );
+    bad_input(
+        &["verify", "--sobol", "--dims", list, "--m", "4"],
+        "more than",
+    );
+    bad_input(
+        &[
+            "export", "--sobol", "--dims", list, "--m", "4", "--to", "json",
+        ],
+        "more than",
+    );
+    bad_input(
+        &["plot", "--sobol", "--dims", list, "--t-heatmap"],
+        "more than",
+    );
+}
+
+#[test]
+fn dims_up_to_u32_max_is_refused_before_allocating() {
+    bad_input(
+        &["verify", "--sobol", "--dims", "0-4294967295", "--m", "4"],
+        "more than",
+    );
+    bad_input(
+        &["points", "--sobol", "--dims", "0-21201", "-n", "4"],
+        "dimension 21201 does not exist",
+    );
+}
+
+#[test]
+fn a_time_limit_of_1e300_is_exit_2() {
+    bad_input(
+        &["solve", "--time-limit", "1e300", "--quiet"],
+        "at most 604800",
+    );
+    bad_input(&["solve", "--time-limit=-1", "--quiet"], "above 0");
+}
+
+#[test]
+fn toml_dims_of_u64_max_or_ten_billion_are_exit_2_at_once() {
+    let dir = tempfile::tempdir().unwrap();
+    for n in ["18446744073709551615", "10000000000", "100000"] {
+        let p = write(&dir, "d.toml", &format!("base = 2\nm = 8\ndims = {n}\n"));
+        let (out, took) = bounded(&["solve", &p, "--quiet"], 500, 10);
+        assert_eq!(out.status.code(), Some(2), "{n}: {}", stderr(&out));
+        assert!(stderr(&out).contains("at most 21201"), "{}", stderr(&out));
+        assert!(took < Duration::from_secs(2), "{n}: {took:?}");
+    }
+}
+
+#[test]
+fn matbuilder_s_of_u64_max_or_a_billion_is_exit_2_at_once() {
+    let dir = tempfile::tempdir().unwrap();
+    for s in ["18446744073709551615", "1000000000"] {
+        let p = write(&dir, "p.txt", &format!("p=2\ns={s}\nm=8\nnet 0 1\n"));
+        bad_input(&["solve", &p, "--quiet"], "line 2");
+    }
+}
+
+#[test]
+fn a_soboljk_header_of_u64_max_or_a_billion_dims_is_exit_2_naming_the_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(data("latnet/sobol_jk6_s3_m4_eval.soboljk.txt")).unwrap();
+    for s in ["18446744073709551615", "1000000000"] {
+        let p = write(
+            &dir,
+            "j.txt",
+            &text.replacen("3    # s = 3", &format!("{s}    # s"), 1),
+        );
+        bad_input(&["verify", &p], "j.txt, line 4");
+    }
+}
+
+#[test]
+fn verify_of_5000_sobol_dims_stays_small() {
+    let (out, _) = bounded(
+        &["verify", "--sobol", "--dims", "0-4999", "--m", "10"],
+        400,
+        120,
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(stdout(&out).contains("12497500"), "{}", stdout(&out));
+}
+
+#[test]
+fn verify_of_the_whole_joe_kuo_table_at_m_2_runs() {
+    let (out, _) = bounded(
+        &[
+            "verify",
+            "--sobol",
+            "--dims",
+            "0-21200",
+            "--m",
+            "2",
+            "--threads",
+            "2",
+        ],
+        400,
+        300,
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    let s = stdout(&out);
+    assert!(s.contains("224730600"), "{s}");
+    assert!(s.contains("listed; max and sum cover all of them"), "{s}");
+}
+
+#[test]
+fn a_headerless_matbuilder_file_with_a_huge_digit_returns_at_once() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = write(&dir, "m.txt", "1 0\n0 18446744073709551556\n");
+    let (out, took) = bounded(&["verify", &p], 200, 10);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("too large for any base"),
+        "{}",
+        stderr(&out)
+    );
+    assert!(took < Duration::from_secs(2), "{took:?}");
+}
+
+#[test]
+fn a_hundred_thousand_threads_is_exit_2() {
+    bad_input(
+        &["verify", "--sobol", "--dims", "0-3", "--threads", "100000"],
+        "threads = 100000",
+    );
+    bad_input(&["solve", "--threads", "0", "--quiet"], "threads = 0");
+}
+
+#[test]
+fn a_200_dim_all_triples_spec_is_refused_in_milliseconds() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = write(
+        &dir,
+        "t.toml",
+        "base = 2\nm = 16\ndims = 200\n[[net]]\ndims = \"all-triples\"\nt = 4\n",
+    );
+    let (out, took) = bounded(&["solve", &p, "--time-limit", "1"], 500, 10);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("at most 100000 conditions"),
+        "{}",
+        stderr(&out)
+    );
+    assert!(took < Duration::from_secs(1), "{took:?}");
+    // A large spec that is accepted still holds to its time limit.
+    let p = write(
+        &dir,
+        "t30.toml",
+        "base = 2\nm = 16\ndims = 30\n[[net]]\ndims = \"all-triples\"\nt = 4\n",
+    );
+    let (out, took) = bounded(&["solve", &p, "--time-limit", "1"], 1500, 30);
+    assert_eq!(out.status.code(), Some(4), "{}", stderr(&out));
+    assert!(took < Duration::from_secs(3), "{took:?}");
+}
+
+#[test]
+fn two_dims_fixed_to_the_identity_plus_a_pair_net_is_exit_3() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = write(
+        &dir,
+        "f.toml",
+        "base = 2\nm = 8\ndims = 2\n[[fixed]]\ndim = 0\nmatrix = \"identity\"\n[[fixed]]\ndim = 1\nmatrix = \"identity\"\n[[net]]\ndims = [0, 1]\n",
+    );
+    let out = genmat(&["solve", &p, "--quiet"]);
+    assert_eq!(out.status.code(), Some(3), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("given matrices only"),
+        "{}",
+        stderr(&out)
+    );
+}
+
+#[test]
+fn matbuilder_headers_that_disagree_with_the_body_are_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = write(&dir, "a.txt", "# p=3\n# s=2\n# m=2\n1 0\n0 1\n");
+    bad_input(&["verify", &p], "s=2, but 1 matrix follows");
+    let p = write(&dir, "b.txt", "# p=3\n# s=1\n# m=3\n1 0\n0 1\n");
+    bad_input(&["verify", &p], "m=3, but the rows have 2 digits");
+    // What genmat writes reads back.
+    let out = dir.path().join("w.txt");
+    let o = genmat(&[
+        "export",
+        "--sobol",
+        "--dims",
+        "0-2",
+        "--m",
+        "5",
+        "--to",
+        "matbuilder",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success());
+    assert!(genmat(&["verify", out.to_str().unwrap()]).status.success());
+}
+
+#[test]
+fn sobol_m_0_and_rows_1000_are_errors_not_coerced() {
+    bad_input(
+        &["points", "--sobol", "--dims", "0-1", "--m", "0", "-n", "4"],
+        "--m 0",
+    );
+    bad_input(
+        &[
+            "points", "--sobol", "--dims", "0-1", "--rows", "1000", "-n", "4",
+        ],
+        "--rows 1000",
+    );
+    bad_input(
+        &[
+            "points", "--sobol", "--dims", "0-1", "--rows", "65", "-n", "4",
+        ],
+        "--rows 65",
+    );
+}
+
+#[test]
+fn a_plot_shape_of_u64_max_is_exit_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("p.svg");
+    bad_input(
+        &[
+            "plot",
+            "--sobol",
+            "--dims",
+            "0,1",
+            "--m",
+            "4",
+            "--shape",
+            "18446744073709551615,1",
+            "-o",
+            out.to_str().unwrap(),
+        ],
+        "too many grid lines",
+    );
+    assert!(!out.exists());
+}
+
+#[test]
+fn unknown_keys_inside_a_json_matrix_entry_are_rejected() {
+    let dir = tempfile::tempdir().unwrap();
+    let good = dir.path().join("g.json");
+    assert!(
+        genmat(&[
+            "export",
+            "--sobol",
+            "--dims",
+            "0-1",
+            "--m",
+            "3",
+            "--to",
+            "json",
+            "-o",
+            good.to_str().unwrap()
+        ])
+        .status
+        .success()
+    );
+    let text = std::fs::read_to_string(&good).unwrap();
+    let bad = text.replacen("\"columns\"", "\"colour\": 3, \"columns\"", 1);
+    let p = write(&dir, "b.json", &bad);
+    bad_input(&["verify", &p], "unknown key `colour`");
+}
+
+#[test]
+fn a_condition_named_with_json_punctuation_round_trips() {
+    // The JSON writer once pretty-printed by replacing `},{` in the text.
+    let dir = tempfile::tempdir().unwrap();
+    let spec = write(
+        &dir,
+        "s.toml",
+        "base = 2\nm = 6\ndims = 3\n[[net]]\ndims = [0, 1]\nname = \"pair},{x\"\n",
+    );
+    let out = dir.path().join("o.json");
+    let o = genmat(&["solve", &spec, "-o", out.to_str().unwrap(), "--quiet"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v = genmat(&["verify", out.to_str().unwrap(), "--spec", &spec]);
+    assert!(v.status.success(), "{}", stderr(&v));
+    let parsed: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    assert_eq!(parsed["verified"]["conditions"][0]["name"], "pair},{x");
+}
+
+#[test]
+fn the_report_json_is_not_written_when_the_output_fails() {
+    let dir = tempfile::tempdir().unwrap();
+    let report = dir.path().join("r.json");
+    let o = genmat(&[
+        "solve",
+        "--quiet",
+        "-o",
+        "/nonexistent/dir/out.json",
+        "--report-json",
+        report.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("/nonexistent/dir/out.json"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(!stderr(&o).contains(".tmp"), "{}", stderr(&o));
+    assert!(!report.exists());
+}
+
+#[test]
+fn output_to_a_symlink_writes_its_target_and_keeps_the_link() {
+    let dir = tempfile::tempdir().unwrap();
+    let target = dir.path().join("real.json");
+    std::fs::write(&target, "old").unwrap();
+    let link = dir.path().join("link.json");
+    std::os::unix::fs::symlink(&target, &link).unwrap();
+    let o = genmat(&["solve", "--quiet", "-o", link.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        std::fs::symlink_metadata(&link)
+            .unwrap()
+            .file_type()
+            .is_symlink()
+    );
+    assert!(
+        std::fs::read_to_string(&target)
+            .unwrap()
+            .contains("genmat-net")
+    );
+}
+
+#[test]
+fn output_to_a_fifo_is_written_into_it_not_replaced() {
+    let dir = tempfile::tempdir().unwrap();
+    let fifo = dir.path().join("f");
+    assert!(
+        Command::new("mkfifo")
+            .arg(&fifo)
+            .status()
+            .unwrap()
+            .success()
+    );
+    let reader = {
+        let fifo = fifo.clone();
+        std::thread::spawn(move || std::fs::read_to_string(fifo).unwrap())
+    };
+    let o = genmat(&[
+        "export",
+        "--sobol",
+        "--dims",
+        "0-1",
+        "--m",
+        "3",
+        "--to",
+        "dnet",
+        "-o",
+        fifo.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(reader.join().unwrap().starts_with("# dnet"));
+    assert!(
+        !std::fs::metadata(&fifo).unwrap().is_file(),
+        "the FIFO was replaced"
+    );
+}
+
+#[test]
+fn a_signal_removes_the_temporary_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("big.bin");
+    for sig in ["TERM", "INT", "HUP"] {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_genmat"))
+            .args([
+                "points",
+                "--sobol",
+                "--dims",
+                "0-15",
+                "-n",
+                "1000000000",
+                "--format",
+                "f32le",
+                "-o",
+            ])
+            .arg(&out)
+            .stderr(Stdio::null())
+            .spawn()
+            .unwrap();
+        // Wait until the temporary file exists, then signal.
+        let start = Instant::now();
+        while std::fs::read_dir(dir.path()).unwrap().count() == 0 {
+            assert!(
+                start.elapsed() < Duration::from_secs(10),
+                "no temporary file appeared"
+            );
+            std::thread::sleep(Duration::from_millis(10));
+        }
+        assert!(
+            Command::new("kill")
+                .arg(format!("-{sig}"))
+                .arg(child.id().to_string())
+                .status()
+                .unwrap()
+                .success()
+        );
+        let status = child.wait().unwrap();
+        assert!(!status.success(), "{sig}");
+        let left: Vec<_> = std::fs::read_dir(dir.path())
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
+        assert!(left.is_empty(), "{sig}: {left:?}");
+    }
+}
+
+#[test]
+fn a_stale_temporary_file_of_a_killed_run_is_removed_by_the_next_success() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("m.json");
+    // PID 4194304 is above Linux's pid_max: no process has it.
+    let stale = dir.path().join(".m.json.genmat-4194304.tmp");
+    std::fs::write(&stale, "half").unwrap();
+    let o = genmat(&["solve", "--quiet", "-o", out.to_str().unwrap()]);
+    assert!(o.status.success());
+    assert!(out.exists());
+    assert!(!stale.exists());
+}
