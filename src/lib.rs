@@ -57,5 +57,10 @@ pub mod spec;
 pub mod verify;
 
 pub use error::{Error, Result};
+
+/// The README's Rust examples, compiled and run by `cargo test`.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;
 pub use field::{Digit, Field};
 pub use net::{DigitalNet, GenMatrix, JoeKuoTable};

@@ -149,6 +149,31 @@ fn compensated_sums_do_not_depend_on_order_at_2_pow_24() {
 }
 
 #[test]
+fn compensated_sums_are_exact_where_a_naive_sum_loses_everything() {
+    // 2^53, then 2^24 ones, then -2^53: the sum is exactly 2^24, but a
+    // naive sum loses every one (the spacing of doubles at 2^53 is 2).
+    let big = 2f64.powi(53);
+    let mut values = vec![big];
+    values.extend(std::iter::repeat_n(1.0, 1 << 24));
+    values.push(-big);
+    let naive: f64 = values.iter().fold(0.0, |a, b| a + b);
+    assert_eq!(naive, 0.0, "the oracle case must defeat a naive sum");
+    let sum = |v: &[f64]| {
+        let mut s = Neumaier::default();
+        v.iter().for_each(|&x| s.add(x));
+        s.value()
+    };
+    assert_eq!(sum(&values), (1u64 << 24) as f64);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
+    for _ in 0..2 {
+        for i in (1..values.len()).rev() {
+            values.swap(i, (rng.next_u64() % (i as u64 + 1)) as usize);
+        }
+        assert_eq!(sum(&values), (1u64 << 24) as f64);
+    }
+}
+
+#[test]
 fn stiff_cases_give_no_nan_or_infinity() {
     let mut pts = Vec::new();
     sampler("sobol-owen")

@@ -9,7 +9,6 @@ use std::path::Path;
 use genmat::solve::{SolveOptions, solve};
 use genmat::spec::parse_spec;
 use genmat::verify::brute;
-use genmat::verify::spec_check::check_spec;
 use genmat::{DigitalNet, Error};
 use util::*;
 
@@ -101,10 +100,10 @@ fn every_bundled_spec_solves_and_verifies() {
         let sol = solve_file(f).unwrap_or_else(|e| panic!("{f}: {e}"));
         let path = spec_path(f);
         let spec = parse_spec(&std::fs::read_to_string(&path).unwrap(), &path).unwrap();
-        let again = check_spec(&sol.net, &spec, None).unwrap();
-        assert!(again.hard_ok(), "{f}");
-        assert_eq!(again, sol.report, "{f}");
-        let soft: Vec<_> = again.conditions.iter().filter(|c| !c.hard).collect();
+        // The report says every hard condition holds; brute_check below
+        // confirms it by counting points, which shares no code with it.
+        assert!(sol.report.hard_ok(), "{f}");
+        let soft: Vec<_> = sol.report.conditions.iter().filter(|c| !c.hard).collect();
         if !soft.is_empty() {
             assert!(
                 soft.iter().any(|c| c.earned.unwrap() > 0.0),
@@ -283,7 +282,15 @@ fn fixed_dimensions_are_kept() {
         .replace("dims = [\"a\", \"c\"]", "dims = [\"b\", \"c\"]");
     let spec = parse_spec(&text, "pigeon").unwrap();
     match solve(&spec, &SolveOptions::default(), &|_| {}) {
-        Err(Error::Infeasible(msg)) => assert!(msg.contains("column 1"), "{msg}"),
+        Err(Error::Infeasible {
+            reason,
+            column,
+            conditions,
+        }) => {
+            assert!(reason.contains("column 1"), "{reason}");
+            assert_eq!(column, Some(1));
+            assert!(!conditions.is_empty());
+        }
         other => panic!("expected a proof, got {:?}", other.map(|s| s.stats)),
     }
 }
