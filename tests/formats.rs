@@ -346,7 +346,7 @@ fn c_and_rust_sources_hold_the_columns() {
     let net = DigitalNet::sobol(JoeKuoTable::embedded(), &[0, 1], 4, 32).unwrap();
     let c = write(&net, Format::C);
     assert!(
-        c.contains("static const uint32_t genmat_matrices[GENMAT_N_DIMS][GENMAT_N_COLS]"),
+        c.contains("static const uint32_t GENMAT_MATRICES[GENMAT_N_DIMS][GENMAT_N_COLS]"),
         "{c}"
     );
     assert!(
@@ -357,9 +357,12 @@ fn c_and_rust_sources_hold_the_columns() {
         c.contains("{0x80000000, 0xc0000000, 0xa0000000, 0xf0000000},"),
         "{c}"
     );
+    // Fewer rows than 32: still row 0 in bit 31 (pbrt's v * 0x1p-32f).
+    let short = net.with_rows(4).unwrap();
+    assert!(write(&short, Format::C).contains("{0x80000000, 0x40000000, 0x20000000, 0x10000000},"));
     let rs = write(&net, Format::Rust);
     assert!(
-        rs.contains("pub const MATRICES: [[u32; N_COLS]; N_DIMS] = ["),
+        rs.contains("pub const GENMAT_MATRICES: [[u32; GENMAT_N_COLS]; GENMAT_N_DIMS] = ["),
         "{rs}"
     );
     assert!(

@@ -18,6 +18,9 @@ pub struct Args {
     /// Output file (default: standard output). Written only on success.
     #[arg(short = 'o', value_name = "OUT")]
     out: Option<PathBuf>,
+    /// Prefix of the C and Rust symbols (default genmat: GENMAT_MATRICES, ...).
+    #[arg(long, value_name = "PREFIX")]
+    name: Option<String>,
 }
 
 fn parse_writable(s: &str) -> std::result::Result<Format, String> {
@@ -32,9 +35,19 @@ fn parse_writable(s: &str) -> std::result::Result<Format, String> {
 }
 
 pub fn run(a: Args) -> Result<()> {
+    if let Some(n) = &a.name {
+        genmat::formats::check_symbol(n)?;
+    }
     let sel = a.source.load(None)?;
+    let source_code = matches!(a.to, Format::C | Format::Rust);
     let meta = JsonMetadata {
         source: Some(sel.source.clone()),
+        t_summary: if source_code {
+            genmat::formats::t_summary(&sel.net)
+        } else {
+            None
+        },
+        symbol: a.name.clone(),
         ..JsonMetadata::default()
     };
     write_output(a.out.as_deref(), |w| write_net(&sel.net, a.to, &meta, w))

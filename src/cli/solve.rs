@@ -52,6 +52,9 @@ pub struct Args {
     /// warnings here (only when the run succeeds).
     #[arg(long = "report-json", value_name = "PATH")]
     report_json: Option<PathBuf>,
+    /// Prefix of the C and Rust symbols with --to c or rust (default genmat).
+    #[arg(long, value_name = "PREFIX")]
+    name: Option<String>,
 }
 
 fn parse_writable(s: &str) -> std::result::Result<Format, String> {
@@ -80,6 +83,9 @@ pub fn run(a: Args) -> Result<()> {
             "constraints/default.toml (bundled)".to_string(),
         ),
     };
+    if let Some(n) = &a.name {
+        genmat::formats::check_symbol(n)?;
+    }
     let spec = parse_spec(&text, &source)?;
     if let Some(t) = a.time_limit
         && !(t.is_finite() && t > 0.0 && t <= genmat::limits::MAX_TIME_LIMIT_SECS)
@@ -137,11 +143,18 @@ pub fn run(a: Args) -> Result<()> {
         b.finish_and_clear();
     }
     let sol = result?;
+    let source_code = matches!(a.to, Format::C | Format::Rust);
     let meta = JsonMetadata {
         seed: Some(a.seed.unwrap_or(spec.seed())),
         spec_hash: Some(spec.hash().to_string()),
         source: Some(format!("genmat solve {source}")),
         verified: Some(summary(&sol)),
+        t_summary: if source_code {
+            genmat::formats::t_summary(&sol.net)
+        } else {
+            None
+        },
+        symbol: a.name.clone(),
     };
     write_output(a.out.as_deref(), |w| write_net(&sol.net, a.to, &meta, w))?;
     // The side report only once the matrices are written.

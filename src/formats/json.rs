@@ -23,6 +23,39 @@ pub struct JsonMetadata {
     pub source: Option<String>,
     /// Verified t-values (the verifier's summary object).
     pub verified: Option<serde_json::Value>,
+    /// A one-line summary of the verified t-values, for source headers.
+    #[serde(skip)]
+    pub t_summary: Option<String>,
+    /// The prefix of the symbols of C and Rust sources (default `genmat`).
+    #[serde(skip)]
+    pub symbol: Option<String>,
+}
+
+/// A one-line summary of `net`'s t-values: the whole net (when its search
+/// is affordable) and the max and sum per order up to 3, for up to 64
+/// dimensions (empty past that).
+pub fn t_summary(net: &DigitalNet) -> Option<String> {
+    if net.n_dims() > 64 {
+        return None;
+    }
+    let opts = crate::verify::VerifyOptions {
+        max_order: 3.min(net.n_dims()),
+        keep_worst: Some(0),
+        max_shapes: 1e8,
+        ..Default::default()
+    };
+    let r = crate::verify::verify(net, &opts, &|_| {}).ok()?;
+    let mut parts = vec![match r.t {
+        Some(t) => format!("t = {t}"),
+        None => "t of the whole net not computed".to_string(),
+    }];
+    for (q, max) in &r.max_t_by_order {
+        parts.push(format!(
+            "order {q}: max t {max}, sum {}",
+            r.sum_t_by_order[q]
+        ));
+    }
+    Some(format!("verified: {}", parts.join("; ")))
 }
 
 impl JsonMetadata {
@@ -38,8 +71,10 @@ impl JsonMetadata {
         if let Some(h) = &self.spec_hash {
             v.push(format!("spec hash: {h}"));
         }
-        if let Some(t) = &self.verified {
-            v.push(format!("verified: {t}"));
+        match (&self.t_summary, &self.verified) {
+            (Some(t), _) => v.push(t.clone()),
+            (None, Some(t)) => v.push(format!("verified: {t}")),
+            (None, None) => {}
         }
         v
     }

@@ -11,7 +11,8 @@ mod json;
 mod matbuilder;
 mod source;
 
-pub use json::{JsonMatrix, JsonMetadata, JsonNet};
+pub use json::{JsonMatrix, JsonMetadata, JsonNet, t_summary};
+pub use source::check_symbol;
 
 use std::fmt;
 use std::io::Write;
