@@ -7,11 +7,15 @@
 //! reaches callers through callbacks.
 //!
 //! ## Limits
+//! Every size is checked before it is used ([`limits`]):
 //! - Bases: primes from 2 to 65521 ([`field::Field::MAX_BASE`]).
 //! - Columns m: at most 64, and b^m <= 2^64 (indices are `u64`).
 //! - Rows r: b^r <= 2^64 (64 in base 2, 40 in base 3, 8 in base 251), so a
 //!   coordinate's digits fit a `u64` exactly.
 //! - Sobol': the embedded Joe–Kuo table has 21201 dimensions.
+//! - Specs: at most 21201 dimensions, 100,000 conditions and 2e6 rank
+//!   conditions in all ([`spec::MAX_CONDITIONS`], [`spec::MAX_SHAPES_PER_SPEC`]).
+//! - Threads: 1 to 1024; time limits: at most a week.
 //!
 //! ## Glossary
 //! The papers' letters, used in docs; public APIs spell them out.
@@ -41,6 +45,9 @@
 //! - [`formats`]: readers and writers of matrix tables.
 //! - [`verify`]: t-values; [`verify::brute`] is the counting oracle.
 //! - [`dims`]: dimension lists (`0-9,21190-21200`).
+//! - [`spec`]: the TOML spec language and MatBuilder profiles, validated.
+//! - [`solve`]: the search under hard conditions with a figure of merit.
+//! - [`limits`]: the sizes every reader checks.
 
 pub mod dims;
 pub mod error;
