@@ -215,9 +215,7 @@ fn mutated_files_through_the_cli_stay_in_bounds() {
             n += 1;
             let o = std::process::Command::new("sh")
                 .arg("-c")
-                .arg(format!(
-                    "ulimit -v 1048576; exec \"$0\" verify \"$1\" --max-order 2"
-                ))
+                .arg("ulimit -v 1048576; exec \"$0\" verify \"$1\" --max-order 2")
                 .arg(env!("CARGO_BIN_EXE_genmat"))
                 .arg(&p)
                 .output()
