@@ -78,6 +78,8 @@ pub fn read_text(path: &Path) -> Result<String> {
 pub struct Selected {
     pub net: DigitalNet,
     pub source: String,
+    /// Names of the selected dimensions, when the file carries them.
+    pub names: Option<Vec<String>>,
 }
 
 impl MatrixArgs {
@@ -100,6 +102,7 @@ impl MatrixArgs {
                 genmat::limits::MAX_ROWS
             )));
         }
+        let mut names: Option<Vec<String>> = None;
         let (loaded, source) = if self.sobol {
             if self.dims.is_none() {
                 return Err(Error::invalid(
@@ -122,6 +125,7 @@ impl MatrixArgs {
                 .expect("clap requires MATRICES or --sobol");
             let name = path.display().to_string();
             let text = read_text(path)?;
+            names = formats::dim_names_in(&text);
             let loaded =
                 formats::read_str(&text, &name, self.from, ReadOptions { base: self.base })
                     .map_err(|e| e.in_source(&name))?;
@@ -166,7 +170,13 @@ impl MatrixArgs {
                 DigitalNet::sobol(&table, &dims, m, r)?
             }
         };
-        Ok(Selected { net, source })
+        let names = names.filter(|n| n.len() == net_dims_before(&self.dims, n.len()));
+        let names = match (&names, &self.dims) {
+            (Some(n), Some(d)) => Some(d.0.iter().map(|&i| n[i].clone()).collect()),
+            (n, None) => n.clone(),
+            (None, _) => None,
+        };
+        Ok(Selected { net, source, names })
     }
 }
 
@@ -250,6 +260,22 @@ fn remove_stale_temps(dir: &Path, file_name: &str) {
         if pid != std::process::id() && !Path::new(&format!("/proc/{pid}")).exists() {
             let _ = fs::remove_file(e.path());
         }
+    }
+}
+
+/// The names list must cover every dimension a `--dims` selection names.
+fn net_dims_before(dims: &Option<DimList>, n: usize) -> usize {
+    match dims {
+        Some(d) if d.0.iter().any(|&i| i >= n) => usize::MAX,
+        _ => n,
+    }
+}
+
+/// `3 (lens_u)` when dimension 3 has a name, `3` otherwise.
+pub fn label(d: usize, names: Option<&[String]>) -> String {
+    match names.and_then(|n| n.get(d)) {
+        Some(n) if *n != d.to_string() => format!("{d} ({n})"),
+        _ => d.to_string(),
     }
 }
 

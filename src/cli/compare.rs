@@ -47,8 +47,17 @@ pub struct Args {
 }
 
 fn load(path: &std::path::Path) -> Result<DigitalNet> {
+    Ok(load_named(path)?.0)
+}
+
+fn load_named(path: &std::path::Path) -> Result<(DigitalNet, Option<Vec<String>>)> {
     let name = path.display().to_string();
     let text = read_text(path)?;
+    let names = formats::dim_names_in(&text);
+    Ok((load_text(&text, &name)?, names))
+}
+
+fn load_text(text: &str, name: &str) -> Result<DigitalNet> {
     match formats::read_str(&text, &name, None, ReadOptions::default())
         .map_err(|e| e.in_source(&name))?
     {
@@ -66,7 +75,7 @@ fn load(path: &std::path::Path) -> Result<DigitalNet> {
 }
 
 pub fn run(a: Args) -> Result<()> {
-    let net = load(&a.net)?;
+    let (net, names) = load_named(&a.net)?;
     let m = a.n_cols.unwrap_or(net.n_cols());
     if m == 0 || m > net.n_cols() {
         return Err(Error::invalid(format!(
@@ -119,10 +128,18 @@ pub fn run(a: Args) -> Result<()> {
             "dims": c.dims,
             "rows": c.rows,
             "net_is_worse": c.net_is_worse,
+            "regressions": c.regressions,
+            "dim_names": names,
         });
         serde_json::to_string_pretty(&v).expect("JSON") + "\n"
     } else {
-        table(&c, &a.net.display().to_string(), &a.baseline, m)
+        table(
+            &c,
+            &a.net.display().to_string(),
+            &a.baseline,
+            m,
+            names.as_deref(),
+        )
     };
     write_output(None, |w| {
         w.write_all(text.as_bytes())
@@ -155,7 +172,7 @@ pub fn run(a: Args) -> Result<()> {
     Ok(())
 }
 
-fn table(c: &Comparison, net: &str, base: &str, m: usize) -> String {
+fn table(c: &Comparison, net: &str, base: &str, m: usize, names: Option<&[String]>) -> String {
     use std::fmt::Write as _;
     let mut s = String::new();
     let _ = writeln!(
@@ -193,6 +210,17 @@ fn table(c: &Comparison, net: &str, base: &str, m: usize) -> String {
             r.worse,
             if r.net_is_worse() { "  worse" } else { "" }
         );
+    }
+    if !c.regressions.is_empty() {
+        let _ = writeln!(s, "\nlargest regressions at k = {}:", c.regressions[0].k);
+        for r in &c.regressions {
+            let d: Vec<String> = r
+                .dims
+                .iter()
+                .map(|&d| super::common::label(d, names))
+                .collect();
+            let _ = writeln!(s, "  t {} vs {}  {}", r.net_t, r.base_t, d.join(", "));
+        }
     }
     let _ = writeln!(
         s,

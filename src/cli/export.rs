@@ -48,6 +48,7 @@ pub fn run(a: Args) -> Result<()> {
             None
         },
         symbol: a.name.clone(),
+        dim_names: sel.names.clone(),
         ..JsonMetadata::default()
     };
     write_output(a.out.as_deref(), |w| write_net(&sel.net, a.to, &meta, w))

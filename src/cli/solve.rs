@@ -66,6 +66,12 @@ fn parse_writable(s: &str) -> std::result::Result<Format, String> {
     }
 }
 
+/// A spec's names when they are names (not the indices a count gives).
+fn named(names: &[String]) -> Option<Vec<String>> {
+    let plain = names.iter().enumerate().all(|(i, n)| *n == i.to_string());
+    (!plain).then(|| names.to_vec())
+}
+
 /// The verified summary that goes into the output's metadata and the report.
 fn summary(sol: &Solution) -> serde_json::Value {
     serde_json::json!({
@@ -155,6 +161,7 @@ pub fn run(a: Args) -> Result<()> {
             None
         },
         symbol: a.name.clone(),
+        dim_names: named(spec.dim_names()),
     };
     write_output(a.out.as_deref(), |w| write_net(&sol.net, a.to, &meta, w))?;
     // The side report only once the matrices are written.

@@ -77,21 +77,23 @@ pub fn run(a: Args) -> Result<()> {
     })?;
     // Dimensions as the user numbered them: --dims selects and renumbers
     // on load, so map back.
-    let names: Vec<usize> = match &a.source.dims {
+    let original: Vec<usize> = match &a.source.dims {
         Some(d) => d.0.clone(),
         None => (0..net.n_dims()).collect(),
     };
     let mut report = report;
     for p in report.projections.iter_mut() {
         for d in p.dims.iter_mut() {
-            *d = names[*d];
+            *d = original[*d];
         }
     }
+    let mut spec_names: Option<Vec<String>> = None;
     let checked = match &a.spec {
         None => None,
         Some(p) => {
             let name = p.display().to_string();
             let spec = genmat::spec::parse_spec(&super::common::read_text(p)?, &name)?;
+            spec_names = Some(spec.dim_names().to_vec());
             let r =
                 genmat::verify::spec_check::check_spec(net, &spec, a.threads).map_err(
                     |e| match e {
@@ -104,7 +106,22 @@ pub fn run(a: Args) -> Result<()> {
             Some(r)
         }
     };
-    let degenerate = genmat::verify::degenerate::pairs(net, &(0..net.n_dims()).collect::<Vec<_>>());
+    // Names by the user's numbering: the spec's, else the file's.
+    let names: Option<Vec<String>> = spec_names.or_else(|| {
+        sel.names.as_ref().map(|n| {
+            let top = original.iter().copied().max().unwrap_or(0);
+            let mut v: Vec<String> = (0..=top).map(|i| i.to_string()).collect();
+            for (p, &o) in original.iter().enumerate() {
+                v[o] = n[p].clone();
+            }
+            v
+        })
+    });
+    let mut degenerate =
+        genmat::verify::degenerate::pairs(net, &(0..net.n_dims()).collect::<Vec<_>>());
+    for d in degenerate.iter_mut() {
+        d.dims = [original[d.dims[0]], original[d.dims[1]]];
+    }
     let text = if a.json {
         let mut v = serde_json::to_value(&report).expect("report serializes");
         v["degenerate"] = serde_json::to_value(&degenerate).expect("serializes");
@@ -121,6 +138,7 @@ pub fn run(a: Args) -> Result<()> {
             &sel.source,
             a.worst,
             &degenerate,
+            names.as_deref(),
             start.elapsed().as_secs_f64(),
         );
         if let Some(r) = &checked {
@@ -199,6 +217,7 @@ fn table(
     source: &str,
     worst: usize,
     degenerate: &[genmat::verify::degenerate::Degenerate],
+    names: Option<&[String]>,
     seconds: f64,
 ) -> String {
     use std::fmt::Write as _;
@@ -223,7 +242,18 @@ fn table(
         line!(s, "{:>4}  dims", "t");
         for p in sorted.iter().take(worst) {
             let d: Vec<String> = p.dims.iter().map(|d| d.to_string()).collect();
-            line!(s, "{:>4}  {}", p.t, d.join(","));
+            let named: Vec<String> = p
+                .dims
+                .iter()
+                .filter_map(|&d| names.and_then(|n| n.get(d)).cloned())
+                .collect();
+            if named.len() == p.dims.len()
+                && named.iter().zip(&p.dims).any(|(n, d)| *n != d.to_string())
+            {
+                line!(s, "{:>4}  {}  ({})", p.t, d.join(","), named.join(" x "));
+            } else {
+                line!(s, "{:>4}  {}", p.t, d.join(","));
+            }
         }
     }
     line!(

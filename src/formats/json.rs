@@ -29,6 +29,54 @@ pub struct JsonMetadata {
     /// The prefix of the symbols of C and Rust sources (default `genmat`).
     #[serde(skip)]
     pub symbol: Option<String>,
+    /// A name per dimension (a spec's `dims`), kept in JSON as `dim_names`
+    /// and in the comments of text formats as a `dims:` line.
+    #[serde(skip)]
+    pub dim_names: Option<Vec<String>>,
+}
+
+/// The `dims:` comment of text formats: `dims: 0 pixel_x, 1 pixel_y`.
+fn names_line(names: &[String]) -> String {
+    let parts: Vec<String> = names
+        .iter()
+        .enumerate()
+        .map(|(i, n)| format!("{i} {}", n.replace([',', '\n'], " ")))
+        .collect();
+    format!("dims: {}", parts.join(", "))
+}
+
+/// The dimension names a file carries: JSON's `dim_names`, or a `dims:`
+/// comment line (`# dims: 0 a, 1 b` in dnet and MatBuilder files, `// dims:`
+/// in C and Rust). `None` when there are none or they do not parse.
+pub fn dim_names_in(text: &str) -> Option<Vec<String>> {
+    if text.trim_start().starts_with('{') {
+        let v: serde_json::Value = serde_json::from_str(text).ok()?;
+        return v
+            .get("dim_names")?
+            .as_array()?
+            .iter()
+            .map(|x| x.as_str().map(str::to_string))
+            .collect();
+    }
+    for line in text.lines().take(64) {
+        let body = line
+            .trim_start()
+            .trim_start_matches(['#', '/'])
+            .trim_start();
+        let Some(rest) = body.strip_prefix("dims: ") else {
+            continue;
+        };
+        let mut names = Vec::new();
+        for (i, part) in rest.split(", ").enumerate() {
+            let (idx, name) = part.split_once(' ')?;
+            if idx.parse::<usize>().ok()? != i {
+                return None;
+            }
+            names.push(name.to_string());
+        }
+        return Some(names);
+    }
+    None
 }
 
 /// A one-line summary of `net`'s t-values: the whole net (when its search
@@ -70,6 +118,9 @@ impl JsonMetadata {
         }
         if let Some(h) = &self.spec_hash {
             v.push(format!("spec hash: {h}"));
+        }
+        if let Some(n) = &self.dim_names {
+            v.push(names_line(n));
         }
         match (&self.t_summary, &self.verified) {
             (Some(t), _) => v.push(t.clone()),
@@ -124,6 +175,9 @@ pub struct JsonNet {
     /// Verified t-values.
     #[serde(default)]
     pub verified: Option<serde_json::Value>,
+    /// A name per dimension (from the spec), when there are names.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dim_names: Option<Vec<String>>,
     /// One entry per dimension (checked key by key on reading: see
     /// [`JsonMatrix`]).
     pub matrices: Vec<serde_json::Value>,
@@ -160,6 +214,7 @@ pub(super) fn write<W: Write + ?Sized>(
         spec_hash: meta.spec_hash.clone(),
         source: meta.source.clone(),
         verified: meta.verified.clone(),
+        dim_names: meta.dim_names.clone(),
         matrices: matrices
             .into_iter()
             .map(|m: JsonMatrix| serde_json::to_value(m).expect("a matrix serializes"))
@@ -206,6 +261,15 @@ pub(super) fn read(text: &str, source: &str) -> Result<DigitalNet> {
         )));
     }
     let field = Field::new(doc.base as u64).map_err(|e| e.in_source(source))?;
+    if let Some(n) = &doc.dim_names
+        && n.len() != doc.s
+    {
+        return Err(here(format!(
+            "`s` is {} but `dim_names` has {} entries",
+            doc.s,
+            n.len()
+        )));
+    }
     if doc.matrices.len() != doc.s {
         return Err(here(format!(
             "`s` is {} but `matrices` has {} entries",

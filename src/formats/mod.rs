@@ -11,7 +11,7 @@ mod json;
 mod matbuilder;
 mod source;
 
-pub use json::{JsonMatrix, JsonMetadata, JsonNet, t_summary};
+pub use json::{JsonMatrix, JsonMetadata, JsonNet, dim_names_in, t_summary};
 pub use source::check_symbol;
 
 use std::fmt;

@@ -838,8 +838,7 @@ fn one_restart(
                 // Nodes cost far more than a progress call (the caller
                 // limits its own redraws).
                 progress(stats.deepest, stats.backtracks);
-                if cancelled() || deadline.is_some_and(|d| Instant::now() >= d)
-                {
+                if cancelled() || deadline.is_some_and(|d| Instant::now() >= d) {
                     return Outcome::Budget;
                 }
                 break;

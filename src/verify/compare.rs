@@ -43,6 +43,19 @@ impl CompareRow {
     }
 }
 
+/// A projection where the net's t is above the baseline's.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize)]
+pub struct Regression {
+    /// Its dimensions.
+    pub dims: Vec<usize>,
+    /// The prefix size.
+    pub k: usize,
+    /// The net's t.
+    pub net_t: usize,
+    /// The baseline's t.
+    pub base_t: usize,
+}
+
 /// Everything [`compare`] found.
 #[derive(Clone, Debug, PartialEq, Eq, Serialize)]
 pub struct Comparison {
@@ -52,6 +65,9 @@ pub struct Comparison {
     pub rows: Vec<CompareRow>,
     /// Any row where the net's max or sum is above the baseline's.
     pub net_is_worse: bool,
+    /// At the last prefix size compared, the (up to 10) projections whose t
+    /// exceeds the baseline's most.
+    pub regressions: Vec<Regression>,
 }
 
 /// Compare the projections of orders `orders` over `dims` of `net` and
@@ -110,9 +126,30 @@ pub fn compare(
         }
     }
     let net_is_worse = rows.iter().any(|r| r.net_is_worse());
+    let mut regressions: Vec<Regression> = Vec::new();
+    for (&q, projs) in &projections {
+        for ((p, &x), &y) in projs.iter().zip(a.at(q, to)).zip(b.at(q, to)) {
+            if x > y {
+                regressions.push(Regression {
+                    dims: p.clone(),
+                    k: to,
+                    net_t: x,
+                    base_t: y,
+                });
+            }
+        }
+    }
+    regressions.sort_by(|r, s| {
+        (s.net_t - s.base_t)
+            .cmp(&(r.net_t - r.base_t))
+            .then(r.dims.len().cmp(&s.dims.len()))
+            .then(r.dims.cmp(&s.dims))
+    });
+    regressions.truncate(10);
     Ok(Comparison {
         dims: dims.to_vec(),
         rows,
         net_is_worse,
+        regressions,
     })
 }
