@@ -21,10 +21,13 @@ pub struct MatrixArgs {
         conflicts_with = "sobol"
     )]
     pub matrices: Option<PathBuf>,
-    /// Use Sobol' points from the embedded Joe–Kuo table new-joe-kuo-6.21201.
+    /// Use Sobol' points from the embedded Joe–Kuo table new-joe-kuo-6.21201
+    /// (with --dims; m = 32 columns unless --m or -n says otherwise, and
+    /// max(m, 32) rows unless --rows).
     #[arg(long)]
     pub sobol: bool,
-    /// The format of MATRICES, overriding detection.
+    /// The format of MATRICES, overriding detection; read: json, dnet,
+    /// matbuilder, latnet, latnet-explicit, joe-kuo, cmx.
     #[arg(long, value_name = "FORMAT", value_parser = parse_format)]
     pub from: Option<Format>,
     /// The base, for MatBuilder files without a `# p=` header.
@@ -42,7 +45,13 @@ pub struct MatrixArgs {
 }
 
 fn parse_format(s: &str) -> std::result::Result<Format, String> {
-    s.parse::<Format>().map_err(|e| e.to_string())
+    let f = s.parse::<Format>().map_err(|e| e.to_string())?;
+    if matches!(f, Format::C | Format::Rust) {
+        return Err(format!(
+            "{f} is written, not read: expected json, dnet, matbuilder, latnet, latnet-explicit, joe-kuo or cmx"
+        ));
+    }
+    Ok(f)
 }
 
 /// A parsed `--dims` value (a newtype, so clap takes it as one value).

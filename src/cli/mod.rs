@@ -12,7 +12,7 @@ mod report;
 mod solve;
 mod verify;
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, Parser, Subcommand};
 
 use genmat::Error;
 
@@ -59,6 +59,14 @@ enum Command {
     Plot(plot::Args),
     /// Compare a net with a baseline (Joe–Kuo Sobol'), per order and prefix.
     Compare(compare::Args),
+    /// Print a shell completion script (bash, zsh, fish, elvish, powershell).
+    Completions {
+        /// The shell.
+        #[arg(value_enum)]
+        shell: clap_complete::Shell,
+    },
+    /// Print the man page (roff), generated from the same definitions as --help.
+    Man,
 }
 
 /// The exit code of an error.
@@ -95,6 +103,24 @@ pub fn run() -> i32 {
         Command::Report(a) => report::run(a),
         Command::Plot(a) => plot::run(a),
         Command::Compare(a) => compare::run(a),
+        Command::Completions { shell } => {
+            let mut cmd = Cli::command();
+            let mut out = std::io::stdout();
+            clap_complete::generate(shell, &mut cmd, "genmat", &mut out);
+            Ok(())
+        }
+        Command::Man => {
+            let mut page = Vec::new();
+            clap_mangen::Man::new(Cli::command())
+                .render(&mut page)
+                .map_err(|e| Error::io("rendering the man page", e))
+                .and_then(|_| {
+                    common::write_output(None, |w| {
+                        w.write_all(&page)
+                            .map_err(|e| Error::io("writing the man page", e))
+                    })
+                })
+        }
     };
     match result {
         Ok(()) => EXIT_OK,

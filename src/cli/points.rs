@@ -20,8 +20,9 @@ pub struct Args {
     /// Point order: natural (index i) or gray (scipy's order).
     #[arg(long, value_enum, default_value_t = OrderArg::Natural)]
     order: OrderArg,
-    /// Output: text (decimal floats), u32 / u64 (floor(x·2^32) / floor(x·2^64)),
-    /// f32le / f64le (raw little-endian floats).
+    /// Output: text (decimal floats, one point per line), u32 / u64 (the
+    /// integers floor(x·2^32) / floor(x·2^64) as decimal text, base 2),
+    /// f32le / f64le (raw little-endian floats, point after point).
     #[arg(long, value_enum, default_value_t = FormatArg::Text)]
     format: FormatArg,
     /// Randomization: none, shift (digital shift), owen (nested uniform
@@ -77,13 +78,13 @@ pub fn run(a: Args) -> Result<()> {
     while p < a.n as u128 {
         p *= b;
     }
-    if p != a.n as u128 {
-        eprintln!(
+    let note = (p != a.n as u128).then(|| {
+        format!(
             "genmat: note: {} is not a power of the base {}; the net property holds for the first b^k points",
             a.n,
             net.base()
-        );
-    }
+        )
+    });
     let order = match a.order {
         OrderArg::Natural => Order::Natural,
         OrderArg::Gray => Order::Gray,
@@ -100,5 +101,10 @@ pub fn run(a: Args) -> Result<()> {
     genmat::points::PointStream::new(net, &dims, a.n, order)?;
     write_output(a.out.as_deref(), |w| {
         write_randomized_points(net, &dims, a.n, order, a.randomize, a.seed, format, w)
-    })
+    })?;
+    // Said once the points are out, not before an error.
+    if let Some(n) = note {
+        eprintln!("{n}");
+    }
+    Ok(())
 }

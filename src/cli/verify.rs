@@ -29,6 +29,10 @@ pub struct Args {
     /// Also the t-value at every prefix size k = 1..m (the first b^k points).
     #[arg(long)]
     prefixes: bool,
+    /// Compute the t-value of the whole net however long it takes (it is
+    /// skipped past about 2e9 shapes otherwise); a spinner shows the time.
+    #[arg(long)]
+    whole: bool,
     /// Count points per elementary interval instead of ranks (b^m up to 2^24).
     #[arg(long = "brute-force")]
     brute_force: bool,
@@ -58,8 +62,24 @@ pub fn run(a: Args) -> Result<()> {
         brute_force: a.brute_force,
         threads: a.threads,
         keep_worst: Some(if a.json { 1_000_000 } else { a.worst.max(1) }),
+        max_shapes: if a.whole { f64::INFINITY } else { 2e9 },
         ..VerifyOptions::default()
     };
+    let spinner = (a.whole && std::io::stderr().is_terminal()).then(|| {
+        let b = indicatif::ProgressBar::new_spinner();
+        b.set_style(
+            indicatif::ProgressStyle::with_template("{spinner} {msg} [{elapsed}]")
+                .expect("template"),
+        );
+        b.set_message(format!(
+            "the t of all {} dimensions at m = {}: the search visits up to about {:.1e} shapes",
+            net.n_dims(),
+            net.n_cols(),
+            genmat::verify::whole_net_shapes(net.n_dims(), net.n_cols())
+        ));
+        b.enable_steady_tick(std::time::Duration::from_millis(200));
+        b
+    });
     let show = std::io::stderr().is_terminal();
     let last = Mutex::new(Instant::now());
     let start = Instant::now();
@@ -75,6 +95,9 @@ pub fn run(a: Args) -> Result<()> {
             }
         }
     })?;
+    if let Some(b) = spinner {
+        b.finish_and_clear();
+    }
     // Dimensions as the user numbered them: --dims selects and renumbers
     // on load, so map back.
     let original: Vec<usize> = match &a.source.dims {

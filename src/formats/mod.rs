@@ -160,6 +160,47 @@ pub fn detect(text: &str) -> Format {
     Format::MatBuilder
 }
 
+/// What a text that is not a matrix table looks like, when it is one of
+/// the other kinds of file genmat reads or writes: a spec, a MatBuilder
+/// profile, a C or Rust source. `None` for anything else.
+pub fn not_a_table(text: &str) -> Option<&'static str> {
+    let lines: Vec<&str> = text
+        .lines()
+        .map(|l| l.trim())
+        .filter(|l| !l.is_empty() && !l.starts_with('#') && !l.starts_with("//"))
+        .take(40)
+        .collect();
+    let has = |p: &dyn Fn(&str) -> bool| lines.iter().any(|l| p(l));
+    if has(&|l| l.starts_with("#include") || l.starts_with("static const"))
+        || text.contains("#include <stdint.h>")
+    {
+        return Some(
+            "this is C source (genmat export --to c writes it), not a matrix table: read the JSON or dnet file it came from",
+        );
+    }
+    if has(&|l| l.starts_with("pub const ")) {
+        return Some(
+            "this is Rust source (genmat export --to rust writes it), not a matrix table: read the JSON or dnet file it came from",
+        );
+    }
+    if has(&|l| l.starts_with("[[net]]") || l.starts_with("[merit]") || l.starts_with("[[fixed]]"))
+        || (has(&|l| l.starts_with("dims =") || l.starts_with("dims="))
+            && has(&|l| l.starts_with("m =") || l.starts_with("m=")))
+    {
+        return Some(
+            "this is a TOML spec (for genmat solve, or verify --spec), not a matrix table",
+        );
+    }
+    if crate::spec::looks_like_matbuilder(text)
+        && !text.lines().any(|l| l.trim().starts_with("# p="))
+    {
+        return Some(
+            "this is a MatBuilder profile (a spec for genmat solve, or verify --spec), not a matrix table",
+        );
+    }
+    None
+}
+
 /// Read a table from `text`. `source` names it in messages; `format` (or
 /// [`detect`]) says how.
 pub fn read_str(
@@ -168,6 +209,11 @@ pub fn read_str(
     format: Option<Format>,
     options: ReadOptions,
 ) -> Result<Loaded> {
+    if format.is_none()
+        && let Some(why) = not_a_table(text)
+    {
+        return Err(Error::input_at(crate::error::Location::source(source), why));
+    }
     let format = format.unwrap_or_else(|| detect(text));
     let loaded = match format {
         Format::Json => Loaded::Net(json::read(text, source)?),

@@ -676,6 +676,22 @@ pub fn looks_like_matbuilder(text: &str) -> bool {
 /// Read a spec, TOML or MatBuilder profile (detected by content), and
 /// validate it.
 pub fn parse_spec(text: &str, source: &str) -> Result<Spec> {
+    let head = text.trim_start();
+    let kind = if head.starts_with('{') {
+        Some("a JSON file (genmat's matrix format, for verify, points or export)")
+    } else if head.starts_with("# dnet") {
+        Some("a dnet matrix file (for verify, points or export)")
+    } else if head.starts_with("//") && text.contains("Generator matrices written by genmat") {
+        Some("a C or Rust source genmat wrote")
+    } else {
+        None
+    };
+    if let Some(kind) = kind {
+        return Err(Error::input_at(
+            Location::source(source),
+            format!("this is {kind}, not a spec: expected a TOML spec or a MatBuilder profile"),
+        ));
+    }
     let parts = if looks_like_matbuilder(text) {
         matbuilder::parse(text, source)?
     } else {

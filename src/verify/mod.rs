@@ -169,6 +169,12 @@ fn shape_count(rho: usize, q: usize) -> f64 {
     (1..=q).fold(1.0, |acc, i| acc * (rho + i) as f64 / i as f64)
 }
 
+/// An upper estimate of the shapes the whole-net t search of `n_dims`
+/// dimensions at `m` columns visits.
+pub fn whole_net_shapes(n_dims: usize, m: usize) -> f64 {
+    shape_count(m, n_dims)
+}
+
 /// Compute t-values of `net` as `options` asks. `progress` is called as
 /// projections finish (from worker threads).
 ///
@@ -368,7 +374,7 @@ fn run(
         }
         if shape_count(upper, n) > options.max_shapes {
             notes.push(format!(
-                "t of all {n} dimensions at m = {k} skipped: the search would visit about {:.1e} shapes",
+                "t of all {n} dimensions at m = {k} skipped: the search would visit about {:.1e} shapes (--whole computes it anyway)",
                 shape_count(upper, n)
             ));
             return Ok(None);
