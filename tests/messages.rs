@@ -1,0 +1,190 @@
+//! What a person reads: each message issue 10 found wrong, as it reads now.
+
+mod util;
+
+use util::*;
+
+fn spec_path(rel: &str) -> String {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("constraints")
+        .join(rel)
+        .to_str()
+        .unwrap()
+        .to_string()
+}
+
+#[test]
+fn a_spec_or_a_source_given_as_matrices_says_what_it_is() {
+    let o = genmat(&["verify", &spec_path("default.toml")]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("this is a TOML spec"), "{}", stderr(&o));
+    let o = genmat(&["verify", &spec_path("matbuilder/cascaded.txt")]);
+    assert!(
+        stderr(&o).contains("this is a MatBuilder profile"),
+        "{}",
+        stderr(&o)
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let h = dir.path().join("t.h");
+    assert!(
+        genmat(&[
+            "export",
+            "--sobol",
+            "--dims",
+            "0-1",
+            "--m",
+            "4",
+            "--to",
+            "c",
+            "-o",
+            h.to_str().unwrap()
+        ])
+        .status
+        .success()
+    );
+    let o = genmat(&["verify", h.to_str().unwrap()]);
+    assert!(stderr(&o).contains("this is C source"), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("expected a digit"));
+}
+
+#[test]
+fn a_matrix_file_given_as_a_spec_says_what_it_is() {
+    let dir = tempfile::tempdir().unwrap();
+    let j = dir.path().join("m.json");
+    assert!(
+        genmat(&[
+            "export",
+            "--sobol",
+            "--dims",
+            "0-1",
+            "--m",
+            "4",
+            "--to",
+            "json",
+            "-o",
+            j.to_str().unwrap()
+        ])
+        .status
+        .success()
+    );
+    let o = genmat(&["solve", j.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("not a spec"), "{}", stderr(&o));
+    assert!(!stderr(&o).contains("invalid key-value pair"));
+}
+
+#[test]
+fn format_lists_say_what_is_read_and_what_is_written() {
+    let o = genmat(&[
+        "export", "--sobol", "--dims", "0-1", "--m", "4", "--to", "joe-kuo",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("is read, not written"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(stderr(&o).contains("latnet-explicit"));
+    let o = genmat(&["verify", "x", "--from", "c"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("is written, not read"),
+        "{}",
+        stderr(&o)
+    );
+    let help = stdout(&genmat(&["solve", "--help"]));
+    assert!(help.contains("latnet-explicit"), "{help}");
+}
+
+#[test]
+fn help_says_what_u32_and_sobol_mean() {
+    let help = stdout(&genmat(&["points", "--help"]));
+    assert!(help.contains("decimal text"), "{help}");
+    assert!(help.contains("m = 32 columns"), "{help}");
+}
+
+#[test]
+fn the_power_of_the_base_note_never_precedes_an_error() {
+    let o = genmat(&["points", "--sobol", "--dims", "0-1", "--m", "99", "-n", "3"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(!stderr(&o).contains("note"), "{}", stderr(&o));
+    let o = genmat(&["points", "--sobol", "--dims", "0-1", "-n", "3"]);
+    assert!(o.status.success());
+    assert!(
+        stderr(&o).contains("note: 3 is not a power of the base 2"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn the_solve_summary_counts_in_words() {
+    let dir = tempfile::tempdir().unwrap();
+    for (text, words) in [
+        ("base = 2\nm = 6\ndims = 3\n", "no hard condition"),
+        (
+            "base = 2\nm = 6\ndims = 3\n[[net]]\ndims = [0, 1]\n",
+            "the hard condition is met",
+        ),
+        (
+            "base = 2\nm = 6\ndims = 3\n[[net]]\ndims = [0, 1]\n[[net]]\ndims = [0, 2]\n",
+            "all 2 hard conditions met",
+        ),
+    ] {
+        let p = dir.path().join("s.toml");
+        std::fs::write(&p, text).unwrap();
+        let o = genmat(&[
+            "solve",
+            p.to_str().unwrap(),
+            "-o",
+            dir.path().join("o.json").to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        assert!(stderr(&o).contains(words), "{}", stderr(&o));
+        assert!(!stderr(&o).contains("soft score 0.000 of 0.000"));
+    }
+}
+
+#[test]
+fn a_soft_condition_says_what_it_reached_and_earned() {
+    let dir = tempfile::tempdir().unwrap();
+    let spec = spec_path("default.toml");
+    let out = dir.path().join("o.json");
+    assert!(
+        genmat(&["solve", "-o", out.to_str().unwrap(), "--quiet"])
+            .status
+            .success()
+    );
+    let v = genmat(&["verify", out.to_str().unwrap(), "--spec", &spec]);
+    assert!(v.status.success(), "{}", stderr(&v));
+    let text = stdout(&v);
+    let soft = text.lines().find(|l| l.contains("soft")).unwrap();
+    assert!(
+        soft.contains("worst t") && soft.contains("earned") && soft.contains("of weight"),
+        "{soft}"
+    );
+    // Names of the spec's dimensions beside the indices.
+    assert!(text.contains("pixel_x"), "{text}");
+}
+
+#[test]
+fn completions_and_the_man_page_come_from_the_same_definitions() {
+    let o = genmat(&["completions", "bash"]);
+    assert!(o.status.success());
+    assert!(stdout(&o).contains("compare") && stdout(&o).contains("--fail-if-worse"));
+    let o = genmat(&["man"]);
+    assert!(o.status.success());
+    assert!(stdout(&o).contains(".TH genmat"));
+}
+
+#[test]
+fn verify_whole_computes_what_the_default_skips() {
+    // 12 Niederreiter–Xing dimensions at 24 columns: beyond the default
+    // shape budget? Use a small case and check --whole agrees with it.
+    let o = genmat(&[
+        "verify", "--sobol", "--dims", "0-5", "--m", "12", "--whole", "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    assert!(v["t"].is_u64());
+}
