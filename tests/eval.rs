@@ -274,6 +274,141 @@ fn report_writes_csv_and_plots_and_takes_matrix_files() {
     assert!(stderr(&out).contains("line 2"), "{}", stderr(&out));
 }
 
+/// The text of every `<text>` element of an SVG.
+fn svg_texts(svg: &str) -> Vec<String> {
+    svg.split("<text")
+        .skip(1)
+        .filter_map(|t| {
+            let body = t.split_once('>')?.1;
+            Some(body.split("</text>").next()?.trim().to_string())
+        })
+        .collect()
+}
+
+#[test]
+fn the_heatmap_names_the_real_dimensions_and_has_a_colour_scale() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("h.svg");
+    let out = genmat(&[
+        "plot",
+        "--sobol",
+        "--dims",
+        "3,8,10,18",
+        "--m",
+        "12",
+        "--t-heatmap",
+        "-o",
+        p.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let svg = std::fs::read_to_string(&p).unwrap();
+    let texts = svg_texts(&svg);
+    for d in ["3", "8", "10", "18"] {
+        assert!(
+            texts.iter().filter(|t| *t == d).count() >= 2,
+            "tick {d} on both axes: {texts:?}"
+        );
+    }
+    assert!(
+        texts.iter().any(|t| t.contains("diagonal")),
+        "the diagonal is explained"
+    );
+    assert!(texts.iter().any(|t| t == "dimension i") && texts.iter().any(|t| t == "dimension j"));
+    assert!(
+        texts.iter().any(|t| t.starts_with("t = ")),
+        "colour bar labels"
+    );
+    // Names from a spec label the ticks.
+    let dir2 = tempfile::tempdir().unwrap();
+    let m = dir2.path().join("d.json");
+    assert!(
+        genmat(&["solve", "--quiet", "-o", m.to_str().unwrap()])
+            .status
+            .success()
+    );
+    let out = genmat(&[
+        "plot",
+        m.to_str().unwrap(),
+        "--t-heatmap",
+        "-o",
+        p.to_str().unwrap(),
+    ]);
+    assert!(out.status.success());
+    let texts = svg_texts(&std::fs::read_to_string(&p).unwrap());
+    assert!(texts.iter().any(|t| t == "4 (time)"), "{texts:?}");
+    // 64 and 256 dimensions draw; cell values only where they fit.
+    for (dims, values) in [("0-63", false), ("0-255", false), ("0-15", true)] {
+        let out = genmat(&[
+            "plot",
+            "--sobol",
+            "--dims",
+            dims,
+            "--m",
+            "10",
+            "--t-heatmap",
+            "-o",
+            p.to_str().unwrap(),
+        ]);
+        assert!(out.status.success(), "{dims}: {}", stderr(&out));
+        let svg = std::fs::read_to_string(&p).unwrap();
+        let white_text = svg.matches("fill=\"#FFFFFF\"").count();
+        assert_eq!(white_text > 100, values, "{dims}");
+    }
+}
+
+#[test]
+fn the_projection_plot_names_its_dimensions_and_gives_t() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("p.svg");
+    let out = genmat(&[
+        "plot",
+        "--sobol",
+        "--dims",
+        "3,8",
+        "--m",
+        "8",
+        "-o",
+        p.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let texts = svg_texts(&std::fs::read_to_string(&p).unwrap());
+    let title = texts
+        .iter()
+        .find(|t| t.starts_with("dims "))
+        .expect("a title");
+    assert!(title.starts_with("dims 3 x 8:"), "{title}");
+    let t = genmat::verify::t_value(
+        &genmat::DigitalNet::sobol(genmat::JoeKuoTable::embedded(), &[3, 8], 8, 32).unwrap(),
+        &[0, 1],
+    )
+    .unwrap();
+    assert!(title.ends_with(&format!("t = {t}")), "{title}");
+    assert!(
+        texts.iter().any(|t| t == "dimension 3") && texts.iter().any(|t| t == "dimension 8"),
+        "{texts:?}"
+    );
+    assert!(
+        texts
+            .iter()
+            .any(|t| t.starts_with("grid: elementary intervals of shape (4, 4)"))
+    );
+    // PNG is refused, never SVG under a .png name.
+    let png = dir.path().join("p.png");
+    let out = genmat(&[
+        "plot",
+        "--sobol",
+        "--dims",
+        "3,8",
+        "--m",
+        "8",
+        "-o",
+        png.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(stderr(&out).contains("SVG"), "{}", stderr(&out));
+    assert!(!png.exists());
+}
+
 #[test]
 fn plot_draws_every_point_and_the_grid_of_the_shape() {
     let dir = tempfile::tempdir().unwrap();
@@ -337,7 +472,14 @@ fn plot_draws_every_point_and_the_grid_of_the_shape() {
     ]);
     assert!(out.status.success(), "{}", stderr(&out));
     let svg = std::fs::read_to_string(&p).unwrap();
-    assert_eq!(svg.matches("<rect").count(), 36 + 1);
+    // 36 cells, the background, and one colour-bar swatch per t value with
+    // its label.
+    let swatches = svg_texts(&svg)
+        .iter()
+        .filter(|t| t.starts_with("t = "))
+        .count();
+    assert!(swatches >= 2, "no colour bar");
+    assert_eq!(svg.matches("<rect").count(), 36 + 1 + swatches);
     // Three dimensions for a projection plot: exit 2.
     let out = genmat(&["plot", "--sobol", "--dims", "0-2", "--m", "4"]);
     assert_eq!(out.status.code(), Some(2));

@@ -58,8 +58,8 @@ fn load_named(path: &std::path::Path) -> Result<(DigitalNet, Option<Vec<String>>
 }
 
 fn load_text(text: &str, name: &str) -> Result<DigitalNet> {
-    match formats::read_str(&text, &name, None, ReadOptions::default())
-        .map_err(|e| e.in_source(&name))?
+    match formats::read_str(text, name, None, ReadOptions::default())
+        .map_err(|e| e.in_source(name))?
     {
         Loaded::Net(n) => Ok(n),
         Loaded::Sobol {

@@ -3,7 +3,7 @@
 
 use std::path::PathBuf;
 
-use genmat::eval::plot::{projection_svg, t_heatmap_svg};
+use genmat::eval::plot::{DimLabels, projection_svg, t_heatmap_svg};
 use genmat::{Error, Result};
 
 use super::common::{MatrixArgs, write_output};
@@ -21,16 +21,50 @@ pub struct Args {
     /// A heatmap of the t-values of all pairs of (the selected) dimensions.
     #[arg(long = "t-heatmap")]
     t_heatmap: bool,
+    /// A spec whose dimension names label the plot (or the matrices' own).
+    #[arg(long, value_name = "SPEC")]
+    spec: Option<PathBuf>,
     /// Output SVG (default: standard output). Written only on success.
     #[arg(short = 'o', value_name = "OUT.svg")]
     out: Option<PathBuf>,
 }
 
 pub fn run(a: Args) -> Result<()> {
+    if let Some(p) = &a.out
+        && let Some(ext) = p.extension().map(|e| e.to_string_lossy().to_lowercase())
+        && ext != "svg"
+    {
+        return Err(Error::input_at(
+            genmat::error::Location::source(&p.display().to_string()),
+            format!(
+                "genmat plots are SVG (pure Rust, no font libraries); `.{ext}` is not written: \
+                 use a .svg name and convert it (rsvg-convert -o plot.png plot.svg, or any browser)"
+            ),
+        ));
+    }
     let sel = a.source.load(None)?;
     let net = &sel.net;
+    let index: Vec<usize> = match &a.source.dims {
+        Some(d) => d.0.clone(),
+        None => (0..net.n_dims()).collect(),
+    };
+    let names = match &a.spec {
+        Some(p) => {
+            let spec =
+                genmat::spec::parse_spec(&super::common::read_text(p)?, &p.display().to_string())?;
+            let all = spec.dim_names();
+            Some(
+                index
+                    .iter()
+                    .map(|&i| all.get(i).cloned().unwrap_or_else(|| i.to_string()))
+                    .collect(),
+            )
+        }
+        None => sel.names.clone(),
+    };
+    let labels = DimLabels { index, names };
     let svg = if a.t_heatmap {
-        t_heatmap_svg(net)?
+        t_heatmap_svg(net, &labels)?
     } else {
         if net.n_dims() != 2 {
             return Err(Error::invalid(format!(
@@ -54,7 +88,7 @@ pub fn run(a: Args) -> Result<()> {
                 )
             }
         };
-        projection_svg(net, 0, 1, shape)?
+        projection_svg(net, 0, 1, shape, &labels)?
     };
     write_output(a.out.as_deref(), |w| {
         w.write_all(svg.as_bytes())

@@ -6,6 +6,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::{Row, fit_slope};
 use crate::error::{Error, Result};
@@ -145,14 +146,58 @@ pub fn report_plots(rows: &[Row], dir: &Path) -> Result<Vec<PathBuf>> {
     Ok(written)
 }
 
+/// How a plot names a dimension: its index in the source (the user's
+/// numbering) and, when it has one, its name.
+#[derive(Clone, Debug, Default)]
+pub struct DimLabels {
+    /// The source index of each dimension of the net plotted.
+    pub index: Vec<usize>,
+    /// A name per dimension of the net plotted, when there are names.
+    pub names: Option<Vec<String>>,
+}
+
+impl DimLabels {
+    /// Labels for a net's own dimensions `0..s`, no names.
+    pub fn plain(s: usize) -> Self {
+        DimLabels {
+            index: (0..s).collect(),
+            names: None,
+        }
+    }
+
+    fn short(&self, j: usize) -> String {
+        self.index.get(j).copied().unwrap_or(j).to_string()
+    }
+
+    fn long(&self, j: usize) -> String {
+        match self.names.as_ref().and_then(|n| n.get(j)) {
+            Some(n) if *n != self.short(j) => format!("{} ({n})", self.short(j)),
+            _ => self.short(j),
+        }
+    }
+}
+
+/// The colour of t in a heatmap scale 0..=max (blue for 0, red for max).
+pub fn heat_colour(t: usize, max: usize) -> RGBColor {
+    let v = t as f64 / max.max(1) as f64;
+    RGBColor(
+        (40.0 + 215.0 * v) as u8,
+        (90.0 + 110.0 * (1.0 - v) * v * 4.0).min(200.0) as u8,
+        (255.0 * (1.0 - v)) as u8,
+    )
+}
+
 /// The 2D projection of the net's b^m points on dimensions `i`, `j`, with
 /// the grid of elementary intervals of shape (`d1`, `d2`) drawn over it
 /// (b^d1 - 1 vertical and b^d2 - 1 horizontal lines in [`GRID_COLOUR`]).
+/// The title names the dimensions as `labels` give them; the caption gives
+/// the projection's t-value and what the grid is.
 pub fn projection_svg(
     net: &DigitalNet,
     i: usize,
     j: usize,
     shape: (usize, usize),
+    labels: &DimLabels,
 ) -> Result<String> {
     let n = net.n_points();
     if n > 1 << 20 {
@@ -167,29 +212,50 @@ pub fn projection_svg(
             "shape ({d1}, {d2}) draws too many grid lines: at most b^d <= 4096 lines each way"
         )));
     }
+    let t = crate::verify::t_value(net, &[i, j])?;
     let mut st = PointStream::new(net, &[i, j], n as u64, Order::Natural)?;
     let mut p = [0u64; 2];
     let mut pts = Vec::with_capacity(n as usize);
     while st.next_into(&mut p).is_some() {
         pts.push((fraction_to_f64(p[0]), fraction_to_f64(p[1])));
     }
+    let m = net.n_cols();
+    let per_box = if d1 + d2 <= m {
+        format!(
+            "{} point{} per box",
+            b.pow((m - d1 - d2) as u32),
+            if m - d1 - d2 == 0 { "" } else { "s" }
+        )
+    } else {
+        "boxes finer than the points".to_string()
+    };
     let mut svg = String::new();
     {
-        let root = SVGBackend::with_string(&mut svg, (720, 760)).into_drawing_area();
+        let root = SVGBackend::with_string(&mut svg, (720, 800)).into_drawing_area();
         root.fill(&WHITE).map_err(plot_err)?;
-        let mut chart = ChartBuilder::on(&root)
-            .caption(
-                format!("dims {i}, {j}: {n} points, shape ({d1}, {d2}) in base {b}"),
-                ("sans-serif", 20),
-            )
+        let (top, rest) = root.split_vertically(40);
+        top.draw(&Text::new(
+            format!(
+                "dims {} x {}: {b}^{m} = {n} points, t = {t}",
+                labels.long(i),
+                labels.long(j)
+            ),
+            (16, 10),
+            ("sans-serif", 20).into_font(),
+        ))
+        .map_err(plot_err)?;
+        let (plot, foot) = rest.split_vertically(720);
+        let mut chart = ChartBuilder::on(&plot)
             .margin(12)
-            .x_label_area_size(30)
-            .y_label_area_size(40)
+            .x_label_area_size(40)
+            .y_label_area_size(50)
             .build_cartesian_2d(0f64..1f64, 0f64..1f64)
             .map_err(plot_err)?;
         chart
             .configure_mesh()
             .disable_mesh()
+            .x_desc(format!("dimension {}", labels.long(i)))
+            .y_desc(format!("dimension {}", labels.long(j)))
             .draw()
             .map_err(plot_err)?;
         let (nx, ny) = (b.pow(d1 as u32), b.pow(d2 as u32));
@@ -210,18 +276,29 @@ pub fn projection_svg(
         chart
             .draw_series(pts.iter().map(|&q| Circle::new(q, r, BLACK.filled())))
             .map_err(plot_err)?;
+        foot.draw(&Text::new(
+            format!(
+                "grid: elementary intervals of shape ({d1}, {d2}), {b}^{d1} x {b}^{d2} boxes, {per_box} in a (0, m, 2)-net; the pair has t = {t}"
+            ),
+            (16, 12),
+            ("sans-serif", 14).into_font(),
+        ))
+        .map_err(plot_err)?;
         root.present().map_err(plot_err)?;
     }
     Ok(svg)
 }
 
-/// A heatmap of the t-values of all pairs of dimensions (diagonal: the
-/// one-dimensional t), with the values written in the cells.
-pub fn t_heatmap_svg(net: &DigitalNet) -> Result<String> {
+/// A heatmap of the t-values of all pairs of dimensions, the diagonal the
+/// one-dimensional t of each, with a colour bar of the t scale, the axes
+/// labelled with the dimensions as `labels` give them (ticks at cell
+/// centres; every one up to 64 dimensions, evenly spaced past that) and
+/// the values written in the cells when they fit (up to 32 dimensions).
+pub fn t_heatmap_svg(net: &DigitalNet, labels: &DimLabels) -> Result<String> {
     let s = net.n_dims();
-    if s > 64 {
+    if s > 256 {
         return Err(Error::invalid(format!(
-            "{s} dimensions are too many for a heatmap: select at most 64"
+            "{s} dimensions are too many for a heatmap: select at most 256"
         )));
     }
     let rep = verify(net, &VerifyOptions::default(), &|_| {})?;
@@ -237,27 +314,68 @@ pub fn t_heatmap_svg(net: &DigitalNet) -> Result<String> {
         }
     }
     let max_t = t.iter().flatten().copied().max().unwrap_or(0).max(1);
+    let size = 820u32;
     let mut svg = String::new();
     {
-        let root = SVGBackend::with_string(&mut svg, (760, 760)).into_drawing_area();
+        let root = SVGBackend::with_string(&mut svg, (size + 130, size + 70)).into_drawing_area();
         root.fill(&WHITE).map_err(plot_err)?;
-        let mut chart = ChartBuilder::on(&root)
-            .caption(
-                format!(
-                    "t-values of pairs: base {}, m = {}, s = {s}",
-                    net.base(),
-                    net.n_cols()
-                ),
-                ("sans-serif", 20),
+        let (top, rest) = root.split_vertically(60);
+        top.draw(&Text::new(
+            format!(
+                "t-values of pairs: base {}, m = {} (the first {}^{} points), s = {s}",
+                net.base(),
+                net.n_cols(),
+                net.base(),
+                net.n_cols()
+            ),
+            (16, 8),
+            ("sans-serif", 20).into_font(),
+        ))
+        .map_err(plot_err)?;
+        top.draw(&Text::new(
+            "cell (i, j): t of the pair; diagonal (i, i): the 1-D t of dimension i".to_string(),
+            (16, 34),
+            ("sans-serif", 14).into_font(),
+        ))
+        .map_err(plot_err)?;
+        let (cells, bar) = rest.split_horizontally(size);
+        let step = if s <= 64 { 1 } else { s.div_ceil(32) };
+        let mut chart = ChartBuilder::on(&cells)
+            .margin(10)
+            .x_label_area_size(if s <= 64 { 50 } else { 40 })
+            .y_label_area_size(if labels.names.is_some() && s <= 32 {
+                110
+            } else {
+                50
+            })
+            .build_cartesian_2d(
+                (0..s as i32 - 1).into_segmented(),
+                (0..s as i32 - 1).into_segmented(),
             )
-            .margin(12)
-            .x_label_area_size(30)
-            .y_label_area_size(30)
-            .build_cartesian_2d(0..s as i32, 0..s as i32)
             .map_err(plot_err)?;
+        let lab = |v: &SegmentValue<i32>, long: bool| -> String {
+            match v {
+                SegmentValue::CenterOf(k) if (*k as usize) < s && (*k as usize) % step == 0 => {
+                    if long && s <= 32 {
+                        labels.long(*k as usize)
+                    } else {
+                        labels.short(*k as usize)
+                    }
+                }
+                _ => String::new(),
+            }
+        };
         chart
             .configure_mesh()
             .disable_mesh()
+            .x_labels(s.min(64))
+            .y_labels(s.min(64))
+            .x_label_formatter(&|v| lab(v, false))
+            .y_label_formatter(&|v| lab(v, true))
+            .x_label_style(("sans-serif", if s <= 32 { 12 } else { 9 }))
+            .y_label_style(("sans-serif", if s <= 32 { 12 } else { 9 }))
+            .x_desc("dimension i")
+            .y_desc("dimension j")
             .draw()
             .map_err(plot_err)?;
         chart
@@ -265,20 +383,21 @@ pub fn t_heatmap_svg(net: &DigitalNet) -> Result<String> {
                 (0..s)
                     .flat_map(|a| (0..s).map(move |b| (a, b)))
                     .map(|(a, b)| {
-                        let v = t[a][b] as f64 / max_t as f64;
-                        let c = RGBColor(
-                            (255.0 * v) as u8,
-                            (80.0 + 120.0 * (1.0 - v)) as u8,
-                            (255.0 * (1.0 - v)) as u8,
-                        );
                         Rectangle::new(
-                            [(a as i32, b as i32), (a as i32 + 1, b as i32 + 1)],
-                            c.filled(),
+                            [
+                                (SegmentValue::Exact(a as i32), SegmentValue::Exact(b as i32)),
+                                (
+                                    SegmentValue::Exact(a as i32 + 1),
+                                    SegmentValue::Exact(b as i32 + 1),
+                                ),
+                            ],
+                            heat_colour(t[a][b], max_t).filled(),
                         )
                     }),
             )
             .map_err(plot_err)?;
-        if s <= 24 {
+        if s <= 32 {
+            let fs = if s <= 16 { 13 } else { 9 };
             chart
                 .draw_series(
                     (0..s)
@@ -286,12 +405,37 @@ pub fn t_heatmap_svg(net: &DigitalNet) -> Result<String> {
                         .map(|(a, b)| {
                             Text::new(
                                 t[a][b].to_string(),
-                                (a as i32, b as i32 + 1),
-                                ("sans-serif", 12).into_font(),
+                                (
+                                    SegmentValue::CenterOf(a as i32),
+                                    SegmentValue::CenterOf(b as i32),
+                                ),
+                                ("sans-serif", fs)
+                                    .into_font()
+                                    .color(&WHITE)
+                                    .pos(Pos::new(HPos::Center, VPos::Center)),
                             )
                         }),
                 )
                 .map_err(plot_err)?;
+        }
+        // The colour bar: one swatch per t value, its value beside it.
+        let bar_h = (size - 80).min(36 * (max_t as u32 + 1));
+        let sw = bar_h / (max_t as u32 + 1);
+        bar.draw(&Text::new("t", (20, 8), ("sans-serif", 16).into_font()))
+            .map_err(plot_err)?;
+        for v in 0..=max_t {
+            let y0 = 30 + (max_t - v) as i32 * sw as i32;
+            bar.draw(&Rectangle::new(
+                [(20, y0), (50, y0 + sw as i32)],
+                heat_colour(v, max_t).filled(),
+            ))
+            .map_err(plot_err)?;
+            bar.draw(&Text::new(
+                format!("t = {v}"),
+                (58, y0 + sw as i32 / 2 - 6),
+                ("sans-serif", 12).into_font(),
+            ))
+            .map_err(plot_err)?;
         }
         root.present().map_err(plot_err)?;
     }
