@@ -63,7 +63,6 @@ pub fn run(a: Args) -> Result<()> {
         threads: a.threads,
         keep_worst: Some(if a.json { 1_000_000 } else { a.worst.max(1) }),
         max_shapes: if a.whole { f64::INFINITY } else { 2e9 },
-        ..VerifyOptions::default()
     };
     let spinner = (a.whole && std::io::stderr().is_terminal()).then(|| {
         let b = indicatif::ProgressBar::new_spinner();
