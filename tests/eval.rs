@@ -187,12 +187,112 @@ fn stiff_cases_give_no_nan_or_infinity() {
         assert!(estimate(&f, &pts).is_finite());
     }
     for name in genmat::eval::INTEGRANDS {
-        let f = integrand(name, 8, 9).unwrap();
+        let d = genmat::eval::dims_of(name, &[8])[0];
+        let f = integrand(name, d, 9).unwrap();
+        if d != 8 {
+            continue;
+        }
         assert!(f.exact().is_finite(), "{name}");
         assert!(estimate(f.as_ref(), &pts).is_finite(), "{name}");
     }
     let h = Heaviside::new(8, 1);
     assert!((0.0..=1.0).contains(&h.exact()));
+}
+
+#[test]
+fn timing_repeats_until_twenty_milliseconds_and_takes_the_median() {
+    use genmat::eval::{MIN_TIMED, median, time_median};
+    // A step that takes at least 1 ms: repeated past the minimum of 3
+    // until 20 ms are spent, so at most 20 times (a sleep never ends early).
+    let (t, runs) = time_median(MIN_TIMED, 3, 10_000, |_| {
+        std::thread::sleep(std::time::Duration::from_millis(1))
+    });
+    assert!((4..=20).contains(&runs), "{runs} runs");
+    assert!((0.0009..0.01).contains(&t), "{t}");
+    // A slow step: the minimum number of runs, then stop.
+    let (_, runs) = time_median(MIN_TIMED, 3, 10_000, |_| {
+        std::thread::sleep(std::time::Duration::from_millis(25))
+    });
+    assert_eq!(runs, 3);
+    // The median ignores one outlier, the mean would not.
+    let mut seen = 0;
+    let (t, _) = time_median(std::time::Duration::ZERO, 5, 5, |i| {
+        seen += 1;
+        let ms = if i == 2 { 60 } else { 2 };
+        std::thread::sleep(std::time::Duration::from_millis(ms));
+    });
+    assert_eq!(seen, 5);
+    assert!(t < 0.02, "median {t} was pulled by the outlier");
+    assert_eq!(median(&mut [3.0, 1.0, 2.0]), 2.0);
+    assert_eq!(median(&mut [4.0, 1.0, 2.0, 3.0]), 2.5);
+}
+
+#[test]
+fn a_case_no_sampler_converges_on_is_flagged_and_has_no_slope() {
+    use genmat::eval::{Row, degenerate_cases, slopes};
+    let row = |sampler: &str, integrand: &str, n: usize, rel: f64| Row {
+        sampler: sampler.into(),
+        integrand: integrand.into(),
+        dims: 8,
+        n,
+        rmse: rel,
+        rel_rmse: rel,
+        seconds: n as f64 * 1e-6,
+        gen_seconds: n as f64 * 5e-7,
+        eval_seconds: n as f64 * 5e-7,
+        replicates: 4,
+    };
+    let mut rows = Vec::new();
+    for n in [16, 64, 256, 1024] {
+        // Every sampler stuck at the integrand's size: degenerate.
+        rows.push(row("a", "flat", n, 1.0));
+        rows.push(row("b", "flat", n, 0.9));
+        // One sampler converging: not degenerate.
+        rows.push(row("a", "fine", n, 1.0));
+        rows.push(row("b", "fine", n, 8.0 / n as f64));
+    }
+    let bad = degenerate_cases(&rows);
+    assert!(bad.contains(&("flat".to_string(), 8)));
+    assert!(!bad.contains(&("fine".to_string(), 8)));
+    let s = slopes(&rows);
+    for x in &s {
+        assert_eq!(x.degenerate, x.integrand == "flat", "{x:?}");
+        assert_eq!(x.against_n.is_none(), x.integrand == "flat", "{x:?}");
+    }
+    let b = s
+        .iter()
+        .find(|x| x.sampler == "b" && x.integrand == "fine")
+        .unwrap();
+    assert!((b.against_n.unwrap() + 1.0).abs() < 1e-9);
+}
+
+#[test]
+fn every_integrand_is_of_order_one_in_every_dimension_offered() {
+    // Relative errors mean something only when the integral is not tiny:
+    // the narrow Gaussian is normalised and widens with d, the
+    // oscillatory function's phase keeps its integral near its modulus.
+    for name in genmat::eval::INTEGRANDS {
+        for d in genmat::eval::dims_of(name, &[2, 4, 8, 16]) {
+            let f = integrand(name, d, 1 + d as u64).unwrap();
+            let e = f.exact().abs();
+            let bound = if name == "genz-product-peak" {
+                f64::INFINITY
+            } else {
+                1.5
+            };
+            assert!(e > 0.05 && e < bound, "{name} {d}D: integral {e}");
+        }
+    }
+    // The scene against an independent estimate: 2^20 Owen-scrambled
+    // Sobol' points (a different code path from the closed form).
+    let f = integrand("scene", 7, 0).unwrap();
+    let mut pts = Vec::new();
+    genmat::eval::sampler("sobol-owen")
+        .unwrap()
+        .fill(1 << 20, 7, 11, &mut pts)
+        .unwrap();
+    let est = estimate(f.as_ref(), &pts);
+    assert!((est - f.exact()).abs() < 2e-3, "{est} vs {}", f.exact());
 }
 
 #[test]
@@ -233,9 +333,18 @@ fn report_writes_csv_and_plots_and_takes_matrix_files() {
     let mut lines = csv.lines();
     assert_eq!(
         lines.next().unwrap(),
-        "sampler,integrand,dims,n,rmse,rel_rmse,seconds,replicates"
+        "sampler,integrand,dims,n,rmse,rel_rmse,seconds,gen_seconds,eval_seconds,replicates"
     );
     let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    // Generation plus evaluation is the time per estimate.
+    for r in &rows {
+        let (t, g, e): (f64, f64, f64) = (
+            r[6].parse().unwrap(),
+            r[7].parse().unwrap(),
+            r[8].parse().unwrap(),
+        );
+        assert!((t - (g + e)).abs() <= 1e-12 * t.max(1e-30) + 1e-15, "{r:?}");
+    }
     assert_eq!(rows.len(), 6 * 2 * 2 * 6);
     for name in [
         "random",

@@ -9,23 +9,34 @@ use serde::Deserialize;
 
 use genmat::error::Location;
 use genmat::eval::samplers::NetSampler;
-use genmat::eval::{INTEGRANDS, SAMPLERS, Sampler, Study, run_study, sampler, to_csv};
+use genmat::eval::{INTEGRANDS, SAMPLERS, SCENE_DIMS, Sampler, Study, run_study, sampler, to_csv};
 use genmat::formats::{Loaded, ReadOptions, read_str};
+use genmat::points::Randomization;
 use genmat::{DigitalNet, Error, Result};
 
 use super::common::{read_text, write_output};
 
 #[derive(clap::Args, Debug)]
-#[command(about = "RMSE against N and against run time for samplers x integrands x dimensions")]
+#[command(
+    about = "Work–precision study: RMSE against N and against run time, samplers x integrands x dimensions",
+    after_help = "Samplers: random, jittered, latin-hypercube, halton, hammersley, lattice, sobol, sobol-owen, \
+                  and every matrix file under `matrices` (each with every randomization under `randomize`: \
+                  none, shift, owen, lms, rotation; default owen).\n\
+                  Integrands: gaussian, narrow-gaussian, heaviside, genz-oscillatory, genz-product-peak, \
+                  scene (a pixel, a thin lens, a moving occluder and an area light in 7 named dimensions; \
+                  `scene_spec` maps them onto a spec's dimensions by name).\n\
+                  Config keys (TOML, all optional): samplers, matrices, randomize, integrands, dims (1 to 64, \
+                  at most the matrices' s), min_log2_n, max_log2_n, replicates, seed, scene_spec."
+)]
 pub struct Args {
-    /// A TOML config (keys: samplers, matrices, integrands, dims, min_log2_n,
-    /// max_log2_n, replicates, seed); every key optional.
+    /// A TOML config (see below); every key optional.
     #[arg(value_name = "CONFIG")]
     config: Option<PathBuf>,
     /// Where results.csv and the plots go.
-    #[arg(long, value_name = "DIR", default_value = "report")]
+    #[arg(short = 'o', long, value_name = "DIR", default_value = "report")]
     out: PathBuf,
-    /// A smaller study (N up to 2^15, 16 replicates) that takes well under a minute; the default goes to 2^18 with 24 replicates.
+    /// A smaller study (N up to 2^13, 8 replicates, dims 2 and 4) that takes
+    /// under 30 s on 2 cores; the default goes to 2^18 with 24 replicates.
     #[arg(long)]
     quick: bool,
     /// No progress bar.
@@ -38,12 +49,14 @@ pub struct Args {
 struct Config {
     samplers: Option<Vec<String>>,
     matrices: Option<Vec<String>>,
+    randomize: Option<Vec<String>>,
     integrands: Option<Vec<String>>,
     dims: Option<Vec<usize>>,
     min_log2_n: Option<u32>,
     max_log2_n: Option<u32>,
     replicates: Option<usize>,
     seed: Option<u64>,
+    scene_spec: Option<String>,
 }
 
 pub fn run(a: Args) -> Result<()> {
@@ -95,30 +108,96 @@ pub fn run(a: Args) -> Result<()> {
             ))
         })?);
     }
+    // The scene's dimensions by the spec's names, for the matrix files.
+    let scene_order: Option<Vec<usize>> = match &cfg.scene_spec {
+        None => None,
+        Some(f) => {
+            let path = cfg_dir.join(f);
+            let spec = genmat::spec::parse_spec(&read_text(&path)?, &path.display().to_string())?;
+            let names = spec.dim_names();
+            let find = |want: &str| -> Option<usize> {
+                names.iter().position(|n| n == want).or_else(|| {
+                    // light_u also matches light1_u, the first of several lights.
+                    let (stem, axis) = want.rsplit_once('_')?;
+                    names
+                        .iter()
+                        .position(|n| n.starts_with(stem) && n.ends_with(&format!("_{axis}")))
+                })
+            };
+            let mut order = Vec::new();
+            for want in SCENE_DIMS {
+                order.push(find(want).ok_or_else(|| {
+                    at(format!(
+                        "scene_spec {}: no dimension named `{want}` (the scene reads {})",
+                        path.display(),
+                        SCENE_DIMS.join(", ")
+                    ))
+                })?);
+            }
+            let rest: Vec<usize> = (0..spec.n_dims()).filter(|d| !order.contains(d)).collect();
+            order.extend(rest);
+            Some(order)
+        }
+    };
+    let randomizations = cfg.randomize.clone().unwrap_or_else(|| vec!["owen".into()]);
+    let mut min_s = genmat::eval::samplers::SOBOL_DIMS;
     for file in cfg.matrices.clone().unwrap_or_default() {
         let path = cfg_dir.join(&file);
         let name = path.display().to_string();
         let net: DigitalNet =
             match read_str(&read_text(&path)?, &name, None, ReadOptions::default())? {
                 Loaded::Net(n) => n,
-                Loaded::Sobol { table, .. } => {
-                    DigitalNet::sobol(&table, &(0..8).collect::<Vec<_>>(), 32, 32)?
-                }
+                Loaded::Sobol { table, .. } => DigitalNet::sobol(
+                    &table,
+                    &(0..table.n_dims().min(64)).collect::<Vec<_>>(),
+                    32,
+                    32,
+                )?,
             };
+        let net = match &scene_order {
+            Some(order) if order.iter().all(|&d| d < net.n_dims()) => net.select_dims(order)?,
+            Some(_) => {
+                return Err(at(format!(
+                    "{name} has {} dimensions, fewer than scene_spec's",
+                    net.n_dims()
+                )));
+            }
+            None => net,
+        };
+        min_s = min_s.min(net.n_dims());
         let stem = path
             .file_stem()
             .map(|s| s.to_string_lossy().into_owned())
             .unwrap_or(file.clone());
-        samplers.push(Box::new(NetSampler::owen(&format!("{stem}-owen"), net)));
+        for r in &randomizations {
+            let kind: Randomization = r.parse().map_err(|e: Error| at(e.to_string()))?;
+            samplers.push(Box::new(NetSampler::randomized(
+                &format!("{stem}-{r}"),
+                net.clone(),
+                kind,
+            )));
+        }
     }
     let integrands = cfg
         .integrands
         .clone()
         .unwrap_or_else(|| INTEGRANDS.iter().map(|s| s.to_string()).collect());
-    let (lo, hi, reps) = if a.quick { (4, 15, 16) } else { (4, 18, 24) };
+    for i in &integrands {
+        if !INTEGRANDS.contains(&i.as_str()) {
+            return Err(at(format!(
+                "unknown integrand `{i}`: expected one of {}",
+                INTEGRANDS.join(", ")
+            )));
+        }
+    }
+    let (lo, hi, reps, dims) = if a.quick {
+        (4, 13, 8, vec![2, 4])
+    } else {
+        (4, 18, 24, vec![2, 4, 8])
+    };
     let study = Study {
         integrands,
-        dims: cfg.dims.clone().unwrap_or_else(|| vec![2, 4, 8]),
+        dims: cfg.dims.clone().unwrap_or(dims),
         log2_n: cfg.min_log2_n.unwrap_or(lo)..=cfg.max_log2_n.unwrap_or(hi),
         replicates: cfg.replicates.unwrap_or(reps),
         seed: cfg.seed.unwrap_or(1),
@@ -126,10 +205,23 @@ pub fn run(a: Args) -> Result<()> {
     if study.log2_n.is_empty() || *study.log2_n.end() > 24 {
         return Err(at("expected min_log2_n <= max_log2_n <= 24".into()));
     }
-    if study.dims.iter().any(|&d| d == 0 || d > 8) {
-        return Err(at(
-            "dims must be between 1 and 8 (the built-in Sobol' samplers have 8)".into(),
-        ));
+    let needs = study.dims.iter().copied().max().unwrap_or(0).max(
+        if study.integrands.iter().any(|i| i == "scene") {
+            7
+        } else {
+            0
+        },
+    );
+    if study.dims.iter().any(|&d| d == 0 || d > 64) {
+        return Err(at("dims must be between 1 and 64".into()));
+    }
+    if needs > min_s {
+        return Err(at(format!(
+            "the study needs {needs} dimensions (dims, or 7 for the scene); a matrix file has only {min_s}"
+        )));
+    }
+    if study.replicates == 0 {
+        return Err(at("replicates must be at least 1".into()));
     }
     std::fs::create_dir_all(&a.out)
         .map_err(|e| Error::io(format!("creating {}", a.out.display()), e))?;
@@ -165,19 +257,70 @@ pub fn run(a: Args) -> Result<()> {
         plots.len(),
         a.out.display()
     );
-    // The headline: fitted slopes on the smooth 2D Gaussian.
-    for s in &samplers {
-        let pts: Vec<(f64, f64)> = rows
-            .iter()
-            .filter(|r| r.sampler == s.name() && r.integrand == "gaussian" && r.dims == 2)
-            .map(|r| (r.n as f64, r.rmse))
-            .collect();
-        if let Some(slope) = genmat::eval::fit_slope(&pts) {
-            summary += &format!("  gaussian 2D, {:<16} RMSE ~ N^{slope:.2}\n", s.name());
-        }
-    }
+    summary += &slope_table(&rows);
     write_output(None, |w| {
         w.write_all(summary.as_bytes())
             .map_err(|e| Error::io("writing the summary", e))
     })
+}
+
+/// Fitted slopes, RMSE ~ N^s, of every sampler (rows) on every integrand
+/// and dimension (columns); a degenerate case (no sampler below relative
+/// RMSE 0.5) is marked and has none.
+fn slope_table(rows: &[genmat::eval::Row]) -> String {
+    use std::fmt::Write as _;
+    let slopes = genmat::eval::slopes(rows);
+    let mut cases: Vec<(String, usize)> = slopes
+        .iter()
+        .map(|s| (s.integrand.clone(), s.dims))
+        .collect();
+    cases.sort();
+    cases.dedup();
+    let mut samplers: Vec<String> = Vec::new();
+    for r in rows {
+        if !samplers.contains(&r.sampler) {
+            samplers.push(r.sampler.clone());
+        }
+    }
+    let mut t = String::from("\nslopes of RMSE against N (RMSE ~ N^s):\n");
+    let _ = write!(t, "{:<18}", "sampler");
+    for (i, d) in &cases {
+        let _ = write!(t, " {:>12}", format!("{}/{d}D", short(i)));
+    }
+    t.push('\n');
+    for s in &samplers {
+        let _ = write!(t, "{s:<18}");
+        for (i, d) in &cases {
+            let cell = slopes
+                .iter()
+                .find(|x| &x.sampler == s && &x.integrand == i && x.dims == *d)
+                .map_or("".to_string(), |x| match (x.degenerate, x.against_n) {
+                    (true, _) => "degenerate".to_string(),
+                    (false, Some(v)) => format!("{v:.2}"),
+                    (false, None) => "-".to_string(),
+                });
+            let _ = write!(t, " {cell:>12}");
+        }
+        t.push('\n');
+    }
+    let bad = genmat::eval::degenerate_cases(rows);
+    if !bad.is_empty() {
+        let list: Vec<String> = bad.iter().map(|(i, d)| format!("{i} {d}D")).collect();
+        let _ = writeln!(
+            t,
+            "degenerate (no sampler's relative RMSE below 0.5 at any N; left out of the slopes): {}",
+            list.join(", ")
+        );
+    }
+    t
+}
+
+fn short(integrand: &str) -> &str {
+    match integrand {
+        "narrow-gaussian" => "narrow",
+        "genz-oscillatory" => "oscill",
+        "genz-product-peak" => "peak",
+        "heaviside" => "heavisd",
+        other => other,
+    }
 }

@@ -22,11 +22,13 @@ fn uniforms(seed: u64, n: usize) -> Vec<f64> {
         .collect()
 }
 
-/// Π exp(-(x_i - μ_i)^2 / (2σ^2)).
+/// Π exp(-(x_i - μ_i)^2 / (2σ^2)) / Z, with Z the integral of the
+/// unnormalised product when `normalised` (so the integral is 1).
 pub struct Gaussian {
     name: &'static str,
     mu: Vec<f64>,
     sigma: f64,
+    scale: f64,
 }
 
 impl Gaussian {
@@ -36,7 +38,30 @@ impl Gaussian {
             .into_iter()
             .map(|u| 0.3 + 0.4 * u)
             .collect();
-        Gaussian { name, mu, sigma }
+        Gaussian {
+            name,
+            mu,
+            sigma,
+            scale: 1.0,
+        }
+    }
+
+    /// The narrow Gaussian of the study in d dimensions: its mass sits in a
+    /// box of volume about 6.3e-4 in every d (σ = 0.01 in 2D, 0.064 in 4D,
+    /// 0.16 in 8D) and it is normalised to integral 1, so it is as hard —
+    /// and as well conditioned — in every dimension.
+    pub fn narrow(dims: usize, seed: u64) -> Self {
+        let volume = (0.01 * (2.0 * std::f64::consts::PI).sqrt()).powi(2);
+        let sigma = volume.powf(1.0 / dims as f64) / (2.0 * std::f64::consts::PI).sqrt();
+        Gaussian::new("narrow-gaussian", dims, sigma, seed).normalised()
+    }
+
+    /// The same function divided by its integral, so the integral is 1 and
+    /// relative errors stay meaningful in high dimension (the unnormalised
+    /// σ = 0.25 Gaussian integrates to 0.014 in 8D, 2e-4 in 16D).
+    pub fn normalised(mut self) -> Self {
+        self.scale = 1.0 / self.exact();
+        self
     }
 }
 
@@ -54,18 +79,20 @@ impl Integrand for Gaussian {
             .zip(&self.mu)
             .map(|(&xi, &m)| (xi - m) * (xi - m) / s2)
             .sum();
-        (-q).exp()
+        self.scale * (-q).exp()
     }
     fn exact(&self) -> f64 {
         let s = self.sigma;
         let r2 = std::f64::consts::SQRT_2;
-        self.mu
-            .iter()
-            .map(|&m| {
-                s * (std::f64::consts::PI / 2.0).sqrt()
-                    * (libm::erf((1.0 - m) / (s * r2)) + libm::erf(m / (s * r2)))
-            })
-            .product()
+        self.scale
+            * self
+                .mu
+                .iter()
+                .map(|&m| {
+                    s * (std::f64::consts::PI / 2.0).sqrt()
+                        * (libm::erf((1.0 - m) / (s * r2)) + libm::erf(m / (s * r2)))
+                })
+                .product::<f64>()
     }
 }
 
@@ -90,6 +117,18 @@ impl Heaviside {
         let centre = 0.4 + 0.2 * u[2 * dims];
         let c = w.iter().map(|wi| wi * centre).sum();
         Heaviside { w, c }
+    }
+}
+
+impl Heaviside {
+    /// The half-space `w · x <= c`.
+    pub fn with_plane(w: Vec<f64>, c: f64) -> Self {
+        Heaviside { w, c }
+    }
+
+    /// Its volume in the unit cube (the closed form of [`Integrand::exact`]).
+    pub fn volume(&self) -> f64 {
+        self.exact()
     }
 }
 
@@ -136,15 +175,22 @@ pub struct GenzOscillatory {
 }
 
 impl GenzOscillatory {
-    /// Parameters from `seed`; Σ a_i = 4.5 (Genz's difficulty 9/2).
+    /// Parameters from `seed`; Σ a_i = 4.5 (Genz's difficulty 9/2). The
+    /// phase u_1 is set so that the integral is |Π F_i| cos(0.5) (F_i the
+    /// factors of the closed form), of order 1 in every dimension: a random
+    /// phase can put it near 0 and make relative errors meaningless.
     pub fn new(dims: usize, seed: u64) -> Self {
         let u = uniforms(seed, dims + 1);
         let raw: Vec<f64> = u[..dims].iter().map(|x| 0.1 + x).collect();
         let total: f64 = raw.iter().sum();
-        GenzOscillatory {
-            u1: u[dims],
-            a: raw.iter().map(|x| x * 4.5 / total).collect(),
-        }
+        let a: Vec<f64> = raw.iter().map(|x| x * 4.5 / total).collect();
+        // arg Π F_i, F_i = (sin a + i (1 - cos a)) / a.
+        let arg: f64 = a
+            .iter()
+            .map(|&ai| (2.0 * (ai / 2.0).sin().powi(2)).atan2(ai.sin()))
+            .sum();
+        let u1 = (0.5 - arg) / (2.0 * std::f64::consts::PI);
+        GenzOscillatory { u1, a }
     }
 }
 
@@ -213,12 +259,69 @@ impl Integrand for GenzProductPeak {
     }
 }
 
-/// The integrands by name: `gaussian` (σ = 0.25), `narrow-gaussian`
-/// (σ = 0.01), `heaviside`, `genz-oscillatory`, `genz-product-peak`.
+/// The dimensions of [`Scene`], in the order it reads a point.
+pub const SCENE_DIMS: [&str; 7] = [
+    "pixel_x", "pixel_y", "lens_u", "lens_v", "time", "light_u", "light_v",
+];
+
+/// A path tracer's direct lighting of one pixel, in 7 dimensions named by
+/// [`SCENE_DIMS`], with a closed-form value.
+///
+/// A receiver seen through a pixel (a box filter over `pixel_x`,
+/// `pixel_y`) and a thin lens (`lens_u`, `lens_v`) is lit by a square
+/// area light sampled at (`light_u`, `light_v`); an occluder's edge casts a
+/// soft shadow: the light sample is visible iff
+/// `0.9 light_u + 0.6 pixel_x + 0.5 lens_u + 0.4 time <= 1.05` — the edge
+/// moves across the pixel, with defocus and with the occluder's motion
+/// over the shutter (`time`). Shading varies smoothly across the pixel, the
+/// lens and the light: `(1 + 0.5 cos 2π(pixel_y - 0.3)) (1 + 0.5 cos
+/// 2π(lens_v - 0.6)) (1 + 0.5 sin 2π light_v)`, each factor of mean 1. The
+/// pixel's value is the visible fraction of the light: the volume of that
+/// half-space in the unit 4-cube, exactly ([`Heaviside`]'s formula).
+pub struct Scene {
+    visibility: Heaviside,
+}
+
+impl Default for Scene {
+    fn default() -> Self {
+        Scene {
+            visibility: Heaviside::with_plane(vec![0.6, 0.5, 0.4, 0.9], 1.05),
+        }
+    }
+}
+
+impl Integrand for Scene {
+    fn name(&self) -> &'static str {
+        "scene"
+    }
+    fn dims(&self) -> usize {
+        7
+    }
+    fn eval(&self, x: &[f64]) -> f64 {
+        use std::f64::consts::PI;
+        let visible = self.visibility.eval(&[x[0], x[2], x[4], x[5]]);
+        if visible == 0.0 {
+            return 0.0;
+        }
+        (1.0 + 0.5 * (2.0 * PI * (x[1] - 0.3)).cos())
+            * (1.0 + 0.5 * (2.0 * PI * (x[3] - 0.6)).cos())
+            * (1.0 + 0.5 * (2.0 * PI * x[6]).sin())
+    }
+    fn exact(&self) -> f64 {
+        self.visibility.volume()
+    }
+}
+
+/// The integrands by name: `gaussian` (σ = 0.25, normalised), `narrow-gaussian`
+/// (normalised, its width growing with d: [`Gaussian::narrow`]),
+/// `heaviside`, `genz-oscillatory`, `genz-product-peak`, and `scene`
+/// (7 dimensions only: [`Scene`]).
 pub fn integrand(name: &str, dims: usize, seed: u64) -> Option<Box<dyn Integrand>> {
     Some(match name {
-        "gaussian" => Box::new(Gaussian::new("gaussian", dims, 0.25, seed)),
-        "narrow-gaussian" => Box::new(Gaussian::new("narrow-gaussian", dims, 0.01, seed)),
+        "gaussian" => Box::new(Gaussian::new("gaussian", dims, 0.25, seed).normalised()),
+        "narrow-gaussian" => Box::new(Gaussian::narrow(dims, seed)),
+        "scene" if dims == 7 => Box::new(Scene::default()),
+        "scene" => return None,
         "heaviside" => Box::new(Heaviside::new(dims, seed)),
         "genz-oscillatory" => Box::new(GenzOscillatory::new(dims, seed)),
         "genz-product-peak" => Box::new(GenzProductPeak::new(dims, seed)),
@@ -226,14 +329,25 @@ pub fn integrand(name: &str, dims: usize, seed: u64) -> Option<Box<dyn Integrand
     })
 }
 
-/// Every integrand name.
-pub const INTEGRANDS: [&str; 5] = [
+/// Every integrand name (`scene` has 7 dimensions, whatever the study's
+/// `dims`).
+pub const INTEGRANDS: [&str; 6] = [
     "gaussian",
     "narrow-gaussian",
     "heaviside",
     "genz-oscillatory",
     "genz-product-peak",
+    "scene",
 ];
+
+/// The dimensions `name` is studied in, given the study's `dims`.
+pub fn dims_of(name: &str, dims: &[usize]) -> Vec<usize> {
+    if name == "scene" {
+        vec![7]
+    } else {
+        dims.to_vec()
+    }
+}
 
 /// Neumaier's compensated sum: the error does not grow with the count.
 #[derive(Clone, Copy, Debug, Default)]

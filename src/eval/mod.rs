@@ -15,7 +15,7 @@ use std::time::Instant;
 
 use serde::Serialize;
 
-pub use integrands::{INTEGRANDS, Integrand, Neumaier, integrand};
+pub use integrands::{INTEGRANDS, Integrand, Neumaier, SCENE_DIMS, dims_of, integrand};
 pub use samplers::{SAMPLERS, Sampler, sampler};
 
 use crate::error::{Error, Result};
@@ -46,10 +46,56 @@ pub struct Row {
     pub rmse: f64,
     /// RMSE over |exact integral|.
     pub rel_rmse: f64,
-    /// Mean wall time to generate and evaluate one estimate (seconds).
+    /// Time per estimate, generation plus evaluation (seconds; each the
+    /// median of repeated runs, see [`time_median`]).
     pub seconds: f64,
+    /// Median time to generate the points of one estimate.
+    pub gen_seconds: f64,
+    /// Median time to evaluate the integrand on them.
+    pub eval_seconds: f64,
     /// Replicates.
     pub replicates: usize,
+}
+
+/// Runs of a timed step: at least this long in all, so that one run's
+/// clock noise does not decide the figure.
+pub const MIN_TIMED: std::time::Duration = std::time::Duration::from_millis(20);
+
+/// The median of `times` (seconds).
+pub fn median(times: &mut [f64]) -> f64 {
+    if times.is_empty() {
+        return 0.0;
+    }
+    times.sort_by(f64::total_cmp);
+    let n = times.len();
+    if n % 2 == 1 {
+        times[n / 2]
+    } else {
+        (times[n / 2 - 1] + times[n / 2]) / 2.0
+    }
+}
+
+/// Time `run` (one estimate's step) by repeating it until at least
+/// `min_total` has passed and at least `min_runs` runs were made (at most
+/// `max_runs`); the median of the runs' times and the number of runs.
+/// `run(i)` gets the run's index.
+pub fn time_median(
+    min_total: std::time::Duration,
+    min_runs: usize,
+    max_runs: usize,
+    mut run: impl FnMut(usize),
+) -> (f64, usize) {
+    let mut times = Vec::new();
+    let start = Instant::now();
+    while times.len() < max_runs.max(1)
+        && (times.len() < min_runs.max(1) || start.elapsed() < min_total)
+    {
+        let t = Instant::now();
+        run(times.len());
+        times.push(t.elapsed().as_secs_f64());
+    }
+    let n = times.len();
+    (median(&mut times), n)
 }
 
 /// What to run.
@@ -83,7 +129,7 @@ pub fn run_study(
     progress: &(dyn Fn(StudyProgress) + Sync),
 ) -> Result<Vec<Row>> {
     for name in &study.integrands {
-        if integrand(name, 2, 0).is_none() {
+        if integrand(name, dims_of(name, &[2])[0], 0).is_none() {
             return Err(Error::invalid(format!(
                 "unknown integrand `{name}`: expected one of {}",
                 INTEGRANDS.join(", ")
@@ -96,7 +142,7 @@ pub fn run_study(
     let mut tasks = Vec::new();
     for s in 0..samplers.len() {
         for name in &study.integrands {
-            for &d in &study.dims {
+            for d in dims_of(name, &study.dims) {
                 tasks.push((s, name.clone(), d));
             }
         }
@@ -112,18 +158,28 @@ pub fn run_study(
         for k in study.log2_n.clone() {
             let n = 1usize << k;
             let mut sq = Neumaier::default();
-            let start = Instant::now();
+            let rep_seed = |rep: u64| study.seed.wrapping_mul(31).wrapping_add(rep);
             for rep in 0..study.replicates as u64 {
-                sampler.fill(
-                    n,
-                    d,
-                    study.seed.wrapping_mul(31).wrapping_add(rep),
-                    &mut buf,
-                )?;
+                sampler.fill(n, d, rep_seed(rep), &mut buf)?;
                 let e = estimate(f.as_ref(), &buf) - exact;
                 sq.add(e * e);
             }
-            let seconds = start.elapsed().as_secs_f64() / study.replicates as f64;
+            // Timing apart from the error: generation and evaluation each
+            // repeated until 20 ms have passed, the median per estimate.
+            let mut failed = None;
+            let (gen_seconds, _) = time_median(MIN_TIMED, 3, 1 << 16, |i| {
+                if let Err(e) = sampler.fill(n, d, rep_seed(i as u64), &mut buf) {
+                    failed = Some(e);
+                }
+            });
+            if let Some(e) = failed {
+                return Err(e);
+            }
+            let mut sink = 0.0;
+            let (eval_seconds, _) = time_median(MIN_TIMED, 3, 1 << 16, |_| {
+                sink += estimate(f.as_ref(), &buf);
+            });
+            std::hint::black_box(sink);
             let rmse = (sq.value() / study.replicates as f64).sqrt();
             rows.push(Row {
                 sampler: sampler.name(),
@@ -136,7 +192,9 @@ pub fn run_study(
                 } else {
                     rmse
                 },
-                seconds,
+                seconds: gen_seconds + eval_seconds,
+                gen_seconds,
+                eval_seconds,
                 replicates: study.replicates,
             });
         }
@@ -149,6 +207,77 @@ pub fn run_study(
         rows.extend(r?);
     }
     Ok(rows)
+}
+
+/// The relative RMSE below which a case counts as converging.
+pub const CONVERGED: f64 = 0.5;
+
+/// The (integrand, dims) cases where no sampler's relative RMSE falls
+/// below [`CONVERGED`] at any N: their slopes say nothing (every sampler
+/// is still missing the integrand's mass) and the study leaves them out.
+pub fn degenerate_cases(rows: &[Row]) -> std::collections::BTreeSet<(String, usize)> {
+    let mut all = std::collections::BTreeSet::new();
+    let mut ok = std::collections::BTreeSet::new();
+    for r in rows {
+        all.insert((r.integrand.clone(), r.dims));
+        if r.rel_rmse < CONVERGED {
+            ok.insert((r.integrand.clone(), r.dims));
+        }
+    }
+    all.difference(&ok).cloned().collect()
+}
+
+/// Fitted slopes of one sampler on one case.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Slopes {
+    /// Sampler name.
+    pub sampler: String,
+    /// Integrand name.
+    pub integrand: String,
+    /// Dimension d.
+    pub dims: usize,
+    /// RMSE ~ N^slope.
+    pub against_n: Option<f64>,
+    /// RMSE ~ seconds^slope (seconds per estimate).
+    pub against_time: Option<f64>,
+    /// The case is degenerate (see [`degenerate_cases`]): no slope.
+    pub degenerate: bool,
+}
+
+/// Slopes of every sampler on every case, degenerate cases flagged and
+/// left without slopes.
+pub fn slopes(rows: &[Row]) -> Vec<Slopes> {
+    let bad = degenerate_cases(rows);
+    let mut keys: Vec<(String, String, usize)> = rows
+        .iter()
+        .map(|r| (r.integrand.clone(), r.sampler.clone(), r.dims))
+        .collect();
+    keys.sort();
+    keys.dedup();
+    keys.into_iter()
+        .map(|(integrand, sampler, dims)| {
+            let degenerate = bad.contains(&(integrand.clone(), dims));
+            let of = |x: &dyn Fn(&Row) -> f64| -> Option<f64> {
+                if degenerate {
+                    return None;
+                }
+                let pts: Vec<(f64, f64)> = rows
+                    .iter()
+                    .filter(|r| r.sampler == sampler && r.integrand == integrand && r.dims == dims)
+                    .map(|r| (x(r), r.rmse))
+                    .collect();
+                fit_slope(&pts)
+            };
+            Slopes {
+                against_n: of(&|r| r.n as f64),
+                against_time: of(&|r| r.seconds),
+                sampler,
+                integrand,
+                dims,
+                degenerate,
+            }
+        })
+        .collect()
 }
 
 /// The least-squares slope of log(y) against log(x) over the points with
@@ -172,11 +301,22 @@ pub fn fit_slope(points: &[(f64, f64)]) -> Option<f64> {
 
 /// Rows as CSV text with a header line.
 pub fn to_csv(rows: &[Row]) -> String {
-    let mut s = String::from("sampler,integrand,dims,n,rmse,rel_rmse,seconds,replicates\n");
+    let mut s = String::from(
+        "sampler,integrand,dims,n,rmse,rel_rmse,seconds,gen_seconds,eval_seconds,replicates\n",
+    );
     for r in rows {
         s += &format!(
-            "{},{},{},{},{:e},{:e},{:e},{}\n",
-            r.sampler, r.integrand, r.dims, r.n, r.rmse, r.rel_rmse, r.seconds, r.replicates
+            "{},{},{},{},{:e},{:e},{:e},{:e},{:e},{}\n",
+            r.sampler,
+            r.integrand,
+            r.dims,
+            r.n,
+            r.rmse,
+            r.rel_rmse,
+            r.seconds,
+            r.gen_seconds,
+            r.eval_seconds,
+            r.replicates
         );
     }
     s

@@ -35,9 +35,15 @@ const PALETTE: [RGBColor; 10] = [
     RGBColor(23, 190, 207),
 ];
 
-/// One log-log chart: a series per sampler of (x, rmse), the fitted slope
-/// in its legend.
-fn loglog(title: &str, x_label: &str, series: &[(String, Vec<(f64, f64)>)]) -> Result<String> {
+/// One log-log chart: a series per sampler of (x, rmse), joined in order
+/// of x (so noisy timings never zigzag back), the fitted slope in its
+/// legend unless `slopes` is false (a degenerate case).
+fn loglog(
+    title: &str,
+    x_label: &str,
+    series: &[(String, Vec<(f64, f64)>)],
+    slopes: bool,
+) -> Result<String> {
     let all: Vec<(f64, f64)> = series
         .iter()
         .flat_map(|s| s.1.iter().copied())
@@ -77,14 +83,15 @@ fn loglog(title: &str, x_label: &str, series: &[(String, Vec<(f64, f64)>)]) -> R
             .map_err(plot_err)?;
         for (i, (name, pts)) in series.iter().enumerate() {
             let colour = PALETTE[i % PALETTE.len()];
-            let pts: Vec<(f64, f64)> = pts
+            let mut pts: Vec<(f64, f64)> = pts
                 .iter()
                 .copied()
                 .filter(|p| p.0 > 0.0 && p.1 > 0.0)
                 .collect();
+            pts.sort_by(|a, b| a.0.total_cmp(&b.0));
             let label = match fit_slope(&pts) {
-                Some(s) => format!("{name} (slope {s:.2})"),
-                None => name.clone(),
+                Some(s) if slopes => format!("{name} (slope {s:.2})"),
+                _ => name.clone(),
             };
             chart
                 .draw_series(LineSeries::new(pts.clone(), colour.stroke_width(2)))
@@ -123,20 +130,30 @@ pub fn report_plots(rows: &[Row], dir: &Path) -> Result<Vec<PathBuf>> {
             .push(r);
     }
     let mut written = Vec::new();
+    let bad = super::degenerate_cases(rows);
     for ((integrand, dims), by_sampler) in &groups {
+        let degenerate = bad.contains(&(integrand.clone(), *dims));
         for (suffix, label, x_of) in [
             ("n", "N (points)", (|r: &Row| r.n as f64) as fn(&Row) -> f64),
-            ("time", "seconds per estimate", |r: &Row| r.seconds),
+            (
+                "time",
+                "seconds per estimate (generation + evaluation, median of runs over 20 ms)",
+                |r: &Row| r.seconds,
+            ),
         ] {
             let series: Vec<(String, Vec<(f64, f64)>)> = by_sampler
                 .iter()
                 .map(|(s, rs)| (s.clone(), rs.iter().map(|r| (x_of(r), r.rmse)).collect()))
                 .collect();
-            let svg = loglog(
-                &format!("{integrand}, {dims}D: RMSE against {label}"),
-                label,
-                &series,
-            )?;
+            let what = if suffix == "n" { "N" } else { "run time" };
+            let title = if degenerate {
+                format!(
+                    "{integrand}, {dims}D: RMSE against {what} (degenerate: no sampler below relative RMSE 0.5; no slopes)"
+                )
+            } else {
+                format!("{integrand}, {dims}D: RMSE against {what}")
+            };
+            let svg = loglog(&title, label, &series, !degenerate)?;
             let path = dir.join(format!("{integrand}_d{dims}_{suffix}.svg"));
             std::fs::write(&path, svg)
                 .map_err(|e| Error::io(format!("writing {}", path.display()), e))?;

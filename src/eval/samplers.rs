@@ -213,9 +213,10 @@ pub struct NetSampler {
 }
 
 impl NetSampler {
-    /// Joe–Kuo Sobol' (32 columns, 32 rows): `owen` scrambled or not.
+    /// Joe–Kuo Sobol' (its first 64 dimensions, 32 columns, 32 rows):
+    /// `owen` scrambled or not.
     pub fn sobol(owen: bool) -> Self {
-        let dims: Vec<usize> = (0..8).collect();
+        let dims: Vec<usize> = (0..SOBOL_DIMS).collect();
         NetSampler {
             name: if owen { "sobol-owen" } else { "sobol" }.into(),
             net: DigitalNet::sobol(JoeKuoTable::embedded(), &dims, 32, 32).expect("Sobol' table"),
@@ -229,13 +230,27 @@ impl NetSampler {
 
     /// Any net, Owen-scrambled, named `name`.
     pub fn owen(name: &str, net: DigitalNet) -> Self {
+        Self::randomized(name, net, Randomization::Owen)
+    }
+
+    /// Any net with any randomization (none, shift, owen, lms, rotation),
+    /// named `name`.
+    pub fn randomized(name: &str, net: DigitalNet, kind: Randomization) -> Self {
         NetSampler {
             name: name.to_string(),
             net,
-            kind: Randomization::Owen,
+            kind,
         }
     }
+
+    /// Its dimension count.
+    pub fn n_dims(&self) -> usize {
+        self.net.n_dims()
+    }
 }
+
+/// The built-in Sobol' samplers' dimensions.
+pub const SOBOL_DIMS: usize = 64;
 
 impl Sampler for NetSampler {
     fn name(&self) -> String {
