@@ -68,6 +68,7 @@ fn convergence_rates_match_theory() {
             log2_n: 6..=14,
             replicates: 32,
             seed: 4,
+            scene: Default::default(),
         };
         let rows = run_study(&s, &st, &|_| {}).unwrap();
         fit_slope(
@@ -104,6 +105,7 @@ fn convergence_rates_match_theory() {
         log2_n: 6..=14,
         replicates: 32,
         seed: 4,
+        scene: Default::default(),
     };
     let rows = run_study(&s, &st, &|_| {}).unwrap();
     assert!(
@@ -592,4 +594,146 @@ fn plot_draws_every_point_and_the_grid_of_the_shape() {
     // Three dimensions for a projection plot: exit 2.
     let out = genmat(&["plot", "--sobol", "--dims", "0-2", "--m", "4"]);
     assert_eq!(out.status.code(), Some(2));
+}
+
+#[test]
+fn the_scene_reads_the_dimensions_a_spec_gives_it_for_every_sampler() {
+    use genmat::eval::samplers::NetSampler;
+    use genmat::eval::{Scene, SceneDims};
+    use genmat::points::Randomization;
+    // The same point laid out two ways gives the same value.
+    let layout = SceneDims {
+        at: [9, 0, 4, 2, 7, 1, 5],
+        of: 10,
+    };
+    let scene = Scene::reading(layout).unwrap();
+    let plain = Scene::default();
+    for k in 0..200u64 {
+        let x: Vec<f64> = (0..7)
+            .map(|i| ((k * 7 + i) as f64 * 0.618_034) % 1.0)
+            .collect();
+        let mut p = vec![0.5; 10];
+        for (i, &at) in layout.at.iter().enumerate() {
+            p[at] = x[i];
+        }
+        assert_eq!(scene.eval(&p), plain.eval(&x));
+    }
+    assert_eq!(scene.dims(), 10);
+    // A layout out of range or with a repeat is an error naming the slot.
+    let bad = Scene::reading(SceneDims {
+        at: [0, 1, 2, 3, 4, 5, 5],
+        of: 7,
+    });
+    assert!(bad.err().unwrap().to_string().contains("light_v"));
+    assert!(
+        Scene::reading(SceneDims {
+            at: [0, 1, 2, 3, 4, 5, 7],
+            of: 7
+        })
+        .is_err()
+    );
+    // A study with that layout on a net gives the errors of the plain scene
+    // on the net's selected dimensions (no randomization: exact equality).
+    let net = genmat::DigitalNet::sobol(
+        genmat::JoeKuoTable::embedded(),
+        &(0..10).collect::<Vec<_>>(),
+        12,
+        32,
+    )
+    .unwrap();
+    let picked = net.select_dims(&layout.at).unwrap();
+    let run = |net: genmat::DigitalNet, scene: SceneDims| {
+        let s: Vec<Box<dyn genmat::eval::Sampler>> = vec![Box::new(NetSampler::randomized(
+            "n",
+            net,
+            Randomization::None,
+        ))];
+        let st = Study {
+            integrands: vec!["scene".into()],
+            dims: vec![2],
+            log2_n: 4..=10,
+            replicates: 1,
+            seed: 4,
+            scene,
+        };
+        run_study(&s, &st, &|_| {}).unwrap()
+    };
+    let a = run(net, layout);
+    let b = run(picked, SceneDims::default());
+    assert_eq!(a.len(), b.len());
+    for (a, b) in a.iter().zip(&b) {
+        assert_eq!((a.dims, b.dims), (10, 7));
+        assert_eq!(a.rmse, b.rmse, "N = {}", a.n);
+    }
+}
+
+#[test]
+fn report_runs_a_net_against_sobol_on_the_scene_of_a_spec() {
+    let dir = tempfile::tempdir().unwrap();
+    let net = dir.path().join("net.json");
+    let out = genmat(&[
+        "export",
+        "--sobol",
+        "--dims",
+        "0-12",
+        "--m",
+        "10",
+        "--to",
+        "json",
+        "-o",
+        net.to_str().unwrap(),
+    ]);
+    assert!(out.status.success());
+    let spec = concat!(env!("CARGO_MANIFEST_DIR"), "/constraints/pathtracer.toml");
+    let cfg = dir.path().join("scene.toml");
+    std::fs::write(
+        &cfg,
+        format!(
+            "samplers = [\"sobol\", \"sobol-owen\"]\nmatrices = [\"net.json\"]\n\
+             randomize = [\"none\"]\nintegrands = [\"scene\"]\nmax_log2_n = 10\n\
+             replicates = 2\nscene_spec = {spec:?}\n"
+        ),
+    )
+    .unwrap();
+    let res = dir.path().join("res");
+    let out = genmat(&["report", cfg.to_str().unwrap(), "-o", res.to_str().unwrap()]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(stdout.contains("relative RMSE at N = 1024"), "{stdout}");
+    let csv = std::fs::read_to_string(res.join("results.csv")).unwrap();
+    // The spec has 13 dimensions; the scene reads 7 of them by name, and the
+    // unrandomized net is the same Sobol' points as `sobol`.
+    let rows: Vec<&str> = csv.lines().skip(1).collect();
+    assert_eq!(rows.len(), 3 * 7);
+    assert!(rows.iter().all(|r| r.split(',').nth(2) == Some("13")));
+    let rmse = |s: &str| -> Vec<String> {
+        rows.iter()
+            .filter(|r| r.starts_with(&format!("{s},")))
+            .map(|r| r.split(',').nth(4).unwrap().to_string())
+            .collect()
+    };
+    assert_eq!(rmse("sobol"), rmse("net-none"));
+    // A spec without one of the scene's names is refused, naming it.
+    let lacking = dir.path().join("lacking.toml");
+    std::fs::write(
+        &lacking,
+        "base = 2\nm = 4\ndims = [\"pixel_x\", \"pixel_y\", \"lens_u\", \"lens_v\", \"light_u\", \"light_v\", \"x\"]\n",
+    )
+    .unwrap();
+    std::fs::write(
+        &cfg,
+        format!(
+            "integrands = [\"scene\"]\nscene_spec = {:?}\n",
+            lacking.to_str().unwrap()
+        ),
+    )
+    .unwrap();
+    let out = genmat(&["report", cfg.to_str().unwrap(), "-o", res.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("no dimension named `time`"), "{err}");
 }

@@ -9,7 +9,9 @@ use serde::Deserialize;
 
 use genmat::error::Location;
 use genmat::eval::samplers::NetSampler;
-use genmat::eval::{INTEGRANDS, SAMPLERS, SCENE_DIMS, Sampler, Study, run_study, sampler, to_csv};
+use genmat::eval::{
+    INTEGRANDS, SAMPLERS, SCENE_DIMS, Sampler, SceneDims, Study, run_study, sampler, to_csv,
+};
 use genmat::formats::{Loaded, ReadOptions, read_str};
 use genmat::points::Randomization;
 use genmat::{DigitalNet, Error, Result};
@@ -108,9 +110,10 @@ pub fn run(a: Args) -> Result<()> {
             ))
         })?);
     }
-    // The scene's dimensions by the spec's names, for the matrix files.
-    let scene_order: Option<Vec<usize>> = match &cfg.scene_spec {
-        None => None,
+    // The scene's dimensions by the spec's names, the same layout for
+    // every sampler (as in the renderer the spec describes).
+    let scene = match &cfg.scene_spec {
+        None => SceneDims::default(),
         Some(f) => {
             let path = cfg_dir.join(f);
             let spec = genmat::spec::parse_spec(&read_text(&path)?, &path.display().to_string())?;
@@ -124,19 +127,20 @@ pub fn run(a: Args) -> Result<()> {
                         .position(|n| n.starts_with(stem) && n.ends_with(&format!("_{axis}")))
                 })
             };
-            let mut order = Vec::new();
-            for want in SCENE_DIMS {
-                order.push(find(want).ok_or_else(|| {
+            let mut scene = SceneDims {
+                at: [0; 7],
+                of: spec.n_dims(),
+            };
+            for (slot, want) in scene.at.iter_mut().zip(SCENE_DIMS) {
+                *slot = find(want).ok_or_else(|| {
                     at(format!(
                         "scene_spec {}: no dimension named `{want}` (the scene reads {})",
                         path.display(),
                         SCENE_DIMS.join(", ")
                     ))
-                })?);
+                })?;
             }
-            let rest: Vec<usize> = (0..spec.n_dims()).filter(|d| !order.contains(d)).collect();
-            order.extend(rest);
-            Some(order)
+            scene
         }
     };
     let randomizations = cfg.randomize.clone().unwrap_or_else(|| vec!["owen".into()]);
@@ -154,16 +158,6 @@ pub fn run(a: Args) -> Result<()> {
                     32,
                 )?,
             };
-        let net = match &scene_order {
-            Some(order) if order.iter().all(|&d| d < net.n_dims()) => net.select_dims(order)?,
-            Some(_) => {
-                return Err(at(format!(
-                    "{name} has {} dimensions, fewer than scene_spec's",
-                    net.n_dims()
-                )));
-            }
-            None => net,
-        };
         min_s = min_s.min(net.n_dims());
         let stem = path
             .file_stem()
@@ -201,13 +195,14 @@ pub fn run(a: Args) -> Result<()> {
         log2_n: cfg.min_log2_n.unwrap_or(lo)..=cfg.max_log2_n.unwrap_or(hi),
         replicates: cfg.replicates.unwrap_or(reps),
         seed: cfg.seed.unwrap_or(1),
+        scene,
     };
     if study.log2_n.is_empty() || *study.log2_n.end() > 24 {
         return Err(at("expected min_log2_n <= max_log2_n <= 24".into()));
     }
     let needs = study.dims.iter().copied().max().unwrap_or(0).max(
         if study.integrands.iter().any(|i| i == "scene") {
-            7
+            scene.of
         } else {
             0
         },
@@ -217,7 +212,7 @@ pub fn run(a: Args) -> Result<()> {
     }
     if needs > min_s {
         return Err(at(format!(
-            "the study needs {needs} dimensions (dims, or 7 for the scene); a matrix file has only {min_s}"
+            "the study needs {needs} dimensions (dims, or the scene's: 7, or scene_spec's count); a matrix file has only {min_s}"
         )));
     }
     if study.replicates == 0 {
@@ -265,8 +260,10 @@ pub fn run(a: Args) -> Result<()> {
 }
 
 /// Fitted slopes, RMSE ~ N^s, of every sampler (rows) on every integrand
-/// and dimension (columns); a degenerate case (no sampler below relative
-/// RMSE 0.5) is marked and has none.
+/// and dimension (columns), then the relative RMSE at the largest N (what
+/// a user comparing a designed net with Sobol' on a scene reads first); a
+/// degenerate case (no sampler below relative RMSE 0.5) is marked and has
+/// no slope.
 fn slope_table(rows: &[genmat::eval::Row]) -> String {
     use std::fmt::Write as _;
     let slopes = genmat::eval::slopes(rows);
@@ -282,27 +279,41 @@ fn slope_table(rows: &[genmat::eval::Row]) -> String {
             samplers.push(r.sampler.clone());
         }
     }
-    let mut t = String::from("\nslopes of RMSE against N (RMSE ~ N^s):\n");
-    let _ = write!(t, "{:<18}", "sampler");
-    for (i, d) in &cases {
-        let _ = write!(t, " {:>12}", format!("{}/{d}D", short(i)));
-    }
-    t.push('\n');
-    for s in &samplers {
-        let _ = write!(t, "{s:<18}");
+    let width = samplers.iter().map(|s| s.len()).max().unwrap_or(0).max(7) + 2;
+    let table = |title: String, cell: &dyn Fn(&str, &str, usize) -> String| {
+        let mut t = format!("\n{title}\n{:<width$}", "sampler");
         for (i, d) in &cases {
-            let cell = slopes
+            let _ = write!(t, " {:>12}", format!("{}/{d}D", short(i)));
+        }
+        t.push('\n');
+        for s in &samplers {
+            let _ = write!(t, "{s:<width$}");
+            for (i, d) in &cases {
+                let _ = write!(t, " {:>12}", cell(s, i, *d));
+            }
+            t.push('\n');
+        }
+        t
+    };
+    let mut t = table(
+        "slopes of RMSE against N (RMSE ~ N^s):".into(),
+        &|s, i, d| {
+            slopes
                 .iter()
-                .find(|x| &x.sampler == s && &x.integrand == i && x.dims == *d)
+                .find(|x| x.sampler == s && x.integrand == i && x.dims == d)
                 .map_or("".to_string(), |x| match (x.degenerate, x.against_n) {
                     (true, _) => "degenerate".to_string(),
                     (false, Some(v)) => format!("{v:.2}"),
                     (false, None) => "-".to_string(),
-                });
-            let _ = write!(t, " {cell:>12}");
-        }
-        t.push('\n');
-    }
+                })
+        },
+    );
+    let n_max = rows.iter().map(|r| r.n).max().unwrap_or(0);
+    t += &table(format!("relative RMSE at N = {n_max}:"), &|s, i, d| {
+        rows.iter()
+            .find(|r| r.sampler == s && r.integrand == i && r.dims == d && r.n == n_max)
+            .map_or("".to_string(), |r| format!("{:.2e}", r.rel_rmse))
+    });
     let bad = genmat::eval::degenerate_cases(rows);
     if !bad.is_empty() {
         let list: Vec<String> = bad.iter().map(|(i, d)| format!("{i} {d}D")).collect();

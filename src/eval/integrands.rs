@@ -280,13 +280,53 @@ pub const SCENE_DIMS: [&str; 7] = [
 /// half-space in the unit 4-cube, exactly ([`Heaviside`]'s formula).
 pub struct Scene {
     visibility: Heaviside,
+    at: SceneDims,
+}
+
+/// Where [`Scene`] finds its dimensions in a point: `at[i]` is the index
+/// of [`SCENE_DIMS`]`[i]` among `of` dimensions (the rest unused), as a
+/// renderer's spec lays them out.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct SceneDims {
+    /// Index of each of [`SCENE_DIMS`] in the point.
+    pub at: [usize; 7],
+    /// Dimensions of the point.
+    pub of: usize,
+}
+
+impl Default for SceneDims {
+    fn default() -> Self {
+        SceneDims {
+            at: [0, 1, 2, 3, 4, 5, 6],
+            of: 7,
+        }
+    }
 }
 
 impl Default for Scene {
     fn default() -> Self {
         Scene {
             visibility: Heaviside::with_plane(vec![0.6, 0.5, 0.4, 0.9], 1.05),
+            at: SceneDims::default(),
         }
+    }
+}
+
+impl Scene {
+    /// The scene reading its dimensions where `at` says (every sampler of a
+    /// study then sees the same layout, as in the renderer). An index out
+    /// of range or used twice is an error.
+    pub fn reading(at: SceneDims) -> crate::Result<Self> {
+        if let Some(i) = (0..7).find(|&i| at.at[i] >= at.of || at.at[..i].contains(&at.at[i])) {
+            return Err(crate::Error::invalid(format!(
+                "scene dimension {} at index {} of {}: out of range or used twice",
+                SCENE_DIMS[i], at.at[i], at.of
+            )));
+        }
+        Ok(Scene {
+            at,
+            ..Scene::default()
+        })
     }
 }
 
@@ -295,10 +335,11 @@ impl Integrand for Scene {
         "scene"
     }
     fn dims(&self) -> usize {
-        7
+        self.at.of
     }
-    fn eval(&self, x: &[f64]) -> f64 {
+    fn eval(&self, p: &[f64]) -> f64 {
         use std::f64::consts::PI;
+        let x = self.at.at.map(|i| p[i]);
         let visible = self.visibility.eval(&[x[0], x[2], x[4], x[5]]);
         if visible == 0.0 {
             return 0.0;

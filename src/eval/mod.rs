@@ -15,7 +15,9 @@ use std::time::Instant;
 
 use serde::Serialize;
 
-pub use integrands::{INTEGRANDS, Integrand, Neumaier, SCENE_DIMS, dims_of, integrand};
+pub use integrands::{
+    INTEGRANDS, Integrand, Neumaier, SCENE_DIMS, Scene, SceneDims, dims_of, integrand,
+};
 pub use samplers::{SAMPLERS, Sampler, sampler};
 
 use crate::error::{Error, Result};
@@ -111,6 +113,9 @@ pub struct Study {
     pub replicates: usize,
     /// Seed of the integrands' parameters and of the replicates.
     pub seed: u64,
+    /// Where the `scene` integrand reads its dimensions (default: the
+    /// first 7, in [`SCENE_DIMS`] order); every sampler sees this layout.
+    pub scene: SceneDims,
 }
 
 /// Progress: tasks (sampler × integrand × dims) done of all.
@@ -139,10 +144,15 @@ pub fn run_study(
     if study.replicates == 0 {
         return Err(Error::invalid("replicates must be at least 1"));
     }
+    Scene::reading(study.scene)?;
     let mut tasks = Vec::new();
     for s in 0..samplers.len() {
         for name in &study.integrands {
-            for d in dims_of(name, &study.dims) {
+            let dims = match name.as_str() {
+                "scene" => vec![study.scene.of],
+                _ => dims_of(name, &study.dims),
+            };
+            for d in dims {
                 tasks.push((s, name.clone(), d));
             }
         }
@@ -151,7 +161,10 @@ pub fn run_study(
     let done = AtomicUsize::new(0);
     let results: Vec<Result<Vec<Row>>> = crate::par::map_in_order(tasks, |(s, name, d)| {
         let sampler = &samplers[s];
-        let f = integrand(&name, d, study.seed ^ (d as u64) << 32).expect("checked");
+        let f: Box<dyn Integrand> = match name.as_str() {
+            "scene" => Box::new(Scene::reading(study.scene)?),
+            _ => integrand(&name, d, study.seed ^ (d as u64) << 32).expect("checked"),
+        };
         let exact = f.exact();
         let mut rows = Vec::new();
         let mut buf = Vec::new();
