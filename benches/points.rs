@@ -8,7 +8,7 @@
 use std::hint::black_box;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use genmat::points::{GrayTable32, Order, PointStream};
+use genmat::points::{Net32, NoScramble, Order, PointStream};
 use genmat::{DigitalNet, JoeKuoTable};
 use sobol::Sobol;
 use sobol::params::JoeKuoD6;
@@ -26,7 +26,7 @@ fn gray(c: &mut Criterion) {
     )
     .unwrap();
     let all: Vec<usize> = (0..DIMS).collect();
-    let table = GrayTable32::new(&net, &all).unwrap();
+    let table = Net32::new(&net, &all).unwrap();
     let params = JoeKuoD6::minimal();
 
     let mut g = c.benchmark_group("gray_2^20x16");
@@ -36,14 +36,18 @@ fn gray(c: &mut Criterion) {
     let mut buf_u32 = vec![0u32; N * DIMS];
     g.bench_function("genmat_u32", |b| {
         b.iter(|| {
-            table.fill_u32(&mut buf_u32);
+            table
+                .fill_u32::<NoScramble>(Order::Gray, 0, 0, &mut buf_u32)
+                .unwrap();
             black_box(&buf_u32);
         })
     });
     let mut buf_f32 = vec![0f32; N * DIMS];
     g.bench_function("genmat_f32", |b| {
         b.iter(|| {
-            table.fill_f32(&mut buf_f32);
+            table
+                .fill_f32::<NoScramble>(Order::Gray, 0, 0, &mut buf_f32)
+                .unwrap();
             black_box(&buf_f32);
         })
     });

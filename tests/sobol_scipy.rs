@@ -5,7 +5,7 @@
 
 mod util;
 
-use genmat::points::{GrayTable32, Order, PointStream, gray_code};
+use genmat::points::{Net32, NoScramble, Order, PointStream, gray_code};
 use genmat::{DigitalNet, Field, JoeKuoTable};
 use util::*;
 
@@ -29,15 +29,23 @@ fn check_fixture(name: &str) {
     assert!(stream.next_into(&mut p).is_none());
 
     // The fast path, on the power-of-two prefix it supports.
-    let table = GrayTable32::new(&net, &all).unwrap();
+    let table = Net32::new(&net, &all).unwrap();
     let mut buf = vec![0u32; fx.n * all.len()];
-    table.fill_u32(&mut buf);
+    table
+        .fill_u32::<NoScramble>(Order::Gray, 0, 0, &mut buf)
+        .unwrap();
     for (i, want) in fx.rows.iter().enumerate() {
         let got: Vec<u64> = buf[i * all.len()..(i + 1) * all.len()]
             .iter()
             .map(|&x| x as u64)
             .collect();
-        assert_eq!(&got, want, "{name}: point {i} (GrayTable32)");
+        assert_eq!(&got, want, "{name}: point {i} (Net32 Gray fill)");
+        // Random access to the same point: index gray(i).
+        let g = gray_code(Field::BINARY, i as u64);
+        let one: Vec<u64> = (0..all.len())
+            .map(|d| table.sample_u32::<NoScramble>(g, d, 0) as u64)
+            .collect();
+        assert_eq!(&one, want, "{name}: point {i} (Net32 random access)");
     }
 
     // Natural order: position i of the Gray order is index gray(i).

@@ -86,6 +86,9 @@ pub fn read_text(path: &Path) -> Result<String> {
 /// and a description of where it came from.
 pub struct Selected {
     pub net: DigitalNet,
+    /// The number each selected dimension has in the file or table
+    /// (randomizations are keyed by it).
+    pub numbers: Vec<usize>,
     pub source: String,
     /// Names of the selected dimensions, when the file carries them.
     pub names: Option<Vec<String>>,
@@ -185,7 +188,16 @@ impl MatrixArgs {
             (n, None) => n.clone(),
             (None, _) => None,
         };
-        Ok(Selected { net, source, names })
+        let numbers = match &self.dims {
+            Some(d) => d.0.clone(),
+            None => (0..net.n_dims()).collect(),
+        };
+        Ok(Selected {
+            net,
+            numbers,
+            source,
+            names,
+        })
     }
 }
 

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use clap::ValueEnum;
 
-use genmat::points::{Order, PointFormat, Randomization, write_randomized_points};
+use genmat::points::{Order, PointFormat, PointsRequest, Randomization, write_points};
 use genmat::{Error, Result};
 
 use super::common::{MatrixArgs, write_output};
@@ -22,12 +22,17 @@ pub struct Args {
     order: OrderArg,
     /// Output: text (decimal floats, one point per line), u32 / u64 (the
     /// integers floor(x·2^32) / floor(x·2^64) as decimal text, base 2),
-    /// f32le / f64le (raw little-endian floats, point after point).
+    /// f32le / f64le (raw little-endian floats, point after point). In base
+    /// 2, u32 and f32le carry 32 digits and take the fast threaded path;
+    /// randomized text, u64 and f64le keep 64 digits.
     #[arg(long, value_enum, default_value_t = FormatArg::Text)]
     format: FormatArg,
     /// Randomization: none, shift (digital shift), owen (nested uniform
-    /// scrambling), lms (linear matrix scrambling + shift), rotation
-    /// (Cranley–Patterson).
+    /// scrambling; hash based in base 2), owen-exact (one drawn permutation
+    /// per digit prefix), lms (linear matrix scrambling + shift), rotation
+    /// (Cranley–Patterson). Each dimension is keyed by its number in the
+    /// file (or table), so `--dims 2,3` gives the same coordinates as
+    /// dimensions 2 and 3 of `--dims 0-3`.
     #[arg(long, value_name = "KIND", default_value = "none", value_parser = parse_randomization)]
     randomize: Randomization,
     /// Seed of the randomization.
@@ -99,9 +104,17 @@ pub fn run(a: Args) -> Result<()> {
     let dims: Vec<usize> = (0..net.n_dims()).collect();
     // Check the size before any output exists.
     genmat::points::PointStream::new(net, &dims, a.n, order)?;
-    write_output(a.out.as_deref(), |w| {
-        write_randomized_points(net, &dims, a.n, order, a.randomize, a.seed, format, w)
-    })?;
+    let req = PointsRequest {
+        net,
+        dims: &dims,
+        key_dims: Some(&sel.numbers),
+        n: a.n,
+        order,
+        randomization: a.randomize,
+        seed: a.seed,
+        format,
+    };
+    write_output(a.out.as_deref(), |w| write_points(&req, w))?;
     // Said once the points are out, not before an error.
     if let Some(n) = note {
         eprintln!("{n}");

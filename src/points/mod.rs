@@ -8,12 +8,16 @@
 //! other bases it is the exact floor of the rational `X / b^r`.
 
 mod convert;
-mod fast;
+mod net32;
 pub mod randomize;
+mod text;
 
 pub use convert::{fraction_to_f32, fraction_to_f64, u32_to_f32};
-pub use fast::GrayTable32;
-pub use randomize::{Randomization, Randomizer};
+pub use net32::{Coord, Net32};
+pub use randomize::{
+    DigitalShift, Lms, NoScramble, Owen, OwenExact, Randomization, Rotation, Scrambler,
+    WithScrambler,
+};
 
 use std::io::Write;
 
@@ -264,18 +268,119 @@ impl PointStream {
     }
 }
 
-/// Points of a randomized net: [`PointStream`] followed by a
-/// [`Randomizer`] (and, for LMS, of the linearly scrambled net).
-#[derive(Clone, Debug)]
+/// Points of a randomized net: [`PointStream`] followed by the
+/// [`Scrambler`] a [`Randomization`] names (affine ones folded into the
+/// generator matrices first), any base.
 pub struct RandomizedStream {
+    inner: Box<dyn StreamOf + Send>,
+    n_dims: usize,
+}
+
+impl std::fmt::Debug for RandomizedStream {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("RandomizedStream")
+            .field("n_dims", &self.n_dims)
+            .finish_non_exhaustive()
+    }
+}
+
+/// One scrambler's stream, behind the run-time choice.
+trait StreamOf {
+    fn next_into(&mut self, out: &mut [u64]) -> Option<u64>;
+}
+
+/// [`PointStream`] of the (folded) net, then `S` per coordinate.
+struct Scrambled<S: Scrambler> {
     inner: PointStream,
-    rnd: Randomizer,
+    keys: Vec<S::Key>,
+    /// Affine `S`: the offsets `apply(0)`, base 2 and base b.
+    offsets: Vec<u64>,
+    digit_offsets: Vec<Vec<Digit>>,
     digits: Vec<Digit>,
+}
+
+impl<S: Scrambler> StreamOf for Scrambled<S> {
+    fn next_into(&mut self, out: &mut [u64]) -> Option<u64> {
+        let pos = self.inner.next_into(out)?;
+        let field = self.inner.field;
+        if field.is_binary() {
+            if S::AFFINE {
+                for (x, &e) in out.iter_mut().zip(&self.offsets) {
+                    *x ^= e;
+                }
+            } else {
+                for (x, key) in out.iter_mut().zip(&self.keys) {
+                    *x = S::apply64(key, *x);
+                }
+            }
+            return Some(pos);
+        }
+        let r = self.inner.n_rows;
+        let b = field.base() as u64;
+        let scale = field.pow_count(r).expect("r fits");
+        self.digits.clear();
+        self.digits
+            .extend_from_slice(self.inner.current_digits().expect("base b"));
+        for (d, x) in out.iter_mut().enumerate() {
+            let y = &mut self.digits[d * r..(d + 1) * r];
+            if S::AFFINE {
+                for (v, &e) in y.iter_mut().zip(&self.digit_offsets[d]) {
+                    *v = field.add(*v, e);
+                }
+                *x = digits_to_fraction(b, scale, y);
+            } else {
+                *x = S::fraction_base_b(&self.keys[d], field, y, |y| {
+                    digits_to_fraction(b, scale, y)
+                });
+            }
+        }
+        Some(pos)
+    }
+}
+
+struct BuildStream<'a> {
+    net: &'a DigitalNet,
+    dims: &'a [usize],
+    key_dims: &'a [usize],
+    n: u64,
+    order: Order,
+    seed: u64,
+}
+
+impl WithScrambler for BuildStream<'_> {
+    type Output = Result<Box<dyn StreamOf + Send>>;
+    fn run<S: Scrambler>(self) -> Self::Output {
+        let proj = self.net.select_dims(self.dims)?;
+        let (net, offsets, digit_offsets) = if S::AFFINE {
+            let (folded, digit_offsets, offsets) =
+                randomize::fold_affine::<S>(&proj, self.key_dims, self.seed)?;
+            (folded, offsets, digit_offsets)
+        } else {
+            (proj, Vec::new(), Vec::new())
+        };
+        let all: Vec<usize> = (0..net.n_dims()).collect();
+        let inner = PointStream::new(&net, &all, self.n, self.order)?;
+        let keys = self
+            .key_dims
+            .iter()
+            .map(|&d| S::key(self.seed, d))
+            .collect();
+        Ok(Box::new(Scrambled::<S> {
+            inner,
+            keys,
+            offsets,
+            digit_offsets,
+            digits: Vec::new(),
+        }))
+    }
 }
 
 impl RandomizedStream {
     /// The first `n` points of the projection on `dims`, randomized by
-    /// `kind` with `seed`.
+    /// `kind` with `seed` (each dimension keyed by its number in `net`).
+    ///
+    /// # Errors
+    /// When a dimension does not exist or `n` exceeds `b^m`.
     pub fn new(
         net: &DigitalNet,
         dims: &[usize],
@@ -284,52 +389,53 @@ impl RandomizedStream {
         kind: Randomization,
         seed: u64,
     ) -> Result<Self> {
-        let proj = net.select_dims(dims)?;
-        let proj = if kind == Randomization::Lms {
-            randomize::linear_scramble(&proj, seed)?
-        } else {
-            proj
-        };
-        let all: Vec<usize> = (0..proj.n_dims()).collect();
-        let inner = PointStream::new(&proj, &all, n, order)?;
-        let rnd = Randomizer::new(kind, proj.field(), proj.n_rows(), proj.n_dims(), seed);
+        Self::new_keyed(net, dims, dims, n, order, kind, seed)
+    }
+
+    /// Like [`new`](Self::new), dimension j keyed as `key_dims[j]` (the
+    /// numbers of the dimensions in a larger net `net` was selected from).
+    ///
+    /// # Errors
+    /// As [`new`](Self::new), and when `key_dims` and `dims` differ in
+    /// length.
+    pub fn new_keyed(
+        net: &DigitalNet,
+        dims: &[usize],
+        key_dims: &[usize],
+        n: u64,
+        order: Order,
+        kind: Randomization,
+        seed: u64,
+    ) -> Result<Self> {
+        if key_dims.len() != dims.len() {
+            return Err(Error::invalid(format!(
+                "{} key dimensions for {} dimensions",
+                key_dims.len(),
+                dims.len()
+            )));
+        }
+        let inner = kind.with(BuildStream {
+            net,
+            dims,
+            key_dims,
+            n,
+            order,
+            seed,
+        })?;
         Ok(RandomizedStream {
             inner,
-            rnd,
-            digits: Vec::new(),
+            n_dims: dims.len(),
         })
     }
 
     /// Coordinates per point.
     pub fn n_dims(&self) -> usize {
-        self.inner.n_dims()
+        self.n_dims
     }
 
     /// Like [`PointStream::next_into`], randomized.
     pub fn next_into(&mut self, out: &mut [u64]) -> Option<u64> {
-        let pos = self.inner.next_into(out)?;
-        let field = self.inner.field;
-        if field.is_binary() {
-            for (d, x) in out.iter_mut().enumerate() {
-                *x = self.rnd.apply_fraction(d, *x);
-            }
-        } else {
-            let r = self.inner.n_rows;
-            let b = field.base() as u64;
-            let scale = field.pow_count(r).expect("r fits");
-            self.digits.clear();
-            self.digits
-                .extend_from_slice(self.inner.current_digits().expect("base b"));
-            for (d, x) in out.iter_mut().enumerate() {
-                let y = &mut self.digits[d * r..(d + 1) * r];
-                self.rnd.apply_digits(d, y);
-                *x = digits_to_fraction(b, scale, y);
-                if self.rnd.kind() == Randomization::Rotation {
-                    *x = self.rnd.apply_fraction(d, *x);
-                }
-            }
-        }
-        Some(pos)
+        self.inner.next_into(out)
     }
 }
 
@@ -344,66 +450,201 @@ pub fn point_fraction(net: &DigitalNet, index: u64, dim: usize) -> u64 {
     ((value << 64) / scale) as u64
 }
 
-/// Write the first `n` points of the projection on `dims` to `out`,
-/// streaming (memory is O(s · m · r), not O(n)).
-pub fn write_points<W: Write + ?Sized>(
-    net: &DigitalNet,
-    dims: &[usize],
-    n: u64,
-    order: Order,
-    format: PointFormat,
-    out: &mut W,
-) -> Result<()> {
-    write_randomized_points(net, dims, n, order, Randomization::None, 0, format, out)
+/// What [`write_points`] writes: the first `n` points of the projection
+/// of `net` on `dims`, in `order`, randomized by `randomization` with
+/// `seed` (dimension j keyed as the net's dimension `key_dims[j]`, by
+/// default `dims[j]`), as `format`.
+#[derive(Clone, Copy, Debug)]
+pub struct PointsRequest<'a> {
+    /// The net.
+    pub net: &'a DigitalNet,
+    /// Its dimensions to write, in this order.
+    pub dims: &'a [usize],
+    /// The numbers the randomization keys dimension j by (when `net` is
+    /// already a selection of a larger net, the numbers in that net).
+    pub key_dims: Option<&'a [usize]>,
+    /// Points.
+    pub n: u64,
+    /// Their order.
+    pub order: Order,
+    /// Randomization.
+    pub randomization: Randomization,
+    /// Its seed.
+    pub seed: u64,
+    /// Output format.
+    pub format: PointFormat,
 }
 
-/// [`write_points`] of the net randomized by `kind` with `seed`.
-#[allow(clippy::too_many_arguments)] // the whole request, as the CLI states it
-pub fn write_randomized_points<W: Write + ?Sized>(
-    net: &DigitalNet,
-    dims: &[usize],
-    n: u64,
-    order: Order,
-    kind: Randomization,
-    seed: u64,
-    format: PointFormat,
-    out: &mut W,
-) -> Result<()> {
-    let mut stream = RandomizedStream::new(net, dims, n, order, kind, seed)?;
+impl PointsRequest<'_> {
+    /// Whether [`write_points`] takes the base-2 fast path (the fills of
+    /// [`Net32`], threaded, in large blocks): base 2, and either a format
+    /// of 32 digits (`u32`, `f32le`) or no randomization of a net with at
+    /// most 32 rows (so nothing below digit 32 is lost). Otherwise every
+    /// coordinate keeps 64 digits through [`RandomizedStream`].
+    pub fn fast(&self) -> bool {
+        self.net.field().is_binary()
+            && (matches!(self.format, PointFormat::U32 | PointFormat::F32Le)
+                || (self.randomization == Randomization::None && self.net.n_rows() <= 32))
+    }
+}
+
+/// Write the points `req` asks for to `out`, streaming: memory stays
+/// O(s · m · r) plus one block, whatever n.
+///
+/// # Errors
+/// When a dimension does not exist, `n` exceeds `b^m`, or writing fails.
+pub fn write_points<W: Write + ?Sized>(req: &PointsRequest, out: &mut W) -> Result<()> {
+    let key_dims = req.key_dims.unwrap_or(req.dims);
+    if key_dims.len() != req.dims.len() {
+        return Err(Error::invalid(format!(
+            "{} key dimensions for {} dimensions",
+            key_dims.len(),
+            req.dims.len()
+        )));
+    }
+    if req.n as u128 > req.net.n_points() {
+        return Err(Error::invalid(format!(
+            "{} points requested, but the net has only b^m = {}^{} = {} points",
+            req.n,
+            req.net.base(),
+            req.net.n_cols(),
+            req.net.n_points()
+        )));
+    }
+    if req.fast() {
+        return req.randomization.with(FastWrite { req, key_dims, out });
+    }
+    let mut stream = RandomizedStream::new_keyed(
+        req.net,
+        req.dims,
+        key_dims,
+        req.n,
+        req.order,
+        req.randomization,
+        req.seed,
+    )?;
     let mut point = vec![0u64; stream.n_dims()];
+    let mut buf: Vec<u8> = Vec::with_capacity(1 << 17);
     let io = |e| Error::io("writing points", e);
-    let mut line = String::new();
     while stream.next_into(&mut point).is_some() {
-        match format {
+        match req.format {
             PointFormat::Text | PointFormat::U32 | PointFormat::U64 => {
-                use std::fmt::Write as _;
-                line.clear();
                 for (d, &x) in point.iter().enumerate() {
                     if d > 0 {
-                        line.push(' ');
+                        buf.push(b' ');
                     }
-                    let _ = match format {
-                        PointFormat::Text => write!(line, "{}", fraction_to_f64(x)),
-                        PointFormat::U32 => write!(line, "{}", x >> 32),
-                        _ => write!(line, "{x}"),
-                    };
+                    match req.format {
+                        PointFormat::Text => text::push_f64(&mut buf, fraction_to_f64(x)),
+                        PointFormat::U32 => text::push_u64(&mut buf, x >> 32),
+                        _ => text::push_u64(&mut buf, x),
+                    }
                 }
-                line.push('\n');
-                out.write_all(line.as_bytes()).map_err(io)?;
+                buf.push(b'\n');
             }
             PointFormat::F32Le => {
                 for &x in &point {
-                    out.write_all(&fraction_to_f32(x).to_le_bytes())
-                        .map_err(io)?;
+                    buf.extend_from_slice(&fraction_to_f32(x).to_le_bytes());
                 }
             }
             PointFormat::F64Le => {
                 for &x in &point {
-                    out.write_all(&fraction_to_f64(x).to_le_bytes())
-                        .map_err(io)?;
+                    buf.extend_from_slice(&fraction_to_f64(x).to_le_bytes());
                 }
             }
         }
+        if buf.len() >= 1 << 16 {
+            out.write_all(&buf).map_err(io)?;
+            buf.clear();
+        }
     }
+    out.write_all(&buf).map_err(io)?;
     out.flush().map_err(io)
+}
+
+/// The base-2 fast path of [`write_points`].
+struct FastWrite<'a, 'b, W: Write + ?Sized> {
+    req: &'a PointsRequest<'a>,
+    key_dims: &'a [usize],
+    out: &'b mut W,
+}
+
+impl<W: Write + ?Sized> WithScrambler for FastWrite<'_, '_, W> {
+    type Output = Result<()>;
+    fn run<S: Scrambler>(self) -> Result<()> {
+        let req = self.req;
+        let table = Net32::for_scrambler::<S>(req.net, req.dims)?.keyed_as(self.key_dims)?;
+        let s = req.dims.len().max(1);
+        // Blocks of about 2^20 coordinates (4 MiB of f32), filled on the
+        // worker threads, then written in one call.
+        let per_block = ((1usize << 20) / s).max(1) as u64;
+        let io = |e| Error::io("writing points", e);
+        let mut words = vec![0u32; 0];
+        let mut floats = vec![0f32; 0];
+        let mut bytes: Vec<u8> = Vec::new();
+        let mut first = 0u64;
+        while first < req.n {
+            let count = per_block.min(req.n - first) as usize;
+            bytes.clear();
+            match req.format {
+                PointFormat::F32Le => {
+                    floats.resize(count * s, 0.0);
+                    table.par_fill::<S, f32>(req.order, first, req.seed, &mut floats)?;
+                    bytes.reserve(floats.len() * 4);
+                    for x in &floats {
+                        bytes.extend_from_slice(&x.to_le_bytes());
+                    }
+                }
+                format => {
+                    words.resize(count * s, 0);
+                    table.par_fill::<S, u32>(req.order, first, req.seed, &mut words)?;
+                    for point in words.chunks_exact(s) {
+                        for (d, &x) in point.iter().enumerate() {
+                            if d > 0 && format != PointFormat::F64Le {
+                                bytes.push(b' ');
+                            }
+                            match format {
+                                PointFormat::U32 => text::push_u64(&mut bytes, x as u64),
+                                PointFormat::U64 => text::push_u64(&mut bytes, (x as u64) << 32),
+                                PointFormat::Text => text::push_f64(&mut bytes, Coord::from_u32(x)),
+                                _ => bytes.extend_from_slice(&f64::from_u32(x).to_le_bytes()),
+                            }
+                        }
+                        if format != PointFormat::F64Le {
+                            bytes.push(b'\n');
+                        }
+                    }
+                }
+            }
+            self.out.write_all(&bytes).map_err(io)?;
+            first += count as u64;
+        }
+        self.out.flush().map_err(io)
+    }
+}
+
+/// [`write_points`] with no randomization and keys by `dims`.
+///
+/// # Errors
+/// As [`write_points`].
+pub fn write_plain_points<W: Write + ?Sized>(
+    net: &DigitalNet,
+    dims: &[usize],
+    n: u64,
+    order: Order,
+    format: PointFormat,
+    out: &mut W,
+) -> Result<()> {
+    write_points(
+        &PointsRequest {
+            net,
+            dims,
+            key_dims: None,
+            n,
+            order,
+            randomization: Randomization::None,
+            seed: 0,
+            format,
+        },
+        out,
+    )
 }

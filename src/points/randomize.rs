@@ -1,37 +1,64 @@
-//! Randomizations of digital nets, each seeded and reproducible.
+//! Randomizations of digital nets: one type per randomization, each behind
+//! the [`Scrambler`] trait, used by every path that makes points — random
+//! access and the fast fills ([`Net32`](super::Net32)), and the general
+//! streaming path ([`RandomizedStream`](super::RandomizedStream)) — so each
+//! is written once.
 //!
-//! | kind | what | keeps the t-value |
+//! | type | what | keeps every projection's t |
 //! |---|---|---|
-//! | [`Randomization::Shift`] | random digital shift: `y_k + e_k mod b` per digit (base 2: XOR of all 64 bits) | yes |
-//! | [`Randomization::Owen`] | nested uniform scrambling: digit `k` permuted by a permutation that depends on the digits before it | yes |
-//! | [`Randomization::Lms`] | linear matrix scrambling `C'_j = L_j C_j` (L lower triangular, nonzero diagonal), then a digital shift | yes |
-//! | [`Randomization::Rotation`] | Cranley–Patterson rotation `x + u mod 1` | not in general |
+//! | [`NoScramble`] | the net itself | yes |
+//! | [`DigitalShift`] | `y_k + e_k mod b` per digit (base 2: XOR of a 64-bit mask) | yes |
+//! | [`Owen`] | nested uniform scrambling: base 2 hash based, other bases exact | yes |
+//! | [`OwenExact`] | nested uniform scrambling with one drawn permutation per digit prefix, in any base | yes |
+//! | [`Lms`] | linear matrix scrambling `L·y + e`, L lower triangular with nonzero diagonal | yes |
+//! | [`Rotation`] | Cranley–Patterson rotation `x + u mod 1` | not in general |
 //!
-//! Base-2 Owen scrambling is hash based, in the style of Laine–Karras and
-//! Burley ("Practical Hash-based Owen Scrambling", JCGT 2020): on the
-//! bit-reversed 64-bit fraction, adding a constant and `x ^= x * even`
-//! change each bit by a function of the bits below it only, which after
-//! reversing is a flip of each digit decided by the digits above it — a
-//! nested scramble of all 64 digits. Other bases draw one random
-//! permutation per (dimension, digit, prefix) from a hash.
+//! **Seeds.** A scrambler is a type; its state for one dimension is a
+//! [`Scrambler::Key`] drawn from `(seed, dimension)` by [`Scrambler::key`],
+//! where `dimension` is the net's own dimension number (a selection of
+//! dimensions is scrambled as in the whole net). Different seeds or
+//! dimensions give independent keys (SplitMix64 of distinct inputs).
+//!
+//! **Base-2 Owen scrambling** ([`Owen`]) is hash based, after Laine and
+//! Karras (2011) and Burley ("Practical Hash-based Owen Scrambling", JCGT
+//! 9(4), 2020): on the bit-reversed coordinate (digit 0 in bit 0), adding a
+//! constant, multiplying by an odd constant and `x ^= x * even` each change
+//! bit k by a function of bits 0..k only — so after reversing back, every
+//! digit is flipped by a function of the digits above it: a nested
+//! scramble. genmat's hash (its own steps and constants; the key enters
+//! four times) works on 32 digits at a time; digits 32..63 are scrambled
+//! again with a key hashed from all 32 digits above them. Its quality,
+//! measured in `tests/scramble.rs` over 4096 seeds: for every digit k < 12
+//! and 256 prefixes of k digits each (all of them for k <= 8), the flip is
+//! 1 with frequency within 0.5 ± 0.04, and agrees with the flip of another
+//! prefix, and with the same prefix's flip in another dimension, with
+//! frequency within 0.5 ± 0.04 (± 0.04 is 5 standard deviations of a fair
+//! coin; the worst seen is 0.034 over 144,000 pairs up to k = 24, what fair
+//! coins give); and the mean and variance of scrambled estimators equal
+//! those of [`OwenExact`]'s exact nested uniform scramble within sampling
+//! error.
 
 use crate::error::{Error, Result};
 use crate::field::{Digit, Field};
 use crate::net::{DigitalNet, GenMatrix};
 
-/// Which randomization.
+/// Which randomization, by name (the command line's `--randomize`); each
+/// names one [`Scrambler`] type ([`Randomization::with`] runs generic code
+/// with it).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum Randomization {
-    /// None: the net itself.
+    /// None: the net itself ([`NoScramble`]).
     #[default]
     None,
-    /// Random digital shift.
+    /// Random digital shift ([`DigitalShift`]).
     Shift,
-    /// Owen (nested uniform) scrambling.
+    /// Owen (nested uniform) scrambling, hash based in base 2 ([`Owen`]).
     Owen,
-    /// Linear matrix scrambling plus a digital shift.
+    /// Owen scrambling with exact per-prefix permutations ([`OwenExact`]).
+    OwenExact,
+    /// Linear matrix scrambling plus a digital shift ([`Lms`]).
     Lms,
-    /// Cranley–Patterson rotation.
+    /// Cranley–Patterson rotation ([`Rotation`]).
     Rotation,
 }
 
@@ -42,14 +69,38 @@ impl std::str::FromStr for Randomization {
             "none" => Randomization::None,
             "shift" => Randomization::Shift,
             "owen" => Randomization::Owen,
+            "owen-exact" => Randomization::OwenExact,
             "lms" => Randomization::Lms,
             "rotation" => Randomization::Rotation,
             other => {
                 return Err(Error::invalid(format!(
-                    "unknown randomization `{other}`: expected none, shift, owen, lms or rotation"
+                    "unknown randomization `{other}`: expected none, shift, owen, owen-exact, lms or rotation"
                 )));
             }
         })
+    }
+}
+
+/// Generic code to run with the [`Scrambler`] a [`Randomization`] names.
+pub trait WithScrambler {
+    /// What it returns.
+    type Output;
+    /// Run with scrambler `S`.
+    fn run<S: Scrambler>(self) -> Self::Output;
+}
+
+impl Randomization {
+    /// Run `w` with this randomization's scrambler type: the one place a
+    /// run-time choice becomes a type.
+    pub fn with<W: WithScrambler>(self, w: W) -> W::Output {
+        match self {
+            Randomization::None => w.run::<NoScramble>(),
+            Randomization::Shift => w.run::<DigitalShift>(),
+            Randomization::Owen => w.run::<Owen>(),
+            Randomization::OwenExact => w.run::<OwenExact>(),
+            Randomization::Lms => w.run::<Lms>(),
+            Randomization::Rotation => w.run::<Rotation>(),
+        }
     }
 }
 
@@ -62,131 +113,430 @@ pub fn mix64(mut z: u64) -> u64 {
     z ^ (z >> 31)
 }
 
-/// Base-2 nested scramble of a 64-bit fraction with a per-dimension seed.
+/// The per-dimension hash every scrambler's key starts from.
 #[inline]
-pub fn owen_scramble_base2(fraction: u64, seed: u64) -> u64 {
-    let mut x = fraction.reverse_bits();
-    x = x.wrapping_add(seed);
-    x ^= x.wrapping_mul(0x6c50_b47c_d3a9_1e02);
-    x ^= x.wrapping_mul(0xb82f_1e52_7c4b_a4d6);
-    x ^= x.wrapping_mul(0xc7af_e638_9a6d_55e4);
-    x ^= x.wrapping_mul(0x8d22_f6e6_1c3f_0b5a);
-    x ^= (x ^ seed.rotate_left(17)).wrapping_mul(0x2c1b_3c6d_5e7f_8a92) & !1;
-    x.reverse_bits()
+fn dim_hash(seed: u64, dim: usize) -> u64 {
+    mix64(
+        seed.wrapping_add(
+            (dim as u64)
+                .wrapping_add(1)
+                .wrapping_mul(0xd1b5_4a32_d192_ed03),
+        ),
+    )
 }
 
-/// Per-dimension randomization state, drawn from `(seed, dimension)`.
-#[derive(Clone, Debug)]
-pub struct Randomizer {
-    kind: Randomization,
-    field: Field,
-    /// Per dimension: a 64-bit word (base-2 shift mask, rotation offset, Owen seed).
-    words: Vec<u64>,
-    /// Per dimension: digit shifts (other bases).
-    digit_shifts: Vec<Vec<Digit>>,
-}
-
-impl Randomizer {
-    /// The randomization of the `n_dims` dimensions of a net in `field`
-    /// with `n_rows` digits.
-    pub fn new(kind: Randomization, field: Field, n_rows: usize, n_dims: usize, seed: u64) -> Self {
-        let words: Vec<u64> = (0..n_dims as u64)
-            .map(|d| mix64(seed ^ mix64(d ^ 0x5ca1_ab1e)))
-            .collect();
-        let digit_shifts = words
-            .iter()
-            .map(|&w| {
-                (0..n_rows as u64)
-                    .map(|k| field.reduce(mix64(w ^ k)))
-                    .collect()
-            })
-            .collect();
-        Randomizer {
-            kind,
-            field,
-            words,
-            digit_shifts,
-        }
+/// One randomization of the coordinates of a digital net.
+///
+/// A coordinate is handled as the exact fraction `floor(x · 2^64)` (base 2:
+/// digit k in bit 63 - k), as its top 32 digits (`u32`, digit k in bit
+/// 31 - k, pbrt's layout), or in base b as its digits, most significant
+/// first. The laws every implementation keeps (tested for each type):
+///
+/// - `apply32(key, x) == (apply64(key, (x as u64) << 32) >> 32) as u32`
+///   (with `x` bit-reversed first when [`REVERSED_INPUT`](Self::REVERSED_INPUT));
+/// - for [`Scrambler::AFFINE`] types, `apply(x) = A·x + apply(0)` with A
+///   linear over GF(b), so fills fold A into the generator columns;
+/// - the same `(seed, dim)` always gives the same key.
+pub trait Scrambler: Copy + Default + Send + Sync + std::fmt::Debug + 'static {
+    /// The state of one dimension, from `(seed, dim)`.
+    type Key: Clone + Send + Sync + std::fmt::Debug;
+    /// The randomization's name on the command line.
+    const NAME: &'static str;
+    /// `apply(x) - apply(0)` is linear in the digits of x.
+    const AFFINE: bool;
+    /// [`apply32`](Self::apply32) takes its input with the digits reversed
+    /// (digit 0 in bit 0): the tables of [`Net32`](super::Net32) built for
+    /// this scrambler store columns that way, saving a bit reversal.
+    const REVERSED_INPUT: bool = false;
+    /// The key of dimension `dim` under `seed`.
+    fn key(seed: u64, dim: usize) -> Self::Key;
+    /// Base 2: scramble a 64-digit fraction.
+    fn apply64(key: &Self::Key, x: u64) -> u64;
+    /// Base 2: scramble 32 digits (see the laws above).
+    fn apply32(key: &Self::Key, x: u32) -> u32;
+    /// Base b: scramble the digits `y` (most significant first) in place.
+    fn apply_digits(key: &Self::Key, field: Field, y: &mut [Digit]);
+    /// Base b: the scrambled coordinate's fraction from its digits;
+    /// `to_fraction` is the exact conversion. By default
+    /// [`apply_digits`](Self::apply_digits), then the conversion.
+    fn fraction_base_b(
+        key: &Self::Key,
+        field: Field,
+        y: &mut [Digit],
+        to_fraction: impl Fn(&[Digit]) -> u64,
+    ) -> u64 {
+        Self::apply_digits(key, field, y);
+        to_fraction(y)
     }
+}
 
-    /// Randomize the fraction `floor(x · 2^64)` of dimension `dim` (base 2,
-    /// or rotation in any base).
+/// No randomization: the net's own points.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct NoScramble;
+
+impl Scrambler for NoScramble {
+    type Key = ();
+    const NAME: &'static str = "none";
+    const AFFINE: bool = true;
     #[inline]
-    pub fn apply_fraction(&self, dim: usize, x: u64) -> u64 {
-        let w = self.words[dim];
-        match self.kind {
-            Randomization::None => x,
-            Randomization::Shift | Randomization::Lms => x ^ w,
-            Randomization::Owen => owen_scramble_base2(x, w),
-            Randomization::Rotation => x.wrapping_add(w),
-        }
+    fn key(_: u64, _: usize) {}
+    #[inline]
+    fn apply64(_: &(), x: u64) -> u64 {
+        x
     }
-
-    /// Randomize the digits of one coordinate of dimension `dim` (bases
-    /// other than 2; rotation is done on the fraction instead).
-    pub fn apply_digits(&self, dim: usize, y: &mut [Digit]) {
-        let f = self.field;
-        match self.kind {
-            Randomization::None | Randomization::Rotation => {}
-            Randomization::Shift | Randomization::Lms => {
-                for (d, &e) in y.iter_mut().zip(&self.digit_shifts[dim]) {
-                    *d = f.add(*d, e);
-                }
-            }
-            Randomization::Owen => {
-                let b = f.base();
-                let mut prefix = self.words[dim];
-                for d in y.iter_mut() {
-                    // The permutation of this digit depends on the digits before it.
-                    let mut h = mix64(prefix);
-                    let mut perm: Vec<Digit> = (0..b).collect();
-                    for i in (1..b as usize).rev() {
-                        h = mix64(h);
-                        perm.swap(i, (h % (i as u64 + 1)) as usize);
-                    }
-                    let orig = *d;
-                    *d = perm[orig as usize];
-                    prefix = mix64(prefix ^ (orig as u64 + 1).wrapping_mul(0x9e37_79b9));
-                }
-            }
-        }
+    #[inline]
+    fn apply32(_: &(), x: u32) -> u32 {
+        x
     }
+    #[inline]
+    fn apply_digits(_: &(), _: Field, _: &mut [Digit]) {}
+}
 
-    /// The kind.
-    pub fn kind(&self) -> Randomization {
-        self.kind
+/// A random digital shift: digit k becomes `y_k + e_k mod b` with `e_k`
+/// uniform; in base 2 an XOR with a uniform 64-bit mask (the key).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct DigitalShift;
+
+/// Digit k of a shift drawn from a key.
+#[inline]
+fn shift_digit(key: u64, field: Field, k: usize) -> Digit {
+    field.reduce(mix64(key ^ (k as u64).wrapping_mul(0x9e37_79b9_7f4a_7c15)))
+}
+
+impl Scrambler for DigitalShift {
+    type Key = u64;
+    const NAME: &'static str = "shift";
+    const AFFINE: bool = true;
+    #[inline]
+    fn key(seed: u64, dim: usize) -> u64 {
+        dim_hash(seed, dim)
+    }
+    #[inline]
+    fn apply64(key: &u64, x: u64) -> u64 {
+        x ^ key
+    }
+    #[inline]
+    fn apply32(key: &u64, x: u32) -> u32 {
+        x ^ (key >> 32) as u32
+    }
+    fn apply_digits(key: &u64, field: Field, y: &mut [Digit]) {
+        for (k, d) in y.iter_mut().enumerate() {
+            *d = field.add(*d, shift_digit(*key, field, k));
+        }
     }
 }
 
-/// Linear matrix scrambling: `C'_j = L_j · C_j` with `L_j` a random lower
-/// triangular r x r matrix with nonzero diagonal (the digital shift of LMS
-/// is applied to points by [`Randomizer`]). A digital net again, with the
-/// same t-value of every projection.
-pub fn linear_scramble(net: &DigitalNet, seed: u64) -> Result<DigitalNet> {
+/// The 32-digit nested hash on a bit-reversed coordinate (digit 0 in bit
+/// 0): each step changes bit k by a function of bits 0..k only (adding,
+/// multiplying by an odd number, `x ^= x * even`). `a` and `b` are the two
+/// halves of the key; the seed enters through both additions and both
+/// even multipliers, which is what makes the flips of different prefixes
+/// independent (with constant even multipliers, as in the first hashes of
+/// this kind, flips of some prefix pairs agree 58 % of the time).
+#[inline(always)]
+fn owen_hash32(v: u32, a: u32, b: u32) -> u32 {
+    let mut x = v.wrapping_add(a);
+    x ^= x.wrapping_mul(b & !1);
+    x = x.wrapping_mul(0x2c1b_3c6d);
+    x = x.wrapping_add(b.rotate_left(13));
+    x ^= x.wrapping_mul(a.rotate_left(7) & !1);
+    x ^= x.wrapping_mul(0xb82f_1e52);
+    x
+}
+
+/// Owen scrambling: in base 2 a nested hash (fast; its quality is stated in
+/// the module documentation), in other bases the exact nested uniform
+/// scramble of [`OwenExact`]. The key is one 64-bit hash of
+/// `(seed, dim)`.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Owen;
+
+impl Owen {
+    /// The key of the digits 32..64 below the 32 digits `hi` (in their
+    /// original order).
+    #[inline]
+    fn low_key(key: u64, hi: u32) -> u64 {
+        mix64(key ^ ((hi as u64) << 1 | 1).wrapping_mul(0xa076_1d64_78bd_642f))
+    }
+}
+
+impl Scrambler for Owen {
+    type Key = u64;
+    const NAME: &'static str = "owen";
+    const AFFINE: bool = false;
+    const REVERSED_INPUT: bool = true;
+    #[inline]
+    fn key(seed: u64, dim: usize) -> u64 {
+        dim_hash(seed, dim)
+    }
+    #[inline]
+    fn apply64(key: &u64, x: u64) -> u64 {
+        let hi = (x >> 32) as u32;
+        let out_hi = Self::apply32(key, hi.reverse_bits());
+        let lo_key = Self::low_key(*key, hi);
+        let out_lo = Self::apply32(&lo_key, (x as u32).reverse_bits());
+        (out_hi as u64) << 32 | out_lo as u64
+    }
+    #[inline(always)]
+    fn apply32(key: &u64, reversed: u32) -> u32 {
+        owen_hash32(reversed, *key as u32, (key >> 32) as u32).reverse_bits()
+    }
+    fn apply_digits(key: &u64, field: Field, y: &mut [Digit]) {
+        OwenExact::apply_digits(key, field, y)
+    }
+}
+
+/// Owen's nested uniform scrambling, exactly: digit k is permuted by a
+/// uniform random permutation of the b digits drawn (from the key) for the
+/// prefix of digits before it. Any base, base 2 included (where it is the
+/// reference [`Owen`]'s hash is compared with); one hash per digit, so
+/// slower than [`Owen`] in base 2.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct OwenExact;
+
+impl OwenExact {
+    /// The hash of the prefix extended by digit `d`.
+    #[inline]
+    fn extend(prefix: u64, d: Digit) -> u64 {
+        mix64(prefix ^ (d as u64 + 1).wrapping_mul(0x9e37_79b9))
+    }
+
+    /// Scramble the top `n` bits of `x` (base 2), digit by digit.
+    fn bits(key: u64, x: u64, n: u32) -> u64 {
+        let mut prefix = key;
+        let mut out = 0u64;
+        for k in 0..n {
+            let bit = (x >> (63 - k)) & 1;
+            let flip = mix64(prefix) & 1;
+            out |= (bit ^ flip) << (63 - k);
+            prefix = Self::extend(prefix, bit as Digit);
+        }
+        out
+    }
+}
+
+impl Scrambler for OwenExact {
+    type Key = u64;
+    const NAME: &'static str = "owen-exact";
+    const AFFINE: bool = false;
+    #[inline]
+    fn key(seed: u64, dim: usize) -> u64 {
+        dim_hash(seed, dim)
+    }
+    fn apply64(key: &u64, x: u64) -> u64 {
+        Self::bits(*key, x, 64)
+    }
+    fn apply32(key: &u64, x: u32) -> u32 {
+        (Self::bits(*key, (x as u64) << 32, 32) >> 32) as u32
+    }
+    fn apply_digits(key: &u64, field: Field, y: &mut [Digit]) {
+        let b = field.base();
+        let mut prefix = *key;
+        let mut perm: Vec<Digit> = Vec::with_capacity(b as usize);
+        for d in y.iter_mut() {
+            let mut h = mix64(prefix);
+            if b == 2 {
+                let orig = *d;
+                *d ^= (h & 1) as Digit;
+                prefix = Self::extend(prefix, orig);
+                continue;
+            }
+            // A uniform permutation for this prefix (Fisher–Yates).
+            perm.clear();
+            perm.extend(0..b);
+            for i in (1..b as usize).rev() {
+                h = mix64(h);
+                perm.swap(i, (h % (i as u64 + 1)) as usize);
+            }
+            let orig = *d;
+            *d = perm[orig as usize];
+            prefix = Self::extend(prefix, orig);
+        }
+    }
+}
+
+/// Linear matrix scrambling (Matoušek 1998) with a digital shift: the
+/// digits become `L·y + e` with L a random lower triangular matrix with
+/// nonzero diagonal (in base 2, ones) and e a random shift; as a change of
+/// the generator matrices `C' = L·C`, so the scrambled points are a digital
+/// net (shifted) with every projection's t. A base-2 key holds L's 64
+/// columns (64 hashes to draw: fills draw keys once per dimension; random
+/// access with a fixed seed should reuse [`Scrambler::key`]).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Lms;
+
+/// The state of [`Lms`] for one dimension.
+#[derive(Clone, Debug)]
+pub struct LmsKey {
+    /// Base 2: column i of L (digit i in bit 63 - i set, digits below it
+    /// random).
+    cols: Box<[u64; 64]>,
+    /// Base 2: the shift.
+    shift: u64,
+    /// Base b: the hash L and e are drawn from, entry by entry.
+    hash: u64,
+}
+
+impl Lms {
+    /// Entry (k, i), i < k, of L in base b.
+    #[inline]
+    fn entry(hash: u64, field: Field, k: usize, i: usize) -> Digit {
+        field.reduce(mix64(
+            hash ^ ((k as u64) << 32 | i as u64).wrapping_mul(0x2545_f491_4f6c_dd1d),
+        ))
+    }
+    /// The diagonal entry k of L in base b: nonzero.
+    #[inline]
+    fn diagonal(hash: u64, field: Field, k: usize) -> Digit {
+        1 + (mix64(hash ^ !(k as u64)) % (field.base() as u64 - 1)) as Digit
+    }
+}
+
+impl Scrambler for Lms {
+    type Key = LmsKey;
+    const NAME: &'static str = "lms";
+    const AFFINE: bool = true;
+    fn key(seed: u64, dim: usize) -> LmsKey {
+        let hash = dim_hash(seed, dim);
+        let mut cols = Box::new([0u64; 64]);
+        for (i, c) in cols.iter_mut().enumerate() {
+            let own = 1u64 << (63 - i);
+            *c = own
+                | (mix64(hash ^ (i as u64 + 1).wrapping_mul(0x5851_f42d_4c95_7f2d)) & (own - 1));
+        }
+        LmsKey {
+            cols,
+            shift: mix64(hash ^ 0x5ca1_ab1e),
+            hash,
+        }
+    }
+    #[inline]
+    fn apply64(key: &LmsKey, x: u64) -> u64 {
+        let mut acc = key.shift;
+        let mut rest = x;
+        while rest != 0 {
+            let i = rest.leading_zeros() as usize;
+            acc ^= key.cols[i];
+            rest &= !(1u64 << (63 - i));
+        }
+        acc
+    }
+    #[inline]
+    fn apply32(key: &LmsKey, x: u32) -> u32 {
+        let mut acc = (key.shift >> 32) as u32;
+        let mut rest = x;
+        while rest != 0 {
+            let i = rest.leading_zeros() as usize;
+            acc ^= (key.cols[i] >> 32) as u32;
+            rest &= !(1u32 << (31 - i));
+        }
+        acc
+    }
+    fn apply_digits(key: &LmsKey, field: Field, y: &mut [Digit]) {
+        // From the last digit up, so every y_i read is still the original.
+        for k in (0..y.len()).rev() {
+            let mut v = field.mul(Self::diagonal(key.hash, field, k), y[k]);
+            for (i, &yi) in y[..k].iter().enumerate() {
+                v = field.mul_add(Self::entry(key.hash, field, k, i), yi, v);
+            }
+            y[k] = field.add(v, shift_digit(key.hash, field, k));
+        }
+    }
+}
+
+/// Cranley–Patterson rotation: `x + u mod 1` with u uniform (the key, as a
+/// 64-bit fraction), in any base. It does not keep the t-value in general.
+/// The 32-digit path rotates the 32-digit value (equal to the top 32
+/// digits of the 64-digit rotation when the net has at most 32 rows).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Rotation;
+
+impl Scrambler for Rotation {
+    type Key = u64;
+    const NAME: &'static str = "rotation";
+    const AFFINE: bool = false;
+    #[inline]
+    fn key(seed: u64, dim: usize) -> u64 {
+        dim_hash(seed, dim)
+    }
+    #[inline]
+    fn apply64(key: &u64, x: u64) -> u64 {
+        x.wrapping_add(*key)
+    }
+    #[inline]
+    fn apply32(key: &u64, x: u32) -> u32 {
+        x.wrapping_add((key >> 32) as u32)
+    }
+    fn apply_digits(_: &u64, _: Field, _: &mut [Digit]) {}
+    fn fraction_base_b(
+        key: &u64,
+        _: Field,
+        y: &mut [Digit],
+        to_fraction: impl Fn(&[Digit]) -> u64,
+    ) -> u64 {
+        to_fraction(y).wrapping_add(*key)
+    }
+}
+
+/// The linear part of an [`AFFINE`](Scrambler::AFFINE) scrambler applied to
+/// the generator matrices: dimension j of the result is `A_j · C_j`, with
+/// the key of dimension number `key_dims[j]`, and the offset
+/// `apply(0)` of each dimension is returned beside it (base 2: a 64-bit
+/// fraction, and the result has 64 rows, since A spreads digits downwards;
+/// base b: digits, r rows). Points of the result plus the offsets (XOR, or
+/// digit-wise addition) are the scrambled points.
+///
+/// # Errors
+/// When `S` is not affine or `key_dims` is not one number per dimension.
+pub fn fold_affine<S: Scrambler>(
+    net: &DigitalNet,
+    key_dims: &[usize],
+    seed: u64,
+) -> Result<(DigitalNet, Vec<Vec<Digit>>, Vec<u64>)> {
+    if !S::AFFINE {
+        return Err(Error::invalid(format!(
+            "{} is not an affine scrambling",
+            S::NAME
+        )));
+    }
+    if key_dims.len() != net.n_dims() {
+        return Err(Error::invalid(format!(
+            "{} key dimensions for {} dimensions",
+            key_dims.len(),
+            net.n_dims()
+        )));
+    }
     let f = net.field();
     let r = net.n_rows();
-    let mut out = Vec::with_capacity(net.n_dims());
-    for (j, c) in net.matrices().iter().enumerate() {
-        let mut h = mix64(seed ^ mix64(j as u64 ^ 0x1a5));
-        let mut l = vec![vec![0 as Digit; r]; r];
-        for (k, row) in l.iter_mut().enumerate() {
-            for (i, v) in row.iter_mut().enumerate().take(k + 1) {
-                h = mix64(h);
-                *v = if i == k {
-                    1 + (h % (f.base() as u64 - 1)) as Digit
-                } else {
-                    f.reduce(h)
-                };
+    let mut mats = Vec::with_capacity(key_dims.len());
+    let mut digit_offsets = Vec::new();
+    let mut offsets = Vec::new();
+    for (c, &d) in net.matrices().iter().zip(key_dims) {
+        let key = S::key(seed, d);
+        if f.is_binary() {
+            let zero = S::apply64(&key, 0);
+            let cols = c
+                .columns_msb()
+                .expect("base 2")
+                .iter()
+                .map(|&v| S::apply64(&key, v) ^ zero)
+                .collect();
+            mats.push(GenMatrix::from_columns_msb(64, cols)?);
+            offsets.push(zero);
+        } else {
+            let mut zero = vec![0; r];
+            S::apply_digits(&key, f, &mut zero);
+            let mut m = GenMatrix::zeros(f, r, c.n_cols())?;
+            for col in 0..c.n_cols() {
+                let mut y = c.column_digits(col);
+                S::apply_digits(&key, f, &mut y);
+                for (k, (&v, &z)) in y.iter().zip(&zero).enumerate() {
+                    m.set(k, col, f.sub(v, z));
+                }
             }
+            mats.push(m);
+            digit_offsets.push(zero);
         }
-        let mut m = GenMatrix::zeros(f, r, c.n_cols())?;
-        for col in 0..c.n_cols() {
-            let y = c.column_digits(col);
-            for (k, row) in l.iter().enumerate() {
-                m.set(k, col, f.dot(&row[..=k], &y[..=k]));
-            }
-        }
-        out.push(m);
     }
-    DigitalNet::new(out)
+    Ok((DigitalNet::new(mats)?, digit_offsets, offsets))
 }

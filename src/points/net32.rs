@@ -1,0 +1,499 @@
+//! The sampler a renderer embeds: a base-2 net's first 32 digits, for
+//! random access (`sample(index, dim, seed)`, one or four dimensions at a
+//! time) and for fast fills of index ranges, with any [`Scrambler`].
+
+use super::Order;
+use super::convert::u32_to_f32;
+use super::randomize::Scrambler;
+use crate::error::{Error, Result};
+use crate::net::DigitalNet;
+
+/// Points in a fill: from the 32-digit value `floor(x · 2^32)`.
+pub trait Coord: Copy + Default + Send + Sync {
+    /// The coordinate of the 32-digit value `x`.
+    fn from_u32(x: u32) -> Self;
+}
+
+impl Coord for u32 {
+    #[inline(always)]
+    fn from_u32(x: u32) -> Self {
+        x
+    }
+}
+
+impl Coord for f32 {
+    /// The largest `f32` not above `x · 2^-32` (so below 1.0).
+    #[inline(always)]
+    fn from_u32(x: u32) -> Self {
+        u32_to_f32(x)
+    }
+}
+
+impl Coord for f64 {
+    /// `x · 2^-32` exactly.
+    #[inline(always)]
+    fn from_u32(x: u32) -> Self {
+        x as f64 * f64::from_bits(0x3df0_0000_0000_0000) // 2^-32
+    }
+}
+
+/// A base-2 digital net prepared for random access and fills.
+///
+/// **Layout.** Every coordinate has 32 digits, stored as pbrt stores its
+/// Sobol' matrices: digit 0 (the b^-1 digit, row 0 of the generator matrix)
+/// in bit 31 of a `u32`, so the `u32` is `floor(x · 2^32)`; a net with
+/// fewer rows has zeros below them, one with more is cut to 32.
+///
+/// **Limits.** Index `i` of any point of the net, `0 <= i < 2^m` (m up to
+/// 64, so indices are `u64`); dimension `j < n_dims()`, which is the j-th
+/// of the dimensions the table was built with. Memory: 4 KiB per group of
+/// four dimensions per 8 columns (a 16-dimension, m = 32 table: 64 KiB).
+///
+/// **Seeds.** `seed` selects the randomization; dimension j is scrambled
+/// with the key [`Scrambler::key`]`(seed, d)` for `d` the net's own number
+/// of that dimension, so a table of a few dimensions gives the same
+/// coordinates as a table of the whole net. The same seed always gives the
+/// same points; a renderer passes a per-pixel seed to decorrelate pixels.
+///
+/// **Cost.** `sample_u32` walks one table lookup per 8 bits of the index
+/// (an index below 2^16 costs two) and then the scrambler; the fills spend
+/// one XOR per coordinate and point plus the scrambler, and fold an affine
+/// scrambler (shift, LMS) into the columns so they cost nothing more.
+#[derive(Clone, Debug)]
+pub struct Net32 {
+    n_dims: usize,
+    n_cols: usize,
+    n_bytes: usize,
+    reversed: bool,
+    dims: Vec<usize>,
+    /// Byte tables, `[(group * n_bytes + byte) * 256 + v][lane]`: the XOR
+    /// of the columns `8 * byte + bit` for the bits of v, of dimension
+    /// `4 * group + lane` (stored orientation).
+    tables: Vec<[u32; 4]>,
+    /// Columns `[c * n_dims + j]` in the normal orientation.
+    cols: Vec<u32>,
+}
+
+impl Net32 {
+    /// The table of dimensions `dims` of `net` (their order), digits in the
+    /// normal orientation: the fastest for [`NoScramble`](super::NoScramble),
+    /// shifts, LMS and rotation.
+    ///
+    /// # Errors
+    /// When the base is not 2 or a dimension does not exist.
+    pub fn new(net: &DigitalNet, dims: &[usize]) -> Result<Self> {
+        Self::build(net, dims, false)
+    }
+
+    /// Like [`new`](Self::new), laid out for scrambler `S`: for
+    /// [`Owen`](super::Owen) the columns are stored digit-reversed, which
+    /// saves one bit reversal per coordinate. Any scrambler still works on
+    /// any table.
+    ///
+    /// # Errors
+    /// As [`new`](Self::new).
+    pub fn for_scrambler<S: Scrambler>(net: &DigitalNet, dims: &[usize]) -> Result<Self> {
+        Self::build(net, dims, S::REVERSED_INPUT)
+    }
+
+    fn build(net: &DigitalNet, dims: &[usize], reversed: bool) -> Result<Self> {
+        if !net.field().is_binary() {
+            return Err(Error::invalid(format!(
+                "random access and fast fills are for base 2; this net is in base {}",
+                net.base()
+            )));
+        }
+        let proj = net.select_dims(dims)?;
+        let (s, m) = (proj.n_dims(), proj.n_cols());
+        let mut cols = vec![0u32; s * m];
+        for (j, c) in proj.matrices().iter().enumerate() {
+            for (col, &v) in c.columns_msb().expect("base 2").iter().enumerate() {
+                cols[col * s + j] = (v >> 32) as u32;
+            }
+        }
+        let n_bytes = m.div_ceil(8);
+        let groups = s.div_ceil(4);
+        let mut tables = vec![[0u32; 4]; groups * n_bytes * 256];
+        for j in 0..s {
+            let (g, lane) = (j / 4, j % 4);
+            for byte in 0..n_bytes {
+                let t = &mut tables[(g * n_bytes + byte) * 256..(g * n_bytes + byte + 1) * 256];
+                for v in 1..256usize {
+                    // v = low bit + the rest, already computed.
+                    let bit = v.trailing_zeros() as usize;
+                    let col = 8 * byte + bit;
+                    let c = if col < m { cols[col * s + j] } else { 0 };
+                    let c = if reversed { c.reverse_bits() } else { c };
+                    t[v][lane] = t[v & (v - 1)][lane] ^ c;
+                }
+            }
+        }
+        Ok(Net32 {
+            n_dims: s,
+            n_cols: m,
+            n_bytes,
+            reversed,
+            dims: dims.to_vec(),
+            tables,
+            cols,
+        })
+    }
+
+    /// The same table with dimension j keyed as `numbers[j]` (when the net
+    /// it was built from is a selection of a larger one: the numbers there).
+    ///
+    /// # Errors
+    /// When `numbers` is not one number per dimension.
+    pub fn keyed_as(mut self, numbers: &[usize]) -> Result<Self> {
+        if numbers.len() != self.n_dims {
+            return Err(Error::invalid(format!(
+                "{} key dimensions for {} dimensions",
+                numbers.len(),
+                self.n_dims
+            )));
+        }
+        self.dims = numbers.to_vec();
+        Ok(self)
+    }
+
+    /// Dimensions.
+    pub fn n_dims(&self) -> usize {
+        self.n_dims
+    }
+
+    /// Columns m: the table holds `2^m` points.
+    pub fn n_cols(&self) -> usize {
+        self.n_cols
+    }
+
+    /// The net's number of each dimension (what keys are drawn for).
+    pub fn dims(&self) -> &[usize] {
+        &self.dims
+    }
+
+    #[inline(always)]
+    fn check_index(&self, index: u64) {
+        assert!(
+            self.n_cols >= 64 || index >> self.n_cols == 0,
+            "index {index} is not below 2^{}",
+            self.n_cols
+        );
+    }
+
+    /// The unscrambled coordinate in the stored orientation.
+    #[inline(always)]
+    fn raw(&self, index: u64, dim: usize) -> u32 {
+        let mut t = (dim / 4) * self.n_bytes * 256;
+        let lane = dim % 4;
+        let mut y = 0;
+        let mut i = index;
+        while i != 0 {
+            y ^= self.tables[t + (i & 255) as usize][lane];
+            i >>= 8;
+            t += 256;
+        }
+        y
+    }
+
+    /// Four unscrambled coordinates in the stored orientation.
+    #[inline(always)]
+    fn raw4(&self, index: u64, group: usize) -> [u32; 4] {
+        let mut t = group * self.n_bytes * 256;
+        let mut y = [0u32; 4];
+        let mut i = index;
+        while i != 0 {
+            let e = &self.tables[t + (i & 255) as usize];
+            for l in 0..4 {
+                y[l] ^= e[l];
+            }
+            i >>= 8;
+            t += 256;
+        }
+        y
+    }
+
+    /// A stored-orientation value as `S` takes it.
+    #[inline(always)]
+    fn input<S: Scrambler>(&self, y: u32) -> u32 {
+        if S::REVERSED_INPUT == self.reversed {
+            y
+        } else {
+            y.reverse_bits()
+        }
+    }
+
+    /// The key of dimension `dim` (of this table) under `seed`: what the
+    /// `_keyed` samplers take, to draw it once for many samples.
+    ///
+    /// # Panics
+    /// When `dim >= n_dims()`.
+    #[inline]
+    pub fn key<S: Scrambler>(&self, seed: u64, dim: usize) -> S::Key {
+        S::key(seed, self.dims[dim])
+    }
+
+    /// Coordinate `dim` of point `index`, scrambled by `S` with `seed`, as
+    /// the 32-digit integer `floor(x · 2^32)`. No allocation.
+    ///
+    /// # Panics
+    /// When `dim >= n_dims()` or `index >= 2^m`.
+    #[inline]
+    pub fn sample_u32<S: Scrambler>(&self, index: u64, dim: usize, seed: u64) -> u32 {
+        assert!(dim < self.n_dims, "dimension {dim} of {}", self.n_dims);
+        self.sample_u32_keyed::<S>(index, dim, &S::key(seed, self.dims[dim]))
+    }
+
+    /// [`sample_u32`](Self::sample_u32) with the key drawn beforehand by
+    /// [`key`](Self::key).
+    ///
+    /// # Panics
+    /// When `dim >= n_dims()` or `index >= 2^m`.
+    #[inline]
+    pub fn sample_u32_keyed<S: Scrambler>(&self, index: u64, dim: usize, key: &S::Key) -> u32 {
+        assert!(dim < self.n_dims, "dimension {dim} of {}", self.n_dims);
+        self.check_index(index);
+        S::apply32(key, self.input::<S>(self.raw(index, dim)))
+    }
+
+    /// [`sample_u32`](Self::sample_u32) as an `f32` in `[0, 1)`: the
+    /// largest `f32` not above the 32-digit value.
+    ///
+    /// # Panics
+    /// As [`sample_u32`](Self::sample_u32).
+    #[inline]
+    pub fn sample_f32<S: Scrambler>(&self, index: u64, dim: usize, seed: u64) -> f32 {
+        u32_to_f32(self.sample_u32::<S>(index, dim, seed))
+    }
+
+    /// Dimensions `4 * group .. 4 * group + 4` of point `index` at once (a
+    /// renderer's pixel, lens or light sample), scrambled by `S` with
+    /// `seed`. Lanes past the last dimension hold a scrambled zero.
+    ///
+    /// # Panics
+    /// When `4 * group >= n_dims()` or `index >= 2^m`.
+    #[inline]
+    pub fn sample_4d_u32<S: Scrambler>(&self, index: u64, group: usize, seed: u64) -> [u32; 4] {
+        assert!(
+            4 * group < self.n_dims,
+            "group {group} of {} dimensions",
+            self.n_dims
+        );
+        self.check_index(index);
+        let y = self.raw4(index, group);
+        let dim = |l: usize| {
+            self.dims
+                .get(4 * group + l)
+                .copied()
+                .unwrap_or(usize::MAX - l)
+        };
+        let keys: [S::Key; 4] = std::array::from_fn(|l| S::key(seed, dim(l)));
+        std::array::from_fn(|l| S::apply32(&keys[l], self.input::<S>(y[l])))
+    }
+
+    /// [`sample_4d_u32`](Self::sample_4d_u32) as `f32` values in `[0, 1)`.
+    ///
+    /// # Panics
+    /// As [`sample_4d_u32`](Self::sample_4d_u32).
+    #[inline]
+    pub fn sample_4d_f32<S: Scrambler>(&self, index: u64, group: usize, seed: u64) -> [f32; 4] {
+        self.sample_4d_u32::<S>(index, group, seed).map(u32_to_f32)
+    }
+
+    /// Fill `out` with the points at positions `first .. first + n` of
+    /// `order` (n = `out.len() / n_dims()`), point after point, scrambled
+    /// by `S` with `seed`: `u32`, `f32` or `f64` coordinates
+    /// ([`Coord`]). In Gray-code order position p holds the point of index
+    /// `p ^ (p >> 1)`.
+    ///
+    /// # Errors
+    /// When `out.len()` is not a multiple of `n_dims()` or the positions
+    /// pass `2^m`.
+    pub fn fill<S: Scrambler, T: Coord>(
+        &self,
+        order: Order,
+        first: u64,
+        seed: u64,
+        out: &mut [T],
+    ) -> Result<()> {
+        self.check_fill(first, out.len())?;
+        let keys: Vec<S::Key> = (0..self.n_dims).map(|j| self.key::<S>(seed, j)).collect();
+        let deltas = self.deltas::<S>(order, &keys);
+        self.fill_range::<S, T>(order, first, &keys, &deltas, out);
+        Ok(())
+    }
+
+    /// [`fill`](Self::fill) on the worker threads of the current rayon pool
+    /// (with the `parallel` feature; otherwise the same as `fill`), over
+    /// blocks of 2^14 points; the output is the same.
+    ///
+    /// # Errors
+    /// As [`fill`](Self::fill).
+    pub fn par_fill<S: Scrambler, T: Coord>(
+        &self,
+        order: Order,
+        first: u64,
+        seed: u64,
+        out: &mut [T],
+    ) -> Result<()> {
+        self.check_fill(first, out.len())?;
+        let keys: Vec<S::Key> = (0..self.n_dims).map(|j| self.key::<S>(seed, j)).collect();
+        let deltas = self.deltas::<S>(order, &keys);
+        let block = (1usize << 14) * self.n_dims;
+        let run = |(b, chunk): (usize, &mut [T])| {
+            let start = first + (b * (1 << 14)) as u64;
+            self.fill_range::<S, T>(order, start, &keys, &deltas, chunk);
+        };
+        #[cfg(feature = "parallel")]
+        {
+            use rayon::prelude::*;
+            out.par_chunks_mut(block).enumerate().for_each(run);
+        }
+        #[cfg(not(feature = "parallel"))]
+        out.chunks_mut(block).enumerate().for_each(run);
+        Ok(())
+    }
+
+    /// [`fill`](Self::fill) of `u32` values.
+    ///
+    /// # Errors
+    /// As [`fill`](Self::fill).
+    pub fn fill_u32<S: Scrambler>(
+        &self,
+        order: Order,
+        first: u64,
+        seed: u64,
+        out: &mut [u32],
+    ) -> Result<()> {
+        self.fill::<S, u32>(order, first, seed, out)
+    }
+
+    /// [`fill`](Self::fill) of `f32` values in `[0, 1)`.
+    ///
+    /// # Errors
+    /// As [`fill`](Self::fill).
+    pub fn fill_f32<S: Scrambler>(
+        &self,
+        order: Order,
+        first: u64,
+        seed: u64,
+        out: &mut [f32],
+    ) -> Result<()> {
+        self.fill::<S, f32>(order, first, seed, out)
+    }
+
+    /// [`fill`](Self::fill) of `f64` values in `[0, 1)` (32 digits each).
+    ///
+    /// # Errors
+    /// As [`fill`](Self::fill).
+    pub fn fill_f64<S: Scrambler>(
+        &self,
+        order: Order,
+        first: u64,
+        seed: u64,
+        out: &mut [f64],
+    ) -> Result<()> {
+        self.fill::<S, f64>(order, first, seed, out)
+    }
+
+    fn check_fill(&self, first: u64, len: usize) -> Result<()> {
+        if self.n_dims == 0 || len % self.n_dims != 0 {
+            return Err(Error::invalid(format!(
+                "a buffer of {len} values is not a whole number of {}-dimensional points",
+                self.n_dims
+            )));
+        }
+        let n = (len / self.n_dims) as u128;
+        if first as u128 + n > 1u128 << self.n_cols {
+            return Err(Error::invalid(format!(
+                "points {first} to {} requested, but the net has 2^{} points",
+                first as u128 + n,
+                self.n_cols
+            )));
+        }
+        Ok(())
+    }
+
+    /// The per-step change of the state, `[k * n_dims + j]`, where step
+    /// k = trailing zeros of the position: Gray order changes column k,
+    /// natural order columns 0..=k. Affine scramblers are folded in (the
+    /// state is then the scrambled value); others leave the state in the
+    /// stored orientation.
+    fn deltas<S: Scrambler>(&self, order: Order, keys: &[S::Key]) -> Vec<u32> {
+        let s = self.n_dims;
+        let mut d = vec![0u32; self.n_cols * s];
+        for k in 0..self.n_cols {
+            for j in 0..s {
+                let c = self.cols[k * s + j];
+                let c = if S::AFFINE {
+                    S::apply32(&keys[j], c) ^ S::apply32(&keys[j], 0)
+                } else if self.reversed {
+                    c.reverse_bits()
+                } else {
+                    c
+                };
+                d[k * s + j] = match order {
+                    Order::Gray => c,
+                    Order::Natural if k > 0 => d[(k - 1) * s + j] ^ c,
+                    Order::Natural => c,
+                };
+            }
+        }
+        d
+    }
+
+    /// The fill of positions `first ..` into `out` (checked by the caller).
+    fn fill_range<S: Scrambler, T: Coord>(
+        &self,
+        order: Order,
+        first: u64,
+        keys: &[S::Key],
+        deltas: &[u32],
+        out: &mut [T],
+    ) {
+        let s = self.n_dims;
+        if out.is_empty() {
+            return;
+        }
+        let index = match order {
+            Order::Gray => first ^ (first >> 1),
+            Order::Natural => first,
+        };
+        let mut state: Vec<u32> = (0..s)
+            .map(|j| {
+                let y = self.raw(index, j);
+                if S::AFFINE {
+                    let normal = if self.reversed { y.reverse_bits() } else { y };
+                    S::apply32(&keys[j], normal)
+                } else {
+                    y
+                }
+            })
+            .collect();
+        // Blocks of about 4096 values: made as u32, then converted.
+        let per_block = (4096 / s).max(1);
+        let mut scratch = vec![0u32; per_block * s];
+        let mut pos = first;
+        for chunk in out.chunks_mut(per_block * s) {
+            let points = chunk.len() / s;
+            for p in scratch[..points * s].chunks_exact_mut(s) {
+                if pos != first {
+                    let k = pos.trailing_zeros() as usize;
+                    for (x, &c) in state.iter_mut().zip(&deltas[k * s..(k + 1) * s]) {
+                        *x ^= c;
+                    }
+                }
+                pos += 1;
+                if S::AFFINE {
+                    p.copy_from_slice(&state);
+                } else {
+                    for ((o, &x), key) in p.iter_mut().zip(&state).zip(keys) {
+                        *o = S::apply32(key, self.input::<S>(x));
+                    }
+                }
+            }
+            for (o, &x) in chunk.iter_mut().zip(&scratch) {
+                *o = T::from_u32(x);
+            }
+        }
+    }
+}
