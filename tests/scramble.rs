@@ -91,6 +91,16 @@ impl WithScrambler for Laws {
                         );
                     }
                 }
+                // Whole points at once, as coordinate by coordinate.
+                let keys: Vec<S::Key> = (0..5).map(|d| S::key(seed, d)).collect();
+                let mut xs: Vec<u32> = values(seed ^ 3, 35).iter().map(|&v| v as u32).collect();
+                let want: Vec<u32> = xs
+                    .iter()
+                    .enumerate()
+                    .map(|(i, &x)| S::apply32(&keys[i % 5], x))
+                    .collect();
+                S::apply32_points(&S::block(&keys), &mut xs);
+                assert_eq!(xs, want, "{}: apply32_points", S::NAME);
                 // The same (seed, dim) gives the same key; others differ.
                 let a = S::apply64(&S::key(seed, dim), 12345 << 40);
                 assert_eq!(a, S::apply64(&S::key(seed, dim), 12345 << 40));
@@ -190,6 +200,11 @@ impl WithScrambler for Paths<'_> {
                 let mut got = vec![0u32; want.len()];
                 table.fill::<S, u32>(order, 0, seed, &mut got).unwrap();
                 assert_eq!(got, want, "{}: fill, {order:?}", S::NAME);
+                let mut portable = vec![0u32; want.len()];
+                table
+                    .fill_portable::<S, u32>(order, 0, seed, &mut portable)
+                    .unwrap();
+                assert_eq!(portable, want, "{}: portable kernel, {order:?}", S::NAME);
                 let mut par = vec![0u32; want.len()];
                 table.par_fill::<S, u32>(order, 0, seed, &mut par).unwrap();
                 assert_eq!(par, want, "{}: par_fill, {order:?}", S::NAME);
@@ -205,6 +220,11 @@ impl WithScrambler for Paths<'_> {
                 );
                 let mut f = vec![0f32; want.len()];
                 table.fill::<S, f32>(order, 0, seed, &mut f).unwrap();
+                let mut fp = vec![0f32; want.len()];
+                table
+                    .fill_portable::<S, f32>(order, 0, seed, &mut fp)
+                    .unwrap();
+                assert_eq!(f, fp);
                 let mut d = vec![0f64; want.len()];
                 table.fill::<S, f64>(order, 0, seed, &mut d).unwrap();
                 for ((&w, &x), &y) in want.iter().zip(&f).zip(&d) {

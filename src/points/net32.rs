@@ -316,9 +316,8 @@ impl Net32 {
         out: &mut [T],
     ) -> Result<()> {
         self.check_fill(first, out.len())?;
-        let keys: Vec<S::Key> = (0..self.n_dims).map(|j| self.key::<S>(seed, j)).collect();
-        let deltas = self.deltas::<S>(order, &keys);
-        self.fill_range::<S, T>(order, first, &keys, &deltas, out);
+        let prep = self.prepare::<S>(order, seed);
+        self.fill_range::<S, T>(&prep, first, out, Kernel::Auto);
         Ok(())
     }
 
@@ -336,12 +335,11 @@ impl Net32 {
         out: &mut [T],
     ) -> Result<()> {
         self.check_fill(first, out.len())?;
-        let keys: Vec<S::Key> = (0..self.n_dims).map(|j| self.key::<S>(seed, j)).collect();
-        let deltas = self.deltas::<S>(order, &keys);
+        let prep = self.prepare::<S>(order, seed);
         let block = (1usize << 14) * self.n_dims;
         let run = |(b, chunk): (usize, &mut [T])| {
             let start = first + (b * (1 << 14)) as u64;
-            self.fill_range::<S, T>(order, start, &keys, &deltas, chunk);
+            self.fill_range::<S, T>(&prep, start, chunk, Kernel::Auto);
         };
         #[cfg(feature = "parallel")]
         {
@@ -441,20 +439,47 @@ impl Net32 {
         d
     }
 
-    /// The fill of positions `first ..` into `out` (checked by the caller).
-    fn fill_range<S: Scrambler, T: Coord>(
+    /// [`fill`](Self::fill) with the portable kernel only (no run-time
+    /// choice of vector instructions): for tests that both kernels agree.
+    #[doc(hidden)]
+    pub fn fill_portable<S: Scrambler, T: Coord>(
         &self,
         order: Order,
         first: u64,
-        keys: &[S::Key],
-        deltas: &[u32],
+        seed: u64,
         out: &mut [T],
+    ) -> Result<()> {
+        self.check_fill(first, out.len())?;
+        let prep = self.prepare::<S>(order, seed);
+        self.fill_range::<S, T>(&prep, first, out, Kernel::Portable);
+        Ok(())
+    }
+
+    /// What every block of a fill shares.
+    fn prepare<S: Scrambler>(&self, order: Order, seed: u64) -> Prepared<S> {
+        let keys: Vec<S::Key> = (0..self.n_dims).map(|j| self.key::<S>(seed, j)).collect();
+        let deltas = self.deltas::<S>(order, &keys);
+        Prepared {
+            order,
+            block: S::block(&keys),
+            keys,
+            deltas,
+        }
+    }
+
+    /// The fill of positions `first ..` into `out` (checked by the caller).
+    fn fill_range<S: Scrambler, T: Coord>(
+        &self,
+        prep: &Prepared<S>,
+        first: u64,
+        out: &mut [T],
+        kernel: Kernel,
     ) {
         let s = self.n_dims;
         if out.is_empty() {
             return;
         }
-        let index = match order {
+        let index = match prep.order {
             Order::Gray => first ^ (first >> 1),
             Order::Natural => first,
         };
@@ -463,37 +488,95 @@ impl Net32 {
                 let y = self.raw(index, j);
                 if S::AFFINE {
                     let normal = if self.reversed { y.reverse_bits() } else { y };
-                    S::apply32(&keys[j], normal)
+                    S::apply32(&prep.keys[j], normal)
                 } else {
                     y
                 }
             })
             .collect();
-        // Blocks of about 4096 values: made as u32, then converted.
+        let flip = !S::AFFINE && S::REVERSED_INPUT != self.reversed;
+        let job = Job { prep, first, flip };
+        #[cfg(target_arch = "x86_64")]
+        if kernel == Kernel::Auto && std::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2 (checked just above), all the
+            // function needs; it is the portable kernel compiled for it.
+            unsafe { job.run_avx2(&mut state, out) };
+            return;
+        }
+        let _ = kernel;
+        job.run(&mut state, out);
+    }
+}
+
+/// Which fill kernel.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Kernel {
+    /// The vector instructions the CPU has (x86-64: AVX2 when present).
+    Auto,
+    /// Plain code for the build target.
+    Portable,
+}
+
+/// Keys, their vector layout and the state changes of one fill.
+struct Prepared<S: Scrambler> {
+    order: Order,
+    keys: Vec<S::Key>,
+    block: S::Block,
+    deltas: Vec<u32>,
+}
+
+/// One range of a fill.
+struct Job<'a, S: Scrambler> {
+    prep: &'a Prepared<S>,
+    first: u64,
+    /// Reverse the state's digits before scrambling (table and scrambler
+    /// orientations differ).
+    flip: bool,
+}
+
+impl<S: Scrambler> Job<'_, S> {
+    /// Blocks of about 4096 values: states made by XOR, then scrambled,
+    /// then converted, each a simple loop over the block.
+    #[inline(always)]
+    fn run<T: Coord>(&self, state: &mut [u32], out: &mut [T]) {
+        let s = state.len();
         let per_block = (4096 / s).max(1);
         let mut scratch = vec![0u32; per_block * s];
-        let mut pos = first;
+        let mut pos = self.first;
+        let deltas = &self.prep.deltas;
         for chunk in out.chunks_mut(per_block * s) {
-            let points = chunk.len() / s;
-            for p in scratch[..points * s].chunks_exact_mut(s) {
-                if pos != first {
+            let values = &mut scratch[..chunk.len()];
+            for p in values.chunks_exact_mut(s) {
+                if pos != self.first {
                     let k = pos.trailing_zeros() as usize;
                     for (x, &c) in state.iter_mut().zip(&deltas[k * s..(k + 1) * s]) {
                         *x ^= c;
                     }
                 }
                 pos += 1;
-                if S::AFFINE {
-                    p.copy_from_slice(&state);
-                } else {
-                    for ((o, &x), key) in p.iter_mut().zip(&state).zip(keys) {
-                        *o = S::apply32(key, self.input::<S>(x));
+                p.copy_from_slice(state);
+            }
+            if !S::AFFINE {
+                if self.flip {
+                    for x in values.iter_mut() {
+                        *x = x.reverse_bits();
                     }
                 }
+                S::apply32_points(&self.prep.block, values);
             }
-            for (o, &x) in chunk.iter_mut().zip(&scratch) {
+            for (o, &x) in chunk.iter_mut().zip(values.iter()) {
                 *o = T::from_u32(x);
             }
         }
+    }
+
+    /// [`run`](Self::run) compiled with AVX2.
+    ///
+    /// # Safety
+    /// The CPU must support AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn run_avx2<T: Coord>(&self, state: &mut [u32], out: &mut [T]) {
+        self.run(state, out)
     }
 }

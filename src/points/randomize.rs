@@ -154,6 +154,16 @@ pub trait Scrambler: Copy + Default + Send + Sync + std::fmt::Debug + 'static {
     fn apply64(key: &Self::Key, x: u64) -> u64;
     /// Base 2: scramble 32 digits (see the laws above).
     fn apply32(key: &Self::Key, x: u32) -> u32;
+    /// The keys of a fill's dimensions, laid out for
+    /// [`apply32_points`](Self::apply32_points).
+    type Block: Send + Sync;
+    /// Lay out the keys of dimensions `0..keys.len()`.
+    fn block(keys: &[Self::Key]) -> Self::Block;
+    /// Base 2: scramble whole points in place — `xs` holds points of
+    /// `keys.len()` coordinates each, as [`apply32`](Self::apply32) takes
+    /// them — exactly as `apply32` would, coordinate by coordinate, in a
+    /// loop the compiler can vectorize.
+    fn apply32_points(block: &Self::Block, xs: &mut [u32]);
     /// Base b: scramble the digits `y` (most significant first) in place.
     fn apply_digits(key: &Self::Key, field: Field, y: &mut [Digit]);
     /// Base b: the scrambled coordinate's fraction from its digits;
@@ -167,6 +177,16 @@ pub trait Scrambler: Copy + Default + Send + Sync + std::fmt::Debug + 'static {
     ) -> u64 {
         Self::apply_digits(key, field, y);
         to_fraction(y)
+    }
+}
+
+/// [`Scrambler::apply32_points`] by [`Scrambler::apply32`], coordinate by
+/// coordinate.
+fn per_coordinate<S: Scrambler>(keys: &[S::Key], xs: &mut [u32]) {
+    for p in xs.chunks_exact_mut(keys.len()) {
+        for (x, k) in p.iter_mut().zip(keys) {
+            *x = S::apply32(k, *x);
+        }
     }
 }
 
@@ -188,6 +208,10 @@ impl Scrambler for NoScramble {
     fn apply32(_: &(), x: u32) -> u32 {
         x
     }
+    type Block = ();
+    fn block(_: &[()]) {}
+    #[inline]
+    fn apply32_points(_: &(), _: &mut [u32]) {}
     #[inline]
     fn apply_digits(_: &(), _: Field, _: &mut [Digit]) {}
 }
@@ -219,6 +243,18 @@ impl Scrambler for DigitalShift {
     fn apply32(key: &u64, x: u32) -> u32 {
         x ^ (key >> 32) as u32
     }
+    type Block = Vec<u32>;
+    fn block(keys: &[u64]) -> Vec<u32> {
+        keys.iter().map(|k| (k >> 32) as u32).collect()
+    }
+    #[inline(always)]
+    fn apply32_points(block: &Vec<u32>, xs: &mut [u32]) {
+        for p in xs.chunks_exact_mut(block.len()) {
+            for (x, &e) in p.iter_mut().zip(block) {
+                *x ^= e;
+            }
+        }
+    }
     fn apply_digits(key: &u64, field: Field, y: &mut [Digit]) {
         for (k, d) in y.iter_mut().enumerate() {
             *d = field.add(*d, shift_digit(*key, field, k));
@@ -242,6 +278,16 @@ fn owen_hash32(v: u32, a: u32, b: u32) -> u32 {
     x ^= x.wrapping_mul(a.rotate_left(7) & !1);
     x ^= x.wrapping_mul(0xb82f_1e52);
     x
+}
+
+/// [`Owen`]'s keys for a fill, the parts of each key precomputed per
+/// dimension (structure of arrays, for vector code).
+#[derive(Debug)]
+pub struct OwenBlock {
+    add: Vec<u32>,
+    mul: Vec<u32>,
+    add2: Vec<u32>,
+    mul2: Vec<u32>,
 }
 
 /// Owen scrambling: in base 2 a nested hash (fast; its quality is stated in
@@ -280,6 +326,39 @@ impl Scrambler for Owen {
     #[inline(always)]
     fn apply32(key: &u64, reversed: u32) -> u32 {
         owen_hash32(reversed, *key as u32, (key >> 32) as u32).reverse_bits()
+    }
+    type Block = OwenBlock;
+    fn block(keys: &[u64]) -> OwenBlock {
+        let a = keys.iter().map(|&k| k as u32);
+        let b = keys.iter().map(|&k| (k >> 32) as u32);
+        OwenBlock {
+            add: a.clone().collect(),
+            mul: b.clone().map(|b| b & !1).collect(),
+            add2: b.map(|b| b.rotate_left(13)).collect(),
+            mul2: a.map(|a| a.rotate_left(7) & !1).collect(),
+        }
+    }
+    #[inline(always)]
+    fn apply32_points(k: &OwenBlock, xs: &mut [u32]) {
+        let s = k.add.len();
+        for p in xs.chunks_exact_mut(s) {
+            // The steps of owen_hash32 with the key's parts precomputed.
+            for ((((x, &a), &m), &a2), &m2) in p
+                .iter_mut()
+                .zip(&k.add)
+                .zip(&k.mul)
+                .zip(&k.add2)
+                .zip(&k.mul2)
+            {
+                let mut v = x.wrapping_add(a);
+                v ^= v.wrapping_mul(m);
+                v = v.wrapping_mul(0x2c1b_3c6d);
+                v = v.wrapping_add(a2);
+                v ^= v.wrapping_mul(m2);
+                v ^= v.wrapping_mul(0xb82f_1e52);
+                *x = v.reverse_bits();
+            }
+        }
     }
     fn apply_digits(key: &u64, field: Field, y: &mut [Digit]) {
         OwenExact::apply_digits(key, field, y)
@@ -328,6 +407,13 @@ impl Scrambler for OwenExact {
     }
     fn apply32(key: &u64, x: u32) -> u32 {
         (Self::bits(*key, (x as u64) << 32, 32) >> 32) as u32
+    }
+    type Block = Vec<u64>;
+    fn block(keys: &[u64]) -> Vec<u64> {
+        keys.to_vec()
+    }
+    fn apply32_points(keys: &Vec<u64>, xs: &mut [u32]) {
+        per_coordinate::<Self>(keys, xs)
     }
     fn apply_digits(key: &u64, field: Field, y: &mut [Digit]) {
         let b = field.base();
@@ -421,6 +507,13 @@ impl Scrambler for Lms {
         }
         acc
     }
+    type Block = Vec<LmsKey>;
+    fn block(keys: &[LmsKey]) -> Vec<LmsKey> {
+        keys.to_vec()
+    }
+    fn apply32_points(keys: &Vec<LmsKey>, xs: &mut [u32]) {
+        per_coordinate::<Self>(keys, xs)
+    }
     #[inline]
     fn apply32(key: &LmsKey, x: u32) -> u32 {
         let mut acc = (key.shift >> 32) as u32;
@@ -466,6 +559,18 @@ impl Scrambler for Rotation {
     #[inline]
     fn apply32(key: &u64, x: u32) -> u32 {
         x.wrapping_add((key >> 32) as u32)
+    }
+    type Block = Vec<u32>;
+    fn block(keys: &[u64]) -> Vec<u32> {
+        keys.iter().map(|k| (k >> 32) as u32).collect()
+    }
+    #[inline(always)]
+    fn apply32_points(block: &Vec<u32>, xs: &mut [u32]) {
+        for p in xs.chunks_exact_mut(block.len()) {
+            for (x, &u) in p.iter_mut().zip(block) {
+                *x = x.wrapping_add(u);
+            }
+        }
     }
     fn apply_digits(_: &u64, _: Field, _: &mut [Digit]) {}
     fn fraction_base_b(
