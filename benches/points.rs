@@ -1,14 +1,20 @@
-//! Gray-code generation of 2^20 points x 16 dimensions into a buffer, u32
-//! and f32, beside the `sobol` crate and `sobol_burley` in the same run.
+//! Point generation beside the peers, in one run: fills of 2^20 points x 16
+//! dimensions (Joe–Kuo Sobol') into a buffer, unscrambled and
+//! Owen-scrambled, against the `sobol` crate; random access as a renderer
+//! asks for it — every pixel of a 256 x 256 image with its own seed, 16
+//! samples a pixel, 16 dimensions a sample — against `sobol_burley`'s
+//! Owen-scrambled `sample` and `sample_4d` (which stop at 2^16 samples, so
+//! the index stays below that).
 //!
 //!     cargo bench --bench points
 //!
-//! Figures and their reading are in BENCHMARKS.md.
+//! Every group counts coordinates, so criterion's "elem/s" is coordinates
+//! per second; figures and their reading are in BENCHMARKS.md.
 
 use std::hint::black_box;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use genmat::points::{Net32, NoScramble, Order, PointStream};
+use genmat::points::{Net32, NoScramble, Order, Owen, PointStream};
 use genmat::{DigitalNet, JoeKuoTable};
 use sobol::Sobol;
 use sobol::params::JoeKuoD6;
@@ -17,82 +23,240 @@ const LOG_N: usize = 20;
 const N: usize = 1 << LOG_N;
 const DIMS: usize = 16;
 
-fn gray(c: &mut Criterion) {
-    let net = DigitalNet::sobol(
-        JoeKuoTable::embedded(),
-        &(0..DIMS).collect::<Vec<_>>(),
-        LOG_N,
-        32,
-    )
-    .unwrap();
+fn sobol_net(log_n: usize) -> (DigitalNet, Vec<usize>) {
     let all: Vec<usize> = (0..DIMS).collect();
-    let table = Net32::new(&net, &all).unwrap();
+    let net = DigitalNet::sobol(JoeKuoTable::embedded(), &all, log_n, 32).unwrap();
+    (net, all)
+}
+
+fn fills(c: &mut Criterion) {
+    let (net, all) = sobol_net(LOG_N);
+    let plain = Net32::new(&net, &all).unwrap();
+    let owen = Net32::for_scrambler::<Owen>(&net, &all).unwrap();
     let params = JoeKuoD6::minimal();
 
-    let mut g = c.benchmark_group("gray_2^20x16");
+    let mut g = c.benchmark_group("fill_2^20x16");
     g.throughput(Throughput::Elements((N * DIMS) as u64));
     g.sample_size(10);
 
-    let mut buf_u32 = vec![0u32; N * DIMS];
-    g.bench_function("genmat_u32", |b| {
+    let mut u = vec![0u32; N * DIMS];
+    let mut f = vec![0f32; N * DIMS];
+    for (name, order) in [("gray", Order::Gray), ("natural", Order::Natural)] {
+        g.bench_function(format!("genmat_u32_none_{name}"), |b| {
+            b.iter(|| {
+                plain.fill_u32::<NoScramble>(order, 0, 0, &mut u).unwrap();
+                black_box(&u);
+            })
+        });
+        g.bench_function(format!("genmat_f32_none_{name}"), |b| {
+            b.iter(|| {
+                plain.fill_f32::<NoScramble>(order, 0, 0, &mut f).unwrap();
+                black_box(&f);
+            })
+        });
+    }
+    g.bench_function("genmat_u32_owen_gray", |b| {
         b.iter(|| {
-            table
-                .fill_u32::<NoScramble>(Order::Gray, 0, 0, &mut buf_u32)
-                .unwrap();
-            black_box(&buf_u32);
+            owen.fill_u32::<Owen>(Order::Gray, 0, 7, &mut u).unwrap();
+            black_box(&u);
         })
     });
-    let mut buf_f32 = vec![0f32; N * DIMS];
-    g.bench_function("genmat_f32", |b| {
+    g.bench_function("genmat_f32_owen_gray", |b| {
         b.iter(|| {
-            table
-                .fill_f32::<NoScramble>(Order::Gray, 0, 0, &mut buf_f32)
+            owen.fill_f32::<Owen>(Order::Gray, 0, 7, &mut f).unwrap();
+            black_box(&f);
+        })
+    });
+    g.bench_function("genmat_f32_owen_gray_portable", |b| {
+        b.iter(|| {
+            owen.fill_portable::<Owen, f32>(Order::Gray, 0, 7, &mut f)
                 .unwrap();
-            black_box(&buf_f32);
+            black_box(&f);
+        })
+    });
+    g.bench_function("genmat_f32_owen_gray_par_fill", |b| {
+        b.iter(|| {
+            owen.par_fill::<Owen, f32>(Order::Gray, 0, 7, &mut f)
+                .unwrap();
+            black_box(&f);
         })
     });
     // The general streaming path (any base, 64-bit fractions).
-    let mut buf_u64 = vec![0u64; N * DIMS];
-    g.bench_function("genmat_stream_u64", |b| {
+    let mut w = vec![0u64; N * DIMS];
+    g.bench_function("genmat_stream_u64_none", |b| {
         b.iter(|| {
             let mut s = PointStream::new(&net, &all, N as u64, Order::Gray).unwrap();
-            for p in buf_u64.chunks_exact_mut(DIMS) {
+            for p in w.chunks_exact_mut(DIMS) {
                 s.next_into(p);
             }
-            black_box(&buf_u64);
+            black_box(&w);
         })
     });
-    g.bench_function("sobol_crate_u32", |b| {
+    g.bench_function("sobol_crate_u32_none", |b| {
         b.iter(|| {
             let seq = Sobol::<u32>::new(DIMS, &params);
-            for (p, out) in seq.take(N).zip(buf_u32.chunks_exact_mut(DIMS)) {
+            for (p, out) in seq.take(N).zip(u.chunks_exact_mut(DIMS)) {
                 out.copy_from_slice(&p);
             }
-            black_box(&buf_u32);
+            black_box(&u);
         })
     });
-    g.bench_function("sobol_crate_f32", |b| {
+    g.bench_function("sobol_crate_f32_none", |b| {
         b.iter(|| {
             let seq = Sobol::<f32>::new(DIMS, &params);
-            for (p, out) in seq.take(N).zip(buf_f32.chunks_exact_mut(DIMS)) {
+            for (p, out) in seq.take(N).zip(f.chunks_exact_mut(DIMS)) {
                 out.copy_from_slice(&p);
             }
-            black_box(&buf_f32);
-        })
-    });
-    g.bench_function("sobol_burley_4d_f32_owen", |b| {
-        b.iter(|| {
-            for (i, out) in buf_f32.chunks_exact_mut(DIMS).enumerate() {
-                for set in 0..DIMS / 4 {
-                    let v = sobol_burley::sample_4d(i as u32, set as u32, 0);
-                    out[set * 4..set * 4 + 4].copy_from_slice(&v);
-                }
-            }
-            black_box(&buf_f32);
+            black_box(&f);
         })
     });
     g.finish();
 }
 
-criterion_group!(benches, gray);
+/// The same fills into a buffer of 2^12 points (256 KiB, in cache), the
+/// position moving on each time: the cost of generation alone, where the
+/// 2^20-point group above is bounded by memory bandwidth.
+fn fills_in_cache(c: &mut Criterion) {
+    let (net, all) = sobol_net(LOG_N);
+    let plain = Net32::new(&net, &all).unwrap();
+    let owen = Net32::for_scrambler::<Owen>(&net, &all).unwrap();
+    const SMALL: usize = 1 << 12;
+    let mut g = c.benchmark_group("fill_2^12x16_in_cache");
+    g.throughput(Throughput::Elements((SMALL * DIMS) as u64));
+    let mut u = vec![0u32; SMALL * DIMS];
+    let mut f = vec![0f32; SMALL * DIMS];
+    let mut at = 0u64;
+    let mut next = move || {
+        at = (at + SMALL as u64) % N as u64;
+        at
+    };
+    g.bench_function("genmat_u32_none_gray", |b| {
+        b.iter(|| {
+            plain
+                .fill_u32::<NoScramble>(Order::Gray, next(), 0, &mut u)
+                .unwrap();
+            black_box(&u);
+        })
+    });
+    g.bench_function("genmat_f32_none_gray", |b| {
+        b.iter(|| {
+            plain
+                .fill_f32::<NoScramble>(Order::Gray, next(), 0, &mut f)
+                .unwrap();
+            black_box(&f);
+        })
+    });
+    g.bench_function("genmat_u32_owen_gray", |b| {
+        b.iter(|| {
+            owen.fill_u32::<Owen>(Order::Gray, next(), 7, &mut u)
+                .unwrap();
+            black_box(&u);
+        })
+    });
+    g.bench_function("genmat_f32_owen_gray", |b| {
+        b.iter(|| {
+            owen.fill_f32::<Owen>(Order::Gray, next(), 7, &mut f)
+                .unwrap();
+            black_box(&f);
+        })
+    });
+    g.finish();
+}
+
+/// The seed of a pixel, as a renderer derives it.
+fn pixel_seed(px: u32) -> u32 {
+    px.wrapping_mul(0x9e37_79b9) ^ 0x5bd1_e995
+}
+
+const PIXELS: u32 = 256 * 256;
+const SPP: u32 = 16;
+
+fn random_access(c: &mut Criterion) {
+    let (net, _) = sobol_net(16);
+    let all: Vec<usize> = (0..DIMS).collect();
+    let owen = Net32::for_scrambler::<Owen>(&net, &all).unwrap();
+    let plain = Net32::new(&net, &all).unwrap();
+
+    let mut g = c.benchmark_group("random_access_256x256px_16spp_16d");
+    g.throughput(Throughput::Elements(
+        PIXELS as u64 * SPP as u64 * DIMS as u64,
+    ));
+    g.sample_size(10);
+
+    g.bench_function("genmat_sample_f32_owen", |b| {
+        b.iter(|| {
+            let mut acc = 0f32;
+            for px in 0..PIXELS {
+                let seed = pixel_seed(px) as u64;
+                for i in 0..SPP {
+                    for d in 0..DIMS {
+                        acc += owen.sample_f32::<Owen>(i as u64, d, seed);
+                    }
+                }
+            }
+            black_box(acc)
+        })
+    });
+    g.bench_function("genmat_sample_4d_f32_owen", |b| {
+        b.iter(|| {
+            let mut acc = 0f32;
+            for px in 0..PIXELS {
+                let seed = pixel_seed(px) as u64;
+                for i in 0..SPP {
+                    for set in 0..DIMS / 4 {
+                        let v = owen.sample_4d_f32::<Owen>(i as u64, set, seed);
+                        acc += v[0] + v[1] + v[2] + v[3];
+                    }
+                }
+            }
+            black_box(acc)
+        })
+    });
+    g.bench_function("genmat_sample_4d_f32_none", |b| {
+        b.iter(|| {
+            let mut acc = 0f32;
+            for _ in 0..PIXELS {
+                for i in 0..SPP {
+                    for set in 0..DIMS / 4 {
+                        let v = plain.sample_4d_f32::<NoScramble>(i as u64, set, 0);
+                        acc += v[0] + v[1] + v[2] + v[3];
+                    }
+                }
+            }
+            black_box(acc)
+        })
+    });
+    g.bench_function("sobol_burley_sample_owen", |b| {
+        b.iter(|| {
+            let mut acc = 0f32;
+            for px in 0..PIXELS {
+                let seed = pixel_seed(px);
+                for i in 0..SPP {
+                    for d in 0..DIMS as u32 {
+                        acc += sobol_burley::sample(i, d, seed);
+                    }
+                }
+            }
+            black_box(acc)
+        })
+    });
+    g.bench_function("sobol_burley_sample_4d_owen", |b| {
+        b.iter(|| {
+            let mut acc = 0f32;
+            for px in 0..PIXELS {
+                let seed = pixel_seed(px);
+                for i in 0..SPP {
+                    for set in 0..(DIMS / 4) as u32 {
+                        let v = sobol_burley::sample_4d(i, set, seed);
+                        acc += v[0] + v[1] + v[2] + v[3];
+                    }
+                }
+            }
+            black_box(acc)
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, fills, fills_in_cache, random_access);
 criterion_main!(benches);

@@ -212,16 +212,6 @@ impl Net32 {
         y
     }
 
-    /// A stored-orientation value as `S` takes it.
-    #[inline(always)]
-    fn input<S: Scrambler>(&self, y: u32) -> u32 {
-        if S::REVERSED_INPUT == self.reversed {
-            y
-        } else {
-            y.reverse_bits()
-        }
-    }
-
     /// The key of dimension `dim` (of this table) under `seed`: what the
     /// `_keyed` samplers take, to draw it once for many samples.
     ///
@@ -252,7 +242,12 @@ impl Net32 {
     pub fn sample_u32_keyed<S: Scrambler>(&self, index: u64, dim: usize, key: &S::Key) -> u32 {
         assert!(dim < self.n_dims, "dimension {dim} of {}", self.n_dims);
         self.check_index(index);
-        S::apply32(key, self.input::<S>(self.raw(index, dim)))
+        let y = self.raw(index, dim);
+        if S::REVERSED_INPUT == self.reversed {
+            S::apply32(key, y)
+        } else {
+            S::apply32(key, y.reverse_bits())
+        }
     }
 
     /// [`sample_u32`](Self::sample_u32) as an `f32` in `[0, 1)`: the
@@ -286,8 +281,12 @@ impl Net32 {
                 .copied()
                 .unwrap_or(usize::MAX - l)
         };
-        let keys: [S::Key; 4] = std::array::from_fn(|l| S::key(seed, dim(l)));
-        std::array::from_fn(|l| S::apply32(&keys[l], self.input::<S>(y[l])))
+        let y = if S::REVERSED_INPUT == self.reversed {
+            y
+        } else {
+            y.map(u32::reverse_bits)
+        };
+        S::apply32_x4(seed, std::array::from_fn(dim), y)
     }
 
     /// [`sample_4d_u32`](Self::sample_4d_u32) as `f32` values in `[0, 1)`.
@@ -412,13 +411,15 @@ impl Net32 {
     }
 
     /// The per-step change of the state, `[k * n_dims + j]`, where step
-    /// k = trailing zeros of the position: Gray order changes column k,
+    /// k = trailing zeros of the position (and a last row of zeros): Gray
+    /// order changes column k,
     /// natural order columns 0..=k. Affine scramblers are folded in (the
     /// state is then the scrambled value); others leave the state in the
     /// stored orientation.
     fn deltas<S: Scrambler>(&self, order: Order, keys: &[S::Key]) -> Vec<u32> {
         let s = self.n_dims;
-        let mut d = vec![0u32; self.n_cols * s];
+        // One more row, of zeros: the step to the first position.
+        let mut d = vec![0u32; (self.n_cols + 1) * s];
         for k in 0..self.n_cols {
             for j in 0..s {
                 let c = self.cols[k * s + j];
@@ -508,6 +509,47 @@ impl Net32 {
     }
 }
 
+/// `state ^= delta`, then `out = state` converted, eight lanes at a time:
+/// fixed-width loops the compiler turns into vector code for any number of
+/// dims (and, unlike a plain copy, does not turn into a call to `memcpy`
+/// per point).
+#[inline(always)]
+fn step_into<T: Coord>(state: &mut [u32], delta: &[u32], out: &mut [T]) {
+    let mut s8 = state.chunks_exact_mut(8);
+    let mut d8 = delta.chunks_exact(8);
+    let mut o8 = out.chunks_exact_mut(8);
+    for ((a, b), o) in (&mut s8).zip(&mut d8).zip(&mut o8) {
+        // Loaded into a local first, so that the stores cannot alias the
+        // loads and the eight lanes go as one vector.
+        let v: [u32; 8] = std::array::from_fn(|l| a[l] ^ b[l]);
+        a.copy_from_slice(&v);
+        for l in 0..8 {
+            o[l] = T::from_u32(v[l]);
+        }
+    }
+    let rest = s8.into_remainder().iter_mut().zip(d8.remainder());
+    for ((a, b), o) in rest.zip(o8.into_remainder()) {
+        *a ^= *b;
+        *o = T::from_u32(*a);
+    }
+}
+
+/// `out = xs` converted, eight lanes at a time (no call to `memcpy` per
+/// point).
+#[inline(always)]
+fn convert_into<T: Coord>(out: &mut [T], xs: &[u32]) {
+    let mut o8 = out.chunks_exact_mut(8);
+    let mut x8 = xs.chunks_exact(8);
+    for (o, x) in (&mut o8).zip(&mut x8) {
+        for l in 0..8 {
+            o[l] = T::from_u32(x[l]);
+        }
+    }
+    for (o, &x) in o8.into_remainder().iter_mut().zip(x8.remainder()) {
+        *o = T::from_u32(x);
+    }
+}
+
 /// Which fill kernel.
 #[derive(Clone, Copy, PartialEq, Eq)]
 enum Kernel {
@@ -535,38 +577,49 @@ struct Job<'a, S: Scrambler> {
 }
 
 impl<S: Scrambler> Job<'_, S> {
-    /// Blocks of about 4096 values: states made by XOR, then scrambled,
-    /// then converted, each a simple loop over the block.
+    /// Affine scramblers (folded into the state): one pass. Others: blocks
+    /// of about 4096 values, states made by XOR, then scrambled, then
+    /// converted, each a simple loop over a block that stays in cache.
     #[inline(always)]
     fn run<T: Coord>(&self, state: &mut [u32], out: &mut [T]) {
         let s = state.len();
+        let deltas = &self.prep.deltas;
+        let zero_row = deltas.len() / s - 1;
+        if S::AFFINE {
+            // The state is the scrambled point: one pass, straight out.
+            for (pos, p) in (self.first..).zip(out.chunks_exact_mut(s)) {
+                // The first position keeps the state (the zero row).
+                let k = if pos == self.first {
+                    zero_row
+                } else {
+                    pos.trailing_zeros() as usize
+                };
+                step_into(state, &deltas[k * s..(k + 1) * s], p);
+            }
+            return;
+        }
         let per_block = (4096 / s).max(1);
         let mut scratch = vec![0u32; per_block * s];
         let mut pos = self.first;
-        let deltas = &self.prep.deltas;
         for chunk in out.chunks_mut(per_block * s) {
             let values = &mut scratch[..chunk.len()];
             for p in values.chunks_exact_mut(s) {
-                if pos != self.first {
-                    let k = pos.trailing_zeros() as usize;
-                    for (x, &c) in state.iter_mut().zip(&deltas[k * s..(k + 1) * s]) {
-                        *x ^= c;
-                    }
-                }
+                // The first position keeps the state (the zero row).
+                let k = if pos == self.first {
+                    zero_row
+                } else {
+                    pos.trailing_zeros() as usize
+                };
                 pos += 1;
-                p.copy_from_slice(state);
+                step_into(state, &deltas[k * s..(k + 1) * s], p);
             }
-            if !S::AFFINE {
-                if self.flip {
-                    for x in values.iter_mut() {
-                        *x = x.reverse_bits();
-                    }
+            if self.flip {
+                for x in values.iter_mut() {
+                    *x = x.reverse_bits();
                 }
-                S::apply32_points(&self.prep.block, values);
             }
-            for (o, &x) in chunk.iter_mut().zip(values.iter()) {
-                *o = T::from_u32(x);
-            }
+            S::apply32_points(&self.prep.block, values);
+            convert_into(chunk, values);
         }
     }
 

@@ -164,6 +164,13 @@ pub trait Scrambler: Copy + Default + Send + Sync + std::fmt::Debug + 'static {
     /// them — exactly as `apply32` would, coordinate by coordinate, in a
     /// loop the compiler can vectorize.
     fn apply32_points(block: &Self::Block, xs: &mut [u32]);
+    /// Base 2: four coordinates of dimensions `dims` under `seed` at once,
+    /// exactly `apply32(&key(seed, dims[l]), x[l])` lane by lane (a type
+    /// may override it with lane-parallel code).
+    #[inline(always)]
+    fn apply32_x4(seed: u64, dims: [usize; 4], x: [u32; 4]) -> [u32; 4] {
+        std::array::from_fn(|l| Self::apply32(&Self::key(seed, dims[l]), x[l]))
+    }
     /// Base b: scramble the digits `y` (most significant first) in place.
     fn apply_digits(key: &Self::Key, field: Field, y: &mut [Digit]);
     /// Base b: the scrambled coordinate's fraction from its digits;
@@ -280,6 +287,52 @@ fn owen_hash32(v: u32, a: u32, b: u32) -> u32 {
     x
 }
 
+/// [`Owen::apply32_x4`] in SSE4.1 vector registers (where the build has
+/// it, e.g. `-C target-cpu=x86-64-v2` or `native`): the same steps as
+/// the portable lanes, so the same values (tested in `tests/scramble.rs`
+/// whatever the build).
+#[cfg(all(target_arch = "x86_64", target_feature = "sse4.1"))]
+#[target_feature(enable = "sse4.1")]
+#[inline]
+fn owen_x4_sse41(a: [u32; 4], b: [u32; 4], x: [u32; 4]) -> [u32; 4] {
+    use std::arch::x86_64::*;
+    let c = |v: u32| _mm_set1_epi32(v as i32);
+    let v4 = |v: [u32; 4]| _mm_set_epi32(v[3] as i32, v[2] as i32, v[1] as i32, v[0] as i32);
+    let rotl = |v: __m128i, k: i32| match k {
+        13 => _mm_or_si128(_mm_slli_epi32::<13>(v), _mm_srli_epi32::<19>(v)),
+        _ => _mm_or_si128(_mm_slli_epi32::<7>(v), _mm_srli_epi32::<25>(v)),
+    };
+    let (a, b) = (v4(a), v4(b));
+    let even = c(!1);
+    let mut v = _mm_add_epi32(v4(x), a);
+    v = _mm_xor_si128(v, _mm_mullo_epi32(v, _mm_and_si128(b, even)));
+    v = _mm_mullo_epi32(v, c(0x2c1b_3c6d));
+    v = _mm_add_epi32(v, rotl(b, 13));
+    v = _mm_xor_si128(v, _mm_mullo_epi32(v, _mm_and_si128(rotl(a, 7), even)));
+    v = _mm_xor_si128(v, _mm_mullo_epi32(v, c(0xb82f_1e52)));
+    // Reverse the bits of each lane: bytes by a shuffle, bits within a
+    // byte by two nibble lookups.
+    let bytes = _mm_set_epi8(12, 13, 14, 15, 8, 9, 10, 11, 4, 5, 6, 7, 0, 1, 2, 3);
+    v = _mm_shuffle_epi8(v, bytes);
+    let rev = _mm_set_epi8(15, 7, 11, 3, 13, 5, 9, 1, 14, 6, 10, 2, 12, 4, 8, 0);
+    let low = c(0x0f0f_0f0f);
+    let lo = _mm_shuffle_epi8(rev, _mm_and_si128(v, low));
+    let hi = _mm_shuffle_epi8(rev, _mm_and_si128(_mm_srli_epi32::<4>(v), low));
+    v = _mm_or_si128(_mm_slli_epi32::<4>(lo), hi);
+    [
+        _mm_extract_epi32::<0>(v) as u32,
+        _mm_extract_epi32::<1>(v) as u32,
+        _mm_extract_epi32::<2>(v) as u32,
+        _mm_extract_epi32::<3>(v) as u32,
+    ]
+}
+
+/// Four lanes of one step.
+#[inline(always)]
+fn lanes(f: impl Fn(usize) -> u32) -> [u32; 4] {
+    [f(0), f(1), f(2), f(3)]
+}
+
 /// [`Owen`]'s keys for a fill, the parts of each key precomputed per
 /// dimension (structure of arrays, for vector code).
 #[derive(Debug)]
@@ -311,7 +364,7 @@ impl Scrambler for Owen {
     const NAME: &'static str = "owen";
     const AFFINE: bool = false;
     const REVERSED_INPUT: bool = true;
-    #[inline]
+    #[inline(always)]
     fn key(seed: u64, dim: usize) -> u64 {
         dim_hash(seed, dim)
     }
@@ -359,6 +412,21 @@ impl Scrambler for Owen {
                 *x = v.reverse_bits();
             }
         }
+    }
+    /// [`key`](Scrambler::key) and [`apply32`](Scrambler::apply32) of
+    /// four lanes, the hash in SSE4.1 vector registers when the build
+    /// targets them (`-C target-cpu=x86-64-v2` or above).
+    #[inline(always)]
+    fn apply32_x4(seed: u64, dims: [usize; 4], x: [u32; 4]) -> [u32; 4] {
+        let k = dims.map(|d| dim_hash(seed, d));
+        let a = k.map(|k| k as u32);
+        let b = k.map(|k| (k >> 32) as u32);
+        #[cfg(all(target_arch = "x86_64", target_feature = "sse4.1"))]
+        // SAFETY: compiled only when the build targets SSE4.1 (the cfg
+        // above), so every CPU this code runs on has it.
+        return unsafe { owen_x4_sse41(a, b, x) };
+        #[allow(unreachable_code)]
+        lanes(|l| owen_hash32(x[l], a[l], b[l])).map(u32::reverse_bits)
     }
     fn apply_digits(key: &u64, field: Field, y: &mut [Digit]) {
         OwenExact::apply_digits(key, field, y)
