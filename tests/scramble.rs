@@ -535,3 +535,82 @@ fn owen_hash_has_the_distribution_of_the_exact_nested_uniform_scramble() {
         assert!(v_hash < 1e-3);
     }
 }
+
+/// `genmat points`' fast path (fills in blocks on a helper thread, the
+/// write overlapped) gives the bytes of the 64-digit stream, across block
+/// boundaries, for every randomization; a writer that fails stops it.
+#[test]
+fn the_block_writer_equals_the_stream_and_stops_on_a_failed_write() {
+    use genmat::points::{PointFormat, PointsRequest, fraction_to_f32, write_points};
+    let dims: Vec<usize> = (0..12).collect();
+    let net = DigitalNet::sobol(JoeKuoTable::embedded(), &dims, 18, 32).unwrap();
+    // 2^20 / 12 points a block: three blocks.
+    let n = (1u64 << 17) + 40_000;
+    for kind in KINDS {
+        for order in [Order::Gray, Order::Natural] {
+            for format in [PointFormat::F32Le, PointFormat::U32] {
+                let req = PointsRequest {
+                    net: &net,
+                    dims: &dims,
+                    key_dims: None,
+                    n,
+                    order,
+                    randomization: kind,
+                    seed: 11,
+                    format,
+                };
+                assert!(req.fast());
+                let mut got = Vec::new();
+                write_points(&req, &mut got).unwrap();
+                let mut st = RandomizedStream::new(&net, &dims, n, order, kind, 11).unwrap();
+                let mut p = vec![0u64; dims.len()];
+                let mut want = Vec::new();
+                while st.next_into(&mut p).is_some() {
+                    for (d, &x) in p.iter().enumerate() {
+                        match format {
+                            // The fast path keeps 32 digits (the f32 of
+                            // a value below 2^-8 can hold more).
+                            PointFormat::F32Le => want
+                                .extend_from_slice(&fraction_to_f32(x >> 32 << 32).to_le_bytes()),
+                            _ => {
+                                if d > 0 {
+                                    want.push(b' ');
+                                }
+                                want.extend_from_slice((x >> 32).to_string().as_bytes());
+                            }
+                        }
+                    }
+                    if format == PointFormat::U32 {
+                        want.push(b'\n');
+                    }
+                }
+                assert!(got == want, "{kind:?} {order:?} {format:?}");
+            }
+        }
+    }
+    struct Fails(usize);
+    impl std::io::Write for Fails {
+        fn write(&mut self, b: &[u8]) -> std::io::Result<usize> {
+            if self.0 < b.len() {
+                return Err(std::io::Error::other("disk full"));
+            }
+            self.0 -= b.len();
+            Ok(b.len())
+        }
+        fn flush(&mut self) -> std::io::Result<()> {
+            Ok(())
+        }
+    }
+    let req = PointsRequest {
+        net: &net,
+        dims: &dims,
+        key_dims: None,
+        n: 1 << 18,
+        order: Order::Gray,
+        randomization: Randomization::Owen,
+        seed: 1,
+        format: PointFormat::F32Le,
+    };
+    let err = write_points(&req, &mut Fails(5 << 20)).unwrap_err();
+    assert!(err.to_string().contains("disk full"), "{err}");
+}

@@ -575,51 +575,102 @@ impl<W: Write + ?Sized> WithScrambler for FastWrite<'_, '_, W> {
         let table = Net32::for_scrambler::<S>(req.net, req.dims)?.keyed_as(self.key_dims)?;
         let s = req.dims.len().max(1);
         // Blocks of about 2^20 coordinates (4 MiB of f32), filled on the
-        // worker threads, then written in one call.
+        // worker threads by a helper thread while this one writes the block
+        // before: generation and the write overlap. Three buffers go round
+        // between the two threads, so nothing is allocated per block.
         let per_block = ((1usize << 20) / s).max(1) as u64;
         let io = |e| Error::io("writing points", e);
-        let mut words = vec![0u32; 0];
-        let mut floats = vec![0f32; 0];
-        let mut bytes: Vec<u8> = Vec::new();
-        let mut first = 0u64;
-        while first < req.n {
-            let count = per_block.min(req.n - first) as usize;
-            bytes.clear();
-            match req.format {
-                PointFormat::F32Le => {
-                    floats.resize(count * s, 0.0);
-                    table.par_fill::<S, f32>(req.order, first, req.seed, &mut floats)?;
-                    bytes.reserve(floats.len() * 4);
-                    for x in &floats {
-                        bytes.extend_from_slice(&x.to_le_bytes());
+        let (full_tx, full_rx) = std::sync::mpsc::sync_channel::<Result<Vec<u8>>>(2);
+        let (empty_tx, empty_rx) = std::sync::mpsc::sync_channel::<Vec<u8>>(3);
+        for _ in 0..3 {
+            let _ = empty_tx.send(Vec::new());
+        }
+        std::thread::scope(|scope| {
+            // Owned here, so that leaving early (a write error) closes the
+            // channels and the helper thread stops instead of waiting.
+            let (empty_tx, full_rx) = (empty_tx, full_rx);
+            let table = &table;
+            scope.spawn(move || {
+                let mut scratch = Scratch::default();
+                let mut first = 0u64;
+                while first < req.n {
+                    let Ok(mut bytes) = empty_rx.recv() else {
+                        return; // the writer stopped
+                    };
+                    let count = per_block.min(req.n - first) as usize;
+                    let made =
+                        encode_block::<S>(table, req, first, count, &mut scratch, &mut bytes);
+                    let failed = made.is_err();
+                    if full_tx.send(made.map(|()| bytes)).is_err() || failed {
+                        return;
+                    }
+                    first += count as u64;
+                }
+            });
+            for block in full_rx {
+                let bytes = block?;
+                self.out.write_all(&bytes).map_err(io)?;
+                // The generator may have finished: a closed channel is fine.
+                let _ = empty_tx.send(bytes);
+            }
+            self.out.flush().map_err(io)
+        })
+    }
+}
+
+/// Buffers a block's fill reuses.
+#[derive(Default)]
+struct Scratch {
+    words: Vec<u32>,
+    floats: Vec<f32>,
+}
+
+/// The bytes of points `first .. first + count` in `req.format`.
+fn encode_block<S: Scrambler>(
+    table: &Net32,
+    req: &PointsRequest<'_>,
+    first: u64,
+    count: usize,
+    scratch: &mut Scratch,
+    bytes: &mut Vec<u8>,
+) -> Result<()> {
+    let s = req.dims.len().max(1);
+    bytes.clear();
+    match req.format {
+        PointFormat::F32Le => {
+            let floats = &mut scratch.floats;
+            floats.resize(count * s, 0.0);
+            table.par_fill::<S, f32>(req.order, first, req.seed, floats)?;
+            // Sized first, then a plain loop the compiler turns into a copy
+            // on little-endian machines.
+            bytes.resize(floats.len() * 4, 0);
+            for (b, x) in bytes.chunks_exact_mut(4).zip(floats.iter()) {
+                b.copy_from_slice(&x.to_le_bytes());
+            }
+        }
+        format => {
+            let words = &mut scratch.words;
+            words.resize(count * s, 0);
+            table.par_fill::<S, u32>(req.order, first, req.seed, words)?;
+            for point in words.chunks_exact(s) {
+                for (d, &x) in point.iter().enumerate() {
+                    if d > 0 && format != PointFormat::F64Le {
+                        bytes.push(b' ');
+                    }
+                    match format {
+                        PointFormat::U32 => text::push_u64(bytes, x as u64),
+                        PointFormat::U64 => text::push_u64(bytes, (x as u64) << 32),
+                        PointFormat::Text => text::push_f64(bytes, Coord::from_u32(x)),
+                        _ => bytes.extend_from_slice(&f64::from_u32(x).to_le_bytes()),
                     }
                 }
-                format => {
-                    words.resize(count * s, 0);
-                    table.par_fill::<S, u32>(req.order, first, req.seed, &mut words)?;
-                    for point in words.chunks_exact(s) {
-                        for (d, &x) in point.iter().enumerate() {
-                            if d > 0 && format != PointFormat::F64Le {
-                                bytes.push(b' ');
-                            }
-                            match format {
-                                PointFormat::U32 => text::push_u64(&mut bytes, x as u64),
-                                PointFormat::U64 => text::push_u64(&mut bytes, (x as u64) << 32),
-                                PointFormat::Text => text::push_f64(&mut bytes, Coord::from_u32(x)),
-                                _ => bytes.extend_from_slice(&f64::from_u32(x).to_le_bytes()),
-                            }
-                        }
-                        if format != PointFormat::F64Le {
-                            bytes.push(b'\n');
-                        }
-                    }
+                if format != PointFormat::F64Le {
+                    bytes.push(b'\n');
                 }
             }
-            self.out.write_all(&bytes).map_err(io)?;
-            first += count as u64;
         }
-        self.out.flush().map_err(io)
     }
+    Ok(())
 }
 
 /// [`write_points`] with no randomization and keys by `dims`.
