@@ -582,37 +582,17 @@ impl<S: Scrambler> Job<'_, S> {
     /// converted, each a simple loop over a block that stays in cache.
     #[inline(always)]
     fn run<T: Coord>(&self, state: &mut [u32], out: &mut [T]) {
-        let s = state.len();
-        let deltas = &self.prep.deltas;
-        let zero_row = deltas.len() / s - 1;
         if S::AFFINE {
             // The state is the scrambled point: one pass, straight out.
-            for (pos, p) in (self.first..).zip(out.chunks_exact_mut(s)) {
-                // The first position keeps the state (the zero row).
-                let k = if pos == self.first {
-                    zero_row
-                } else {
-                    pos.trailing_zeros() as usize
-                };
-                step_into(state, &deltas[k * s..(k + 1) * s], p);
-            }
+            self.walk(state, self.first, out);
             return;
         }
+        let s = state.len();
         let per_block = (4096 / s).max(1);
         let mut scratch = vec![0u32; per_block * s];
-        let mut pos = self.first;
-        for chunk in out.chunks_mut(per_block * s) {
+        for (b, chunk) in out.chunks_mut(per_block * s).enumerate() {
             let values = &mut scratch[..chunk.len()];
-            for p in values.chunks_exact_mut(s) {
-                // The first position keeps the state (the zero row).
-                let k = if pos == self.first {
-                    zero_row
-                } else {
-                    pos.trailing_zeros() as usize
-                };
-                pos += 1;
-                step_into(state, &deltas[k * s..(k + 1) * s], p);
-            }
+            self.walk(state, self.first + (b * per_block) as u64, values);
             if self.flip {
                 for x in values.iter_mut() {
                     *x = x.reverse_bits();
@@ -620,6 +600,24 @@ impl<S: Scrambler> Job<'_, S> {
             }
             S::apply32_points(&self.prep.block, values);
             convert_into(chunk, values);
+        }
+    }
+
+    /// The states of positions `from ..` into `out`, point after point,
+    /// stepping `state` along.
+    #[inline(always)]
+    fn walk<T: Coord>(&self, state: &mut [u32], from: u64, out: &mut [T]) {
+        let s = state.len();
+        let deltas = &self.prep.deltas;
+        let zero_row = deltas.len() / s - 1;
+        for (pos, p) in (from..).zip(out.chunks_exact_mut(s)) {
+            // The fill's first position keeps the state (the zero row).
+            let k = if pos == self.first {
+                zero_row
+            } else {
+                pos.trailing_zeros() as usize
+            };
+            step_into(state, &deltas[k * s..(k + 1) * s], p);
         }
     }
 
