@@ -1,6 +1,7 @@
 //! A renderer's inner loop on genmat's random-access sampler: every pixel
 //! of a small image is estimated from its own Owen-scrambled copy of one
-//! net (a per-pixel seed), four dimensions per call with `sample_4d_f32`.
+//! net (a per-pixel seed), four dimensions per call with
+//! `sample_4d_f32_keyed` (the pixel's keys drawn once).
 //!
 //! The scene: a thin-lens camera looks at a checkered wall (focused in
 //! front of it, so the checkers blur); a square area light beside the
@@ -67,10 +68,15 @@ fn render(table: &Net32, spp: u64, salt: u64) -> Vec<f32> {
     for py in 0..H {
         for px in 0..W {
             let seed = ((py * W + px) as u64) << 8 ^ salt;
+            // The scramble of this pixel, drawn once for its samples.
+            let (first, second) = (
+                table.keys_4d::<Owen>(seed, 0),
+                table.keys_4d::<Owen>(seed, 1),
+            );
             let mut sum = 0.0;
             for i in 0..spp {
-                let [a, b, c, d] = table.sample_4d_f32::<Owen>(i, 0, seed);
-                let [e, f, g, h] = table.sample_4d_f32::<Owen>(i, 1, seed);
+                let [a, b, c, d] = table.sample_4d_f32_keyed::<Owen>(i, 0, &first);
+                let [e, f, g, h] = table.sample_4d_f32_keyed::<Owen>(i, 1, &second);
                 sum += radiance(px, py, [a, b, c, d, e, f, g, h]);
             }
             image.push(sum / spp as f32);

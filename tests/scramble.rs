@@ -249,6 +249,10 @@ impl WithScrambler for Paths<'_> {
                 for g in 0..s.div_ceil(4) {
                     let four = table.sample_4d_u32::<S>(i, g, seed);
                     let f4 = table.sample_4d_f32::<S>(i, g, seed);
+                    let keys = table.keys_4d::<S>(seed, g);
+                    assert_eq!(table.sample_4d_u32_keyed::<S>(i, g, &keys), four);
+                    let fk = table.sample_4d_f32_keyed::<S>(i, g, &keys);
+                    assert_eq!(fk.map(f32::to_bits), f4.map(f32::to_bits));
                     for l in 0..4.min(s - 4 * g) {
                         assert_eq!(four[l], want[i as usize * s + 4 * g + l], "{}: 4d", S::NAME);
                         assert_eq!(f4[l].to_bits(), u32_to_f32(four[l]).to_bits());

@@ -268,6 +268,40 @@ impl Net32 {
     /// When `4 * group >= n_dims()` or `index >= 2^m`.
     #[inline]
     pub fn sample_4d_u32<S: Scrambler>(&self, index: u64, group: usize, seed: u64) -> [u32; 4] {
+        self.sample_4d_u32_keyed::<S>(index, group, &self.keys_4d::<S>(seed, group))
+    }
+
+    /// The keys of dimensions `4 * group .. 4 * group + 4` under `seed`:
+    /// what the `_4d_keyed` samplers take, to draw them once per pixel
+    /// rather than once per sample.
+    ///
+    /// # Panics
+    /// When `4 * group >= n_dims()`.
+    #[inline]
+    pub fn keys_4d<S: Scrambler>(&self, seed: u64, group: usize) -> [S::Key; 4] {
+        assert!(
+            4 * group < self.n_dims,
+            "group {group} of {} dimensions",
+            self.n_dims
+        );
+        std::array::from_fn(|l| {
+            let dim = self.dims.get(4 * group + l).copied();
+            S::key(seed, dim.unwrap_or(usize::MAX - l))
+        })
+    }
+
+    /// [`sample_4d_u32`](Self::sample_4d_u32) with the keys drawn
+    /// beforehand by [`keys_4d`](Self::keys_4d) for the same `group`.
+    ///
+    /// # Panics
+    /// When `4 * group >= n_dims()` or `index >= 2^m`.
+    #[inline]
+    pub fn sample_4d_u32_keyed<S: Scrambler>(
+        &self,
+        index: u64,
+        group: usize,
+        keys: &[S::Key; 4],
+    ) -> [u32; 4] {
         assert!(
             4 * group < self.n_dims,
             "group {group} of {} dimensions",
@@ -275,18 +309,28 @@ impl Net32 {
         );
         self.check_index(index);
         let y = self.raw4(index, group);
-        let dim = |l: usize| {
-            self.dims
-                .get(4 * group + l)
-                .copied()
-                .unwrap_or(usize::MAX - l)
-        };
         let y = if S::REVERSED_INPUT == self.reversed {
             y
         } else {
             y.map(u32::reverse_bits)
         };
-        S::apply32_x4(seed, std::array::from_fn(dim), y)
+        S::apply32_x4(keys, y)
+    }
+
+    /// [`sample_4d_u32_keyed`](Self::sample_4d_u32_keyed) as `f32` values
+    /// in `[0, 1)`.
+    ///
+    /// # Panics
+    /// As [`sample_4d_u32_keyed`](Self::sample_4d_u32_keyed).
+    #[inline]
+    pub fn sample_4d_f32_keyed<S: Scrambler>(
+        &self,
+        index: u64,
+        group: usize,
+        keys: &[S::Key; 4],
+    ) -> [f32; 4] {
+        self.sample_4d_u32_keyed::<S>(index, group, keys)
+            .map(u32_to_f32)
     }
 
     /// [`sample_4d_u32`](Self::sample_4d_u32) as `f32` values in `[0, 1)`.

@@ -164,12 +164,11 @@ pub trait Scrambler: Copy + Default + Send + Sync + std::fmt::Debug + 'static {
     /// them — exactly as `apply32` would, coordinate by coordinate, in a
     /// loop the compiler can vectorize.
     fn apply32_points(block: &Self::Block, xs: &mut [u32]);
-    /// Base 2: four coordinates of dimensions `dims` under `seed` at once,
-    /// exactly `apply32(&key(seed, dims[l]), x[l])` lane by lane (a type
-    /// may override it with lane-parallel code).
+    /// Base 2: four coordinates at once, exactly `apply32(&keys[l], x[l])`
+    /// lane by lane (a type may override it with lane-parallel code).
     #[inline(always)]
-    fn apply32_x4(seed: u64, dims: [usize; 4], x: [u32; 4]) -> [u32; 4] {
-        std::array::from_fn(|l| Self::apply32(&Self::key(seed, dims[l]), x[l]))
+    fn apply32_x4(keys: &[Self::Key; 4], x: [u32; 4]) -> [u32; 4] {
+        std::array::from_fn(|l| Self::apply32(&keys[l], x[l]))
     }
     /// Base b: scramble the digits `y` (most significant first) in place.
     fn apply_digits(key: &Self::Key, field: Field, y: &mut [Digit]);
@@ -413,12 +412,11 @@ impl Scrambler for Owen {
             }
         }
     }
-    /// [`key`](Scrambler::key) and [`apply32`](Scrambler::apply32) of
-    /// four lanes, the hash in SSE4.1 vector registers when the build
-    /// targets them (`-C target-cpu=x86-64-v2` or above).
+    /// [`apply32`](Scrambler::apply32) of four lanes, the hash in SSE4.1
+    /// vector registers when the build targets them (`-C
+    /// target-cpu=x86-64-v2` or above).
     #[inline(always)]
-    fn apply32_x4(seed: u64, dims: [usize; 4], x: [u32; 4]) -> [u32; 4] {
-        let k = dims.map(|d| dim_hash(seed, d));
+    fn apply32_x4(k: &[u64; 4], x: [u32; 4]) -> [u32; 4] {
         let a = k.map(|k| k as u32);
         let b = k.map(|k| (k >> 32) as u32);
         #[cfg(all(target_arch = "x86_64", target_feature = "sse4.1"))]
