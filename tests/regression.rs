@@ -501,3 +501,31 @@ fn a_stale_temporary_file_of_a_killed_run_is_removed_by_the_next_success() {
     assert!(out.exists());
     assert!(!stale.exists());
 }
+
+/// `points --sobol -n 1` asked for a net of 0 columns and failed; one
+/// point is the origin, in every format, scrambled or not.
+#[test]
+fn one_sobol_point_is_written() {
+    let (out, _) = bounded(&["points", "--sobol", "-n", "1", "--dims", "0-2"], 1500, 20);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert_eq!(String::from_utf8_lossy(&out.stdout), "0 0 0\n");
+    let (out, _) = bounded(
+        &[
+            "points",
+            "--sobol",
+            "-n",
+            "1",
+            "--dims",
+            "5",
+            "--randomize",
+            "owen",
+            "--format",
+            "u32",
+        ],
+        1500,
+        20,
+    );
+    assert!(out.status.success(), "{}", stderr(&out));
+    // Owen-scrambled, the first point of any prefix is still one value.
+    assert_eq!(String::from_utf8_lossy(&out.stdout).lines().count(), 1);
+}

@@ -162,7 +162,12 @@ impl MatrixArgs {
                 n_cols,
                 n_dims,
             } => {
-                let m = self.n_cols.or(min_cols).or(n_cols).unwrap_or(32);
+                // One point needs no column, but a matrix has at least one.
+                let m = self
+                    .n_cols
+                    .or(min_cols.map(|c| c.max(1)))
+                    .or(n_cols)
+                    .unwrap_or(32);
                 if !(1..=max).contains(&m) {
                     return Err(Error::invalid(format!(
                         "{m} columns: Sobol' matrices here have 1 to {max}"
