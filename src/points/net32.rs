@@ -58,7 +58,11 @@ impl Coord for f64 {
 /// **Cost.** `sample_u32` walks one table lookup per 8 bits of the index
 /// (an index below 2^16 costs two) and then the scrambler; the fills spend
 /// one XOR per coordinate and point plus the scrambler, and fold an affine
-/// scrambler (shift, LMS) into the columns so they cost nothing more.
+/// scrambler (shift, LMS) into the columns so they cost nothing more. A
+/// renderer that draws a pixel's keys once ([`keys_4d`](Self::keys_4d))
+/// and samples with [`sample_4d_f32_keyed`](Self::sample_4d_f32_keyed)
+/// skips the key hash per call, the fastest way (figures in
+/// BENCHMARKS.md).
 #[derive(Clone, Debug)]
 pub struct Net32 {
     n_dims: usize,
