@@ -1,4 +1,4 @@
-//! Test integrands on [0,1]^d with closed-form integrals, evaluated stably
+//! Test integrands on `[0,1]^d` with closed-form integrals, evaluated stably
 //! (products of one-dimensional factors through `erf` and `atan`).
 
 use crate::points::randomize::mix64;
@@ -11,7 +11,7 @@ pub trait Integrand: Sync + Send {
     fn dims(&self) -> usize;
     /// f(x), `x.len() == dims()`.
     fn eval(&self, x: &[f64]) -> f64;
-    /// The exact integral over [0,1]^d.
+    /// The exact integral over `[0,1]^d`.
     fn exact(&self) -> f64;
 }
 

@@ -151,7 +151,7 @@ pub enum JsonMatrix {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct JsonNet {
-    /// Always [`FORMAT_TAG`].
+    /// Always `"genmat-net"`.
     pub format: String,
     /// The genmat version that wrote it.
     pub version: String,

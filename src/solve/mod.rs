@@ -12,7 +12,7 @@
 //!    nothing scores that dimension's prefixes — or where the condition
 //!    cannot hold progressively, with a warning.
 //! 3. **Internal solutions**: each block's hard conditions are solved
-//!    column by column ([`search`]: one affine system per column in base 2,
+//!    column by column (`search`: one affine system per column in base 2,
 //!    propagation in base b), its busiest dimension fixed to the identity
 //!    (right-multiplying every matrix of a block by one invertible
 //!    upper-triangular matrix changes none of its conditions), candidates
@@ -32,7 +32,7 @@
 //!    or until the time limit (the anytime mode).
 //!
 //! Every candidate is scored by the exact t-values of the projections it
-//! touches ([`score`]); every step is reproducible from the seed alone
+//! touches (`score`); every step is reproducible from the seed alone
 //! (candidate i of block j in pass p draws from a stream of (seed, p, j,
 //! i); parallel evaluation keeps the lowest index among equals), except
 //! where a time limit cuts the passes. The result is checked by
