@@ -230,6 +230,23 @@ fn random_access(c: &mut Criterion) {
             black_box(acc)
         })
     });
+    g.bench_function("genmat_sample_4d_u32_keyed_owen", |b| {
+        b.iter(|| {
+            let mut acc = 0u32;
+            for px in 0..PIXELS {
+                let seed = pixel_seed(px) as u64;
+                let keys: [[u64; 4]; DIMS / 4] =
+                    std::array::from_fn(|set| owen.keys_4d::<Owen>(seed, set));
+                for i in 0..SPP {
+                    for (set, k) in keys.iter().enumerate() {
+                        let v = owen.sample_4d_u32_keyed::<Owen>(i as u64, set, k);
+                        acc = acc.wrapping_add(v[0] ^ v[1] ^ v[2] ^ v[3]);
+                    }
+                }
+            }
+            black_box(acc)
+        })
+    });
     g.bench_function("genmat_sample_4d_f32_none", |b| {
         b.iter(|| {
             let mut acc = 0f32;

@@ -29,7 +29,9 @@ pub fn fraction_to_f32(x: u64) -> f32 {
 
 /// The largest `f32` not above `x / 2^32` (branch-free, vectorizes): the
 /// exact `f64` of `x` with its low mantissa bits cleared is representable
-/// as an `f32`.
+/// as an `f32`. (Clearing the low bits of `x` itself and converting the
+/// integer is as exact, and was measured slower here: 1.5–1.7x in random
+/// access and up to 2x in fills, where the `f64` route vectorizes better.)
 #[inline]
 pub fn u32_to_f32(x: u32) -> f32 {
     let wide = f64::from_bits((x as f64).to_bits() & !((1u64 << 29) - 1));
@@ -39,6 +41,41 @@ pub fn u32_to_f32(x: u32) -> f32 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn u32_to_f32_is_the_integer_truncation_and_the_64_digit_one() {
+        // Every bit length, its extremes and a spread of values between.
+        let mut xs: Vec<u32> = vec![0, 1, u32::MAX];
+        for len in 1..=32u32 {
+            let lo = 1u32 << (len - 1);
+            let hi = if len == 32 {
+                u32::MAX
+            } else {
+                (1u32 << len) - 1
+            };
+            xs.extend([lo, lo + 1, hi, hi - 1, lo | (lo >> 1), hi & !1]);
+            let mut z = len as u64 * 0x9e37_79b9_7f4a_7c15;
+            for _ in 0..4096 {
+                z = z
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                xs.push(lo | ((z >> 33) as u32 & (hi ^ lo)));
+            }
+        }
+        for x in xs {
+            // Independently: clear the bits below the top 24, convert.
+            let len = 32 - x.leading_zeros();
+            let y = if len > 24 {
+                x >> (len - 24) << (len - 24)
+            } else {
+                x
+            };
+            let integer_route = y as f32 * 2f32.powi(-32);
+            assert_eq!(u32_to_f32(x).to_bits(), integer_route.to_bits(), "{x:#x}");
+            let from_64 = fraction_to_f32((x as u64) << 32);
+            assert_eq!(u32_to_f32(x).to_bits(), from_64.to_bits(), "{x:#x}");
+        }
+    }
 
     #[test]
     fn powers_of_two_in_the_constants() {
