@@ -447,6 +447,10 @@ fn the_heatmap_names_the_real_dimensions_and_has_a_colour_scale() {
     assert!(out.status.success());
     let texts = svg_texts(&std::fs::read_to_string(&p).unwrap());
     assert!(texts.iter().any(|t| t == "4 (time)"), "{texts:?}");
+    // Under the x axis: the number at the tick, the name below it.
+    for name in ["pixel_x", "lens_v", "time", "bsdf_v"] {
+        assert!(texts.iter().any(|t| t == name), "x name {name}: {texts:?}");
+    }
     // 64 and 256 dimensions draw; cell values only where they fit.
     for (dims, values) in [("0-63", false), ("0-255", false), ("0-15", true)] {
         let out = genmat(&[

@@ -357,14 +357,19 @@ pub fn t_heatmap_svg(net: &DigitalNet, labels: &DimLabels) -> Result<String> {
         .map_err(plot_err)?;
         let (cells, bar) = rest.split_horizontally(size);
         let step = if s <= 64 { 1 } else { s.div_ceil(32) };
+        // Up to 32 named dimensions the names go beside the y ticks and,
+        // turned upright, under the x ticks.
+        let named = labels.names.is_some() && s <= 32;
         let mut chart = ChartBuilder::on(&cells)
             .margin(10)
-            .x_label_area_size(if s <= 64 { 50 } else { 40 })
-            .y_label_area_size(if labels.names.is_some() && s <= 32 {
-                110
-            } else {
+            .x_label_area_size(if named {
+                130
+            } else if s <= 64 {
                 50
+            } else {
+                40
             })
+            .y_label_area_size(if named { 110 } else { 50 })
             .build_cartesian_2d(
                 (0..s as i32 - 1).into_segmented(),
                 (0..s as i32 - 1).into_segmented(),
@@ -395,6 +400,20 @@ pub fn t_heatmap_svg(net: &DigitalNet, labels: &DimLabels) -> Result<String> {
             .y_desc("dimension j")
             .draw()
             .map_err(plot_err)?;
+        if let (true, Some(names)) = (named, labels.names.as_ref()) {
+            for (k, name) in names.iter().enumerate().take(s) {
+                let (x, y) = chart
+                    .backend_coord(&(SegmentValue::CenterOf(k as i32), SegmentValue::Exact(0)));
+                root.draw(&Text::new(
+                    name.clone(),
+                    (x + 5, y + 24),
+                    ("sans-serif", 12)
+                        .into_font()
+                        .transform(FontTransform::Rotate90),
+                ))
+                .map_err(plot_err)?;
+            }
+        }
         chart
             .draw_series(
                 (0..s)
