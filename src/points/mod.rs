@@ -489,7 +489,11 @@ impl PointsRequest<'_> {
 }
 
 /// Write the points `req` asks for to `out`, streaming: memory stays
-/// O(s · m · r) plus one block, whatever n.
+/// O(s · m · r) plus three blocks of 2^20 coordinates, whatever n. On the
+/// base-2 fast path ([`PointsRequest::fast`]) the blocks are generated on a
+/// helper thread (scoped: it ends before this returns) while this thread
+/// writes, and filled on rayon's global pool with the `parallel` feature
+/// (not a pool the caller installed).
 ///
 /// # Errors
 /// When a dimension does not exist, `n` exceeds `b^m`, or writing fails.
