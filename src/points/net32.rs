@@ -312,13 +312,17 @@ impl Net32 {
             self.n_dims
         );
         self.check_index(index);
-        let y = self.raw4(index, group);
-        let y = if S::REVERSED_INPUT == self.reversed {
+        S::apply32_x4(keys, self.input4::<S>(self.raw4(index, group)))
+    }
+
+    /// Four stored-orientation values as `S` takes them.
+    #[inline(always)]
+    fn input4<S: Scrambler>(&self, y: [u32; 4]) -> [u32; 4] {
+        if S::REVERSED_INPUT == self.reversed {
             y
         } else {
             y.map(u32::reverse_bits)
-        };
-        S::apply32_x4(keys, y)
+        }
     }
 
     /// [`sample_4d_u32_keyed`](Self::sample_4d_u32_keyed) as `f32` values
@@ -333,8 +337,13 @@ impl Net32 {
         group: usize,
         keys: &[S::Key; 4],
     ) -> [f32; 4] {
-        self.sample_4d_u32_keyed::<S>(index, group, keys)
-            .map(u32_to_f32)
+        assert!(
+            4 * group < self.n_dims,
+            "group {group} of {} dimensions",
+            self.n_dims
+        );
+        self.check_index(index);
+        S::apply32_x4_f32(keys, self.input4::<S>(self.raw4(index, group)))
     }
 
     /// [`sample_4d_u32`](Self::sample_4d_u32) as `f32` values in `[0, 1)`.
@@ -343,7 +352,7 @@ impl Net32 {
     /// As [`sample_4d_u32`](Self::sample_4d_u32).
     #[inline]
     pub fn sample_4d_f32<S: Scrambler>(&self, index: u64, group: usize, seed: u64) -> [f32; 4] {
-        self.sample_4d_u32::<S>(index, group, seed).map(u32_to_f32)
+        self.sample_4d_f32_keyed::<S>(index, group, &self.keys_4d::<S>(seed, group))
     }
 
     /// Fill `out` with the points at positions `first .. first + n` of

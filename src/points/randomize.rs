@@ -170,6 +170,12 @@ pub trait Scrambler: Copy + Default + Send + Sync + std::fmt::Debug + 'static {
     fn apply32_x4(keys: &[Self::Key; 4], x: [u32; 4]) -> [u32; 4] {
         std::array::from_fn(|l| Self::apply32(&keys[l], x[l]))
     }
+    /// [`apply32_x4`](Self::apply32_x4) as `f32` values in `[0, 1)`,
+    /// exactly [`u32_to_f32`](super::u32_to_f32) of each lane.
+    #[inline(always)]
+    fn apply32_x4_f32(keys: &[Self::Key; 4], x: [u32; 4]) -> [f32; 4] {
+        Self::apply32_x4(keys, x).map(super::u32_to_f32)
+    }
     /// Base b: scramble the digits `y` (most significant first) in place.
     fn apply_digits(key: &Self::Key, field: Field, y: &mut [Digit]);
     /// Base b: the scrambled coordinate's fraction from its digits;
@@ -286,44 +292,132 @@ fn owen_hash32(v: u32, a: u32, b: u32) -> u32 {
     x
 }
 
-/// [`Owen::apply32_x4`] in SSE4.1 vector registers (where the build has
-/// it, e.g. `-C target-cpu=x86-64-v2` or `native`): the same steps as
-/// the portable lanes, so the same values (tested in `tests/scramble.rs`
-/// whatever the build).
-#[cfg(all(target_arch = "x86_64", target_feature = "sse4.1"))]
-#[target_feature(enable = "sse4.1")]
-#[inline]
-fn owen_x4_sse41(a: [u32; 4], b: [u32; 4], x: [u32; 4]) -> [u32; 4] {
+/// [`Owen`]'s four-lane hash in vector registers: the same steps as the
+/// portable lanes, so the same values (tested in `tests/scramble.rs`
+/// against the coordinate-by-coordinate path whatever the build). 32-bit
+/// multiplies are SSE4.1's `pmulld` where the build has it and otherwise
+/// two SSE2 32 x 32 -> 64 multiplies of the even and odd lanes; the bit
+/// reversal is SSSE3's byte shuffle and nibble lookups where the build has
+/// it and otherwise five shift-and-mask swaps.
+#[cfg(target_arch = "x86_64")]
+mod owen_sse {
     use std::arch::x86_64::*;
-    let c = |v: u32| _mm_set1_epi32(v as i32);
-    let v4 = |v: [u32; 4]| _mm_set_epi32(v[3] as i32, v[2] as i32, v[1] as i32, v[0] as i32);
-    let rotl = |v: __m128i, k: i32| match k {
-        13 => _mm_or_si128(_mm_slli_epi32::<13>(v), _mm_srli_epi32::<19>(v)),
-        _ => _mm_or_si128(_mm_slli_epi32::<7>(v), _mm_srli_epi32::<25>(v)),
-    };
-    let (a, b) = (v4(a), v4(b));
-    let even = c(!1);
-    let mut v = _mm_add_epi32(v4(x), a);
-    v = _mm_xor_si128(v, _mm_mullo_epi32(v, _mm_and_si128(b, even)));
-    v = _mm_mullo_epi32(v, c(0x2c1b_3c6d));
-    v = _mm_add_epi32(v, rotl(b, 13));
-    v = _mm_xor_si128(v, _mm_mullo_epi32(v, _mm_and_si128(rotl(a, 7), even)));
-    v = _mm_xor_si128(v, _mm_mullo_epi32(v, c(0xb82f_1e52)));
-    // Reverse the bits of each lane: bytes by a shuffle, bits within a
-    // byte by two nibble lookups.
-    let bytes = _mm_set_epi8(12, 13, 14, 15, 8, 9, 10, 11, 4, 5, 6, 7, 0, 1, 2, 3);
-    v = _mm_shuffle_epi8(v, bytes);
-    let rev = _mm_set_epi8(15, 7, 11, 3, 13, 5, 9, 1, 14, 6, 10, 2, 12, 4, 8, 0);
-    let low = c(0x0f0f_0f0f);
-    let lo = _mm_shuffle_epi8(rev, _mm_and_si128(v, low));
-    let hi = _mm_shuffle_epi8(rev, _mm_and_si128(_mm_srli_epi32::<4>(v), low));
-    v = _mm_or_si128(_mm_slli_epi32::<4>(lo), hi);
-    [
-        _mm_extract_epi32::<0>(v) as u32,
-        _mm_extract_epi32::<1>(v) as u32,
-        _mm_extract_epi32::<2>(v) as u32,
-        _mm_extract_epi32::<3>(v) as u32,
-    ]
+
+    #[target_feature(enable = "sse2")]
+    #[cfg_attr(target_feature = "sse4.1", target_feature(enable = "sse4.1"))]
+    #[cfg_attr(target_feature = "ssse3", target_feature(enable = "ssse3"))]
+    #[inline]
+    pub(super) fn hash(a: [u32; 4], b: [u32; 4], x: [u32; 4]) -> __m128i {
+        let c = |v: u32| _mm_set1_epi32(v as i32);
+        let v4 = |v: [u32; 4]| _mm_set_epi32(v[3] as i32, v[2] as i32, v[1] as i32, v[0] as i32);
+        #[cfg(target_feature = "sse4.1")]
+        let mul = |u: __m128i, w: __m128i| _mm_mullo_epi32(u, w);
+        #[cfg(not(target_feature = "sse4.1"))]
+        let mul = |u: __m128i, w: __m128i| {
+            let even = _mm_mul_epu32(u, w);
+            let odd = _mm_mul_epu32(_mm_srli_epi64::<32>(u), _mm_srli_epi64::<32>(w));
+            _mm_unpacklo_epi32(
+                _mm_shuffle_epi32::<0b00_00_10_00>(even),
+                _mm_shuffle_epi32::<0b00_00_10_00>(odd),
+            )
+        };
+        let rotl = |v: __m128i, k: i32| match k {
+            13 => _mm_or_si128(_mm_slli_epi32::<13>(v), _mm_srli_epi32::<19>(v)),
+            _ => _mm_or_si128(_mm_slli_epi32::<7>(v), _mm_srli_epi32::<25>(v)),
+        };
+        let (a, b) = (v4(a), v4(b));
+        let even = c(!1);
+        let mut v = _mm_add_epi32(v4(x), a);
+        v = _mm_xor_si128(v, mul(v, _mm_and_si128(b, even)));
+        v = mul(v, c(0x2c1b_3c6d));
+        v = _mm_add_epi32(v, rotl(b, 13));
+        v = _mm_xor_si128(v, mul(v, _mm_and_si128(rotl(a, 7), even)));
+        v = _mm_xor_si128(v, mul(v, c(0xb82f_1e52)));
+        reverse(v)
+    }
+
+    /// The bits of each lane reversed.
+    #[cfg(target_feature = "ssse3")]
+    #[target_feature(enable = "ssse3")]
+    #[inline]
+    fn reverse(v: __m128i) -> __m128i {
+        // Bytes by a shuffle, bits within a byte by two nibble lookups.
+        let bytes = _mm_set_epi8(12, 13, 14, 15, 8, 9, 10, 11, 4, 5, 6, 7, 0, 1, 2, 3);
+        let v = _mm_shuffle_epi8(v, bytes);
+        let rev = _mm_set_epi8(15, 7, 11, 3, 13, 5, 9, 1, 14, 6, 10, 2, 12, 4, 8, 0);
+        let low = _mm_set1_epi32(0x0f0f_0f0f);
+        let lo = _mm_shuffle_epi8(rev, _mm_and_si128(v, low));
+        let hi = _mm_shuffle_epi8(rev, _mm_and_si128(_mm_srli_epi32::<4>(v), low));
+        _mm_or_si128(_mm_slli_epi32::<4>(lo), hi)
+    }
+
+    /// The bits of each lane reversed.
+    #[cfg(not(target_feature = "ssse3"))]
+    #[target_feature(enable = "sse2")]
+    #[inline]
+    fn reverse(v: __m128i) -> __m128i {
+        // Halves, bytes, nibbles, pairs, single bits.
+        let swap = |v: __m128i, mask: u32, k: i32| {
+            let m = _mm_set1_epi32(mask as i32);
+            let (hi, lo) = match k {
+                8 => (
+                    _mm_srli_epi32::<8>(v),
+                    _mm_slli_epi32::<8>(_mm_and_si128(v, m)),
+                ),
+                4 => (
+                    _mm_srli_epi32::<4>(v),
+                    _mm_slli_epi32::<4>(_mm_and_si128(v, m)),
+                ),
+                2 => (
+                    _mm_srli_epi32::<2>(v),
+                    _mm_slli_epi32::<2>(_mm_and_si128(v, m)),
+                ),
+                _ => (
+                    _mm_srli_epi32::<1>(v),
+                    _mm_slli_epi32::<1>(_mm_and_si128(v, m)),
+                ),
+            };
+            _mm_or_si128(_mm_and_si128(hi, m), lo)
+        };
+        let v = _mm_or_si128(_mm_srli_epi32::<16>(v), _mm_slli_epi32::<16>(v));
+        let v = swap(v, 0x00ff_00ff, 8);
+        let v = swap(v, 0x0f0f_0f0f, 4);
+        let v = swap(v, 0x3333_3333, 2);
+        swap(v, 0x5555_5555, 1)
+    }
+
+    /// The four lanes.
+    #[target_feature(enable = "sse2")]
+    #[inline]
+    pub(super) fn to_u32(v: __m128i) -> [u32; 4] {
+        let mut out = [0u32; 4];
+        // SAFETY: `out` is 16 writable bytes; the store is unaligned.
+        unsafe { _mm_storeu_si128(out.as_mut_ptr().cast(), v) };
+        out
+    }
+
+    /// The four lanes as [`u32_to_f32`](crate::points::u32_to_f32) makes
+    /// them: each lane exactly as an `f64` (`2^52 + x` by its bits, less
+    /// `2^52`), the mantissa bits below the top 24 cleared (so the `f32`
+    /// conversion cannot round), then scaled by 2^-32 (exact).
+    #[target_feature(enable = "sse2")]
+    #[inline]
+    pub(super) fn to_f32(v: __m128i) -> [f32; 4] {
+        let magic = _mm_set1_epi32(0x4330_0000);
+        let two52 = _mm_set1_pd(4_503_599_627_370_496.0);
+        let keep = _mm_castsi128_pd(_mm_set1_epi64x(!((1i64 << 29) - 1)));
+        let exact = |w: __m128i| _mm_and_pd(_mm_sub_pd(_mm_castsi128_pd(w), two52), keep);
+        let lo = _mm_cvtpd_ps(exact(_mm_unpacklo_epi32(v, magic)));
+        let hi = _mm_cvtpd_ps(exact(_mm_unpackhi_epi32(v, magic)));
+        let f = _mm_mul_ps(
+            _mm_movelh_ps(lo, hi),
+            _mm_set1_ps(f32::from_bits(0x2f80_0000)),
+        );
+        let mut out = [0f32; 4];
+        // SAFETY: `out` is 16 writable bytes; the store is unaligned.
+        unsafe { _mm_storeu_ps(out.as_mut_ptr(), f) };
+        out
+    }
 }
 
 /// Four lanes of one step.
@@ -412,19 +506,36 @@ impl Scrambler for Owen {
             }
         }
     }
-    /// [`apply32`](Scrambler::apply32) of four lanes, the hash in SSE4.1
-    /// vector registers when the build targets them (`-C
-    /// target-cpu=x86-64-v2` or above).
+    /// [`apply32`](Scrambler::apply32) of four lanes, on x86-64 in one
+    /// vector register (see `owen_sse`).
     #[inline(always)]
     fn apply32_x4(k: &[u64; 4], x: [u32; 4]) -> [u32; 4] {
         let a = k.map(|k| k as u32);
         let b = k.map(|k| (k >> 32) as u32);
-        #[cfg(all(target_arch = "x86_64", target_feature = "sse4.1"))]
-        // SAFETY: compiled only when the build targets SSE4.1 (the cfg
-        // above), so every CPU this code runs on has it.
-        return unsafe { owen_x4_sse41(a, b, x) };
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: SSE2 is part of the x86-64 baseline, and SSE4.1 or
+        // SSSE3 are used only where the build targets them (cfg), so every
+        // CPU this code runs on has what it uses.
+        return unsafe { owen_sse::to_u32(owen_sse::hash(a, b, x)) };
         #[allow(unreachable_code)]
         lanes(|l| owen_hash32(x[l], a[l], b[l])).map(u32::reverse_bits)
+    }
+    /// On x86-64 the hash and the exact conversion stay in one vector
+    /// register (SSE2 everywhere, SSE4.1 and SSSE3 where the build has
+    /// them), which saves moving the lanes out and back.
+    #[inline(always)]
+    fn apply32_x4_f32(k: &[u64; 4], x: [u32; 4]) -> [f32; 4] {
+        let a = k.map(|k| k as u32);
+        let b = k.map(|k| (k >> 32) as u32);
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: SSE2 is part of the x86-64 baseline, and SSE4.1 or
+        // SSSE3 are used only where the build targets them (cfg), so every
+        // CPU this code runs on has what it uses.
+        return unsafe { owen_sse::to_f32(owen_sse::hash(a, b, x)) };
+        #[allow(unreachable_code)]
+        lanes(|l| owen_hash32(x[l], a[l], b[l]))
+            .map(u32::reverse_bits)
+            .map(super::u32_to_f32)
     }
     fn apply_digits(key: &u64, field: Field, y: &mut [Digit]) {
         OwenExact::apply_digits(key, field, y)
