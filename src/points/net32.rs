@@ -184,6 +184,14 @@ impl Net32 {
         );
     }
 
+    fn check_group(&self, group: usize) {
+        assert!(
+            4 * group < self.n_dims,
+            "group {group} of {} dimensions",
+            self.n_dims
+        );
+    }
+
     /// The unscrambled coordinate in the stored orientation.
     #[inline(always)]
     fn raw(&self, index: u64, dim: usize) -> u32 {
@@ -283,11 +291,7 @@ impl Net32 {
     /// When `4 * group >= n_dims()`.
     #[inline]
     pub fn keys_4d<S: Scrambler>(&self, seed: u64, group: usize) -> [S::Key; 4] {
-        assert!(
-            4 * group < self.n_dims,
-            "group {group} of {} dimensions",
-            self.n_dims
-        );
+        self.check_group(group);
         std::array::from_fn(|l| {
             let dim = self.dims.get(4 * group + l).copied();
             S::key(seed, dim.unwrap_or(usize::MAX - l))
@@ -306,11 +310,7 @@ impl Net32 {
         group: usize,
         keys: &[S::Key; 4],
     ) -> [u32; 4] {
-        assert!(
-            4 * group < self.n_dims,
-            "group {group} of {} dimensions",
-            self.n_dims
-        );
+        self.check_group(group);
         self.check_index(index);
         S::apply32_x4(keys, self.input4::<S>(self.raw4(index, group)))
     }
@@ -337,11 +337,7 @@ impl Net32 {
         group: usize,
         keys: &[S::Key; 4],
     ) -> [f32; 4] {
-        assert!(
-            4 * group < self.n_dims,
-            "group {group} of {} dimensions",
-            self.n_dims
-        );
+        self.check_group(group);
         self.check_index(index);
         S::apply32_x4_f32(keys, self.input4::<S>(self.raw4(index, group)))
     }
