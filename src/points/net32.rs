@@ -184,6 +184,7 @@ impl Net32 {
         );
     }
 
+    #[inline(always)]
     fn check_group(&self, group: usize) {
         assert!(
             4 * group < self.n_dims,
