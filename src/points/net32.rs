@@ -311,14 +311,16 @@ impl Net32 {
         group: usize,
         keys: &[S::Key; 4],
     ) -> [u32; 4] {
-        self.check_group(group);
-        self.check_index(index);
-        S::apply32_x4(keys, self.input4::<S>(self.raw4(index, group)))
+        S::apply32_x4(keys, self.input4::<S>(index, group))
     }
 
-    /// Four stored-orientation values as `S` takes them.
+    /// The four unscrambled values of a group as `S` takes them, index and
+    /// group checked.
     #[inline(always)]
-    fn input4<S: Scrambler>(&self, y: [u32; 4]) -> [u32; 4] {
+    fn input4<S: Scrambler>(&self, index: u64, group: usize) -> [u32; 4] {
+        self.check_group(group);
+        self.check_index(index);
+        let y = self.raw4(index, group);
         if S::REVERSED_INPUT == self.reversed {
             y
         } else {
@@ -338,9 +340,7 @@ impl Net32 {
         group: usize,
         keys: &[S::Key; 4],
     ) -> [f32; 4] {
-        self.check_group(group);
-        self.check_index(index);
-        S::apply32_x4_f32(keys, self.input4::<S>(self.raw4(index, group)))
+        S::apply32_x4_f32(keys, self.input4::<S>(index, group))
     }
 
     /// [`sample_4d_u32`](Self::sample_4d_u32) as `f32` values in `[0, 1)`.
