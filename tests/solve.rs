@@ -555,14 +555,57 @@ fn a_t1_triple_in_base_2_solves_without_a_guiding_pair() {
 /// t of every scored projection.
 #[test]
 fn the_reported_merit_is_what_counting_finds() {
-    for text in [
-        "base = 2\nm = 8\ndims = 5\nseed = 3\n[[net]]\ndims = [0, 1]\n[[net]]\ndims = [1, 2, 3]\nt = 1\nweight = 2.0\n",
-        "base = 3\nm = 5\ndims = 4\n[[net]]\ndims = [0, 1]\n[[net]]\ndims = [2, 3]\n",
-        "base = 2\nm = 9\ndims = 6\n[merit]\norders = [2]\nfrom = 4\naggregate = \"sum-then-max\"\n",
+    use genmat::spec::Aggregate::{MaxThenSum, SumThenMax};
+    // (spec, the aggregate and power its merit must have: several prefixes
+    // default to sum-then-max with power 1.2, one prefix to max-then-sum).
+    for (text, aggregate, rho) in [
+        (
+            "base = 2\nm = 8\ndims = 5\nseed = 3\n[[net]]\ndims = [0, 1]\n[[net]]\ndims = [1, 2, 3]\nt = 1\nweight = 2.0\n",
+            SumThenMax,
+            1.2,
+        ),
+        (
+            "base = 3\nm = 5\ndims = 4\n[[net]]\ndims = [0, 1]\n[[net]]\ndims = [2, 3]\n",
+            SumThenMax,
+            1.2,
+        ),
+        (
+            "base = 2\nm = 9\ndims = 6\n[merit]\norders = [2]\nfrom = 4\naggregate = \"sum-then-max\"\npower = 1\n",
+            SumThenMax,
+            1.0,
+        ),
+        (
+            "base = 2\nm = 9\ndims = 6\n[merit]\nfrom = 3\npower = 1.5\n",
+            SumThenMax,
+            1.5,
+        ),
+        (
+            "base = 2\nm = 9\ndims = 6\n[merit]\nfrom = 9\n",
+            MaxThenSum,
+            1.0,
+        ),
+        (
+            "base = 2\nm = 9\ndims = 6\n[merit]\naggregate = \"max-then-sum\"\n",
+            MaxThenSum,
+            1.0,
+        ),
     ] {
         let spec = parse_spec(text, "merit").unwrap();
         let sol = solve(&spec, &SolveOptions::default(), &|_| {}).unwrap();
         let merit = spec.merit().unwrap();
+        assert_eq!(
+            (merit.aggregate(), merit.power()),
+            (aggregate, rho),
+            "{text}"
+        );
+        // Sum-then-max counts each t as (rho^t - 1)/(rho - 1), t at rho = 1.
+        let weigh = |t: usize| -> f64 {
+            if aggregate == MaxThenSum || rho == 1.0 {
+                t as f64
+            } else {
+                (0..t).map(|i| rho.powi(i as i32)).sum()
+            }
+        };
         let report = sol.report.merit.as_ref().unwrap();
         let (mut maxes, mut sums) = (0.0, 0.0);
         for (i, &q) in merit.orders().iter().enumerate() {
@@ -583,7 +626,7 @@ fn the_reported_merit_is_what_counting_finds() {
                     "{text}: order {q}, k = {k}"
                 );
                 order_max = order_max.max(mx);
-                sums += w * sm as f64;
+                sums += w * ts.iter().map(|&t| weigh(t)).sum::<f64>();
             }
             maxes += w * order_max as f64;
         }
@@ -601,15 +644,15 @@ fn the_reported_merit_is_what_counting_finds() {
             pen += c.weight.unwrap() * (1.0 - fr.iter().sum::<f64>() / fr.len() as f64);
         }
         let (primary, secondary) = match merit.aggregate() {
-            genmat::spec::Aggregate::MaxThenSum => (maxes + pen, sums),
-            genmat::spec::Aggregate::SumThenMax => (sums + pen, maxes),
+            MaxThenSum => (maxes + pen, sums),
+            SumThenMax => (sums + pen, maxes),
         };
         assert!(
-            (report.primary - primary).abs() < 1e-9,
+            (report.primary - primary).abs() < 1e-6 * primary.abs().max(1.0),
             "{text}: {} vs {primary}",
             report.primary
         );
-        assert!((report.secondary - secondary).abs() < 1e-9, "{text}");
+        assert!((report.secondary - secondary).abs() < 1e-6, "{text}");
     }
 }
 
@@ -642,10 +685,11 @@ fn the_general_purpose_spec_beats_joe_kuo_sobol_at_its_size() {
 
 #[test]
 fn the_scene_specs_stay_near_joe_kuo_sobol_at_every_prefix() {
-    // What the path-tracer specs reach (see BENCHMARKS.md): pairs within
-    // Sobol's max + 1 and 1.15 x its sum at every prefix; triples within
-    // max + 1 and 1.2 x. A regression gate, not the target (DESIGN.md §9).
-    for f in ["default.toml"] {
+    // Issue 8's per-prefix target, which the bundled scenes now reach (see
+    // BENCHMARKS.md): at every prefix, for pairs and triples, the largest t
+    // at most Sobol's + 1 and the sum at most 1.1 x Sobol's. (The
+    // final-size target, sums no worse than Sobol's, is not met yet.)
+    for f in ["default.toml", "pathtracer.toml"] {
         let sol = solve_file(f).unwrap();
         let dims: Vec<usize> = (0..sol.net.n_dims()).collect();
         let m = sol.net.n_cols();
@@ -653,9 +697,8 @@ fn the_scene_specs_stay_near_joe_kuo_sobol_at_every_prefix() {
         let c =
             genmat::verify::compare::compare(&sol.net, &sobol, &dims, &[2, 3], 1, m, None).unwrap();
         for r in &c.rows {
-            let slack = if r.order == 2 { 1.15 } else { 1.2 };
             assert!(r.net_max <= r.base_max + 1, "{f}: {r:?}");
-            assert!(r.net_sum as f64 <= slack * r.base_sum as f64, "{f}: {r:?}");
+            assert!(r.net_sum as f64 <= 1.1 * r.base_sum as f64, "{f}: {r:?}");
         }
     }
 }
@@ -831,4 +874,25 @@ fn compare_exit_codes() {
         "0-30",
     ]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+}
+
+#[test]
+fn merit_power_is_checked_where_it_is_written() {
+    for (tail, what) in [
+        (
+            "aggregate = \"max-then-sum\"\npower = 1.2\n",
+            "max-then-sum takes none",
+        ),
+        ("from = 9\npower = 1.5\n", "max-then-sum takes none"),
+        (
+            "power = 0.5\n",
+            "power = 0.5: expected a number from 1 to 4",
+        ),
+        ("power = 5\n", "power = 5: expected a number from 1 to 4"),
+    ] {
+        let text = format!("base = 2\nm = 9\ndims = 3\n[merit]\n{tail}");
+        let err = parse_spec(&text, "p.toml").unwrap_err().to_string();
+        assert!(err.contains(what), "{tail}: {err}");
+        assert!(err.contains("p.toml") && err.contains('4'), "{tail}: {err}");
+    }
 }

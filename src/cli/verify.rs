@@ -211,7 +211,11 @@ fn conditions_table(r: &genmat::verify::spec_check::SpecReport) -> String {
         line!(
             t,
             "\nmerit ({}, prefixes {}..{}): {:.1} / {:.1}",
-            m.aggregate,
+            if m.power == 1.0 {
+                m.aggregate.to_string()
+            } else {
+                format!("{}, power {}", m.aggregate, m.power)
+            },
             m.from,
             m.to,
             m.primary,

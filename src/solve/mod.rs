@@ -610,6 +610,7 @@ fn greedy_orientation(
         block: &block.dims,
         mats: scorer.matrices(),
         projs: scorer.touching(&block.dims),
+        t_weight: scorer.t_weights(),
     };
     if problem.projs.is_empty() {
         return None;
@@ -617,7 +618,7 @@ fn greedy_orientation(
     let scale = effort.clamp(0.25, 16.0);
     let e = if plan.field.is_binary() {
         orient::Effort {
-            beam: ((4.0 * scale).round() as usize).max(1),
+            beam: ((8.0 * scale).round() as usize).max(1),
             per_column: 256,
         }
     } else {

@@ -45,6 +45,9 @@ pub(super) struct OrientProblem<'a> {
     /// Projections that touch the block and whose other dimensions are
     /// placed (global dimensions), with their order's weight.
     pub projs: Vec<(Vec<usize>, f64)>,
+    /// What a t-value adds to the sums, indexed by t (the merit's power);
+    /// t itself past its end.
+    pub t_weight: &'a [f64],
 }
 
 /// How hard to look.
@@ -361,16 +364,17 @@ impl OrientProblem<'_> {
     }
 
     /// (weighted sum of t, weighted max of t) over the projections at
-    /// prefix k: the greedy steers by the sums first, which keeps late
+    /// prefix k, each t counted as the merit counts it (its power): the
+    /// greedy steers by the sums first, which keeps late
     /// prefixes good, and leaves the maxima to the merit that judges
     /// complete candidates.
     fn fold(&self, strengths: &[usize], k: usize) -> (f64, f64) {
         let mut sum = 0.0;
         let mut max = 0.0f64;
         for ((_, w), &r) in self.projs.iter().zip(strengths) {
-            let t = (k - r.min(k)) as f64;
-            sum += w * t;
-            max = max.max(w * t);
+            let t = k - r.min(k);
+            sum += w * self.t_weight.get(t).copied().unwrap_or(t as f64);
+            max = max.max(w * t as f64);
         }
         (sum, max)
     }
@@ -580,6 +584,7 @@ mod tests {
                 block: &[9],
                 mats: &mats,
                 projs: Vec::new(),
+                t_weight: &[],
             };
             let part = Partial {
                 t: vec![0; m * m],

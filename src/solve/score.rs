@@ -94,6 +94,8 @@ pub(super) struct Scorer {
     from: usize,
     to: usize,
     aggregate: Aggregate,
+    /// What a t-value adds to the sums, per t (the merit's power).
+    t_weight: Vec<f64>,
     /// (order, weight).
     orders: Vec<(usize, f64)>,
     projs: Vec<Proj>,
@@ -181,7 +183,11 @@ impl Scorer {
             }
         }
         let n_k = (to + 1).saturating_sub(from);
+        let power = spec.merit().map_or(1.0, |mr| mr.power());
         Scorer {
+            t_weight: (0..=m)
+                .map(|t| crate::spec::power_weight(power, t))
+                .collect(),
             field: spec.field(),
             m,
             from,
@@ -262,6 +268,11 @@ impl Scorer {
         &self.mats
     }
 
+    /// What one t-value adds to the sums, indexed by t.
+    pub(super) fn t_weights(&self) -> &[f64] {
+        &self.t_weight
+    }
+
     /// The scored projections that contain a dimension of `block` and
     /// whose other dimensions are set, with their order's weight.
     pub(super) fn touching(&self, block: &[usize]) -> Vec<(Vec<usize>, f64)> {
@@ -299,12 +310,12 @@ impl Scorer {
             let mut max = 0;
             for h in &hist[oi] {
                 max = max.max(h.iter().rposition(|&c| c > 0).unwrap_or(0));
-                let sum: u64 = h
+                let sum: f64 = h
                     .iter()
-                    .enumerate()
-                    .map(|(t, &c)| t as u64 * c as u64)
+                    .zip(&self.t_weight)
+                    .map(|(&c, &tw)| c as f64 * tw)
                     .sum();
-                sums += w * sum as f64;
+                sums += w * sum;
             }
             maxes += w * max as f64;
         }

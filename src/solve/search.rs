@@ -72,6 +72,8 @@ pub(super) struct Problem {
     /// The merit's prefix range.
     merit_range: (usize, usize),
     aggregate: crate::spec::Aggregate,
+    /// The merit's power (1 without a merit).
+    power: f64,
 }
 
 impl Problem {
@@ -179,6 +181,7 @@ impl Problem {
             orders,
             merit_range,
             aggregate,
+            power: spec.merit().map_or(1.0, |mr| mr.power()),
         })
     }
 
@@ -189,7 +192,7 @@ impl Problem {
             return (0.0, 0.0);
         }
         let mut max = vec![0usize; self.orders.len()];
-        let mut sum = vec![0usize; self.orders.len()];
+        let mut sum = vec![0.0f64; self.orders.len()];
         for (dims, oi) in &self.scored {
             let r = if self.field.is_binary() {
                 let rows: Vec<&[u64]> = dims.iter().map(|&j| st.rowmask[j].as_slice()).collect();
@@ -200,12 +203,12 @@ impl Problem {
             };
             let t = k - r;
             max[*oi] = max[*oi].max(t);
-            sum[*oi] += t;
+            sum[*oi] += crate::spec::power_weight(self.power, t);
         }
         let (mut a, mut b) = (0.0, 0.0);
         for (oi, &(_, w)) in self.orders.iter().enumerate() {
             a += w * max[oi] as f64;
-            b += w * sum[oi] as f64;
+            b += w * sum[oi];
         }
         match self.aggregate {
             crate::spec::Aggregate::MaxThenSum => (a, b),

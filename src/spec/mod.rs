@@ -129,7 +129,10 @@ pub enum Aggregate {
     /// first, then the total. With one prefix this is LatNet Builder's
     /// `-q inf` merit with its `-q 1` as the tie-break.
     MaxThenSum,
-    /// (Σ_q w_q S_q + soft penalties, Σ_q w_q M_q).
+    /// (Σ_q w_q S_q + soft penalties, Σ_q w_q M_q), where S_q sums each
+    /// t as (ρ^t − 1)/(ρ − 1) with the merit's [`power`](Merit::power) ρ
+    /// (t itself at ρ = 1): the total first, a high t weighing more than
+    /// several low ones.
     SumThenMax,
 }
 
@@ -144,8 +147,18 @@ pub struct Merit {
     from: usize,
     to: usize,
     aggregate: Aggregate,
+    power: f64,
     neighbours: Option<usize>,
 }
+
+/// The default [`Merit::power`] of `sum-then-max`: measured on the bundled
+/// scenes (BENCHMARKS.md), 1.2 kept every prefix's largest t within one of
+/// Joe–Kuo Sobol's where plain sums (1.0) let single projections reach
+/// t = 8 where Sobol' has 4, at the same total.
+pub const DEFAULT_POWER: f64 = 1.2;
+
+/// The largest [`Merit::power`] a spec may ask for.
+pub const MAX_POWER: f64 = 4.0;
 
 /// Most shapes (summed over prefix sizes) one condition may name.
 pub const MAX_SHAPES_PER_CONDITION: f64 = 2e6;
@@ -199,6 +212,19 @@ impl Merit {
         self.aggregate
     }
 
+    /// ρ of `sum-then-max`: each t-value counts as (ρ^t − 1)/(ρ − 1)
+    /// (t itself at ρ = 1), so one high t weighs more than several low
+    /// ones. 1 with `max-then-sum`.
+    pub fn power(&self) -> f64 {
+        self.power
+    }
+
+    /// What one projection's t-value adds to the sums: (ρ^t − 1)/(ρ − 1),
+    /// or t when ρ = 1.
+    pub fn t_weight(&self, t: usize) -> f64 {
+        power_weight(self.power, t)
+    }
+
     /// `Some(w)`: only projections whose dimensions lie within `w`
     /// consecutive entries of [`dims`](Self::dims) are scored.
     pub fn neighbours(&self) -> Option<usize> {
@@ -237,6 +263,16 @@ impl Merit {
     }
 }
 
+/// (ρ^t − 1)/(ρ − 1), or t when ρ = 1: the weight of a t-value in a
+/// `sum-then-max` merit with power ρ.
+pub fn power_weight(rho: f64, t: usize) -> f64 {
+    if rho == 1.0 {
+        t as f64
+    } else {
+        (rho.powi(t as i32) - 1.0) / (rho - 1.0)
+    }
+}
+
 /// A merit as written, before validation: `None` fields take the
 /// documented defaults (see [`Spec::new`]).
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -252,8 +288,12 @@ pub struct MeritParts {
     pub from: Option<usize>,
     /// Last scored prefix (default m).
     pub to: Option<usize>,
-    /// Folding (default [`Aggregate::MaxThenSum`]).
+    /// Folding (default [`Aggregate::MaxThenSum`] when one prefix size is
+    /// scored, [`Aggregate::SumThenMax`] when several are).
     pub aggregate: Option<Aggregate>,
+    /// ρ of `sum-then-max` (default [`DEFAULT_POWER`]; `max-then-sum`
+    /// takes none).
+    pub power: Option<f64>,
     /// Window of consecutive scored dimensions (default none, or
     /// [`DEFAULT_NEIGHBOURS`] past [`DEFAULT_ALL_PAIRS_UP_TO`] dimensions).
     pub neighbours: Option<usize>,
@@ -637,13 +677,40 @@ fn validate_merit(
         None if explicit_orders => None,
         None => default_neighbours,
     };
+    // One prefix: the worst projection first (LatNet Builder's order).
+    // Several: the (powered) total first. The largest t over every prefix
+    // is one number that a single prefix sets; searched first, it steered
+    // every other prefix badly (on the bundled scenes: higher sums at every
+    // late prefix and no lower maxima, BENCHMARKS.md).
+    let aggregate = mp.aggregate.unwrap_or(if from == to {
+        Aggregate::MaxThenSum
+    } else {
+        Aggregate::SumThenMax
+    });
+    let power = match (aggregate, mp.power) {
+        (Aggregate::MaxThenSum, Some(_)) => {
+            return Err(at(
+                line,
+                "[merit]: power weighs the sums of sum-then-max; max-then-sum takes none".into(),
+            ));
+        }
+        (Aggregate::MaxThenSum, None) => 1.0,
+        (Aggregate::SumThenMax, Some(p)) if !(p.is_finite() && (1.0..=MAX_POWER).contains(&p)) => {
+            return Err(at(
+                line,
+                format!("[merit]: power = {p}: expected a number from 1 to {MAX_POWER}"),
+            ));
+        }
+        (Aggregate::SumThenMax, p) => p.unwrap_or(DEFAULT_POWER),
+    };
     Ok(Merit {
         orders: pairs.iter().map(|p| p.0).collect(),
         order_weights: pairs.iter().map(|p| p.1).collect(),
         dims,
         from,
         to,
-        aggregate: mp.aggregate.unwrap_or(Aggregate::MaxThenSum),
+        aggregate,
+        power,
         neighbours,
     })
 }

@@ -27,7 +27,8 @@
 //! dims = ["px", "py", "lu", "lv"]   # default all
 //! from = 1
 //! to = 16
-//! aggregate = "max-then-sum" # or "sum-then-max"
+//! aggregate = "sum-then-max" # default with several prefixes; "max-then-sum" with one
+//! power = 1.2                # sum-then-max: each t counts (1.2^t - 1)/0.2
 //! neighbours = 8             # only projections within 8 consecutive merit dims
 //! ```
 
@@ -76,6 +77,7 @@ struct RawMeritTable {
     from: Option<u64>,
     to: Option<u64>,
     aggregate: Option<String>,
+    power: Option<f64>,
     neighbours: Option<u64>,
 }
 
@@ -516,6 +518,7 @@ pub fn parse(text: &str, source: &str) -> Result<SpecParts> {
                     from: small(t.from, "from")?,
                     to: small(t.to, "to")?,
                     aggregate,
+                    power: t.power,
                     neighbours: small(t.neighbours, "neighbours")?,
                     line: Some(line),
                 })

@@ -171,14 +171,17 @@ pub struct MeritReport {
     pub to: usize,
     /// `"max-then-sum"` or `"sum-then-max"`.
     pub aggregate: &'static str,
+    /// ρ of `sum-then-max` (each t counted as (ρ^t − 1)/(ρ − 1)); 1 with
+    /// `max-then-sum`.
+    pub power: f64,
     /// Per order.
     pub by_order: BTreeMap<usize, OrderMerit>,
     /// What the soft conditions did not earn (weight − earned, summed).
     pub soft_penalty: f64,
     /// The first term, smaller better: with `max-then-sum`, Σ_q w_q · (the
     /// largest t of order q at any scored prefix); with `sum-then-max`,
-    /// Σ_q w_q · (the sum of t over projections and prefixes); plus the
-    /// soft penalty.
+    /// Σ_q w_q · (the sum over projections and prefixes of (ρ^t − 1)/(ρ − 1),
+    /// t itself at ρ = 1); plus the soft penalty.
     pub primary: f64,
     /// The second term, the tie-break.
     pub secondary: f64,
@@ -231,9 +234,11 @@ pub fn report_from_profile(merit: &Merit, profile: &TProfile, soft_penalty: f64)
         let w = merit.order_weights()[i];
         let ks = merit.from()..=merit.to();
         let max: Vec<usize> = ks.clone().map(|k| profile.max(q, k)).collect();
-        let sum: Vec<usize> = ks.map(|k| profile.sum(q, k)).collect();
+        let sum: Vec<usize> = ks.clone().map(|k| profile.sum(q, k)).collect();
         maxes += w * max.iter().copied().max().unwrap_or(0) as f64;
-        sums += w * sum.iter().sum::<usize>() as f64;
+        sums += w * ks
+            .flat_map(|k| profile.at(q, k).iter().map(|&t| merit.t_weight(t)))
+            .sum::<f64>();
         by_order.insert(
             q,
             OrderMerit {
@@ -253,6 +258,7 @@ pub fn report_from_profile(merit: &Merit, profile: &TProfile, soft_penalty: f64)
         from: merit.from(),
         to: merit.to(),
         aggregate,
+        power: merit.power(),
         by_order,
         soft_penalty,
         primary,
