@@ -618,7 +618,7 @@ fn greedy_orientation(
     let scale = effort.clamp(0.25, 16.0);
     let e = if plan.field.is_binary() {
         orient::Effort {
-            beam: ((8.0 * scale).round() as usize).max(1),
+            beam: ((4.0 * scale).round() as usize).max(1),
             per_column: 256,
         }
     } else {

@@ -154,7 +154,7 @@ pub struct Merit {
 /// The default [`Merit::power`] of `sum-then-max`: measured on the bundled
 /// scenes (BENCHMARKS.md), 1.2 kept every prefix's largest t within one of
 /// Joe–Kuo Sobol's where plain sums (1.0) let single projections reach
-/// t = 8 where Sobol' has 4, at the same total.
+/// t = 8 where Sobol' has 4, at about the same total.
 pub const DEFAULT_POWER: f64 = 1.2;
 
 /// The largest [`Merit::power`] a spec may ask for.
@@ -288,8 +288,7 @@ pub struct MeritParts {
     pub from: Option<usize>,
     /// Last scored prefix (default m).
     pub to: Option<usize>,
-    /// Folding (default [`Aggregate::MaxThenSum`] when one prefix size is
-    /// scored, [`Aggregate::SumThenMax`] when several are).
+    /// Folding (default [`Aggregate::MaxThenSum`]).
     pub aggregate: Option<Aggregate>,
     /// ρ of `sum-then-max` (default [`DEFAULT_POWER`]; `max-then-sum`
     /// takes none).
@@ -677,16 +676,7 @@ fn validate_merit(
         None if explicit_orders => None,
         None => default_neighbours,
     };
-    // One prefix: the worst projection first (LatNet Builder's order).
-    // Several: the (powered) total first. The largest t over every prefix
-    // is one number that a single prefix sets; searched first, it steered
-    // every other prefix badly (on the bundled scenes: higher sums at every
-    // late prefix and no lower maxima, BENCHMARKS.md).
-    let aggregate = mp.aggregate.unwrap_or(if from == to {
-        Aggregate::MaxThenSum
-    } else {
-        Aggregate::SumThenMax
-    });
+    let aggregate = mp.aggregate.unwrap_or(Aggregate::MaxThenSum);
     let power = match (aggregate, mp.power) {
         (Aggregate::MaxThenSum, Some(_)) => {
             return Err(at(

@@ -27,8 +27,8 @@
 //! dims = ["px", "py", "lu", "lv"]   # default all
 //! from = 1
 //! to = 16
-//! aggregate = "sum-then-max" # default with several prefixes; "max-then-sum" with one
-//! power = 1.2                # sum-then-max: each t counts (1.2^t - 1)/0.2
+//! aggregate = "max-then-sum" # or "sum-then-max"
+//! power = 1.2                # sum-then-max only: each t counts (1.2^t - 1)/0.2
 //! neighbours = 8             # only projections within 8 consecutive merit dims
 //! ```
 
