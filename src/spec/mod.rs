@@ -151,10 +151,11 @@ pub struct Merit {
     neighbours: Option<usize>,
 }
 
-/// The default [`Merit::power`] of `sum-then-max`: measured on the bundled
-/// scenes (BENCHMARKS.md), 1.2 kept every prefix's largest t within one of
-/// Joe–Kuo Sobol's where plain sums (1.0) let single projections reach
-/// t = 8 where Sobol' has 4, at about the same total.
+/// The default [`Merit::power`] of `sum-then-max`: measured on
+/// `default.toml` with `--effort 2` over 8 seeds (BENCHMARKS.md), 1.2 kept
+/// every prefix's largest t within one of Joe–Kuo Sobol's on 6 seeds,
+/// where plain sums (1.0) let one triple reach t = 8 where Sobol's worst
+/// is 4, at about the same total.
 pub const DEFAULT_POWER: f64 = 1.2;
 
 /// The largest [`Merit::power`] a spec may ask for.
