@@ -618,3 +618,46 @@ fn the_block_writer_equals_the_stream_and_stops_on_a_failed_write() {
     let err = write_points(&req, &mut Fails(5 << 20)).unwrap_err();
     assert!(err.to_string().contains("disk full"), "{err}");
 }
+
+/// Fills of many megabytes go out with non-temporal stores (past
+/// `STREAM_BYTES`, 8 MiB): the same values as the stream, for every
+/// scrambler, into an aligned buffer and into one that starts 4 bytes in.
+#[test]
+fn fills_of_many_megabytes_equal_the_stream() {
+    let m = 20;
+    let dims = [0usize, 1, 2];
+    let net = DigitalNet::sobol(JoeKuoTable::embedded(), &dims, m, 32).unwrap();
+    let n = 1u64 << m;
+    struct Big<'a> {
+        net: &'a DigitalNet,
+        want: Vec<u32>,
+    }
+    impl WithScrambler for Big<'_> {
+        type Output = ();
+        fn run<S: Scrambler>(self) {
+            let t = Net32::for_scrambler::<S>(self.net, &[0, 1, 2]).unwrap();
+            let len = self.want.len();
+            assert!(len * 4 >= 8 << 20, "big enough to stream");
+            let mut buf = vec![0u32; len + 1];
+            for off in [0usize, 1] {
+                let out = &mut buf[off..off + len];
+                t.fill::<S, u32>(Order::Gray, 0, 9, out).unwrap();
+                assert!(out == &self.want[..], "{}: u32, offset {off}", S::NAME);
+            }
+            let mut f = vec![0f32; len + 1];
+            t.fill::<S, f32>(Order::Gray, 0, 9, &mut f[1..]).unwrap();
+            for (x, &w) in f[1..].iter().zip(&self.want) {
+                assert_eq!(x.to_bits(), u32_to_f32(w).to_bits(), "{}: f32", S::NAME);
+            }
+            let mut d = vec![0f64; len];
+            t.fill::<S, f64>(Order::Gray, 0, 9, &mut d).unwrap();
+            for (&y, &w) in d.iter().zip(&self.want) {
+                assert_eq!(y, w as f64 / 4294967296.0, "{}: f64", S::NAME);
+            }
+        }
+    }
+    for kind in KINDS {
+        let want = stream32(&net, &dims, n, Order::Gray, kind, 9);
+        kind.with(Big { net: &net, want });
+    }
+}

@@ -604,6 +604,56 @@ fn convert_into<T: Coord>(out: &mut [T], xs: &[u32]) {
     }
 }
 
+/// Outputs of at least this many bytes are written with non-temporal
+/// stores: they go past the caches (no read of each line before it is
+/// written), which a buffer this large would leave anyway.
+pub(crate) const STREAM_BYTES: usize = 8 << 20;
+
+fn streams<T>(out: &[T]) -> bool {
+    cfg!(target_arch = "x86_64") && std::mem::size_of_val(out) >= STREAM_BYTES
+}
+
+/// `dst = src`, the 16-byte-aligned middle with non-temporal stores
+/// (x86-64; a plain copy elsewhere). [`stream_fence`] orders them before
+/// any later store.
+#[inline(always)]
+fn stream_copy<T: Copy>(dst: &mut [T], src: &[T]) {
+    assert_eq!(dst.len(), src.len());
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::{__m128i, _mm_loadu_si128, _mm_stream_si128};
+        let n = std::mem::size_of_val(dst);
+        let d = dst.as_mut_ptr().cast::<u8>();
+        let s = src.as_ptr().cast::<u8>();
+        let head = ((d as usize).wrapping_neg() & 15).min(n);
+        // SAFETY: both slices hold n bytes and do not overlap (one is
+        // borrowed mutably); every access below is within 0..n; SSE2 is
+        // part of x86-64; T is Copy, so its bytes may be copied as they are.
+        unsafe {
+            std::ptr::copy_nonoverlapping(s, d, head);
+            let mut i = head;
+            while i + 16 <= n {
+                let v = _mm_loadu_si128(s.add(i).cast::<__m128i>());
+                _mm_stream_si128(d.add(i).cast::<__m128i>(), v);
+                i += 16;
+            }
+            std::ptr::copy_nonoverlapping(s.add(i), d.add(i), n - i);
+        }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    dst.copy_from_slice(src);
+}
+
+/// Order the non-temporal stores of [`stream_copy`] before later stores.
+#[inline(always)]
+fn stream_fence() {
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: SSE is part of x86-64.
+    unsafe {
+        std::arch::x86_64::_mm_sfence()
+    };
+}
+
 /// Which fill kernel.
 #[derive(Clone, Copy, PartialEq, Eq)]
 enum Kernel {
@@ -636,14 +686,33 @@ impl<S: Scrambler> Job<'_, S> {
     /// converted, each a simple loop over a block that stays in cache.
     #[inline(always)]
     fn run<T: Coord>(&self, state: &mut [u32], out: &mut [T]) {
-        if S::AFFINE {
+        if S::AFFINE && !streams(out) {
             // The state is the scrambled point: one pass, straight out.
             self.walk(state, self.first, out);
+            return;
+        }
+        if S::AFFINE {
+            // The same into a block in cache, then streamed out.
+            let s = state.len();
+            let per_block = (4096 / s).max(1);
+            let mut block = vec![T::default(); per_block * s];
+            for (b, chunk) in out.chunks_mut(per_block * s).enumerate() {
+                let values = &mut block[..chunk.len()];
+                self.walk(state, self.first + (b * per_block) as u64, values);
+                stream_copy(chunk, values);
+            }
+            stream_fence();
             return;
         }
         let s = state.len();
         let per_block = (4096 / s).max(1);
         let mut scratch = vec![0u32; per_block * s];
+        let stream = streams(out);
+        let mut converted: Vec<T> = if stream {
+            vec![T::default(); per_block * s]
+        } else {
+            Vec::new()
+        };
         for (b, chunk) in out.chunks_mut(per_block * s).enumerate() {
             let values = &mut scratch[..chunk.len()];
             self.walk(state, self.first + (b * per_block) as u64, values);
@@ -653,7 +722,16 @@ impl<S: Scrambler> Job<'_, S> {
                 }
             }
             S::apply32_points(&self.prep.block, values);
-            convert_into(chunk, values);
+            if stream {
+                let c = &mut converted[..chunk.len()];
+                convert_into(c, values);
+                stream_copy(chunk, c);
+            } else {
+                convert_into(chunk, values);
+            }
+        }
+        if stream {
+            stream_fence();
         }
     }
 
