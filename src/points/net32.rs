@@ -358,6 +358,10 @@ impl Net32 {
     /// ([`Coord`]). In Gray-code order position p holds the point of index
     /// `p ^ (p >> 1)`.
     ///
+    /// An `out` of 8 MiB or more is written on x86-64 with non-temporal
+    /// stores (it is not left in the caches: read it back in order, or
+    /// fill it in smaller parts when it is used at once).
+    ///
     /// # Errors
     /// When `out.len()` is not a multiple of `n_dims()` or the positions
     /// pass `2^m`.
