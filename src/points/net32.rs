@@ -599,9 +599,10 @@ fn convert_into<T: Coord>(out: &mut [T], xs: &[u32]) {
     let mut o8 = out.chunks_exact_mut(8);
     let mut x8 = xs.chunks_exact(8);
     for (o, x) in (&mut o8).zip(&mut x8) {
-        for l in 0..8 {
-            o[l] = T::from_u32(x[l]);
-        }
+        // Into a local first (as in step_into): the eight lanes go as one
+        // vector.
+        let v: [T; 8] = std::array::from_fn(|l| T::from_u32(x[l]));
+        o.copy_from_slice(&v);
     }
     for (o, &x) in o8.into_remainder().iter_mut().zip(x8.remainder()) {
         *o = T::from_u32(x);
