@@ -688,7 +688,10 @@ struct Job<'a, S: Scrambler> {
 impl<S: Scrambler> Job<'_, S> {
     /// Affine scramblers (folded into the state): one pass. Others: blocks
     /// of about 4096 values, states made by XOR, then scrambled, then
-    /// converted, each a simple loop over a block that stays in cache.
+    /// converted, each a simple loop over a block that stays in cache. An
+    /// output of [`STREAM_BYTES`] or more is made block by block in cache
+    /// and streamed out (affine scramblers too). Kept as separate loops:
+    /// one loop for both kinds measured 1.2–1.7x slower (one run).
     #[inline(always)]
     fn run<T: Coord>(&self, state: &mut [u32], out: &mut [T]) {
         if S::AFFINE && !streams(out) {
