@@ -20,18 +20,6 @@ fn sobol(d: usize, m: usize) -> GenMatrix {
     JoeKuoTable::embedded().matrix(d, m, m).expect("embedded")
 }
 
-fn mul(a: &GenMatrix, b: &GenMatrix) -> GenMatrix {
-    let m = a.n_cols();
-    let mut c = GenMatrix::zeros(Field::BINARY, m, m).expect("size");
-    for i in 0..m {
-        for j in 0..m {
-            let s = (0..m).fold(0, |s, l| s ^ (a.get(i, l) & b.get(l, j)));
-            c.set(i, j, s);
-        }
-    }
-    c
-}
-
 fn triple_sums(net: &DigitalNet, m: usize) -> Vec<usize> {
     let dims: Vec<usize> = (0..net.n_dims()).collect();
     let mut pr = BTreeMap::new();
@@ -83,8 +71,13 @@ fn main() {
     let mut best: (f64, Vec<usize>) = (f64::INFINITY, Vec::new());
     for code in 0..1u64 << free {
         let t = matrix(code);
-        let net =
-            DigitalNet::new(vec![id.clone(), p.clone(), t.clone(), mul(&p, &t)]).expect("net");
+        let net = DigitalNet::new(vec![
+            id.clone(),
+            p.clone(),
+            t.clone(),
+            p.mul_right(&t).expect("m x m"),
+        ])
+        .expect("net");
         let s = triple_sums(&net, m);
         best_full = best_full.min(s[m - 1]);
         if s[m - 1] <= target[m - 1] {
