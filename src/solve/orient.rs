@@ -45,8 +45,8 @@ pub(super) struct OrientProblem<'a> {
     /// Projections that touch the block and whose other dimensions are
     /// placed (global dimensions), with their order's weight.
     pub projs: Vec<(Vec<usize>, f64)>,
-    /// What a t-value adds to the sums, indexed by t (the merit's power);
-    /// t itself past its end.
+    /// What a t-value adds to the sums, indexed by t = 0..=m (the merit's
+    /// power).
     pub t_weight: &'a [f64],
 }
 
@@ -373,7 +373,7 @@ impl OrientProblem<'_> {
         let mut max = 0.0f64;
         for ((_, w), &r) in self.projs.iter().zip(strengths) {
             let t = k - r.min(k);
-            sum += w * self.t_weight.get(t).copied().unwrap_or(t as f64);
+            sum += w * self.t_weight[t];
             max = max.max(w * t as f64);
         }
         (sum, max)
@@ -577,6 +577,7 @@ mod tests {
             let mats: Vec<Option<Rows>> =
                 (0..3).map(|_| Some(Rows::Binary(tri(&mut rng)))).collect();
             let internal = [Rows::Binary((0..m).map(|i| 1u64 << i).collect())];
+            let t_weight: Vec<f64> = (0..=m).map(|t| t as f64).collect();
             let p = OrientProblem {
                 field: Field::BINARY,
                 m,
@@ -584,7 +585,7 @@ mod tests {
                 block: &[9],
                 mats: &mats,
                 projs: Vec::new(),
-                t_weight: &[],
+                t_weight: &t_weight,
             };
             let part = Partial {
                 t: vec![0; m * m],
