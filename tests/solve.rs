@@ -556,8 +556,9 @@ fn a_t1_triple_in_base_2_solves_without_a_guiding_pair() {
 #[test]
 fn the_reported_merit_is_what_counting_finds() {
     use genmat::spec::Aggregate::{MaxThenSum, SumThenMax};
-    // (spec, the aggregate and power its merit must have: max-then-sum by
-    // default, sum-then-max with power 1.2 unless it says otherwise).
+    // (spec, the aggregate and power its merit must have: max-then-sum
+    // with power 1 by default, sum-then-max with power 1.2 unless it says
+    // otherwise).
     for (text, aggregate, rho) in [
         (
             "base = 2\nm = 8\ndims = 5\nseed = 3\n[[net]]\ndims = [0, 1]\n[[net]]\ndims = [1, 2, 3]\nt = 1\nweight = 2.0\n",
@@ -589,6 +590,11 @@ fn the_reported_merit_is_what_counting_finds() {
             MaxThenSum,
             1.0,
         ),
+        (
+            "base = 2\nm = 9\ndims = 6\nseed = 2\n[merit]\nfrom = 5\npower = 3\n",
+            MaxThenSum,
+            3.0,
+        ),
     ] {
         let spec = parse_spec(text, "merit").unwrap();
         let sol = solve(&spec, &SolveOptions::default(), &|_| {}).unwrap();
@@ -598,9 +604,9 @@ fn the_reported_merit_is_what_counting_finds() {
             (aggregate, rho),
             "{text}"
         );
-        // Sum-then-max counts each t as (rho^t - 1)/(rho - 1), t at rho = 1.
+        // The sums count each t as (rho^t - 1)/(rho - 1), t at rho = 1.
         let weigh = |t: usize| -> f64 {
-            if aggregate == MaxThenSum || rho == 1.0 {
+            if rho == 1.0 {
                 t as f64
             } else {
                 (0..t).map(|i| rho.powi(i as i32)).sum()
@@ -880,10 +886,10 @@ fn compare_exit_codes() {
 fn merit_power_is_checked_where_it_is_written() {
     for (tail, what) in [
         (
-            "aggregate = \"max-then-sum\"\npower = 1.2\n",
-            "max-then-sum takes none",
+            "aggregate = \"max-then-sum\"\npower = 0.9\n",
+            "power = 0.9: expected a number from 1 to 4",
         ),
-        ("from = 9\npower = 1.5\n", "max-then-sum takes none"),
+        ("from = 9\npower = inf\n", "power = inf: expected a number"),
         (
             "aggregate = \"sum-then-max\"\npower = 0.5\n",
             "power = 0.5: expected a number from 1 to 4",
@@ -892,7 +898,10 @@ fn merit_power_is_checked_where_it_is_written() {
             "aggregate = \"sum-then-max\"\npower = 5\n",
             "power = 5: expected a number from 1 to 4",
         ),
-        ("power = 1.2\n", "max-then-sum takes none"),
+        (
+            "power = 4.5\n",
+            "power = 4.5: expected a number from 1 to 4",
+        ),
     ] {
         let text = format!("base = 2\nm = 9\ndims = 3\n[merit]\n{tail}");
         let err = parse_spec(&text, "p.toml").unwrap_err().to_string();

@@ -126,8 +126,10 @@ impl Condition {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Aggregate {
     /// (Σ_q w_q M_q + soft penalties, Σ_q w_q S_q): the worst projection
-    /// first, then the total. With one prefix this is LatNet Builder's
-    /// `-q inf` merit with its `-q 1` as the tie-break.
+    /// first, then the total. With one prefix and power 1 (the default
+    /// here) this is LatNet Builder's `-q inf` merit with its `-q 1` as
+    /// the tie-break; a larger [`power`](Merit::power) makes the
+    /// tie-break count the projections at the top t first.
     MaxThenSum,
     /// (Σ_q w_q S_q + soft penalties, Σ_q w_q M_q), where S_q sums each
     /// t as (ρ^t − 1)/(ρ − 1) with the merit's [`power`](Merit::power) ρ
@@ -151,7 +153,8 @@ pub struct Merit {
     neighbours: Option<usize>,
 }
 
-/// The default [`Merit::power`] of `sum-then-max`: measured on
+/// The default [`Merit::power`] of `sum-then-max` (`max-then-sum`'s is 1,
+/// its sums being the tie-break only): measured on
 /// `default.toml` with `--effort 2` over 8 seeds (BENCHMARKS.md), 1.2 kept
 /// every prefix's largest t within one of Joe–Kuo Sobol's on 6 seeds,
 /// where plain sums (1.0) let one triple reach t = 8 where Sobol's worst
@@ -213,9 +216,10 @@ impl Merit {
         self.aggregate
     }
 
-    /// ρ of `sum-then-max`: each t-value counts as (ρ^t − 1)/(ρ − 1)
-    /// (t itself at ρ = 1), so one high t weighs more than several low
-    /// ones. 1 with `max-then-sum`.
+    /// ρ of the sums: each t-value counts as (ρ^t − 1)/(ρ − 1) (t itself
+    /// at ρ = 1), so one high t weighs more than several low ones. By
+    /// default [`DEFAULT_POWER`] with `sum-then-max` and 1 with
+    /// `max-then-sum`.
     pub fn power(&self) -> f64 {
         self.power
     }
@@ -679,20 +683,15 @@ fn validate_merit(
     };
     let aggregate = mp.aggregate.unwrap_or(Aggregate::MaxThenSum);
     let power = match (aggregate, mp.power) {
-        (Aggregate::MaxThenSum, Some(_)) => {
-            return Err(at(
-                line,
-                "[merit]: power weighs the sums of sum-then-max; max-then-sum takes none".into(),
-            ));
-        }
-        (Aggregate::MaxThenSum, None) => 1.0,
-        (Aggregate::SumThenMax, Some(p)) if !(p.is_finite() && (1.0..=MAX_POWER).contains(&p)) => {
+        (_, Some(p)) if !(p.is_finite() && (1.0..=MAX_POWER).contains(&p)) => {
             return Err(at(
                 line,
                 format!("[merit]: power = {p}: expected a number from 1 to {MAX_POWER}"),
             ));
         }
-        (Aggregate::SumThenMax, p) => p.unwrap_or(DEFAULT_POWER),
+        (_, Some(p)) => p,
+        (Aggregate::MaxThenSum, None) => 1.0,
+        (Aggregate::SumThenMax, None) => DEFAULT_POWER,
     };
     Ok(Merit {
         orders: pairs.iter().map(|p| p.0).collect(),

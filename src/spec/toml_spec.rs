@@ -28,7 +28,7 @@
 //! from = 1
 //! to = 16
 //! aggregate = "max-then-sum" # or "sum-then-max"
-//! power = 1.2                # sum-then-max only: each t counts (1.2^t - 1)/0.2
+//! power = 1.2                # each t counts (1.2^t - 1)/0.2 in the sums (default 1.2 with sum-then-max, 1 with max-then-sum)
 //! neighbours = 8             # only projections within 8 consecutive merit dims
 //! ```
 
