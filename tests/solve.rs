@@ -771,6 +771,37 @@ fn a_time_limit_ends_the_optimisation_with_the_best_net_so_far() {
     assert_eq!(v.status.code(), Some(0), "{}", stderr(&v));
 }
 
+/// Pairs the merit does not score (here dimensions more than 3 apart) are
+/// kept off a few lines too: no pair of the solved net has t >= k - 1 at
+/// k0 = 7, the smallest prefix the warnings look at (by counting points),
+/// hence at none above it. Where pigeonhole forbids it — 40 dimensions
+/// whose first rows have 2^5 possible starts at k0 = 6 — at least
+/// 40 - 32 pairs are on a few lines, and the solver names them.
+#[test]
+fn pairs_outside_the_merit_are_kept_off_a_few_lines() {
+    let text = "base = 2\nm = 14\ndims = 30\n[merit]\norders = [2]\nneighbours = 3\n";
+    let spec = parse_spec(text, "far").unwrap();
+    let sol = solve(&spec, &SolveOptions::default(), &|_| {}).unwrap();
+    assert!(sol.warnings.is_empty(), "{:?}", sol.warnings);
+    let pre = sol.net.with_cols(7).unwrap();
+    for a in 0..30 {
+        for b in a + 1..30 {
+            let t = brute::t_value(&pre, &[a, b]).unwrap();
+            assert!(t < 6, "pair ({a}, {b}): t = {t} at k = 7");
+        }
+    }
+    let crowded = "base = 2\nm = 12\ndims = 40\n[merit]\norders = [2]\nneighbours = 2\n";
+    let spec = parse_spec(crowded, "crowded").unwrap();
+    let sol = solve(&spec, &SolveOptions::default(), &|_| {}).unwrap();
+    let pre = sol.net.with_cols(6).unwrap();
+    let counted = (0..40)
+        .flat_map(|a| (a + 1..40).map(move |b| (a, b)))
+        .filter(|&(a, b)| brute::t_value(&pre, &[a, b]).unwrap() >= 5)
+        .count();
+    assert!(counted >= 8, "{counted}");
+    assert_eq!(sol.warnings.len(), counted);
+}
+
 #[test]
 fn hard_conditions_that_force_a_degenerate_pair_are_named() {
     // Base 2: chained (0,2)-sequences (0,1) and (1,2) make dims 0 and 2

@@ -39,6 +39,7 @@
 //! [`crate::verify::spec_check::check_spec`], which shares no code with the
 //! search, before it is returned.
 
+mod lines;
 mod orient;
 mod score;
 mod search;
@@ -49,6 +50,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 
+use lines::Lines;
 use score::{Rows, Scorer, Value};
 
 use crate::error::{Error, Result};
@@ -931,7 +933,7 @@ fn solve_in_pool(
     // improving is followed by a fresh one from another stream while time
     // remains, and the best net of all rounds is kept.
     let base = scorer.clone();
-    let mut best_round: Option<Scorer> = None;
+    let mut best_round: Option<(Scorer, (usize, Value))> = None;
     let mut cut: Option<Cut> = None;
     let mut round = 0usize;
     let mut total_passes = 0usize;
@@ -1003,9 +1005,10 @@ fn solve_in_pool(
                     }
                 }
             }
-            let (best, value) = best_of(&plan, &scorer, bi, &internals[bi], cands);
+            let lines = Lines::new(field, m, scorer.matrices(), &block.dims);
+            let (best, value) = best_of(&plan, &scorer, &lines, bi, &internals[bi], cands);
             stats.candidates += value.1;
-            let best = best.expect("at least one candidate");
+            let (best, _) = best.expect("at least one candidate");
             scorer.commit(&plan.matrices(bi, &internals[bi][best.internal], &best.orientation));
             current[bi] = Some(best);
             report(
@@ -1100,10 +1103,13 @@ fn solve_in_pool(
                     continue;
                 }
                 let now = scorer.value();
-                let (best, (value, n)) = best_of(&plan, &scorer, bi, &internals[bi], cands);
+                let lines = Lines::new(field, m, scorer.matrices(), &block.dims);
+                let now_clashes =
+                    lines.clashes(block.dims.iter().filter_map(|&d| scorer.matrix(d)));
+                let (best, (value, n)) = best_of(&plan, &scorer, &lines, bi, &internals[bi], cands);
                 stats.candidates += n;
-                if let Some(best) = best
-                    && value.better_than(&now)
+                if let Some((best, clashes)) = best
+                    && (clashes, value).better_than(&(now_clashes, now))
                 {
                     scorer.commit(&plan.matrices(
                         bi,
@@ -1126,11 +1132,12 @@ fn solve_in_pool(
             quiet_passes = if improved { 0 } else { quiet_passes + 1 };
         }
         total_passes += pass;
+        let this_round = (all_clashes(&plan, &scorer), scorer.value());
         if best_round
             .as_ref()
-            .is_none_or(|b| scorer.value().better_than(&b.value()))
+            .is_none_or(|(_, b)| this_round.better_than(b))
         {
-            best_round = Some(scorer);
+            best_round = Some((scorer, this_round));
         }
         round += 1;
         if !optimise || cut.is_some() || deadline.is_none_or(|d| Instant::now() >= d) {
@@ -1139,7 +1146,7 @@ fn solve_in_pool(
     }
     stats.passes = total_passes;
     stats.rounds = round;
-    let scorer = best_round.expect("one round ran");
+    let (scorer, _) = best_round.expect("one round ran");
 
     // Assemble, check independently, warn.
     let mut mats: Vec<GenMatrix> = Vec::with_capacity(s);
@@ -1171,29 +1178,31 @@ fn solve_in_pool(
 }
 
 /// Score every candidate for block `b` (in parallel, in order) and return
-/// the best (lowest index among equals), its value and the count.
+/// the best (lowest index among equals) with the pairs it puts on a few
+/// lines (fewest first, then the merit), its value and the count.
 fn best_of(
     plan: &Plan,
     scorer: &Scorer,
+    lines: &Lines,
     b: usize,
     internals: &[Vec<Rows>],
     cands: Vec<Placement>,
-) -> (Option<Placement>, (Value, u64)) {
+) -> (Option<(Placement, usize)>, (Value, u64)) {
     let n = cands.len() as u64;
-    let values: Vec<(Placement, Value)> = crate::par::map_in_order(cands, |c| {
+    let values: Vec<(Placement, (usize, Value))> = crate::par::map_in_order(cands, |c| {
         let mats = plan.matrices(b, &internals[c.internal], &c.orientation);
         let refs: Vec<(usize, &Rows)> = mats.iter().map(|(d, r)| (*d, r)).collect();
         let v = scorer.evaluate(&refs);
-        (c, v)
+        (c, (lines.clashes(mats.iter().map(|(_, r)| r)), v))
     });
-    let mut best: Option<(Placement, Value)> = None;
+    let mut best: Option<(Placement, (usize, Value))> = None;
     for (c, v) in values {
         if best.as_ref().is_none_or(|(_, bv)| v.better_than(bv)) {
             best = Some((c, v));
         }
     }
     match best {
-        Some((c, v)) => (Some(c), (v, n)),
+        Some((c, (clashes, v))) => (Some((c, clashes)), (v, n)),
         None => (
             None,
             (
@@ -1204,6 +1213,31 @@ fn best_of(
                 n,
             ),
         ),
+    }
+}
+
+/// Pairs on a few lines from
+/// [`min_prefix`](crate::verify::degenerate::min_prefix) on (see
+/// [`lines`]) between a block's dimension and one outside the block,
+/// counted from each block's side (for comparing placements).
+fn all_clashes(plan: &Plan, scorer: &Scorer) -> usize {
+    plan.blocks
+        .iter()
+        .map(|bl| {
+            Lines::new(plan.field, plan.m, scorer.matrices(), &bl.dims)
+                .clashes(bl.dims.iter().filter_map(|&d| scorer.matrix(d)))
+        })
+        .sum()
+}
+
+/// `(pairs on a few lines, merit)`, fewer first.
+trait Better {
+    fn better_than(&self, other: &Self) -> bool;
+}
+
+impl Better for (usize, Value) {
+    fn better_than(&self, other: &Self) -> bool {
+        self.0 < other.0 || (self.0 == other.0 && self.1.better_than(&other.1))
     }
 }
 

@@ -1,0 +1,118 @@
+//! The guard against pairs on a few lines (DESIGN.md §9).
+//!
+//! For two dimensions with upper-triangular matrices (nonzero diagonal),
+//! rows 0 and 1 of one matrix are independent on any k >= 2 columns, so
+//! the pair's strength at prefix k is below 2 — t_k >= k - 1, its first
+//! b^k points on b lines — exactly when the two first rows are dependent
+//! on the first k columns. That holds for every k up to some K once it
+//! holds at K, so a pair is degenerate at some prefix from
+//! k0 = [`min_prefix`](crate::verify::degenerate::min_prefix) on iff the
+//! first rows agree, up to a factor, on the first k0 columns — what
+//! `genmat solve` and `verify` warn about. Comparing those leading rows
+//! costs nothing beside the merit, so the solver counts such pairs for
+//! every pair of dimensions in different blocks, scored by the merit or
+//! not (past 64 dimensions the default merit scores neighbours only), and
+//! prefers the candidates that make fewer.
+
+use std::collections::HashMap;
+
+use super::score::Rows;
+use crate::field::{Digit, Field};
+
+/// The first row of a matrix on the first k0 columns, scaled so that its
+/// first nonzero digit is 1; `None` for a zero row (on a few lines with
+/// every dimension).
+pub(super) type Lead = Option<Vec<Digit>>;
+
+/// Leading rows of placed dimensions, to count clashes with.
+pub(super) struct Lines {
+    field: Field,
+    k0: usize,
+    /// How many placed dimensions outside the block have each lead.
+    placed: HashMap<Vec<Digit>, usize>,
+    /// Placed dimensions outside the block.
+    n_placed: usize,
+}
+
+impl Lines {
+    /// The leads of every placed dimension not in `block`.
+    pub(super) fn new(field: Field, m: usize, mats: &[Option<Rows>], block: &[usize]) -> Lines {
+        let k0 = crate::verify::degenerate::min_prefix(m).min(m);
+        let mut lines = Lines {
+            field,
+            k0,
+            placed: HashMap::new(),
+            n_placed: 0,
+        };
+        for (d, r) in mats.iter().enumerate() {
+            if let Some(r) = r
+                && !block.contains(&d)
+            {
+                lines.n_placed += 1;
+                if let Some(l) = lines.lead(r) {
+                    *lines.placed.entry(l).or_insert(0) += 1;
+                }
+            }
+        }
+        lines
+    }
+
+    /// The lead of one matrix.
+    pub(super) fn lead(&self, r: &Rows) -> Lead {
+        let row: Vec<Digit> = match r {
+            Rows::Binary(rows) => (0..self.k0)
+                .map(|c| rows.first().map_or(0, |r0| ((r0 >> c) & 1) as Digit))
+                .collect(),
+            Rows::Digits(d) => d.iter().take(self.k0).copied().collect(),
+        };
+        let first = row.iter().copied().find(|&x| x != 0)?;
+        let inv = self.field.inv(first).expect("nonzero");
+        Some(row.iter().map(|&x| self.field.mul(x, inv)).collect())
+    }
+
+    /// Pairs (a dimension of `mats`, a placed dimension outside the block)
+    /// on a few lines from k0 on.
+    pub(super) fn clashes<'a>(&self, mats: impl IntoIterator<Item = &'a Rows>) -> usize {
+        mats.into_iter()
+            .map(|r| match self.lead(r) {
+                None => self.n_placed,
+                Some(l) => self.placed.get(&l).copied().unwrap_or(0),
+            })
+            .sum()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn leads_agree_up_to_a_factor_and_on_the_first_columns_only() {
+        // Base 3, m = 12 (k0 = 6): row 0 of b is twice row 0 of a on the
+        // first 6 columns, then differs; c's row 0 differs at column 5.
+        let m = 12;
+        let f = Field::new(3).unwrap();
+        let mut a = vec![0; m * m];
+        let mut b = vec![0; m * m];
+        let mut c = vec![0; m * m];
+        for i in 0..m {
+            a[i * m + i] = 1;
+            b[i * m + i] = 2;
+            c[i * m + i] = 1;
+        }
+        for col in 0..m {
+            a[col] = [1, 2, 0, 1, 1, 2, 0, 0, 1, 2, 2, 1][col];
+            b[col] = f.mul(a[col], 2);
+            c[col] = a[col];
+        }
+        b[7] = 1;
+        c[5] = 0;
+        let (a, b, c) = (Rows::Digits(a), Rows::Digits(b), Rows::Digits(c));
+        let lines = Lines::new(f, m, &[Some(a.clone()), None], &[1]);
+        assert_eq!(lines.clashes([&b]), 1);
+        assert_eq!(lines.clashes([&c]), 0);
+        assert_eq!(lines.clashes([&b, &b, &c]), 2);
+        // A zero first row is on a few lines with every placed dimension.
+        assert_eq!(lines.clashes([&Rows::Digits(vec![0; m * m])]), 1);
+    }
+}
