@@ -32,18 +32,24 @@ pub(super) struct Lines {
     placed: HashMap<Vec<Digit>, usize>,
     /// Placed dimensions outside the block.
     n_placed: usize,
+    /// False when m < k0: no prefix is looked at, nothing clashes.
+    on: bool,
 }
 
 impl Lines {
     /// The leads of every placed dimension not in `block`.
     pub(super) fn new(field: Field, m: usize, mats: &[Option<Rows>], block: &[usize]) -> Lines {
-        let k0 = crate::verify::degenerate::min_prefix(m).min(m);
+        let k0 = crate::verify::degenerate::min_prefix(m);
         let mut lines = Lines {
             field,
             k0,
             placed: HashMap::new(),
             n_placed: 0,
+            on: k0 <= m,
         };
+        if !lines.on {
+            return lines;
+        }
         for (d, r) in mats.iter().enumerate() {
             if let Some(r) = r
                 && !block.contains(&d)
@@ -73,6 +79,9 @@ impl Lines {
     /// Pairs (a dimension of `mats`, a placed dimension outside the block)
     /// on a few lines from k0 on.
     pub(super) fn clashes<'a>(&self, mats: impl IntoIterator<Item = &'a Rows>) -> usize {
+        if !self.on {
+            return 0;
+        }
         mats.into_iter()
             .map(|r| match self.lead(r) {
                 None => self.n_placed,
@@ -114,5 +123,8 @@ mod tests {
         assert_eq!(lines.clashes([&b, &b, &c]), 2);
         // A zero first row is on a few lines with every placed dimension.
         assert_eq!(lines.clashes([&Rows::Digits(vec![0; m * m])]), 1);
+        // Below m = 6 no prefix is looked at.
+        let small = Lines::new(f, 5, &[Some(Rows::Digits(vec![0; 25]))], &[1]);
+        assert_eq!(small.clashes([&Rows::Digits(vec![0; 25])]), 0);
     }
 }
