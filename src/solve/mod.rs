@@ -1109,7 +1109,7 @@ fn solve_in_pool(
                 let (best, (value, n)) = best_of(&plan, &scorer, &lines, bi, &internals[bi], cands);
                 stats.candidates += n;
                 if let Some((best, clashes)) = best
-                    && (clashes, value).better_than(&(now_clashes, now))
+                    && ranks_before(&(clashes, value), &(now_clashes, now))
                 {
                     scorer.commit(&plan.matrices(
                         bi,
@@ -1135,7 +1135,7 @@ fn solve_in_pool(
         let this_round = (all_clashes(&plan, &scorer), scorer.value());
         if best_round
             .as_ref()
-            .is_none_or(|(_, b)| this_round.better_than(b))
+            .is_none_or(|(_, b)| ranks_before(&this_round, b))
         {
             best_round = Some((scorer, this_round));
         }
@@ -1197,7 +1197,7 @@ fn best_of(
     });
     let mut best: Option<(Placement, (usize, Value))> = None;
     for (c, v) in values {
-        if best.as_ref().is_none_or(|(_, bv)| v.better_than(bv)) {
+        if best.as_ref().is_none_or(|(_, bv)| ranks_before(&v, bv)) {
             best = Some((c, v));
         }
     }
@@ -1230,15 +1230,10 @@ fn all_clashes(plan: &Plan, scorer: &Scorer) -> usize {
         .sum()
 }
 
-/// `(pairs on a few lines, merit)`, fewer first.
-trait Better {
-    fn better_than(&self, other: &Self) -> bool;
-}
-
-impl Better for (usize, Value) {
-    fn better_than(&self, other: &Self) -> bool {
-        self.0 < other.0 || (self.0 == other.0 && self.1.better_than(&other.1))
-    }
+/// Whether `(pairs on a few lines, merit)` `a` ranks before `b`: fewer
+/// such pairs first, then the better merit.
+fn ranks_before(a: &(usize, Value), b: &(usize, Value)) -> bool {
+    a.0.cmp(&b.0).then(a.1.cmp(&b.1)).is_lt()
 }
 
 fn describe(c: &Condition) -> String {

@@ -63,10 +63,6 @@ impl Value {
             .total_cmp(&other.primary)
             .then(self.secondary.total_cmp(&other.secondary))
     }
-
-    pub(super) fn better_than(&self, other: &Value) -> bool {
-        self.cmp(other) == std::cmp::Ordering::Less
-    }
 }
 
 #[derive(Clone)]
