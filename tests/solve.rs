@@ -595,6 +595,11 @@ fn the_reported_merit_is_what_counting_finds() {
             MaxThenSum,
             3.0,
         ),
+        (
+            "base = 2\nm = 9\ndims = 7\nseed = 4\n[merit]\norders = [2]\nneighbours = 2\nall_pairs_at = 8\n",
+            MaxThenSum,
+            1.0,
+        ),
     ] {
         let spec = parse_spec(text, "merit").unwrap();
         let sol = solve(&spec, &SolveOptions::default(), &|_| {}).unwrap();
@@ -620,8 +625,12 @@ fn the_reported_merit_is_what_counting_finds() {
             let mut order_max = 0;
             for (ki, k) in (merit.from()..=merit.to()).enumerate() {
                 let pre = sol.net.with_cols(k).unwrap();
-                let ts: Vec<usize> = merit
-                    .projections(q)
+                // The pairs outside the window count at all_pairs_at only.
+                let mut scored = merit.projections(q);
+                if q == 2 && merit.all_pairs_at() == Some(k) {
+                    scored.extend(merit.far_pairs());
+                }
+                let ts: Vec<usize> = scored
                     .iter()
                     .map(|p| brute::t_value(&pre, p).unwrap())
                     .collect();
@@ -911,6 +920,55 @@ fn compare_exit_codes() {
         "0-30",
     ]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+}
+
+#[test]
+fn all_pairs_at_scores_what_the_window_leaves_out() {
+    // Past 64 dimensions the default window comes with every other pair
+    // at the last prefix.
+    let spec = parse_spec("base = 2\nm = 10\ndims = 70\n", "wide").unwrap();
+    let merit = spec.merit().unwrap();
+    assert_eq!(
+        (merit.neighbours(), merit.all_pairs_at()),
+        (Some(16), Some(10))
+    );
+    let window = merit.projections(2).len();
+    assert_eq!(window + merit.far_pairs().len(), 70 * 69 / 2);
+    assert!(
+        merit
+            .far_pairs()
+            .iter()
+            .all(|p| p[1] - p[0] >= 16 && !merit.projections(2).contains(p))
+    );
+    // An explicit window has none unless asked for.
+    let spec = parse_spec(
+        "base = 2\nm = 10\ndims = 70\n[merit]\nneighbours = 4\n",
+        "narrow",
+    )
+    .unwrap();
+    assert_eq!(spec.merit().unwrap().all_pairs_at(), None);
+    for (tail, what) in [
+        ("all_pairs_at = 8\n", "without neighbours every pair"),
+        (
+            "neighbours = 2\nall_pairs_at = 11\n",
+            "all_pairs_at = 11: expected a prefix from 1 to 10",
+        ),
+        (
+            "neighbours = 2\nfrom = 5\nall_pairs_at = 4\n",
+            "expected a prefix from 5 to 10",
+        ),
+        (
+            "orders = [3]\nneighbours = 2\nall_pairs_at = 8\n",
+            "2 is not among the orders",
+        ),
+    ] {
+        let text = format!("base = 2\nm = 10\ndims = 8\n[merit]\n{tail}");
+        let err = parse_spec(&text, "a.toml").unwrap_err().to_string();
+        assert!(
+            err.contains(what) && err.contains("a.toml"),
+            "{tail}: {err}"
+        );
+    }
 }
 
 #[test]

@@ -210,7 +210,7 @@ fn conditions_table(r: &genmat::verify::spec_check::SpecReport) -> String {
     if let Some(m) = &r.merit {
         line!(
             t,
-            "\nmerit ({}, prefixes {}..{}): {:.1} / {:.1}",
+            "\nmerit ({}, prefixes {}..{}{}): {:.1} / {:.1}",
             if m.power == 1.0 {
                 m.aggregate.to_string()
             } else {
@@ -218,6 +218,8 @@ fn conditions_table(r: &genmat::verify::spec_check::SpecReport) -> String {
             },
             m.from,
             m.to,
+            m.all_pairs_at
+                .map_or(String::new(), |k| format!(", every pair at k = {k}")),
             m.primary,
             m.secondary
         );

@@ -73,6 +73,10 @@ struct Proj {
     /// The sub-projections with one dimension fewer, when all are scored
     /// (then the positive-part search applies); 1-D subs need no entry.
     subs: Option<Vec<usize>>,
+    /// The prefix sizes scored: the merit's `from..=to`, or one prefix for
+    /// the pairs outside its window ([`crate::spec::Merit::far_pairs`]).
+    first: usize,
+    last: usize,
 }
 
 #[derive(Clone)]
@@ -130,6 +134,11 @@ impl Scorer {
             ),
             None => (1, 0, Aggregate::MaxThenSum, Vec::new(), Vec::new()),
         };
+        let far: Option<(usize, usize, Vec<Vec<usize>>)> = spec.merit().and_then(|mr| {
+            let k = mr.all_pairs_at()?;
+            let oi = mr.orders().iter().position(|&q| q == 2)?;
+            Some((oi, k, mr.far_pairs()))
+        });
         let mut projs: Vec<Proj> = Vec::new();
         let mut index: std::collections::HashMap<Vec<usize>, usize> = Default::default();
         for (oi, list) in lists.into_iter().enumerate() {
@@ -154,6 +163,19 @@ impl Scorer {
                     dims,
                     order: oi,
                     subs,
+                    first: from,
+                    last: to,
+                });
+            }
+        }
+        if let Some((oi, k, pairs)) = far {
+            for dims in pairs {
+                projs.push(Proj {
+                    dims,
+                    order: oi,
+                    subs: Some(Vec::new()),
+                    first: k,
+                    last: k,
                 });
             }
         }
@@ -210,7 +232,7 @@ impl Scorer {
     /// The first prefix size the merit scores for dimension `d` (`None`
     /// when nothing scores it).
     pub(super) fn first_prefix_of(&self, d: usize) -> Option<usize> {
-        let merit = (!self.by_dim[d].is_empty()).then_some(self.from);
+        let merit = self.by_dim[d].iter().map(|&p| self.projs[p].first).min();
         let soft = self.soft_by_dim[d]
             .iter()
             .map(|&i| self.soft[i].cond.from)
@@ -229,7 +251,6 @@ impl Scorer {
     /// `block` costs (rank-search work units): its scored projections times
     /// their prefixes, plus the shapes of its soft conditions.
     pub(super) fn cost_estimate(&self, block: &[usize]) -> f64 {
-        let n_k = (self.to + 1).saturating_sub(self.from) as f64;
         let mut ids: Vec<usize> = block
             .iter()
             .flat_map(|&d| self.by_dim[d].iter().copied())
@@ -239,7 +260,9 @@ impl Scorer {
         let projs: f64 = ids
             .iter()
             .map(|&p| {
-                let q = self.projs[p].dims.len() as f64;
+                let pr = &self.projs[p];
+                let q = pr.dims.len() as f64;
+                let n_k = (pr.last + 1).saturating_sub(pr.first) as f64;
                 q * q * n_k * self.m as f64
             })
             .sum();
@@ -276,10 +299,12 @@ impl Scorer {
             .iter()
             .flat_map(|&d| self.by_dim[d].iter().copied())
             .filter(|&p| {
-                self.projs[p]
-                    .dims
-                    .iter()
-                    .all(|d| block.contains(d) || self.mats[*d].is_some())
+                let pr = &self.projs[p];
+                (pr.first, pr.last) == (self.from, self.to)
+                    && pr
+                        .dims
+                        .iter()
+                        .all(|d| block.contains(d) || self.mats[*d].is_some())
             })
             .collect();
         ids.sort_unstable();
@@ -342,8 +367,8 @@ impl Scorer {
             .iter()
             .map(|&d| mats(d).expect("placed"))
             .collect();
-        let mut out = Vec::with_capacity(self.to + 1 - self.from);
-        for k in self.from..=self.to {
+        let mut out = Vec::with_capacity(proj.last + 1 - proj.first);
+        for k in proj.first..=proj.last {
             let ki = k - self.from;
             let (upper, positive) = match &proj.subs {
                 Some(subs) => {
@@ -477,14 +502,15 @@ impl Scorer {
         }
         let mut hist = self.hist.clone();
         for (p, st) in &fresh {
-            let oi = self.projs[*p].order;
-            for (ki, &r) in st.iter().enumerate() {
-                let k = self.from + ki;
+            let pr = &self.projs[*p];
+            for (i, &r) in st.iter().enumerate() {
+                let k = pr.first + i;
+                let ki = k - self.from;
                 if self.placed[*p] {
-                    let old = k - self.strength[*p][ki] as usize;
-                    hist[oi][ki][old] -= 1;
+                    let old = k - self.strength[*p][i] as usize;
+                    hist[pr.order][ki][old] -= 1;
                 }
-                hist[oi][ki][k - r as usize] += 1;
+                hist[pr.order][ki][k - r as usize] += 1;
             }
         }
         let mut pens: Vec<(usize, f64)> = Vec::with_capacity(softs.len());
@@ -512,14 +538,15 @@ impl Scorer {
             self.mats[*d] = Some(r.clone());
         }
         for (p, st) in fresh {
-            let oi = self.projs[p].order;
-            for (ki, &r) in st.iter().enumerate() {
-                let k = self.from + ki;
+            let pr = &self.projs[p];
+            for (i, &r) in st.iter().enumerate() {
+                let k = pr.first + i;
+                let ki = k - self.from;
                 if self.placed[p] {
-                    let old = k - self.strength[p][ki] as usize;
-                    self.hist[oi][ki][old] -= 1;
+                    let old = k - self.strength[p][i] as usize;
+                    self.hist[pr.order][ki][old] -= 1;
                 }
-                self.hist[oi][ki][k - r as usize] += 1;
+                self.hist[pr.order][ki][k - r as usize] += 1;
             }
             self.strength[p] = st;
             self.placed[p] = true;

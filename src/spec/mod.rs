@@ -151,7 +151,12 @@ pub struct Merit {
     aggregate: Aggregate,
     power: f64,
     neighbours: Option<usize>,
+    all_pairs_at: Option<usize>,
 }
+
+/// The most pairs outside the window the default merit scores at its last
+/// prefix ([`Merit::all_pairs_at`]): every pair of up to 2,000 dimensions.
+pub const MAX_FAR_PAIRS: usize = 2_000_000;
 
 /// The default [`Merit::power`] of `sum-then-max` (`max-then-sum`'s is 1,
 /// its sums being the tie-break only): measured on
@@ -236,6 +241,26 @@ impl Merit {
         self.neighbours
     }
 
+    /// `Some(k)`: the pairs the window leaves out are scored too, at
+    /// prefix k only ([`far_pairs`](Self::far_pairs)); they join order 2's
+    /// maximum and sum at k.
+    pub fn all_pairs_at(&self) -> Option<usize> {
+        self.all_pairs_at
+    }
+
+    /// The pairs of [`dims`](Self::dims) outside the window, scored at
+    /// [`all_pairs_at`](Self::all_pairs_at) (empty without it).
+    pub fn far_pairs(&self) -> Vec<Vec<usize>> {
+        let (Some(_), Some(w)) = (self.all_pairs_at, self.neighbours) else {
+            return Vec::new();
+        };
+        let n = self.dims.len();
+        (0..n)
+            .flat_map(|i| (i + w..n).map(move |j| (i, j)))
+            .map(|(i, j)| vec![self.dims[i], self.dims[j]])
+            .collect()
+    }
+
     /// Every scored projection of order `q` (dimension indices of the
     /// net, ascending), in lexicographic order.
     pub fn projections(&self, q: usize) -> Vec<Vec<usize>> {
@@ -295,12 +320,16 @@ pub struct MeritParts {
     pub to: Option<usize>,
     /// Folding (default [`Aggregate::MaxThenSum`]).
     pub aggregate: Option<Aggregate>,
-    /// ρ of `sum-then-max` (default [`DEFAULT_POWER`]; `max-then-sum`
-    /// takes none).
+    /// ρ of the sums (default [`DEFAULT_POWER`] with `sum-then-max`, 1
+    /// with `max-then-sum`).
     pub power: Option<f64>,
     /// Window of consecutive scored dimensions (default none, or
     /// [`DEFAULT_NEIGHBOURS`] past [`DEFAULT_ALL_PAIRS_UP_TO`] dimensions).
     pub neighbours: Option<usize>,
+    /// The prefix at which the pairs outside the window are scored too
+    /// (default `to` where the default window applies and there are at
+    /// most [`MAX_FAR_PAIRS`] of them).
+    pub all_pairs_at: Option<usize>,
     /// Where the `[merit]` table was written (a line), for messages.
     pub line: Option<usize>,
 }
@@ -693,6 +722,33 @@ fn validate_merit(
         (Aggregate::MaxThenSum, None) => 1.0,
         (Aggregate::SumThenMax, None) => DEFAULT_POWER,
     };
+    let has_pairs = pairs.iter().any(|p| p.0 == 2);
+    let far = |w: usize| (0..n).map(|i| n.saturating_sub(i + w)).sum::<usize>();
+    let all_pairs_at = match (mp.all_pairs_at, neighbours) {
+        (Some(_), None) => {
+            return Err(at(
+                line,
+                "[merit]: all_pairs_at scores the pairs `neighbours` leaves out; without neighbours every pair of the scored orders is scored already".into(),
+            ));
+        }
+        (Some(_), Some(_)) if !has_pairs => {
+            return Err(at(
+                line,
+                "[merit]: all_pairs_at scores pairs, but 2 is not among the orders".into(),
+            ));
+        }
+        (Some(k), Some(_)) if k < from || k > to => {
+            return Err(at(
+                line,
+                format!("[merit]: all_pairs_at = {k}: expected a prefix from {from} to {to}"),
+            ));
+        }
+        (Some(k), Some(_)) => Some(k),
+        (None, Some(w)) if mp.neighbours.is_none() && has_pairs && far(w) <= MAX_FAR_PAIRS => {
+            Some(to)
+        }
+        (None, _) => None,
+    };
     Ok(Merit {
         orders: pairs.iter().map(|p| p.0).collect(),
         order_weights: pairs.iter().map(|p| p.1).collect(),
@@ -702,6 +758,7 @@ fn validate_merit(
         aggregate,
         power,
         neighbours,
+        all_pairs_at,
     })
 }
 

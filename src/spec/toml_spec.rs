@@ -30,6 +30,7 @@
 //! aggregate = "max-then-sum" # or "sum-then-max"
 //! power = 1.2                # each t counts (1.2^t - 1)/0.2 in the sums (default 1.2 with sum-then-max, 1 with max-then-sum)
 //! neighbours = 8             # only projections within 8 consecutive merit dims
+//! all_pairs_at = 16          # ... and every other pair at k = 16 (with neighbours)
 //! ```
 
 use serde::Deserialize;
@@ -79,6 +80,7 @@ struct RawMeritTable {
     aggregate: Option<String>,
     power: Option<f64>,
     neighbours: Option<u64>,
+    all_pairs_at: Option<u64>,
 }
 
 fn default_base() -> u64 {
@@ -520,6 +522,7 @@ pub fn parse(text: &str, source: &str) -> Result<SpecParts> {
                     aggregate,
                     power: t.power,
                     neighbours: small(t.neighbours, "neighbours")?,
+                    all_pairs_at: small(t.all_pairs_at, "all_pairs_at")?,
                     line: Some(line),
                 })
             }

@@ -150,7 +150,8 @@ pub fn t_profile(
 /// The merit of one order.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct OrderMerit {
-    /// Projections scored.
+    /// Projections scored (for order 2, with the pairs scored only at
+    /// [`MeritReport::all_pairs_at`]).
     pub count: usize,
     /// The order's weight.
     pub weight: f64,
@@ -171,9 +172,11 @@ pub struct MeritReport {
     pub to: usize,
     /// `"max-then-sum"` or `"sum-then-max"`.
     pub aggregate: &'static str,
-    /// ρ of `sum-then-max` (each t counted as (ρ^t − 1)/(ρ − 1)); 1 with
-    /// `max-then-sum`.
+    /// ρ of the sums (each t counted as (ρ^t − 1)/(ρ − 1)).
     pub power: f64,
+    /// Where the pairs outside the merit's window are scored too (they
+    /// join order 2's max and sum at that prefix).
+    pub all_pairs_at: Option<usize>,
     /// Per order.
     pub by_order: BTreeMap<usize, OrderMerit>,
     /// What the soft conditions did not earn (weight − earned, summed).
@@ -223,26 +226,67 @@ pub fn merit_report(
         merit.to(),
         threads,
     )?;
-    Ok(report_from_profile(merit, &profile, soft_penalty))
+    let far = match merit.all_pairs_at() {
+        Some(k) => Some(t_profile(
+            net,
+            [(2, merit.far_pairs())].into_iter().collect(),
+            k,
+            k,
+            threads,
+        )?),
+        None => None,
+    };
+    Ok(report_from_profile(
+        merit,
+        &profile,
+        far.as_ref(),
+        soft_penalty,
+    ))
 }
 
-/// Fold a [`TProfile`] of a merit's projections into its report.
-pub fn report_from_profile(merit: &Merit, profile: &TProfile, soft_penalty: f64) -> MeritReport {
+/// Fold a [`TProfile`] of a merit's projections (and one of its
+/// [`far_pairs`](Merit::far_pairs) at [`all_pairs_at`](Merit::all_pairs_at),
+/// which join order 2 there) into its report.
+pub fn report_from_profile(
+    merit: &Merit,
+    profile: &TProfile,
+    far: Option<&TProfile>,
+    soft_penalty: f64,
+) -> MeritReport {
     let mut by_order = BTreeMap::new();
     let (mut maxes, mut sums) = (0.0, 0.0);
+    let far_at = merit.all_pairs_at().zip(far);
     for (i, &q) in merit.orders().iter().enumerate() {
         let w = merit.order_weights()[i];
         let ks = merit.from()..=merit.to();
-        let max: Vec<usize> = ks.clone().map(|k| profile.max(q, k)).collect();
-        let sum: Vec<usize> = ks.clone().map(|k| profile.sum(q, k)).collect();
+        // The t-values of order q at prefix k, far pairs included.
+        let at = |k: usize| -> Vec<usize> {
+            let mut ts = profile.at(q, k).to_vec();
+            if let Some((fk, fp)) = far_at
+                && q == 2
+                && k == fk
+            {
+                ts.extend_from_slice(fp.at(2, k));
+            }
+            ts
+        };
+        let max: Vec<usize> = ks
+            .clone()
+            .map(|k| at(k).into_iter().max().unwrap_or(0))
+            .collect();
+        let sum: Vec<usize> = ks.clone().map(|k| at(k).into_iter().sum()).collect();
         maxes += w * max.iter().copied().max().unwrap_or(0) as f64;
         sums += w * ks
-            .flat_map(|k| profile.at(q, k).iter().map(|&t| merit.t_weight(t)))
+            .flat_map(|k| at(k).into_iter().map(|t| merit.t_weight(t)))
             .sum::<f64>();
+        let far_count = match far_at {
+            Some((_, fp)) if q == 2 => fp.projections.get(&2).map_or(0, |v| v.len()),
+            _ => 0,
+        };
         by_order.insert(
             q,
             OrderMerit {
-                count: profile.projections.get(&q).map_or(0, |v| v.len()),
+                count: profile.projections.get(&q).map_or(0, |v| v.len()) + far_count,
                 weight: w,
                 max,
                 sum,
@@ -259,6 +303,7 @@ pub fn report_from_profile(merit: &Merit, profile: &TProfile, soft_penalty: f64)
         to: merit.to(),
         aggregate,
         power: merit.power(),
+        all_pairs_at: far_at.map(|(k, _)| k),
         by_order,
         soft_penalty,
         primary,
