@@ -155,8 +155,11 @@ pub struct Merit {
 }
 
 /// The most pairs outside the window the default merit scores at its last
-/// prefix ([`Merit::all_pairs_at`]): every pair of up to 2,000 dimensions.
-pub const MAX_FAR_PAIRS: usize = 2_000_000;
+/// prefix ([`Merit::all_pairs_at`]): every pair of up to about 260
+/// dimensions. Past that the search cannot afford enough candidates to
+/// lower them (m = 20: 200 dimensions, worst pair 19 -> 11 in 13 s instead
+/// of 7; 450 dimensions, 48 s instead of 17 and still 17).
+pub const MAX_FAR_PAIRS: usize = 30_000;
 
 /// The default [`Merit::power`] of `sum-then-max` (`max-then-sum`'s is 1,
 /// its sums being the tie-break only): measured on
