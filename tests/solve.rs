@@ -947,54 +947,60 @@ fn all_pairs_at_scores_what_the_window_leaves_out() {
     )
     .unwrap();
     assert_eq!(spec.merit().unwrap().all_pairs_at(), None);
-    for (tail, what) in [
-        ("all_pairs_at = 8\n", "without neighbours every pair"),
-        (
-            "neighbours = 2\nall_pairs_at = 11\n",
-            "all_pairs_at = 11: expected a prefix from 1 to 10",
-        ),
-        (
-            "neighbours = 2\nfrom = 5\nall_pairs_at = 4\n",
-            "expected a prefix from 5 to 10",
-        ),
-        (
-            "orders = [3]\nneighbours = 2\nall_pairs_at = 8\n",
-            "2 is not among the orders",
-        ),
-    ] {
-        let text = format!("base = 2\nm = 10\ndims = 8\n[merit]\n{tail}");
-        let err = parse_spec(&text, "a.toml").unwrap_err().to_string();
-        assert!(
-            err.contains(what) && err.contains("a.toml"),
-            "{tail}: {err}"
-        );
+    merit_errors(
+        "base = 2\nm = 10\ndims = 8\n",
+        &[
+            ("all_pairs_at = 8\n", "without neighbours every pair"),
+            (
+                "neighbours = 2\nall_pairs_at = 11\n",
+                "all_pairs_at = 11: expected a prefix from 1 to 10",
+            ),
+            (
+                "neighbours = 2\nfrom = 5\nall_pairs_at = 4\n",
+                "expected a prefix from 5 to 10",
+            ),
+            (
+                "orders = [3]\nneighbours = 2\nall_pairs_at = 8\n",
+                "2 is not among the orders",
+            ),
+        ],
+    );
+}
+
+/// Each `[merit]` table (written on line 4, after the three lines of
+/// `head`) is an error naming the file, the line and saying `what`.
+fn merit_errors(head: &str, cases: &[(&str, &str)]) {
+    assert_eq!(head.lines().count(), 3);
+    for (tail, what) in cases {
+        let text = format!("{head}[merit]\n{tail}");
+        let err = parse_spec(&text, "m.toml").unwrap_err().to_string();
+        assert!(err.contains(what), "{tail}: {err}");
+        assert!(err.contains("m.toml, line 4"), "{tail}: {err}");
     }
 }
 
 #[test]
 fn merit_power_is_checked_where_it_is_written() {
-    for (tail, what) in [
-        (
-            "aggregate = \"max-then-sum\"\npower = 0.9\n",
-            "power = 0.9: expected a number from 1 to 4",
-        ),
-        ("from = 9\npower = inf\n", "power = inf: expected a number"),
-        (
-            "aggregate = \"sum-then-max\"\npower = 0.5\n",
-            "power = 0.5: expected a number from 1 to 4",
-        ),
-        (
-            "aggregate = \"sum-then-max\"\npower = 5\n",
-            "power = 5: expected a number from 1 to 4",
-        ),
-        (
-            "power = 4.5\n",
-            "power = 4.5: expected a number from 1 to 4",
-        ),
-    ] {
-        let text = format!("base = 2\nm = 9\ndims = 3\n[merit]\n{tail}");
-        let err = parse_spec(&text, "p.toml").unwrap_err().to_string();
-        assert!(err.contains(what), "{tail}: {err}");
-        assert!(err.contains("p.toml") && err.contains('4'), "{tail}: {err}");
-    }
+    merit_errors(
+        "base = 2\nm = 9\ndims = 3\n",
+        &[
+            (
+                "aggregate = \"max-then-sum\"\npower = 0.9\n",
+                "power = 0.9: expected a number from 1 to 4",
+            ),
+            ("from = 9\npower = inf\n", "power = inf: expected a number"),
+            (
+                "aggregate = \"sum-then-max\"\npower = 0.5\n",
+                "power = 0.5: expected a number from 1 to 4",
+            ),
+            (
+                "aggregate = \"sum-then-max\"\npower = 5\n",
+                "power = 5: expected a number from 1 to 4",
+            ),
+            (
+                "power = 4.5\n",
+                "power = 4.5: expected a number from 1 to 4",
+            ),
+        ],
+    );
 }
