@@ -469,15 +469,22 @@ impl Scorer {
     /// The merit if `changes` (dimension, matrix) were set, nothing
     /// changed. Only the projections they touch are recomputed.
     pub(super) fn evaluate(&self, changes: &[(usize, &Rows)]) -> Value {
-        let (_, value) = self.recompute(changes);
+        let (_, _, value) = self.recompute(changes);
         value
     }
 
+    /// The fresh strengths of the projections `changes` touch, the fresh
+    /// penalties of the soft conditions, the histograms with them applied,
+    /// and the merit they give.
     #[allow(clippy::type_complexity)]
     fn recompute(
         &self,
         changes: &[(usize, &Rows)],
-    ) -> ((Vec<(usize, Vec<u8>)>, Vec<(usize, f64)>), Value) {
+    ) -> (
+        (Vec<(usize, Vec<u8>)>, Vec<(usize, f64)>),
+        Vec<Vec<Vec<u32>>>,
+        Value,
+    ) {
         let lookup = |d: usize| -> Option<&Rows> {
             changes
                 .iter()
@@ -527,27 +534,18 @@ impl Scorer {
             })
             .sum();
         let value = self.fold(&hist, pen);
-        ((fresh, pens), value)
+        ((fresh, pens), hist, value)
     }
 
     /// Set `changes` (dimension, matrix) and update the kept t-values.
     pub(super) fn commit(&mut self, changes: &[(usize, Rows)]) {
         let refs: Vec<(usize, &Rows)> = changes.iter().map(|(d, r)| (*d, r)).collect();
-        let ((fresh, pens), _) = self.recompute(&refs);
+        let ((fresh, pens), hist, _) = self.recompute(&refs);
         for (d, r) in changes {
             self.mats[*d] = Some(r.clone());
         }
+        self.hist = hist;
         for (p, st) in fresh {
-            let pr = &self.projs[p];
-            for (i, &r) in st.iter().enumerate() {
-                let k = pr.first + i;
-                let ki = k - self.from;
-                if self.placed[p] {
-                    let old = k - self.strength[p][i] as usize;
-                    self.hist[pr.order][ki][old] -= 1;
-                }
-                self.hist[pr.order][ki][k - r as usize] += 1;
-            }
             self.strength[p] = st;
             self.placed[p] = true;
         }

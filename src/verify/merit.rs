@@ -259,25 +259,29 @@ pub fn report_from_profile(
     for (i, &q) in merit.orders().iter().enumerate() {
         let w = merit.order_weights()[i];
         let ks = merit.from()..=merit.to();
-        // The t-values of order q at prefix k, far pairs included.
-        let at = |k: usize| -> Vec<usize> {
-            let mut ts = profile.at(q, k).to_vec();
-            if let Some((fk, fp)) = far_at
-                && q == 2
-                && k == fk
-            {
-                ts.extend_from_slice(fp.at(2, k));
-            }
-            ts
-        };
-        let max: Vec<usize> = ks
-            .clone()
-            .map(|k| at(k).into_iter().max().unwrap_or(0))
+        // The t-values of order q at each prefix k, far pairs included.
+        let per_k: Vec<Vec<usize>> = ks
+            .map(|k| {
+                let mut ts = profile.at(q, k).to_vec();
+                if let Some((fk, fp)) = far_at
+                    && q == 2
+                    && k == fk
+                {
+                    ts.extend_from_slice(fp.at(2, k));
+                }
+                ts
+            })
             .collect();
-        let sum: Vec<usize> = ks.clone().map(|k| at(k).into_iter().sum()).collect();
+        let max: Vec<usize> = per_k
+            .iter()
+            .map(|ts| ts.iter().copied().max().unwrap_or(0))
+            .collect();
+        let sum: Vec<usize> = per_k.iter().map(|ts| ts.iter().sum()).collect();
         maxes += w * max.iter().copied().max().unwrap_or(0) as f64;
-        sums += w * ks
-            .flat_map(|k| at(k).into_iter().map(|t| merit.t_weight(t)))
+        sums += w * per_k
+            .iter()
+            .flatten()
+            .map(|&t| merit.t_weight(t))
             .sum::<f64>();
         let far_count = match far_at {
             Some((_, fp)) if q == 2 => fp.projections.get(&2).map_or(0, |v| v.len()),
