@@ -22,7 +22,7 @@ use crate::field::{Digit, Field};
 /// The first row of a matrix on the first k0 columns, scaled so that its
 /// first nonzero digit is 1; `None` for a zero row (on a few lines with
 /// every dimension).
-pub(super) type Lead = Option<Vec<Digit>>;
+type Lead = Option<Vec<Digit>>;
 
 /// Leading rows of placed dimensions, to count clashes with.
 pub(super) struct Lines {
@@ -64,7 +64,7 @@ impl Lines {
     }
 
     /// The lead of one matrix.
-    pub(super) fn lead(&self, r: &Rows) -> Lead {
+    fn lead(&self, r: &Rows) -> Lead {
         let row: Vec<Digit> = match r {
             Rows::Binary(rows) => (0..self.k0)
                 .map(|c| rows.first().map_or(0, |r0| ((r0 >> c) & 1) as Digit))

@@ -297,7 +297,7 @@ impl Merit {
 }
 
 /// (ρ^t − 1)/(ρ − 1), or t when ρ = 1: the weight of a t-value in a
-/// `sum-then-max` merit with power ρ.
+/// merit's sums with power ρ (either aggregate).
 pub fn power_weight(rho: f64, t: usize) -> f64 {
     if rho == 1.0 {
         t as f64
