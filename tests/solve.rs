@@ -923,6 +923,72 @@ fn compare_exit_codes() {
 }
 
 #[test]
+fn compare_reports_the_walsh_figure() {
+    let dir = tempfile::tempdir().unwrap();
+    let export = |m: &str, name: &str| {
+        let path = dir.path().join(name);
+        let o = genmat(&[
+            "export",
+            "--sobol",
+            "--dims",
+            "0-5",
+            "--m",
+            m,
+            "--to",
+            "json",
+            "-o",
+            path.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        path
+    };
+    let sobol = export("12", "s12.json");
+    let o = genmat(&[
+        "compare",
+        sobol.to_str().unwrap(),
+        "sobol",
+        "--json",
+        "--prefixes",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
+    let w = &v["walsh"];
+    // Orders 2 and 3 at k = 1..12; Sobol' against itself is equal.
+    assert_eq!(w["rows"].as_array().unwrap().len(), 24);
+    for g in w["geomean"].as_array().unwrap() {
+        assert_eq!(g[1].as_f64(), Some(1.0), "{g}");
+    }
+    // The figure shrinks with the prefix: more points, fewer dual vectors.
+    let net: Vec<f64> = w["rows"].as_array().unwrap()[..12]
+        .iter()
+        .map(|r| r["net"].as_f64().unwrap())
+        .collect();
+    assert!(net.windows(2).all(|p| p[1] < p[0]), "{net:?}");
+    let text = genmat(&["compare", sobol.to_str().unwrap(), "sobol"]);
+    assert!(
+        stdout(&text)
+            .contains("geometric mean of the ratio over k = 1..12: order 2 1.00, order 3 1.00"),
+        "{}",
+        stdout(&text)
+    );
+    // 2^28 points over 6 dimensions is past the cap: said, not computed.
+    let big = export("28", "s28.json");
+    let o = genmat(&[
+        "compare",
+        big.to_str().unwrap(),
+        "sobol",
+        "--max-order",
+        "2",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(
+        stdout(&o).contains("Walsh figure: not computed"),
+        "{}",
+        stdout(&o)
+    );
+}
+
+#[test]
 fn all_pairs_at_scores_what_the_window_leaves_out() {
     // Past 64 dimensions the default window comes with every other pair
     // at the last prefix.

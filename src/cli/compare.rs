@@ -129,6 +129,7 @@ pub fn run(a: Args) -> Result<()> {
             "rows": c.rows,
             "net_is_worse": c.net_is_worse,
             "regressions": c.regressions,
+            "walsh": c.walsh,
             "dim_names": names,
         });
         serde_json::to_string_pretty(&v).expect("JSON") + "\n"
@@ -220,6 +221,51 @@ fn table(c: &Comparison, net: &str, base: &str, m: usize, names: Option<&[String
                 .map(|&d| super::common::label(d, names))
                 .collect();
             let _ = writeln!(s, "  t {} vs {}  {}", r.net_t, r.base_t, d.join(", "));
+        }
+    }
+    match &c.walsh {
+        Some(w) => {
+            let _ = writeln!(
+                s,
+                "\nWalsh figure (Owen-scrambled variance of a smooth model integrand; lower is better):"
+            );
+            let _ = writeln!(
+                s,
+                "{:>5} {:>3}  {:>10} {:>10}  {:>6}",
+                "order", "k", "net", "base", "ratio"
+            );
+            for r in &w.rows {
+                let _ = writeln!(
+                    s,
+                    "{:>5} {:>3}  {:>10.3e} {:>10.3e}  {:>6}",
+                    r.order,
+                    r.k,
+                    r.net,
+                    r.base,
+                    if r.base > 0.0 {
+                        format!("{:.2}", r.net / r.base)
+                    } else {
+                        "-".into()
+                    }
+                );
+            }
+            let g: Vec<String> = w
+                .geomean
+                .iter()
+                .map(|(q, v)| format!("order {q} {v:.2}"))
+                .collect();
+            let _ = writeln!(
+                s,
+                "geometric mean of the ratio over k = 1..{}: {}",
+                c.rows.last().map_or(0, |r| r.k),
+                g.join(", ")
+            );
+        }
+        None => {
+            let _ = writeln!(
+                s,
+                "\nWalsh figure: not computed (points times dimensions above 2^30)"
+            );
         }
     }
     let _ = writeln!(

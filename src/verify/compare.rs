@@ -1,13 +1,15 @@
 //! A net against a baseline (Joe–Kuo Sobol' by default in the CLI): per
 //! order and prefix size, the largest and the summed t of both, and how
 //! many projections are better, equal or worse. The regression gate of
-//! DESIGN.md §9.
+//! DESIGN.md §9. Beside the t-values, the Walsh figure ([`super::walsh`])
+//! of both: what the failures cost a smooth integrand, Owen-scrambled.
 
 use std::collections::BTreeMap;
 
 use serde::Serialize;
 
 use super::merit::{subsets, t_profile};
+use super::walsh::walsh_profile;
 use crate::error::{Error, Result};
 use crate::net::DigitalNet;
 
@@ -56,8 +58,32 @@ pub struct Regression {
     pub base_t: usize,
 }
 
+/// The Walsh figure of one order at one prefix size.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct WalshRow {
+    /// The projection order.
+    pub order: usize,
+    /// The prefix size.
+    pub k: usize,
+    /// The net's W_q (summed over its projections of this order).
+    pub net: f64,
+    /// The baseline's.
+    pub base: f64,
+}
+
+/// Both nets' Walsh figures.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct WalshComparison {
+    /// Rows by order, then prefix size (the sizes compared).
+    pub rows: Vec<WalshRow>,
+    /// Per order: the geometric mean over every prefix size 1..=to (where
+    /// both are positive) of net / baseline, the figure that follows the
+    /// ratio of RMSEs over N in the error study.
+    pub geomean: Vec<(usize, f64)>,
+}
+
 /// Everything [`compare`] found.
-#[derive(Clone, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Comparison {
     /// The dimensions compared (indices of both nets).
     pub dims: Vec<usize>,
@@ -68,6 +94,10 @@ pub struct Comparison {
     /// At the last prefix size compared, the (up to 10) projections whose t
     /// exceeds the baseline's most.
     pub regressions: Vec<Regression>,
+    /// The Walsh figures of the orders compared; `None` when b^to points
+    /// times the dimensions exceed [`super::walsh::MAX_WALSH_WORK`]. Not
+    /// part of [`Comparison::net_is_worse`].
+    pub walsh: Option<WalshComparison>,
 }
 
 /// Compare the projections of orders `orders` over `dims` of `net` and
@@ -146,10 +176,40 @@ pub fn compare(
             .then(r.dims.cmp(&s.dims))
     });
     regressions.truncate(10);
+    let max_order = projections.keys().copied().max().unwrap_or(0);
+    let walsh = match (
+        walsh_profile(net, dims, max_order, 1, to)?,
+        walsh_profile(baseline, dims, max_order, 1, to)?,
+    ) {
+        (Some(wa), Some(wb)) => {
+            let mut rows = Vec::new();
+            let mut geomean = Vec::new();
+            for &q in projections.keys() {
+                for k in from..=to {
+                    rows.push(WalshRow {
+                        order: q,
+                        k,
+                        net: wa.at(q, k),
+                        base: wb.at(q, k),
+                    });
+                }
+                let logs: Vec<f64> = (1..=to)
+                    .filter(|&k| wa.at(q, k) > 0.0 && wb.at(q, k) > 0.0)
+                    .map(|k| (wa.at(q, k) / wb.at(q, k)).ln())
+                    .collect();
+                if !logs.is_empty() {
+                    geomean.push((q, (logs.iter().sum::<f64>() / logs.len() as f64).exp()));
+                }
+            }
+            Some(WalshComparison { rows, geomean })
+        }
+        _ => None,
+    };
     Ok(Comparison {
         dims: dims.to_vec(),
         rows,
         net_is_worse,
         regressions,
+        walsh,
     })
 }

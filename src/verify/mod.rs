@@ -15,6 +15,7 @@ pub mod degenerate;
 pub mod merit;
 pub mod spec_check;
 pub mod tvalue;
+pub mod walsh;
 
 use std::collections::BTreeMap;
 use std::sync::atomic::{AtomicUsize, Ordering};
