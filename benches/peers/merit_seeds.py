@@ -12,6 +12,10 @@ and sum no worse; every prefix: max <= Sobol' + 1, sum <= 1.1 x Sobol').
 With --rmse it also runs `genmat report` (Owen scrambling, 32 replicates,
 N = 2^4..2^16, gaussian / genz-oscillatory / genz-product-peak in 4D and 8D)
 and prints the geometric mean over N of RMSE(net) / RMSE(Sobol'-Owen).
+Always, it prints the Walsh figure of dims 0-3 and 0-7 (orders 2, 3, 4;
+`genmat compare NET sobol --dims D --max-order 4 --json`): the geometric
+mean over prefixes of net / Sobol', a proxy for those RMSE ratios that costs
+milliseconds instead of the study's minute.
 """
 import argparse, csv, json, math, os, shlex, subprocess, sys, tempfile, time
 from collections import defaultdict
@@ -22,6 +26,11 @@ GENMAT = os.path.join(ROOT, "target", "release", "genmat")
 
 def run(args):
     return subprocess.run([GENMAT] + args, capture_output=True, text=True, check=True).stdout
+
+
+def walsh(net, dims):
+    d = json.loads(run(["compare", net, "sobol", "--dims", dims, "--max-order", "4", "--json"]))
+    return [g for _, g in d["walsh"]["geomean"]] if d["walsh"] else []
 
 
 def targets(net):
@@ -69,7 +78,7 @@ def main():
     ap.add_argument("--args", default="")
     ap.add_argument("--rmse", action="store_true")
     a = ap.parse_args()
-    sums, times, rm = defaultdict(list), [], defaultdict(list)
+    sums, times, rm, wk = defaultdict(list), [], defaultdict(list), defaultdict(list)
     with tempfile.TemporaryDirectory() as tmp:
         for seed in range(1, a.seeds + 1):
             net = os.path.join(tmp, "net.json")
@@ -82,6 +91,10 @@ def main():
                 sums[q].append(ns)
                 line += f"  order {q} {nm}/{ns} (Sobol' {bm}/{bs})"
             line += f"  worst prefix ratio {ratio:.3f}  max excess {excess:+d}  target {'met' if ok else 'not met'}"
+            for dims in ["0-3", "0-7"]:
+                w = walsh(net, dims)
+                wk[dims].append(w)
+                line += f"  Walsh {dims} " + "/".join(f"{g:.2f}" for g in w)
             if a.rmse:
                 for key, g in rmse(net, tmp).items():
                     rm[key].append(g)
@@ -89,6 +102,10 @@ def main():
             print(line, flush=True)
     mean = "  ".join(f"order {q} sum {sum(v) / len(v):.1f}" for q, v in sorted(sums.items()))
     print(f"mean over {a.seeds} seeds: {mean}  time {sum(times) / len(times):.2f} s")
+    for dims, ws in sorted(wk.items()):
+        if ws and all(ws):
+            means = [sum(w[i] for w in ws) / len(ws) for i in range(len(ws[0]))]
+            print(f"  Walsh figure dims {dims}, orders 2-4, mean over seeds: " + " / ".join(f"{g:.2f}" for g in means))
     for key, v in sorted(rm.items()):
         print(f"  RMSE ratio {key[0]}/{key[1]}D: {min(v):.2f}-{max(v):.2f} (mean {sum(v) / len(v):.2f})")
 
