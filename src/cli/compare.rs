@@ -257,16 +257,17 @@ fn table(c: &Comparison, net: &str, base: &str, m: usize, names: Option<&[String
             let _ = writeln!(
                 s,
                 "geometric mean of the ratio over k = 1..{}: {}",
-                c.rows.last().map_or(0, |r| r.k),
+                w.rows.last().map_or(0, |r| r.k),
                 g.join(", ")
             );
         }
-        None => {
+        None if !c.rows.is_empty() => {
             let _ = writeln!(
                 s,
                 "\nWalsh figure: not computed (points times dimensions above 2^30)"
             );
         }
+        None => {}
     }
     let _ = writeln!(
         s,

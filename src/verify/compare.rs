@@ -94,9 +94,10 @@ pub struct Comparison {
     /// At the last prefix size compared, the (up to 10) projections whose t
     /// exceeds the baseline's most.
     pub regressions: Vec<Regression>,
-    /// The Walsh figures of the orders compared; `None` when b^to points
-    /// times the dimensions exceed [`super::walsh::MAX_WALSH_WORK`]. Not
-    /// part of [`Comparison::net_is_worse`].
+    /// The Walsh figures of the orders compared; `None` when no order is
+    /// compared or b^to points times the dimensions exceed
+    /// [`super::walsh::MAX_WALSH_WORK`]. Not part of
+    /// [`Comparison::net_is_worse`].
     pub walsh: Option<WalshComparison>,
 }
 
@@ -177,10 +178,15 @@ pub fn compare(
     });
     regressions.truncate(10);
     let max_order = projections.keys().copied().max().unwrap_or(0);
-    let walsh = match (
-        walsh_profile(net, dims, max_order, 1, to)?,
-        walsh_profile(baseline, dims, max_order, 1, to)?,
-    ) {
+    let profiles = if projections.is_empty() {
+        (None, None)
+    } else {
+        (
+            walsh_profile(net, dims, max_order, 1, to)?,
+            walsh_profile(baseline, dims, max_order, 1, to)?,
+        )
+    };
+    let walsh = match profiles {
         (Some(wa), Some(wb)) => {
             let mut rows = Vec::new();
             let mut geomean = Vec::new();
