@@ -23,9 +23,10 @@
 //! It is computed from the points, not from the dual: with
 //! `ψ(x) = Σ_{h ≥ 1} b^(-2·level(h)) wal_h(x)`, which depends only on the
 //! position i of the first nonzero digit of x
-//! (`ψ = Σ_{l<i} (b-1) b^(-l-1) - b^(-i-1)`), the mean over the points of `Π_{j∈u} ψ(x_j)` is the sum
-//! over the dual vectors supported exactly on u, and the order-q sums are
-//! the elementary symmetric polynomials of the ψ(x_j). The first b^k
+//! (`ψ = Σ_{l<i} (b-1) b^(-l-1) - b^(-i-1)`), the mean over the points
+//! of `Π_{j∈u} ψ(x_j)` is the sum over the dual vectors supported exactly
+//! on u, and the order-q sums are the elementary symmetric polynomials of
+//! the ψ(x_j). The first b^k
 //! points give the prefix of size k, so one pass gives every prefix. The
 //! unit tests check it against an enumeration of the dual net.
 
