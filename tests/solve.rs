@@ -861,19 +861,7 @@ fn hard_conditions_that_force_a_degenerate_pair_are_named() {
 fn compare_exit_codes() {
     let dir = tempfile::tempdir().unwrap();
     let sobol = dir.path().join("sobol.json");
-    let o = genmat(&[
-        "export",
-        "--sobol",
-        "--dims",
-        "0-9",
-        "--m",
-        "20",
-        "--to",
-        "json",
-        "-o",
-        sobol.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    export_sobol_json(&sobol, "0-9", "20");
     let designed = dir.path().join("g.json");
     let o = genmat(&[
         "solve",
@@ -927,19 +915,7 @@ fn compare_reports_the_walsh_figure() {
     let dir = tempfile::tempdir().unwrap();
     let export = |m: &str, name: &str| {
         let path = dir.path().join(name);
-        let o = genmat(&[
-            "export",
-            "--sobol",
-            "--dims",
-            "0-5",
-            "--m",
-            m,
-            "--to",
-            "json",
-            "-o",
-            path.to_str().unwrap(),
-        ]);
-        assert!(o.status.success(), "{}", stderr(&o));
+        export_sobol_json(&path, "0-5", m);
         path
     };
     let sobol = export("12", "s12.json");

@@ -47,6 +47,24 @@ pub fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
+/// Write Joe–Kuo Sobol' dims `dims` with `m` columns to `path` as JSON
+/// (`genmat export --sobol`), asserting that it works.
+pub fn export_sobol_json(path: &Path, dims: &str, m: &str) {
+    let o = genmat(&[
+        "export",
+        "--sobol",
+        "--dims",
+        dims,
+        "--m",
+        m,
+        "--to",
+        "json",
+        "-o",
+        path.to_str().expect("UTF-8 path"),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+}
+
 /// A fixture of integer points: `# key: value` comments, then rows.
 pub struct IntFixture {
     pub dims: Vec<usize>,
