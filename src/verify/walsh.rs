@@ -32,8 +32,8 @@
 
 use crate::dims::check_dims;
 use crate::error::{Error, Result};
-use crate::field::Digit;
 use crate::net::DigitalNet;
+use crate::points::{Order, PointStream};
 
 /// The most points times dimensions one profile visits: above it
 /// [`walsh_profile`] returns `None` (2^16 points over 9 dimensions is
@@ -60,10 +60,6 @@ impl WalshProfile {
         self.values[q - 1][k - self.from]
     }
 }
-
-/// Steps to point n (in natural order) and writes each coordinate's first
-/// nonzero digit position.
-type Walker<'a> = dyn FnMut(usize, &mut [usize]) + 'a;
 
 /// ψ by the position (1-based) of the first nonzero digit of a coordinate
 /// with `rows` digits; index `rows + 1` is the coordinate 0.
@@ -113,67 +109,11 @@ pub fn walsh_profile(
     let rows = net.n_rows();
     let psi = psi_table(b as f64, rows);
     let s = dims.len();
-    // Every coordinate's first nonzero digit (1-based; rows + 1 for 0),
-    // walking the points in natural order: going from n to n + 1 changes
-    // the digits c of n that carry, and each adds column c once (a digit
-    // b - 1 -> 0 adds -(b - 1)·column = +column).
-    let mut first_nonzero: Box<Walker<'_>> = if field.is_binary() {
-        let cols: Vec<&[u64]> = dims
-            .iter()
-            .map(|&d| net.matrix(d).columns_msb().expect("base 2"))
-            .collect();
-        let mut x = vec![0u64; s];
-        Box::new(move |n, out| {
-            if n > 0 {
-                let touched = n.trailing_zeros() as usize + 1;
-                for (xj, c) in x.iter_mut().zip(&cols) {
-                    // n - 1 -> n flips bits 0..touched of the index.
-                    for &col in &c[..touched.min(c.len())] {
-                        *xj ^= col;
-                    }
-                }
-            }
-            for (o, &xj) in out.iter_mut().zip(&x) {
-                *o = if xj == 0 {
-                    rows + 1
-                } else {
-                    xj.leading_zeros() as usize + 1
-                };
-            }
-        })
-    } else {
-        let mats: Vec<Vec<Vec<Digit>>> = dims
-            .iter()
-            .map(|&d| {
-                let c = net.matrix(d);
-                (0..c.n_cols()).map(|col| c.column_digits(col)).collect()
-            })
-            .collect();
-        let bd = field.base();
-        let mut index: Vec<Digit> = vec![0; to];
-        let mut x: Vec<Vec<Digit>> = vec![vec![0; rows]; s];
-        Box::new(move |n, out| {
-            if n > 0 {
-                let mut c = 0;
-                loop {
-                    for (xj, m) in x.iter_mut().zip(&mats) {
-                        for (v, &y) in xj.iter_mut().zip(&m[c]) {
-                            *v = field.add(*v, y);
-                        }
-                    }
-                    if index[c] + 1 < bd {
-                        index[c] += 1;
-                        break;
-                    }
-                    index[c] = 0;
-                    c += 1;
-                }
-            }
-            for (o, xj) in out.iter_mut().zip(&x) {
-                *o = xj.iter().position(|&v| v != 0).map_or(rows + 1, |r| r + 1);
-            }
-        })
-    };
+    // The first b^k points in Gray-code order are the first b^k in any
+    // order, so one walk of [`PointStream`] (one column added per step)
+    // gives every prefix.
+    let mut stream = PointStream::new(net, dims, n_points as u64, Order::Gray)?;
+    let mut frac = vec![0u64; s];
     let mut pos = vec![0usize; s];
     // e[q] = elementary symmetric polynomial of degree q of the ψ's.
     let mut e = vec![0.0f64; q_max + 1];
@@ -182,7 +122,24 @@ pub fn walsh_profile(
     let mut next_prefix = 1usize; // b^k for the next k to record
     let mut k = 0usize;
     for n in 0..n_points {
-        first_nonzero(n, &mut pos);
+        stream.next_into(&mut frac);
+        // Each coordinate's first nonzero digit (1-based; rows + 1 for 0).
+        match stream.current_digits() {
+            None => {
+                for (o, &x) in pos.iter_mut().zip(&frac) {
+                    *o = if x == 0 {
+                        rows + 1
+                    } else {
+                        x.leading_zeros() as usize + 1
+                    };
+                }
+            }
+            Some(digits) => {
+                for (o, y) in pos.iter_mut().zip(digits.chunks_exact(rows)) {
+                    *o = y.iter().position(|&v| v != 0).map_or(rows + 1, |r| r + 1);
+                }
+            }
+        }
         e.iter_mut().for_each(|v| *v = 0.0);
         e[0] = 1.0;
         for &p in &pos {
@@ -210,7 +167,7 @@ pub fn walsh_profile(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::field::Field;
+    use crate::field::{Digit, Field};
     use crate::net::{GenMatrix, JoeKuoTable};
 
     /// W_q by enumerating every h with h_j < b^rows and testing the dual
