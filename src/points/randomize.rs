@@ -294,102 +294,170 @@ fn owen_hash32(v: u32, a: u32, b: u32) -> u32 {
 
 /// [`Owen`]'s four-lane hash in vector registers: the same steps as the
 /// portable lanes, so the same values (tested in `tests/scramble.rs`
-/// against the coordinate-by-coordinate path whatever the build). 32-bit
-/// multiplies are SSE4.1's `pmulld` where the build has it and otherwise
-/// two SSE2 32 x 32 -> 64 multiplies of the even and odd lanes; the bit
-/// reversal is SSSE3's byte shuffle and nibble lookups where the build has
-/// it and otherwise five shift-and-mask swaps.
+/// against the coordinate-by-coordinate path whatever the build). Two
+/// kernels: SSE2 (every x86-64: each 32-bit multiply is two 32 x 32 -> 64
+/// multiplies of the even and odd lanes, the bit reversal five
+/// shift-and-mask swaps) and SSE4.1 with SSSE3 (`pmulld`, and the reversal
+/// by a byte shuffle and nibble lookups). A build that targets SSE4.1 and
+/// SSSE3 uses the second inline; any other build picks it at run time when
+/// the CPU has them (`is_x86_feature_detected!`, a cached flag), at the
+/// price of a call that is not inlined.
 #[cfg(target_arch = "x86_64")]
 mod owen_sse {
     use std::arch::x86_64::*;
 
-    #[target_feature(enable = "sse2")]
-    #[cfg_attr(target_feature = "sse4.1", target_feature(enable = "sse4.1"))]
-    #[cfg_attr(target_feature = "ssse3", target_feature(enable = "ssse3"))]
-    #[inline]
-    pub(super) fn hash(a: [u32; 4], b: [u32; 4], x: [u32; 4]) -> __m128i {
-        let c = |v: u32| _mm_set1_epi32(v as i32);
-        let v4 = |v: [u32; 4]| _mm_set_epi32(v[3] as i32, v[2] as i32, v[1] as i32, v[0] as i32);
-        #[cfg(target_feature = "sse4.1")]
-        let mul = |u: __m128i, w: __m128i| _mm_mullo_epi32(u, w);
-        #[cfg(not(target_feature = "sse4.1"))]
-        let mul = |u: __m128i, w: __m128i| {
-            let even = _mm_mul_epu32(u, w);
-            let odd = _mm_mul_epu32(_mm_srli_epi64::<32>(u), _mm_srli_epi64::<32>(w));
-            _mm_unpacklo_epi32(
-                _mm_shuffle_epi32::<0b00_00_10_00>(even),
-                _mm_shuffle_epi32::<0b00_00_10_00>(odd),
+    /// Whether this CPU runs the SSE4.1 + SSSE3 kernel.
+    #[inline(always)]
+    fn v2() -> bool {
+        cfg!(all(target_feature = "sse4.1", target_feature = "ssse3"))
+            || (std::is_x86_feature_detected!("sse4.1") && std::is_x86_feature_detected!("ssse3"))
+    }
+
+    /// The four lanes of `x` hashed with keys `k`, as `u32` values.
+    #[inline(always)]
+    pub(super) fn u32x4(k: &[u64; 4], x: [u32; 4]) -> [u32; 4] {
+        to_u32(hashed(k, x))
+    }
+
+    /// The four lanes of `x` hashed with keys `k`, as `f32` values (see
+    /// [`to_f32`]).
+    #[inline(always)]
+    pub(super) fn f32x4(k: &[u64; 4], x: [u32; 4]) -> [f32; 4] {
+        to_f32(hashed(k, x))
+    }
+
+    /// The hash in a register. The lanes enter as registers, not arrays:
+    /// four 4-byte stores read back by one 16-byte load would stall the
+    /// call on store forwarding (measured: 2x slower).
+    #[inline(always)]
+    fn hashed(k: &[u64; 4], x: [u32; 4]) -> __m128i {
+        // SAFETY: SSE2 is the x86-64 baseline.
+        let (a, b, x) = unsafe {
+            let lo = _mm_castsi128_ps(_mm_set_epi64x(k[1] as i64, k[0] as i64));
+            let hi = _mm_castsi128_ps(_mm_set_epi64x(k[3] as i64, k[2] as i64));
+            (
+                _mm_castps_si128(_mm_shuffle_ps::<0b10_00_10_00>(lo, hi)),
+                _mm_castps_si128(_mm_shuffle_ps::<0b11_01_11_01>(lo, hi)),
+                _mm_set_epi32(x[3] as i32, x[2] as i32, x[1] as i32, x[0] as i32),
             )
         };
-        let rotl = |v: __m128i, k: i32| match k {
-            13 => _mm_or_si128(_mm_slli_epi32::<13>(v), _mm_srli_epi32::<19>(v)),
-            _ => _mm_or_si128(_mm_slli_epi32::<7>(v), _mm_srli_epi32::<25>(v)),
-        };
-        let (a, b) = (v4(a), v4(b));
-        let even = c(!1);
-        let mut v = _mm_add_epi32(v4(x), a);
-        v = _mm_xor_si128(v, mul(v, _mm_and_si128(b, even)));
-        v = mul(v, c(0x2c1b_3c6d));
-        v = _mm_add_epi32(v, rotl(b, 13));
-        v = _mm_xor_si128(v, mul(v, _mm_and_si128(rotl(a, 7), even)));
-        v = _mm_xor_si128(v, mul(v, c(0xb82f_1e52)));
-        reverse(v)
+        if v2() {
+            // SAFETY: the CPU has SSE4.1 and SSSE3 (checked just above).
+            unsafe { hash_v2(a, b, x) }
+        } else {
+            // SAFETY: the SSE2 kernel needs nothing beyond the baseline.
+            unsafe { hash::<false>(a, b, x) }
+        }
     }
 
-    /// The bits of each lane reversed.
-    #[cfg(target_feature = "ssse3")]
-    #[target_feature(enable = "ssse3")]
+    #[target_feature(enable = "sse4.1,ssse3")]
     #[inline]
-    fn reverse(v: __m128i) -> __m128i {
-        // Bytes by a shuffle, bits within a byte by two nibble lookups.
-        let bytes = _mm_set_epi8(12, 13, 14, 15, 8, 9, 10, 11, 4, 5, 6, 7, 0, 1, 2, 3);
-        let v = _mm_shuffle_epi8(v, bytes);
-        let rev = _mm_set_epi8(15, 7, 11, 3, 13, 5, 9, 1, 14, 6, 10, 2, 12, 4, 8, 0);
-        let low = _mm_set1_epi32(0x0f0f_0f0f);
-        let lo = _mm_shuffle_epi8(rev, _mm_and_si128(v, low));
-        let hi = _mm_shuffle_epi8(rev, _mm_and_si128(_mm_srli_epi32::<4>(v), low));
-        _mm_or_si128(_mm_slli_epi32::<4>(lo), hi)
+    fn hash_v2(a: __m128i, b: __m128i, x: __m128i) -> __m128i {
+        // SAFETY: this function runs only where SSE4.1 and SSSE3 are.
+        unsafe { hash::<true>(a, b, x) }
     }
 
-    /// The bits of each lane reversed.
-    #[cfg(not(target_feature = "ssse3"))]
-    #[target_feature(enable = "sse2")]
-    #[inline]
-    fn reverse(v: __m128i) -> __m128i {
-        // Halves, bytes, nibbles, pairs, single bits.
-        let swap = |v: __m128i, mask: u32, k: i32| {
-            let m = _mm_set1_epi32(mask as i32);
-            let (hi, lo) = match k {
-                8 => (
-                    _mm_srli_epi32::<8>(v),
-                    _mm_slli_epi32::<8>(_mm_and_si128(v, m)),
-                ),
-                4 => (
-                    _mm_srli_epi32::<4>(v),
-                    _mm_slli_epi32::<4>(_mm_and_si128(v, m)),
-                ),
-                2 => (
-                    _mm_srli_epi32::<2>(v),
-                    _mm_slli_epi32::<2>(_mm_and_si128(v, m)),
-                ),
-                _ => (
-                    _mm_srli_epi32::<1>(v),
-                    _mm_slli_epi32::<1>(_mm_and_si128(v, m)),
-                ),
+    /// The hash of four lanes, bits reversed back; `V2` selects the
+    /// SSE4.1 + SSSE3 instructions.
+    ///
+    /// # Safety
+    /// With `V2`, the CPU must have SSE4.1 and SSSE3; this is inlined into
+    /// the callers above, which are compiled with those features.
+    #[inline(always)]
+    unsafe fn hash<const V2: bool>(a: __m128i, b: __m128i, x: __m128i) -> __m128i {
+        // SAFETY: SSE2 is the x86-64 baseline; `pmulld` and `pshufb` run
+        // only with `V2`, which the caller guarantees.
+        unsafe {
+            let c = |v: u32| _mm_set1_epi32(v as i32);
+            let mul = |u: __m128i, w: __m128i| {
+                if V2 {
+                    _mm_mullo_epi32(u, w)
+                } else {
+                    let even = _mm_mul_epu32(u, w);
+                    let odd = _mm_mul_epu32(_mm_srli_epi64::<32>(u), _mm_srli_epi64::<32>(w));
+                    _mm_unpacklo_epi32(
+                        _mm_shuffle_epi32::<0b00_00_10_00>(even),
+                        _mm_shuffle_epi32::<0b00_00_10_00>(odd),
+                    )
+                }
             };
-            _mm_or_si128(_mm_and_si128(hi, m), lo)
-        };
-        let v = _mm_or_si128(_mm_srli_epi32::<16>(v), _mm_slli_epi32::<16>(v));
-        let v = swap(v, 0x00ff_00ff, 8);
-        let v = swap(v, 0x0f0f_0f0f, 4);
-        let v = swap(v, 0x3333_3333, 2);
-        swap(v, 0x5555_5555, 1)
+            let rotl = |v: __m128i, k: i32| match k {
+                13 => _mm_or_si128(_mm_slli_epi32::<13>(v), _mm_srli_epi32::<19>(v)),
+                _ => _mm_or_si128(_mm_slli_epi32::<7>(v), _mm_srli_epi32::<25>(v)),
+            };
+            let even = c(!1);
+            let mut v = _mm_add_epi32(x, a);
+            v = _mm_xor_si128(v, mul(v, _mm_and_si128(b, even)));
+            v = mul(v, c(0x2c1b_3c6d));
+            v = _mm_add_epi32(v, rotl(b, 13));
+            v = _mm_xor_si128(v, mul(v, _mm_and_si128(rotl(a, 7), even)));
+            v = _mm_xor_si128(v, mul(v, c(0xb82f_1e52)));
+            if V2 {
+                reverse_ssse3(v)
+            } else {
+                reverse_sse2(v)
+            }
+        }
+    }
+
+    /// The bits of each lane reversed: bytes by a shuffle, bits within a
+    /// byte by two nibble lookups.
+    ///
+    /// # Safety
+    /// The CPU must have SSSE3.
+    #[inline(always)]
+    unsafe fn reverse_ssse3(v: __m128i) -> __m128i {
+        // SAFETY: the caller guarantees SSSE3.
+        unsafe {
+            let bytes = _mm_set_epi8(12, 13, 14, 15, 8, 9, 10, 11, 4, 5, 6, 7, 0, 1, 2, 3);
+            let v = _mm_shuffle_epi8(v, bytes);
+            let rev = _mm_set_epi8(15, 7, 11, 3, 13, 5, 9, 1, 14, 6, 10, 2, 12, 4, 8, 0);
+            let low = _mm_set1_epi32(0x0f0f_0f0f);
+            let lo = _mm_shuffle_epi8(rev, _mm_and_si128(v, low));
+            let hi = _mm_shuffle_epi8(rev, _mm_and_si128(_mm_srli_epi32::<4>(v), low));
+            _mm_or_si128(_mm_slli_epi32::<4>(lo), hi)
+        }
+    }
+
+    /// The bits of each lane reversed: halves, bytes, nibbles, pairs,
+    /// single bits.
+    #[inline(always)]
+    fn reverse_sse2(v: __m128i) -> __m128i {
+        // SAFETY: SSE2 is the x86-64 baseline.
+        unsafe {
+            let swap = |v: __m128i, mask: u32, k: i32| {
+                let m = _mm_set1_epi32(mask as i32);
+                let (hi, lo) = match k {
+                    8 => (
+                        _mm_srli_epi32::<8>(v),
+                        _mm_slli_epi32::<8>(_mm_and_si128(v, m)),
+                    ),
+                    4 => (
+                        _mm_srli_epi32::<4>(v),
+                        _mm_slli_epi32::<4>(_mm_and_si128(v, m)),
+                    ),
+                    2 => (
+                        _mm_srli_epi32::<2>(v),
+                        _mm_slli_epi32::<2>(_mm_and_si128(v, m)),
+                    ),
+                    _ => (
+                        _mm_srli_epi32::<1>(v),
+                        _mm_slli_epi32::<1>(_mm_and_si128(v, m)),
+                    ),
+                };
+                _mm_or_si128(_mm_and_si128(hi, m), lo)
+            };
+            let v = _mm_or_si128(_mm_srli_epi32::<16>(v), _mm_slli_epi32::<16>(v));
+            let v = swap(v, 0x00ff_00ff, 8);
+            let v = swap(v, 0x0f0f_0f0f, 4);
+            let v = swap(v, 0x3333_3333, 2);
+            swap(v, 0x5555_5555, 1)
+        }
     }
 
     /// The four lanes.
-    #[target_feature(enable = "sse2")]
-    #[inline]
-    pub(super) fn to_u32(v: __m128i) -> [u32; 4] {
+    #[inline(always)]
+    fn to_u32(v: __m128i) -> [u32; 4] {
         let mut out = [0u32; 4];
         // SAFETY: `out` is 16 writable bytes; the store is unaligned.
         unsafe { _mm_storeu_si128(out.as_mut_ptr().cast(), v) };
@@ -400,27 +468,80 @@ mod owen_sse {
     /// them: each lane exactly as an `f64` (`2^52 + x` by its bits, less
     /// `2^52`), the mantissa bits below the top 24 cleared (so the `f32`
     /// conversion cannot round), then scaled by 2^-32 (exact).
-    #[target_feature(enable = "sse2")]
-    #[inline]
-    pub(super) fn to_f32(v: __m128i) -> [f32; 4] {
-        let magic = _mm_set1_epi32(0x4330_0000);
-        let two52 = _mm_set1_pd(4_503_599_627_370_496.0);
-        let keep = _mm_castsi128_pd(_mm_set1_epi64x(!((1i64 << 29) - 1)));
-        let exact = |w: __m128i| _mm_and_pd(_mm_sub_pd(_mm_castsi128_pd(w), two52), keep);
-        let lo = _mm_cvtpd_ps(exact(_mm_unpacklo_epi32(v, magic)));
-        let hi = _mm_cvtpd_ps(exact(_mm_unpackhi_epi32(v, magic)));
-        let f = _mm_mul_ps(
-            _mm_movelh_ps(lo, hi),
-            _mm_set1_ps(f32::from_bits(0x2f80_0000)),
-        );
-        let mut out = [0f32; 4];
-        // SAFETY: `out` is 16 writable bytes; the store is unaligned.
-        unsafe { _mm_storeu_ps(out.as_mut_ptr(), f) };
-        out
+    #[inline(always)]
+    fn to_f32(v: __m128i) -> [f32; 4] {
+        // SAFETY: SSE2 is the x86-64 baseline; `out` is 16 writable bytes
+        // and the store is unaligned.
+        unsafe {
+            let magic = _mm_set1_epi32(0x4330_0000);
+            let two52 = _mm_set1_pd(4_503_599_627_370_496.0);
+            let keep = _mm_castsi128_pd(_mm_set1_epi64x(!((1i64 << 29) - 1)));
+            let exact = |w: __m128i| _mm_and_pd(_mm_sub_pd(_mm_castsi128_pd(w), two52), keep);
+            let lo = _mm_cvtpd_ps(exact(_mm_unpacklo_epi32(v, magic)));
+            let hi = _mm_cvtpd_ps(exact(_mm_unpackhi_epi32(v, magic)));
+            let f = _mm_mul_ps(
+                _mm_movelh_ps(lo, hi),
+                _mm_set1_ps(f32::from_bits(0x2f80_0000)),
+            );
+            let mut out = [0f32; 4];
+            _mm_storeu_ps(out.as_mut_ptr(), f);
+            out
+        }
+    }
+
+    #[cfg(test)]
+    mod tests {
+        use super::*;
+        use crate::points::randomize::{mix64, owen_hash32};
+        use crate::points::u32_to_f32;
+
+        /// Both kernels against the portable lanes, whichever one the
+        /// dispatch picks on this CPU; the SSE4.1 + SSSE3 one where the
+        /// CPU has it (every x86-64-v2 machine, CI's included).
+        #[test]
+        fn both_kernels_equal_the_portable_hash() {
+            let has_v2 =
+                std::is_x86_feature_detected!("sse4.1") && std::is_x86_feature_detected!("ssse3");
+            let mut z = 7u64;
+            for _ in 0..20_000 {
+                let k: [u64; 4] = std::array::from_fn(|_| {
+                    z = mix64(z);
+                    z
+                });
+                let x: [u32; 4] = std::array::from_fn(|l| (mix64(z ^ l as u64) >> 17) as u32);
+                let want: [u32; 4] = std::array::from_fn(|l| {
+                    owen_hash32(x[l], k[l] as u32, (k[l] >> 32) as u32).reverse_bits()
+                });
+                // SAFETY: SSE2 is the x86-64 baseline; the SSE4.1 kernel
+                // runs only when the CPU has SSE4.1 and SSSE3.
+                let (a, b, xv) = unsafe {
+                    let lo = _mm_castsi128_ps(_mm_set_epi64x(k[1] as i64, k[0] as i64));
+                    let hi = _mm_castsi128_ps(_mm_set_epi64x(k[3] as i64, k[2] as i64));
+                    (
+                        _mm_castps_si128(_mm_shuffle_ps::<0b10_00_10_00>(lo, hi)),
+                        _mm_castps_si128(_mm_shuffle_ps::<0b11_01_11_01>(lo, hi)),
+                        _mm_loadu_si128(x.as_ptr().cast()),
+                    )
+                };
+                // SAFETY: as above.
+                assert_eq!(
+                    to_u32(unsafe { hash::<false>(a, b, xv) }),
+                    want,
+                    "SSE2 kernel"
+                );
+                if has_v2 {
+                    // SAFETY: checked just above.
+                    assert_eq!(to_u32(unsafe { hash_v2(a, b, xv) }), want, "SSE4.1 kernel");
+                }
+                assert_eq!(u32x4(&k, x), want, "dispatch");
+                assert_eq!(f32x4(&k, x), want.map(u32_to_f32), "f32 conversion");
+            }
+        }
     }
 }
 
-/// Four lanes of one step.
+/// Four lanes of one step (the portable path, off x86-64).
+#[cfg(not(target_arch = "x86_64"))]
 #[inline(always)]
 fn lanes(f: impl Fn(usize) -> u32) -> [u32; 4] {
     [f(0), f(1), f(2), f(3)]
@@ -510,32 +631,30 @@ impl Scrambler for Owen {
     /// vector register (see `owen_sse`).
     #[inline(always)]
     fn apply32_x4(k: &[u64; 4], x: [u32; 4]) -> [u32; 4] {
-        let a = k.map(|k| k as u32);
-        let b = k.map(|k| (k >> 32) as u32);
         #[cfg(target_arch = "x86_64")]
-        // SAFETY: SSE2 is part of the x86-64 baseline, and SSE4.1 or
-        // SSSE3 are used only where the build targets them (cfg), so every
-        // CPU this code runs on has what it uses.
-        return unsafe { owen_sse::to_u32(owen_sse::hash(a, b, x)) };
-        #[allow(unreachable_code)]
-        lanes(|l| owen_hash32(x[l], a[l], b[l])).map(u32::reverse_bits)
+        {
+            owen_sse::u32x4(k, x)
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            lanes(|l| owen_hash32(x[l], k[l] as u32, (k[l] >> 32) as u32)).map(u32::reverse_bits)
+        }
     }
     /// On x86-64 the hash and the exact conversion stay in one vector
-    /// register (SSE2 everywhere, SSE4.1 and SSSE3 where the build has
+    /// register (SSE2 everywhere, SSE4.1 and SSSE3 where the CPU has
     /// them), which saves moving the lanes out and back.
     #[inline(always)]
     fn apply32_x4_f32(k: &[u64; 4], x: [u32; 4]) -> [f32; 4] {
-        let a = k.map(|k| k as u32);
-        let b = k.map(|k| (k >> 32) as u32);
         #[cfg(target_arch = "x86_64")]
-        // SAFETY: SSE2 is part of the x86-64 baseline, and SSE4.1 or
-        // SSSE3 are used only where the build targets them (cfg), so every
-        // CPU this code runs on has what it uses.
-        return unsafe { owen_sse::to_f32(owen_sse::hash(a, b, x)) };
-        #[allow(unreachable_code)]
-        lanes(|l| owen_hash32(x[l], a[l], b[l]))
-            .map(u32::reverse_bits)
-            .map(super::u32_to_f32)
+        {
+            owen_sse::f32x4(k, x)
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            lanes(|l| owen_hash32(x[l], k[l] as u32, (k[l] >> 32) as u32))
+                .map(u32::reverse_bits)
+                .map(super::u32_to_f32)
+        }
     }
     fn apply_digits(key: &u64, field: Field, y: &mut [Digit]) {
         OwenExact::apply_digits(key, field, y)
