@@ -92,6 +92,39 @@ fn fills(c: &mut Criterion) {
             black_box(&w);
         })
     });
+    // Controls: the same 64 MiB written with nothing computed, by memset
+    // (`fill(0)`) and by a loop of non-temporal 16-byte stores (what the
+    // fills use past 8 MiB) — this machine's store ceiling for the rows
+    // above.
+    g.bench_function("control_memset", |b| {
+        b.iter(|| {
+            u.fill(black_box(0));
+            black_box(&u);
+        })
+    });
+    #[cfg(target_arch = "x86_64")]
+    g.bench_function("control_stream_stores", |b| {
+        use std::arch::x86_64::{__m128i, _mm_set1_epi32, _mm_sfence, _mm_stream_si128};
+        b.iter(|| {
+            let p = u.as_mut_ptr();
+            assert_eq!(
+                p as usize % 16,
+                0,
+                "a Vec<u32> this large is 16-byte aligned here"
+            );
+            // SAFETY: p is 16-byte aligned (checked) and every store is
+            // within the buffer's N * DIMS u32 (a multiple of 4); SSE2 is
+            // part of x86-64.
+            unsafe {
+                let v = _mm_set1_epi32(black_box(7));
+                for i in (0..N * DIMS).step_by(4) {
+                    _mm_stream_si128(p.add(i).cast::<__m128i>(), v);
+                }
+                _mm_sfence();
+            }
+            black_box(&u);
+        })
+    });
     g.bench_function("sobol_crate_u32_none", |b| {
         b.iter(|| {
             let seq = Sobol::<u32>::new(DIMS, &params);

@@ -621,11 +621,13 @@ fn the_block_writer_equals_the_stream_and_stops_on_a_failed_write() {
 
 /// Fills of many megabytes go out with non-temporal stores (past
 /// `STREAM_BYTES`, 8 MiB): the same values as the stream, for every
-/// scrambler, into an aligned buffer and into one that starts 4 bytes in.
+/// scrambler, into an aligned buffer (four dimensions: the unscrambled,
+/// shifted and LMS points go straight from the walk) and into one that
+/// starts 4 bytes in (through a block in cache).
 #[test]
 fn fills_of_many_megabytes_equal_the_stream() {
     let m = 20;
-    let dims = [0usize, 1, 2];
+    let dims = [0usize, 1, 2, 3];
     let net = DigitalNet::sobol(JoeKuoTable::embedded(), &dims, m, 32).unwrap();
     let n = 1u64 << m;
     struct Big<'a> {
@@ -635,7 +637,7 @@ fn fills_of_many_megabytes_equal_the_stream() {
     impl WithScrambler for Big<'_> {
         type Output = ();
         fn run<S: Scrambler>(self) {
-            let t = Net32::for_scrambler::<S>(self.net, &[0, 1, 2]).unwrap();
+            let t = Net32::for_scrambler::<S>(self.net, &[0, 1, 2, 3]).unwrap();
             let len = self.want.len();
             assert!(len * 4 >= 8 << 20, "big enough to stream");
             let mut buf = vec![0u32; len + 1];
@@ -645,9 +647,17 @@ fn fills_of_many_megabytes_equal_the_stream() {
                 assert!(out == &self.want[..], "{}: u32, offset {off}", S::NAME);
             }
             let mut f = vec![0f32; len + 1];
-            t.fill::<S, f32>(Order::Gray, 0, 9, &mut f[1..]).unwrap();
-            for (x, &w) in f[1..].iter().zip(&self.want) {
-                assert_eq!(x.to_bits(), u32_to_f32(w).to_bits(), "{}: f32", S::NAME);
+            for off in [0usize, 1] {
+                t.fill::<S, f32>(Order::Gray, 0, 9, &mut f[off..off + len])
+                    .unwrap();
+                for (x, &w) in f[off..off + len].iter().zip(&self.want) {
+                    assert_eq!(
+                        x.to_bits(),
+                        u32_to_f32(w).to_bits(),
+                        "{}: f32, offset {off}",
+                        S::NAME
+                    );
+                }
             }
             let mut d = vec![0f64; len];
             t.fill::<S, f64>(Order::Gray, 0, 9, &mut d).unwrap();

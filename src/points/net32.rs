@@ -618,6 +618,53 @@ fn streams<T>(out: &[T]) -> bool {
     cfg!(target_arch = "x86_64") && std::mem::size_of_val(out) >= STREAM_BYTES
 }
 
+/// Whether a streamed fill can write its points straight from the walk
+/// ([`step_stream`]): `out` 16-byte aligned and the dimensions a multiple
+/// of four, so that every four lanes of every point start on 16 bytes.
+/// Otherwise the points go through a block in cache and [`stream_copy`]
+/// (measured: 5.1–5.7 ms for 64 MiB of u32, against 3.1–3.5 ms for the
+/// stores alone).
+fn streams_direct<T>(out: &[T], n_dims: usize) -> bool {
+    cfg!(target_arch = "x86_64") && out.as_ptr() as usize % 16 == 0 && n_dims % 4 == 0
+}
+
+/// [`step_into`] with the point written by non-temporal stores, four
+/// lanes at a time.
+///
+/// # Panics
+/// When `out` is not 16-byte aligned or the lanes are not a multiple of
+/// four ([`streams_direct`] says when they are).
+#[inline(always)]
+fn step_stream<T: Coord>(state: &mut [u32], delta: &[u32], out: &mut [T]) {
+    assert!(out.as_ptr() as usize % 16 == 0 && out.len() % 4 == 0);
+    let lanes = state.chunks_exact_mut(4).zip(delta.chunks_exact(4));
+    for ((a, b), o) in lanes.zip(out.chunks_exact_mut(4)) {
+        let v: [u32; 4] = std::array::from_fn(|l| a[l] ^ b[l]);
+        a.copy_from_slice(&v);
+        let c: [T; 4] = v.map(T::from_u32);
+        #[cfg(target_arch = "x86_64")]
+        {
+            use std::arch::x86_64::{__m128i, _mm_loadu_si128, _mm_stream_si128};
+            let n = std::mem::size_of::<[T; 4]>();
+            let d = o.as_mut_ptr().cast::<u8>();
+            let s = c.as_ptr().cast::<u8>();
+            // SAFETY: `o` holds the n bytes of four T (n = 16 or 32, a
+            // multiple of 16) and starts 16-byte aligned (out is aligned,
+            // asserted above, and o starts a multiple of four T into it);
+            // SSE2 is part of x86-64; T is Copy, so its bytes may be
+            // copied as they are.
+            unsafe {
+                for i in (0..n).step_by(16) {
+                    let x = _mm_loadu_si128(s.add(i).cast::<__m128i>());
+                    _mm_stream_si128(d.add(i).cast::<__m128i>(), x);
+                }
+            }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        o.copy_from_slice(&c);
+    }
+}
+
 /// `dst = src`, the 16-byte-aligned middle with non-temporal stores
 /// (x86-64; a plain copy elsewhere). [`stream_fence`] orders them before
 /// any later store.
@@ -699,6 +746,12 @@ impl<S: Scrambler> Job<'_, S> {
             self.walk(state, self.first, out);
             return;
         }
+        if S::AFFINE && streams_direct(out, state.len()) {
+            // Straight from the walk with non-temporal stores.
+            self.walk_with(state, self.first, out, step_stream);
+            stream_fence();
+            return;
+        }
         if S::AFFINE {
             // The same into a block in cache, then streamed out.
             let s = state.len();
@@ -747,6 +800,18 @@ impl<S: Scrambler> Job<'_, S> {
     /// stepping `state` along.
     #[inline(always)]
     fn walk<T: Coord>(&self, state: &mut [u32], from: u64, out: &mut [T]) {
+        self.walk_with(state, from, out, step_into)
+    }
+
+    /// [`walk`](Self::walk) with `step` writing each point.
+    #[inline(always)]
+    fn walk_with<T: Coord>(
+        &self,
+        state: &mut [u32],
+        from: u64,
+        out: &mut [T],
+        step: impl Fn(&mut [u32], &[u32], &mut [T]),
+    ) {
         let s = state.len();
         let deltas = &self.prep.deltas;
         let zero_row = deltas.len() / s - 1;
@@ -757,7 +822,7 @@ impl<S: Scrambler> Job<'_, S> {
             } else {
                 pos.trailing_zeros() as usize
             };
-            step_into(state, &deltas[k * s..(k + 1) * s], p);
+            step(state, &deltas[k * s..(k + 1) * s], p);
         }
     }
 
