@@ -361,8 +361,9 @@ mod owen_sse {
     /// SSE4.1 + SSSE3 instructions.
     ///
     /// # Safety
-    /// With `V2`, the CPU must have SSE4.1 and SSSE3; this is inlined into
-    /// the callers above, which are compiled with those features.
+    /// With `V2`, the CPU must have SSE4.1 and SSSE3 (with `V2` it is
+    /// called from `hash_v2` only, which is compiled with them, so the
+    /// intrinsics inline there).
     #[inline(always)]
     unsafe fn hash<const V2: bool>(a: __m128i, b: __m128i, x: __m128i) -> __m128i {
         // SAFETY: SSE2 is the x86-64 baseline; `pmulld` and `pshufb` run
