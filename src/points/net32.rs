@@ -643,23 +643,17 @@ fn step_stream<T: Coord>(state: &mut [u32], delta: &[u32], out: &mut [T]) {
         a.copy_from_slice(&v);
         let c: [T; 4] = v.map(T::from_u32);
         #[cfg(target_arch = "x86_64")]
-        {
-            use std::arch::x86_64::{__m128i, _mm_loadu_si128, _mm_stream_si128};
-            let n = std::mem::size_of::<[T; 4]>();
-            let d = o.as_mut_ptr().cast::<u8>();
-            let s = c.as_ptr().cast::<u8>();
-            // SAFETY: `o` holds the n bytes of four T (n = 16 or 32, a
-            // multiple of 16) and starts 16-byte aligned (out is aligned,
-            // asserted above, and o starts a multiple of four T into it);
-            // SSE2 is part of x86-64; T is Copy, so its bytes may be
-            // copied as they are.
-            unsafe {
-                for i in (0..n).step_by(16) {
-                    let x = _mm_loadu_si128(s.add(i).cast::<__m128i>());
-                    _mm_stream_si128(d.add(i).cast::<__m128i>(), x);
-                }
-            }
-        }
+        // SAFETY: `o` and `c` hold the n bytes of four T (n = 16 or 32, a
+        // multiple of 16); `o` starts 16-byte aligned (out is aligned,
+        // asserted above, and o starts a multiple of four T into it); T
+        // is Copy, so its bytes may be copied as they are.
+        unsafe {
+            stream_aligned(
+                o.as_mut_ptr().cast(),
+                c.as_ptr().cast(),
+                std::mem::size_of::<[T; 4]>(),
+            )
+        };
         #[cfg(not(target_arch = "x86_64"))]
         o.copy_from_slice(&c);
     }
@@ -673,7 +667,6 @@ fn stream_copy<T: Copy>(dst: &mut [T], src: &[T]) {
     assert_eq!(dst.len(), src.len());
     #[cfg(target_arch = "x86_64")]
     {
-        use std::arch::x86_64::{__m128i, _mm_loadu_si128, _mm_stream_si128};
         let n = std::mem::size_of_val(dst);
         let d = dst.as_mut_ptr().cast::<u8>();
         let s = src.as_ptr().cast::<u8>();
@@ -683,17 +676,34 @@ fn stream_copy<T: Copy>(dst: &mut [T], src: &[T]) {
         // part of x86-64; T is Copy, so its bytes may be copied as they are.
         unsafe {
             std::ptr::copy_nonoverlapping(s, d, head);
-            let mut i = head;
-            while i + 16 <= n {
-                let v = _mm_loadu_si128(s.add(i).cast::<__m128i>());
-                _mm_stream_si128(d.add(i).cast::<__m128i>(), v);
-                i += 16;
-            }
+            let middle = (n - head) & !15;
+            stream_aligned(d.add(head), s.add(head), middle);
+            let i = head + middle;
             std::ptr::copy_nonoverlapping(s.add(i), d.add(i), n - i);
         }
     }
     #[cfg(not(target_arch = "x86_64"))]
     dst.copy_from_slice(src);
+}
+
+/// Copy `n` bytes (a multiple of 16) from `s` to `d` with non-temporal
+/// 16-byte stores.
+///
+/// # Safety
+/// `d` must be 16-byte aligned, both must hold `n` bytes, and they must
+/// not overlap.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn stream_aligned(d: *mut u8, s: *const u8, n: usize) {
+    use std::arch::x86_64::{__m128i, _mm_loadu_si128, _mm_stream_si128};
+    for i in (0..n).step_by(16) {
+        // SAFETY: i + 16 <= n, within both (the caller's guarantee); d + i
+        // is 16-byte aligned; SSE2 is part of x86-64.
+        unsafe {
+            let v = _mm_loadu_si128(s.add(i).cast::<__m128i>());
+            _mm_stream_si128(d.add(i).cast::<__m128i>(), v);
+        }
+    }
 }
 
 /// Order the non-temporal stores of [`stream_copy`] before later stores.

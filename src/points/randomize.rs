@@ -326,13 +326,15 @@ mod owen_sse {
         to_f32(hashed(k, x))
     }
 
-    /// The hash in a register. The lanes enter as registers, not arrays:
-    /// four 4-byte stores read back by one 16-byte load would stall the
-    /// call on store forwarding (measured: 2x slower).
+    /// The kernels' operands: the low and the high halves of the four
+    /// keys, and the four lanes, each in a register. They enter the
+    /// kernels as registers, not arrays: four 4-byte stores read back by
+    /// one 16-byte load would stall the call on store forwarding
+    /// (measured: 2x slower).
     #[inline(always)]
-    fn hashed(k: &[u64; 4], x: [u32; 4]) -> __m128i {
+    fn operands(k: &[u64; 4], x: [u32; 4]) -> (__m128i, __m128i, __m128i) {
         // SAFETY: SSE2 is the x86-64 baseline.
-        let (a, b, x) = unsafe {
+        unsafe {
             let lo = _mm_castsi128_ps(_mm_set_epi64x(k[1] as i64, k[0] as i64));
             let hi = _mm_castsi128_ps(_mm_set_epi64x(k[3] as i64, k[2] as i64));
             (
@@ -340,7 +342,13 @@ mod owen_sse {
                 _mm_castps_si128(_mm_shuffle_ps::<0b11_01_11_01>(lo, hi)),
                 _mm_set_epi32(x[3] as i32, x[2] as i32, x[1] as i32, x[0] as i32),
             )
-        };
+        }
+    }
+
+    /// The hash in a register, by the kernel this CPU runs.
+    #[inline(always)]
+    fn hashed(k: &[u64; 4], x: [u32; 4]) -> __m128i {
+        let (a, b, x) = operands(k, x);
         if v2() {
             // SAFETY: the CPU has SSE4.1 and SSSE3 (checked just above).
             unsafe { hash_v2(a, b, x) }
@@ -513,18 +521,8 @@ mod owen_sse {
                 let want: [u32; 4] = std::array::from_fn(|l| {
                     owen_hash32(x[l], k[l] as u32, (k[l] >> 32) as u32).reverse_bits()
                 });
-                // SAFETY: SSE2 is the x86-64 baseline; the SSE4.1 kernel
-                // runs only when the CPU has SSE4.1 and SSSE3.
-                let (a, b, xv) = unsafe {
-                    let lo = _mm_castsi128_ps(_mm_set_epi64x(k[1] as i64, k[0] as i64));
-                    let hi = _mm_castsi128_ps(_mm_set_epi64x(k[3] as i64, k[2] as i64));
-                    (
-                        _mm_castps_si128(_mm_shuffle_ps::<0b10_00_10_00>(lo, hi)),
-                        _mm_castps_si128(_mm_shuffle_ps::<0b11_01_11_01>(lo, hi)),
-                        _mm_loadu_si128(x.as_ptr().cast()),
-                    )
-                };
-                // SAFETY: as above.
+                let (a, b, xv) = operands(&k, x);
+                // SAFETY: the SSE2 kernel needs nothing beyond the baseline.
                 assert_eq!(
                     to_u32(unsafe { hash::<false>(a, b, xv) }),
                     want,
