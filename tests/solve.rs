@@ -672,6 +672,46 @@ fn the_reported_merit_is_what_counting_finds() {
 }
 
 #[test]
+fn a_spec_that_sobol_meets_is_solved_no_worse_than_sobol_on_its_merit() {
+    // Joe–Kuo Sobol' meets these hard conditions (its dims 0 and 1 are a
+    // (0,2)-sequence, dims 0-2 a (1,3)-sequence), so the solver must return
+    // a net at least as good on the spec's merit. The oracle is the
+    // verifier's merit of Sobol' itself, not the search's bookkeeping.
+    // Before the Sobol' floor, these seeds gave 12 / 4150 and 12 / 4270
+    // against Sobol's 11 / 4265.
+    for (text, seed) in [
+        (
+            "base = 2\nm = 16\nrows = 32\ndims = 9\n[[net]]\ndims = [0, 1]\n",
+            1,
+        ),
+        (
+            "base = 2\nm = 16\nrows = 32\ndims = 9\n[[net]]\ndims = [0, 1, 2]\nt = 1\n",
+            2,
+        ),
+    ] {
+        let spec = parse_spec(text, "floor").unwrap();
+        let dims: Vec<usize> = (0..9).collect();
+        let sobol = DigitalNet::sobol(genmat::JoeKuoTable::embedded(), &dims, 16, 32).unwrap();
+        let base = genmat::verify::spec_check::check_spec(&sobol, &spec, None).unwrap();
+        assert!(base.hard_ok(), "{text}");
+        let options = SolveOptions {
+            seed: Some(seed),
+            ..SolveOptions::default()
+        };
+        let sol = solve(&spec, &options, &|_| {}).unwrap();
+        let (got, floor) = (sol.report.merit.unwrap(), base.merit.unwrap());
+        assert!(
+            (got.primary, got.secondary) <= (floor.primary, floor.secondary),
+            "{text} seed {seed}: {} / {} against Sobol's {} / {}",
+            got.primary,
+            got.secondary,
+            floor.primary,
+            floor.secondary
+        );
+    }
+}
+
+#[test]
 fn the_general_purpose_spec_beats_joe_kuo_sobol_at_its_size() {
     // The regression gate: the bundled general-purpose net is no worse than
     // Joe–Kuo Sobol' on the max and the sum of t of pairs and triples.

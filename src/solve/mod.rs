@@ -30,6 +30,12 @@
 //!    changes of the current T, new internal solutions) against all the
 //!    others and keep what improves the merit — a fixed number of passes,
 //!    or until the time limit (the anytime mode).
+//! 6. **Sobol' floor** (base 2): a block whose own Joe–Kuo matrices (spec
+//!    dimension d = Sobol' dimension d) meet its hard conditions has them
+//!    as a candidate, and a lone dimension starts from its own; where
+//!    Joe–Kuo Sobol' meets every hard condition, the result is no worse
+//!    than Sobol' on the merit (Sobol' is returned if the search ends
+//!    behind it).
 //!
 //! Every candidate is scored by the exact t-values of the projections it
 //! touches (`score`); every step is reproducible from the seed alone
@@ -585,6 +591,86 @@ impl Plan<'_> {
     }
 }
 
+/// Block `block`'s own Joe–Kuo Sobol' matrices (dimension d of the spec is
+/// Sobol' dimension d) when they meet all its hard conditions: a spec that
+/// Sobol' already satisfies then starts from Sobol', and the improvement
+/// passes only keep what beats it. `None` where that does not apply
+/// (base b, given matrices, a reduced dimension, other structures) or the
+/// matrices break a condition, checked by the independent checker.
+fn sobol_start(spec: &Spec, block: &Block) -> Result<Option<Vec<Rows>>> {
+    let m = spec.m();
+    if block.hard.is_empty()
+        || !spec.field().is_binary()
+        || !spec.fixed().is_empty()
+        || spec.structure() != Structure::UpperTriangular
+        || m > 64
+        || block
+            .dims
+            .iter()
+            .any(|&d| d >= JoeKuoTable::embedded().n_dims())
+    {
+        return Ok(None);
+    }
+    // A condition that reaches outside the block involves a reduced
+    // (fixed) dimension.
+    if block
+        .hard
+        .iter()
+        .any(|(_, c)| c.dims.iter().any(|d| !block.dims.contains(d)))
+    {
+        return Ok(None);
+    }
+    let net = DigitalNet::sobol(JoeKuoTable::embedded(), &block.dims, m, m)?;
+    for (_, c) in &block.hard {
+        let mut local = c.clone();
+        local.dims = c
+            .dims
+            .iter()
+            .map(|d| block.dims.iter().position(|x| x == d).expect("inside"))
+            .collect();
+        if !crate::verify::spec_check::check_condition(&net, &local).ok {
+            return Ok(None);
+        }
+    }
+    Ok(Some(
+        net.matrices().iter().map(|c| Rows::of(c, m)).collect(),
+    ))
+}
+
+/// `base` with every dimension set to its own Joe–Kuo Sobol' matrix, when
+/// nothing is given or reduced and those matrices meet every hard
+/// condition of `spec` (checked by the independent checker); else `None`.
+fn sobol_floor(spec: &Spec, fixed: &[Option<GenMatrix>], base: &Scorer) -> Result<Option<Scorer>> {
+    let (s, m) = (spec.n_dims(), spec.m());
+    if !spec.field().is_binary()
+        || spec.structure() != Structure::UpperTriangular
+        || fixed.iter().any(Option::is_some)
+        || m > 64
+        || s > JoeKuoTable::embedded().n_dims()
+    {
+        return Ok(None);
+    }
+    let dims: Vec<usize> = (0..s).collect();
+    let net = DigitalNet::sobol(JoeKuoTable::embedded(), &dims, m, m)?;
+    let meets = spec
+        .conditions()
+        .iter()
+        .filter(|c| c.is_hard())
+        .all(|c| crate::verify::spec_check::check_condition(&net, c).ok);
+    if !meets {
+        return Ok(None);
+    }
+    let mut scorer = base.clone();
+    let rows: Vec<(usize, Rows)> = net
+        .matrices()
+        .iter()
+        .enumerate()
+        .map(|(d, c)| (d, Rows::of(c, m)))
+        .collect();
+    scorer.commit(&rows);
+    Ok(Some(scorer))
+}
+
 /// Under a time limit, the optimisation also stops after this many passes
 /// in a row that improve nothing (a small spec has nothing left to find).
 const QUIET_PASSES: usize = 25;
@@ -876,6 +962,8 @@ fn solve_in_pool(
         ..SolveStats::default()
     };
     let mut internals: Vec<Vec<Vec<Rows>>> = vec![Vec::new(); n_blocks];
+    // Where a block's own Joe–Kuo matrices meet its hard conditions.
+    let mut sobol_internal: Vec<Option<usize>> = vec![None; n_blocks];
     let report = |phase: Phase, block: usize, pass: usize, cands: u64, value: Option<Value>| {
         progress(&SolveProgress {
             phase,
@@ -926,6 +1014,10 @@ fn solve_in_pool(
         }
         stats.restarts += ist.restarts;
         stats.backtracks += ist.backtracks;
+        if let Some(sol) = sobol_start(spec, &plan.blocks[bi])? {
+            sobol_internal[bi] = Some(internals[bi].len());
+            internals[bi].push(sol);
+        }
     }
 
     // Rounds of placement and improvement. Without a time limit one round
@@ -955,10 +1047,16 @@ fn solve_in_pool(
                     orientation: if block.anchored || !block.orientable {
                         Orientation::Identity
                     } else {
-                        // Joe–Kuo's own direction numbers for the slot's
-                        // polynomial: a good start that costs nothing.
-                        let poly = 1 + block.slot;
-                        match JoeKuoTable::embedded().entries().get(poly - 1) {
+                        // Joe–Kuo's own direction numbers: a lone
+                        // dimension's own (so a spec Sobol' meets starts
+                        // from Sobol'), else the slot's polynomial's. A
+                        // good start that costs nothing.
+                        let poly = match block.dims[..] {
+                            [d] => d,
+                            _ => 1 + block.slot,
+                        };
+                        match JoeKuoTable::embedded().entries().get(poly.wrapping_sub(1)) {
+                            _ if poly == 0 => Orientation::Identity,
                             Some(e) if field.is_binary() => Orientation::Sobol {
                                 poly,
                                 initial: e.initial.iter().copied().take(m).collect(),
@@ -1005,6 +1103,12 @@ fn solve_in_pool(
                     }
                 }
             }
+            if let Some(internal) = sobol_internal[bi] {
+                cands.push(Placement {
+                    internal,
+                    orientation: Orientation::Identity,
+                });
+            }
             let lines = Lines::new(field, m, scorer.matrices(), &block.dims);
             let (best, value) = best_of(&plan, &scorer, &lines, bi, &internals[bi], cands);
             stats.candidates += value.1;
@@ -1048,7 +1152,8 @@ fn solve_in_pool(
                 let mut cands: Vec<Placement> = Vec::new();
                 // New internal solutions with the current orientation
                 // (where the first ones came cheaply).
-                if !block.hard.is_empty() && internals[bi].len() >= 2 && internals[bi].len() < 16 {
+                let searched = internals[bi].len() - usize::from(sobol_internal[bi].is_some());
+                if !block.hard.is_empty() && searched >= 2 && internals[bi].len() < 16 {
                     let mut ist = InternalStats::default();
                     let extra = stream(rseed, pass + 1, bi, 1 << 24);
                     if let Ok(sol) = plan.internal(bi, extra, &mut ist, &|_| {}) {
@@ -1146,7 +1251,15 @@ fn solve_in_pool(
     }
     stats.passes = total_passes;
     stats.rounds = round;
-    let (scorer, _) = best_round.expect("one round ran");
+    let (mut scorer, best) = best_round.expect("one round ran");
+    // The floor: where Joe–Kuo Sobol' itself meets every hard condition,
+    // the result is no worse than Sobol' on the merit.
+    if optimise && let Some(sobol) = sobol_floor(spec, &fixed, &base)? {
+        let value = (all_clashes(&plan, &sobol), sobol.value());
+        if ranks_before(&value, &best) {
+            scorer = sobol;
+        }
+    }
 
     // Assemble, check independently, warn.
     let mut mats: Vec<GenMatrix> = Vec::with_capacity(s);
