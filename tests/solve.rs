@@ -712,6 +712,63 @@ fn a_spec_that_sobol_meets_is_solved_no_worse_than_sobol_on_its_merit() {
 }
 
 #[test]
+fn a_sobol_baseline_makes_the_net_nowhere_worse_than_sobol() {
+    // Sobol' meets the pixel pair, so with `baseline = "sobol"` the net
+    // must pass `compare --fail-if-worse` (the verifier's t-values at every
+    // prefix, no code shared with the search). The default merit sums over
+    // the prefixes and gives a net worse at some (exit 5), so the key is
+    // what makes the difference.
+    let dir = tempfile::tempdir().unwrap();
+    let spec = "base = 2\nm = 16\nrows = 32\ndims = 9\n[[net]]\ndims = [0, 1]\n";
+    for (merit, want) in [("[merit]\nbaseline = \"sobol\"\n", 0), ("", 5)] {
+        let path = dir.path().join("s.toml");
+        std::fs::write(&path, format!("{spec}{merit}")).unwrap();
+        let out = dir.path().join("n.json");
+        let o = genmat(&[
+            "solve",
+            path.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--quiet",
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let json: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+        let reported = &json["verified"]["merit"]["baseline"];
+        let c = genmat(&[
+            "compare",
+            out.to_str().unwrap(),
+            "sobol",
+            "--prefixes",
+            "--fail-if-worse",
+        ]);
+        assert_eq!(c.status.code(), Some(want), "{merit}: {}", stderr(&c));
+        if want == 0 {
+            assert_eq!(reported["name"], "sobol");
+            assert_eq!(reported["excess"], 0.0);
+        } else {
+            assert!(reported.is_null());
+        }
+    }
+    // The verifier reports the excess of a net that is worse somewhere.
+    let path = dir.path().join("b.toml");
+    std::fs::write(&path, format!("{spec}[merit]\nbaseline = \"sobol\"\n")).unwrap();
+    let v = genmat(&[
+        "verify",
+        dir.path().join("n.json").to_str().unwrap(),
+        "--spec",
+        path.to_str().unwrap(),
+    ]);
+    let text = stdout(&v);
+    let line = text
+        .lines()
+        .find(|l| l.contains("above sobol"))
+        .unwrap_or_else(|| panic!("{text}"));
+    let excess: f64 = line.rsplit(' ').next().unwrap().parse().unwrap();
+    assert!(excess > 0.0, "{line}");
+}
+
+#[test]
 fn the_general_purpose_spec_beats_joe_kuo_sobol_at_its_size() {
     // The regression gate: the bundled general-purpose net is no worse than
     // Joe–Kuo Sobol' on the max and the sum of t of pairs and triples.
@@ -1059,6 +1116,24 @@ fn merit_errors(head: &str, cases: &[(&str, &str)]) {
         assert!(err.contains(what), "{tail}: {err}");
         assert!(err.contains("m.toml, line 4"), "{tail}: {err}");
     }
+}
+
+#[test]
+fn a_merit_baseline_is_checked_where_it_is_written() {
+    merit_errors(
+        "base = 2\nm = 9\ndims = 3\n",
+        &[(
+            "baseline = \"halton\"\n",
+            "baseline = \"halton\": expected \"sobol\"",
+        )],
+    );
+    merit_errors(
+        "base = 3\nm = 5\ndims = 3\n",
+        &[(
+            "baseline = \"sobol\"\n",
+            "Sobol' is a base-2 net; this spec is in base 3",
+        )],
+    );
 }
 
 #[test]

@@ -223,6 +223,14 @@ fn conditions_table(r: &genmat::verify::spec_check::SpecReport) -> String {
             m.primary,
             m.secondary
         );
+        if let Some(b) = &m.baseline {
+            line!(
+                t,
+                "  above {} (max and sum of t per order and prefix, summed; 0 = nowhere worse): {}",
+                b.name,
+                b.excess
+            );
+        }
         for (q, o) in &m.by_order {
             line!(
                 t,

@@ -757,6 +757,17 @@ fn solve_in_pool(
     let (s, m, field) = (spec.n_dims(), spec.m(), spec.field());
     let deadline = options.time_limit.map(|t| start + t);
     let mut scorer = Scorer::new(spec);
+    if let Some(crate::spec::Baseline::Sobol) = spec.merit().and_then(|mr| mr.baseline()) {
+        let dims: Vec<usize> = (0..s).collect();
+        let net = DigitalNet::sobol(JoeKuoTable::embedded(), &dims, m, m)?;
+        let rows: Vec<(usize, Rows)> = net
+            .matrices()
+            .iter()
+            .enumerate()
+            .map(|(d, c)| (d, Rows::of(c, m)))
+            .collect();
+        scorer.set_baseline(&rows);
+    }
 
     // Given matrices, then hard conditions on them alone.
     let mut fixed: Vec<Option<GenMatrix>> = vec![None; s];
@@ -1320,6 +1331,7 @@ fn best_of(
             None,
             (
                 Value {
+                    excess: f64::INFINITY,
                     primary: f64::INFINITY,
                     secondary: f64::INFINITY,
                 },

@@ -53,16 +53,32 @@ impl Rows {
 /// A merit value: the first term, then the tie-break. Smaller is better.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(super) struct Value {
+    /// How far the complete (order, prefix) cells are above the baseline's
+    /// max and sum (0 without a baseline).
+    pub excess: f64,
     pub primary: f64,
     pub secondary: f64,
 }
 
 impl Value {
     pub(super) fn cmp(&self, other: &Value) -> std::cmp::Ordering {
-        self.primary
-            .total_cmp(&other.primary)
+        self.excess
+            .total_cmp(&other.excess)
+            .then(self.primary.total_cmp(&other.primary))
             .then(self.secondary.total_cmp(&other.secondary))
     }
+}
+
+/// One (order, prefix) cell of a baseline net: its projection count, max
+/// t and weighted sum.
+#[derive(Clone, Copy, Debug)]
+struct Cell {
+    count: u32,
+    max: usize,
+    /// The t-values summed as the merit weighs them (its power).
+    sum: f64,
+    /// The plain sum of t, as `genmat compare` prints it.
+    t_sum: usize,
 }
 
 #[derive(Clone)]
@@ -109,6 +125,8 @@ pub(super) struct Scorer {
     /// Per (order, prefix): how many placed projections have each t.
     hist: Vec<Vec<Vec<u32>>>,
     soft_pen: Vec<Option<f64>>,
+    /// Per (order, prefix): the baseline's cell ([`Scorer::set_baseline`]).
+    baseline: Option<Vec<Vec<Cell>>>,
 }
 
 impl Scorer {
@@ -221,6 +239,7 @@ impl Scorer {
             soft,
             soft_by_dim,
             mats: vec![None; s],
+            baseline: None,
         }
     }
 
@@ -325,31 +344,62 @@ impl Scorer {
         self.fold(&self.hist, pen)
     }
 
+    fn cell(&self, h: &[u32]) -> Cell {
+        Cell {
+            count: h.iter().sum(),
+            max: h.iter().rposition(|&c| c > 0).unwrap_or(0),
+            sum: h
+                .iter()
+                .zip(&self.t_weight)
+                .map(|(&c, &tw)| c as f64 * tw)
+                .sum(),
+            t_sum: h.iter().enumerate().map(|(t, &c)| t * c as usize).sum(),
+        }
+    }
+
     fn fold(&self, hist: &[Vec<Vec<u32>>], soft_pen: f64) -> Value {
-        let (mut maxes, mut sums) = (0.0, 0.0);
+        let (mut maxes, mut sums, mut excess) = (0.0, 0.0, 0.0);
         for (oi, &(_, w)) in self.orders.iter().enumerate() {
             let mut max = 0;
-            for h in &hist[oi] {
-                max = max.max(h.iter().rposition(|&c| c > 0).unwrap_or(0));
-                let sum: f64 = h
-                    .iter()
-                    .zip(&self.t_weight)
-                    .map(|(&c, &tw)| c as f64 * tw)
-                    .sum();
-                sums += w * sum;
+            for (ki, h) in hist[oi].iter().enumerate() {
+                let c = self.cell(h);
+                max = max.max(c.max);
+                sums += w * c.sum;
+                if let Some(b) = self.baseline.as_ref().map(|b| b[oi][ki])
+                    && b.count == c.count
+                {
+                    excess +=
+                        w * (c.t_sum.saturating_sub(b.t_sum) + c.max.saturating_sub(b.max)) as f64;
+                }
             }
             maxes += w * max as f64;
         }
         match self.aggregate {
             Aggregate::MaxThenSum => Value {
+                excess,
                 primary: maxes + soft_pen,
                 secondary: sums,
             },
             Aggregate::SumThenMax => Value {
+                excess,
                 primary: sums + soft_pen,
                 secondary: maxes,
             },
         }
+    }
+
+    /// Judge complete nets first by how far they are above `base` (every
+    /// dimension's matrix) in each (order, prefix) cell's max and sum.
+    pub(super) fn set_baseline(&mut self, base: &[(usize, Rows)]) {
+        let mut s = self.clone();
+        s.baseline = None;
+        s.commit(base);
+        let cells = s
+            .hist
+            .iter()
+            .map(|per_k| per_k.iter().map(|h| s.cell(h)).collect())
+            .collect();
+        self.baseline = Some(cells);
     }
 
     /// Strengths at every scored prefix of projection `p` with `changes`

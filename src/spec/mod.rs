@@ -152,6 +152,16 @@ pub struct Merit {
     power: f64,
     neighbours: Option<usize>,
     all_pairs_at: Option<usize>,
+    baseline: Option<Baseline>,
+}
+
+/// A net the merit judges complete candidates against first
+/// ([`Merit::baseline`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Baseline {
+    /// Joe–Kuo Sobol' with the spec's dimensions and m (base 2): spec
+    /// dimension d is Sobol' dimension d.
+    Sobol,
 }
 
 /// The most pairs outside the window the default merit scores at its last
@@ -251,6 +261,21 @@ impl Merit {
         self.all_pairs_at
     }
 
+    /// `Some(b)`: a complete net is judged first by how far it is above
+    /// the baseline b, summed over each scored (order, prefix): the
+    /// weighted excess of its max t and of its sum of t over b's, 0 when it
+    /// is nowhere worse (what `genmat compare NET sobol --fail-if-worse`
+    /// checks); the aggregate only breaks ties. Partial nets, while the
+    /// solver places its blocks, are judged by the aggregate alone.
+    pub fn baseline(&self) -> Option<Baseline> {
+        self.baseline
+    }
+
+    /// The same merit without its baseline.
+    pub fn clear_baseline(&mut self) {
+        self.baseline = None;
+    }
+
     /// The pairs of [`dims`](Self::dims) outside the window, scored at
     /// [`all_pairs_at`](Self::all_pairs_at) (empty without it).
     pub fn far_pairs(&self) -> Vec<Vec<usize>> {
@@ -333,6 +358,9 @@ pub struct MeritParts {
     /// (default `to` where the default window applies and there are at
     /// most [`MAX_FAR_PAIRS`] of them).
     pub all_pairs_at: Option<usize>,
+    /// The net complete candidates are judged against first (default
+    /// none).
+    pub baseline: Option<Baseline>,
     /// Where the `[merit]` table was written (a line), for messages.
     pub line: Option<usize>,
 }
@@ -540,7 +568,7 @@ impl Spec {
         }
         let merit = match merit {
             None => None,
-            Some(mp) => Some(validate_merit(mp, s, m, &at)?),
+            Some(mp) => Some(validate_merit(mp, s, m, field, &at)?),
         };
         Ok(Spec {
             field,
@@ -622,9 +650,30 @@ fn validate_merit(
     mp: MeritParts,
     s: usize,
     m: usize,
+    field: Field,
     at: &dyn Fn(Option<usize>, String) -> Error,
 ) -> Result<Merit> {
     let line = mp.line;
+    if mp.baseline == Some(Baseline::Sobol) {
+        let sobol_dims = crate::net::JoeKuoTable::embedded().n_dims();
+        if !field.is_binary() {
+            return Err(at(
+                line,
+                format!(
+                    "[merit] baseline = \"sobol\": Sobol' is a base-2 net; this spec is in base {}",
+                    field.base()
+                ),
+            ));
+        }
+        if s > sobol_dims || m > 64 {
+            return Err(at(
+                line,
+                format!(
+                    "[merit] baseline = \"sobol\": Joe–Kuo Sobol' has {sobol_dims} dimensions and at most 64 columns; this spec has {s} and m = {m}"
+                ),
+            ));
+        }
+    }
     let mut dims = mp.dims.unwrap_or_else(|| (0..s).collect());
     dims.sort_unstable();
     if dims.windows(2).any(|w| w[0] == w[1]) {
@@ -762,6 +811,7 @@ fn validate_merit(
         power,
         neighbours,
         all_pairs_at,
+        baseline: mp.baseline,
     })
 }
 

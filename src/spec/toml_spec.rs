@@ -31,13 +31,15 @@
 //! power = 1.2                # each t counts (1.2^t - 1)/0.2 in the sums (default 1.2 with sum-then-max, 1 with max-then-sum)
 //! neighbours = 8             # only projections within 8 consecutive merit dims
 //! all_pairs_at = 16          # ... and every other pair at k = 16 (with neighbours)
+//! baseline = "sobol"         # first: nowhere worse than Joe–Kuo Sobol' (base 2)
 //! ```
 
 use serde::Deserialize;
 use toml::Spanned;
 
 use super::{
-    Aggregate, Condition, MeritParts, ShapeFilter, SpecParts, Structure, line_col, text_hash,
+    Aggregate, Baseline, Condition, MeritParts, ShapeFilter, SpecParts, Structure, line_col,
+    text_hash,
 };
 use crate::error::{Error, Location, Result};
 use crate::field::Field;
@@ -66,7 +68,7 @@ struct RawSpec {
 #[serde(untagged)]
 enum RawMerit {
     Switch(bool),
-    Table(RawMeritTable),
+    Table(Box<RawMeritTable>),
 }
 
 #[derive(Deserialize)]
@@ -81,6 +83,7 @@ struct RawMeritTable {
     power: Option<f64>,
     neighbours: Option<u64>,
     all_pairs_at: Option<u64>,
+    baseline: Option<String>,
 }
 
 fn default_base() -> u64 {
@@ -497,6 +500,16 @@ pub fn parse(text: &str, source: &str) -> Result<SpecParts> {
                         ));
                     }
                 };
+                let baseline = match t.baseline.as_deref() {
+                    None => None,
+                    Some("sobol") => Some(Baseline::Sobol),
+                    Some(other) => {
+                        return Err(at(
+                            span,
+                            format!("[merit] baseline = \"{other}\": expected \"sobol\""),
+                        ));
+                    }
+                };
                 let small = |v: Option<u64>, what: &str| -> Result<Option<usize>> {
                     match v {
                         Some(x) if x > 1 << 20 => Err(at(
@@ -523,6 +536,7 @@ pub fn parse(text: &str, source: &str) -> Result<SpecParts> {
                     power: t.power,
                     neighbours: small(t.neighbours, "neighbours")?,
                     all_pairs_at: small(t.all_pairs_at, "all_pairs_at")?,
+                    baseline,
                     line: Some(line),
                 })
             }

@@ -179,6 +179,12 @@ pub struct MeritReport {
     pub all_pairs_at: Option<usize>,
     /// Per order.
     pub by_order: BTreeMap<usize, OrderMerit>,
+    /// With a [`baseline`](crate::spec::Merit::baseline): its name and
+    /// how far this net is above it — per order (weighted) and scored
+    /// prefix, the excess of the max t and of the sum of t over the
+    /// baseline's; 0 when it is nowhere worse.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub baseline: Option<BaselineExcess>,
     /// What the soft conditions did not earn (weight − earned, summed).
     pub soft_penalty: f64,
     /// The first term, smaller better: with `max-then-sum`, Σ_q w_q · (the
@@ -188,6 +194,15 @@ pub struct MeritReport {
     pub primary: f64,
     /// The second term, the tie-break.
     pub secondary: f64,
+}
+
+/// A net's excess over a merit's baseline ([`MeritReport::baseline`]).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct BaselineExcess {
+    /// `"sobol"`.
+    pub name: &'static str,
+    /// Σ_q w_q Σ_k (max(0, max_k − base max_k) + max(0, sum_k − base sum_k)).
+    pub excess: f64,
 }
 
 impl MeritReport {
@@ -236,12 +251,38 @@ pub fn merit_report(
         )?),
         None => None,
     };
-    Ok(report_from_profile(
-        merit,
-        &profile,
-        far.as_ref(),
-        soft_penalty,
-    ))
+    let mut report = report_from_profile(merit, &profile, far.as_ref(), soft_penalty);
+    if let Some(crate::spec::Baseline::Sobol) = merit.baseline() {
+        let dims: Vec<usize> = (0..net.n_dims()).collect();
+        let sobol = DigitalNet::sobol(
+            crate::net::JoeKuoTable::embedded(),
+            &dims,
+            merit.to(),
+            merit.to(),
+        )?;
+        let mut plain = merit.clone();
+        plain.clear_baseline();
+        let base = merit_report(&sobol, &plain, 0.0, threads)?;
+        report.baseline = Some(BaselineExcess {
+            name: "sobol",
+            excess: excess_over(&report, &base),
+        });
+    }
+    Ok(report)
+}
+
+/// Σ_q w_q Σ_k (max(0, max_k − base max_k) + max(0, sum_k − base sum_k)).
+fn excess_over(net: &MeritReport, base: &MeritReport) -> f64 {
+    net.by_order
+        .iter()
+        .map(|(q, o)| {
+            let b = &base.by_order[q];
+            let per_k: usize = (0..o.max.len())
+                .map(|i| o.max[i].saturating_sub(b.max[i]) + o.sum[i].saturating_sub(b.sum[i]))
+                .sum();
+            o.weight * per_k as f64
+        })
+        .sum()
 }
 
 /// Fold a [`TProfile`] of a merit's projections (and one of its
@@ -309,6 +350,7 @@ pub fn report_from_profile(
         power: merit.power(),
         all_pairs_at: far_at.map(|(k, _)| k),
         by_order,
+        baseline: None,
         soft_penalty,
         primary,
         secondary,
