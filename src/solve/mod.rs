@@ -620,7 +620,7 @@ fn sobol_start(spec: &Spec, block: &Block) -> Result<Option<Vec<Rows>>> {
     {
         return Ok(None);
     }
-    let net = DigitalNet::sobol(JoeKuoTable::embedded(), &block.dims, m, m)?;
+    let (net, rows) = sobol_rows(&block.dims, m)?;
     for (_, c) in &block.hard {
         let mut local = c.clone();
         local.dims = c
@@ -632,9 +632,16 @@ fn sobol_start(spec: &Spec, block: &Block) -> Result<Option<Vec<Rows>>> {
             return Ok(None);
         }
     }
-    Ok(Some(
-        net.matrices().iter().map(|c| Rows::of(c, m)).collect(),
-    ))
+    Ok(Some(rows))
+}
+
+/// Joe–Kuo Sobol' dimensions `dims` with m columns and rows, as the
+/// scorer's rows (Sobol' matrices are upper triangular: rows past m are
+/// zero).
+fn sobol_rows(dims: &[usize], m: usize) -> Result<(DigitalNet, Vec<Rows>)> {
+    let net = DigitalNet::sobol(JoeKuoTable::embedded(), dims, m, m)?;
+    let rows = net.matrices().iter().map(|c| Rows::of(c, m)).collect();
+    Ok((net, rows))
 }
 
 /// `base` with every dimension set to its own Joe–Kuo Sobol' matrix, when
@@ -650,8 +657,7 @@ fn sobol_floor(spec: &Spec, fixed: &[Option<GenMatrix>], base: &Scorer) -> Resul
     {
         return Ok(None);
     }
-    let dims: Vec<usize> = (0..s).collect();
-    let net = DigitalNet::sobol(JoeKuoTable::embedded(), &dims, m, m)?;
+    let (net, rows) = sobol_rows(&(0..s).collect::<Vec<_>>(), m)?;
     let meets = spec
         .conditions()
         .iter()
@@ -661,13 +667,7 @@ fn sobol_floor(spec: &Spec, fixed: &[Option<GenMatrix>], base: &Scorer) -> Resul
         return Ok(None);
     }
     let mut scorer = base.clone();
-    let rows: Vec<(usize, Rows)> = net
-        .matrices()
-        .iter()
-        .enumerate()
-        .map(|(d, c)| (d, Rows::of(c, m)))
-        .collect();
-    scorer.commit(&rows);
+    scorer.commit(&rows.into_iter().enumerate().collect::<Vec<_>>());
     Ok(Some(scorer))
 }
 
@@ -758,15 +758,8 @@ fn solve_in_pool(
     let deadline = options.time_limit.map(|t| start + t);
     let mut scorer = Scorer::new(spec);
     if let Some(crate::spec::Baseline::Sobol) = spec.merit().and_then(|mr| mr.baseline()) {
-        let dims: Vec<usize> = (0..s).collect();
-        let net = DigitalNet::sobol(JoeKuoTable::embedded(), &dims, m, m)?;
-        let rows: Vec<(usize, Rows)> = net
-            .matrices()
-            .iter()
-            .enumerate()
-            .map(|(d, c)| (d, Rows::of(c, m)))
-            .collect();
-        scorer.set_baseline(&rows);
+        let (_, rows) = sobol_rows(&(0..s).collect::<Vec<_>>(), m)?;
+        scorer.set_baseline(&rows.into_iter().enumerate().collect::<Vec<_>>());
     }
 
     // Given matrices, then hard conditions on them alone.

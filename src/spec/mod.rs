@@ -271,11 +271,6 @@ impl Merit {
         self.baseline
     }
 
-    /// The same merit without its baseline.
-    pub fn clear_baseline(&mut self) {
-        self.baseline = None;
-    }
-
     /// The pairs of [`dims`](Self::dims) outside the window, scored at
     /// [`all_pairs_at`](Self::all_pairs_at) (empty without it).
     pub fn far_pairs(&self) -> Vec<Vec<usize>> {

@@ -234,6 +234,31 @@ pub fn merit_report(
     soft_penalty: f64,
     threads: Option<usize>,
 ) -> Result<MeritReport> {
+    let mut report = report_of(net, merit, soft_penalty, threads)?;
+    if let Some(crate::spec::Baseline::Sobol) = merit.baseline() {
+        let dims: Vec<usize> = (0..net.n_dims()).collect();
+        let sobol = DigitalNet::sobol(
+            crate::net::JoeKuoTable::embedded(),
+            &dims,
+            merit.to(),
+            merit.to(),
+        )?;
+        let base = report_of(&sobol, merit, 0.0, threads)?;
+        report.baseline = Some(BaselineExcess {
+            name: "sobol",
+            excess: excess_over(&report, &base),
+        });
+    }
+    Ok(report)
+}
+
+/// [`merit_report`] without the baseline.
+fn report_of(
+    net: &DigitalNet,
+    merit: &Merit,
+    soft_penalty: f64,
+    threads: Option<usize>,
+) -> Result<MeritReport> {
     let profile = t_profile(
         net,
         merit_projections(merit),
@@ -251,24 +276,12 @@ pub fn merit_report(
         )?),
         None => None,
     };
-    let mut report = report_from_profile(merit, &profile, far.as_ref(), soft_penalty);
-    if let Some(crate::spec::Baseline::Sobol) = merit.baseline() {
-        let dims: Vec<usize> = (0..net.n_dims()).collect();
-        let sobol = DigitalNet::sobol(
-            crate::net::JoeKuoTable::embedded(),
-            &dims,
-            merit.to(),
-            merit.to(),
-        )?;
-        let mut plain = merit.clone();
-        plain.clear_baseline();
-        let base = merit_report(&sobol, &plain, 0.0, threads)?;
-        report.baseline = Some(BaselineExcess {
-            name: "sobol",
-            excess: excess_over(&report, &base),
-        });
-    }
-    Ok(report)
+    Ok(report_from_profile(
+        merit,
+        &profile,
+        far.as_ref(),
+        soft_penalty,
+    ))
 }
 
 /// Σ_q w_q Σ_k (max(0, max_k − base max_k) + max(0, sum_k − base sum_k)).
