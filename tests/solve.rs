@@ -724,14 +724,15 @@ fn a_sobol_baseline_makes_the_net_nowhere_worse_than_sobol() {
         let path = dir.path().join("s.toml");
         std::fs::write(&path, format!("{spec}{merit}")).unwrap();
         let out = dir.path().join("n.json");
-        let o = genmat(&[
-            "solve",
-            path.to_str().unwrap(),
-            "-o",
-            out.to_str().unwrap(),
-            "--quiet",
-        ]);
+        let o = genmat(&["solve", path.to_str().unwrap(), "-o", out.to_str().unwrap()]);
         assert!(o.status.success(), "{}", stderr(&o));
+        // The summary line says how far above Sobol' the net is.
+        assert_eq!(
+            stderr(&o).contains("; 0 above sobol (0 = nowhere worse)"),
+            want == 0,
+            "{}",
+            stderr(&o)
+        );
         let json: serde_json::Value =
             serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
         let reported = &json["verified"]["merit"]["baseline"];

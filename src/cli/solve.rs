@@ -228,6 +228,9 @@ pub fn run(a: Args) -> Result<()> {
                 m.secondary,
                 parts.join(", ")
             );
+            if let Some(b) = &m.baseline {
+                line += &format!("; {} above {} (0 = nowhere worse)", b.excess, b.name);
+            }
         }
         if let Some(c) = &sol.cut {
             line += &format!(
