@@ -591,36 +591,36 @@ impl Plan<'_> {
     }
 }
 
+/// Whether Joe–Kuo Sobol' can stand for dimensions below `n_dims` of
+/// `spec`: base 2, upper-triangular matrices, nothing given, m <= 64.
+fn sobol_fits(spec: &Spec, n_dims: usize) -> bool {
+    spec.field().is_binary()
+        && spec.structure() == Structure::UpperTriangular
+        && spec.fixed().is_empty()
+        && spec.m() <= 64
+        && n_dims <= JoeKuoTable::embedded().n_dims()
+}
+
 /// Block `block`'s own Joe–Kuo Sobol' matrices (dimension d of the spec is
 /// Sobol' dimension d) when they meet all its hard conditions: a spec that
 /// Sobol' already satisfies then starts from Sobol', and the improvement
 /// passes only keep what beats it. `None` where that does not apply
-/// (base b, given matrices, a reduced dimension, other structures) or the
-/// matrices break a condition, checked by the independent checker.
+/// (see [`sobol_fits`], or a reduced dimension) or the matrices break a
+/// condition, checked by the independent checker.
 fn sobol_start(spec: &Spec, block: &Block) -> Result<Option<Vec<Rows>>> {
-    let m = spec.m();
-    if block.hard.is_empty()
-        || !spec.field().is_binary()
-        || !spec.fixed().is_empty()
-        || spec.structure() != Structure::UpperTriangular
-        || m > 64
-        || block
-            .dims
-            .iter()
-            .any(|&d| d >= JoeKuoTable::embedded().n_dims())
-    {
-        return Ok(None);
-    }
+    let largest = block.dims.iter().max().map_or(0, |&d| d + 1);
     // A condition that reaches outside the block involves a reduced
     // (fixed) dimension.
-    if block
-        .hard
-        .iter()
-        .any(|(_, c)| c.dims.iter().any(|d| !block.dims.contains(d)))
+    if block.hard.is_empty()
+        || !sobol_fits(spec, largest)
+        || block
+            .hard
+            .iter()
+            .any(|(_, c)| c.dims.iter().any(|d| !block.dims.contains(d)))
     {
         return Ok(None);
     }
-    let (net, rows) = sobol_rows(&block.dims, m)?;
+    let (net, rows) = sobol_rows(&block.dims, spec.m())?;
     for (_, c) in &block.hard {
         let mut local = c.clone();
         local.dims = c
@@ -642,33 +642,6 @@ fn sobol_rows(dims: &[usize], m: usize) -> Result<(DigitalNet, Vec<Rows>)> {
     let net = DigitalNet::sobol(JoeKuoTable::embedded(), dims, m, m)?;
     let rows = net.matrices().iter().map(|c| Rows::of(c, m)).collect();
     Ok((net, rows))
-}
-
-/// `base` with every dimension set to its own Joe–Kuo Sobol' matrix, when
-/// nothing is given or reduced and those matrices meet every hard
-/// condition of `spec` (checked by the independent checker); else `None`.
-fn sobol_floor(spec: &Spec, fixed: &[Option<GenMatrix>], base: &Scorer) -> Result<Option<Scorer>> {
-    let (s, m) = (spec.n_dims(), spec.m());
-    if !spec.field().is_binary()
-        || spec.structure() != Structure::UpperTriangular
-        || fixed.iter().any(Option::is_some)
-        || m > 64
-        || s > JoeKuoTable::embedded().n_dims()
-    {
-        return Ok(None);
-    }
-    let (net, rows) = sobol_rows(&(0..s).collect::<Vec<_>>(), m)?;
-    let meets = spec
-        .conditions()
-        .iter()
-        .filter(|c| c.is_hard())
-        .all(|c| crate::verify::spec_check::check_condition(&net, c).ok);
-    if !meets {
-        return Ok(None);
-    }
-    let mut scorer = base.clone();
-    scorer.commit(&rows.into_iter().enumerate().collect::<Vec<_>>());
-    Ok(Some(scorer))
 }
 
 /// Under a time limit, the optimisation also stops after this many passes
@@ -757,9 +730,18 @@ fn solve_in_pool(
     let (s, m, field) = (spec.n_dims(), spec.m(), spec.field());
     let deadline = options.time_limit.map(|t| start + t);
     let mut scorer = Scorer::new(spec);
-    if let Some(crate::spec::Baseline::Sobol) = spec.merit().and_then(|mr| mr.baseline()) {
+    // Every dimension's own Joe–Kuo matrix, for the baseline and the floor.
+    // (The spec's validation keeps a baseline to base 2 and Joe–Kuo's
+    // range.)
+    let baseline = spec.merit().and_then(|mr| mr.baseline());
+    let own_sobol: Option<Vec<(usize, Rows)>> = if sobol_fits(spec, s) || baseline.is_some() {
         let (_, rows) = sobol_rows(&(0..s).collect::<Vec<_>>(), m)?;
-        scorer.set_baseline(&rows.into_iter().enumerate().collect::<Vec<_>>());
+        Some(rows.into_iter().enumerate().collect())
+    } else {
+        None
+    };
+    if let (Some(crate::spec::Baseline::Sobol), Some(rows)) = (baseline, &own_sobol) {
+        scorer.set_baseline(rows);
     }
 
     // Given matrices, then hard conditions on them alone.
@@ -1256,9 +1238,22 @@ fn solve_in_pool(
     stats.passes = total_passes;
     stats.rounds = round;
     let (mut scorer, best) = best_round.expect("one round ran");
-    // The floor: where Joe–Kuo Sobol' itself meets every hard condition,
-    // the result is no worse than Sobol' on the merit.
-    if optimise && let Some(sobol) = sobol_floor(spec, &fixed, &base)? {
+    // The floor: where Joe–Kuo Sobol' itself meets every hard condition
+    // (every block with conditions has its Sobol' start, and no dimension
+    // was reduced), the result is no worse than Sobol' on the merit.
+    let sobol_meets = sobol_fits(spec, s)
+        && fixed.iter().all(Option::is_none)
+        && plan
+            .blocks
+            .iter()
+            .zip(&sobol_internal)
+            .all(|(b, si)| b.hard.is_empty() || si.is_some());
+    if optimise
+        && sobol_meets
+        && let Some(rows) = &own_sobol
+    {
+        let mut sobol = base.clone();
+        sobol.commit(rows);
         let value = (all_clashes(&plan, &sobol), sobol.value());
         if ranks_before(&value, &best) {
             scorer = sobol;
