@@ -30,35 +30,17 @@
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
+use genmat::linalg::rank2;
 use genmat::verify::merit::{subsets, t_profile};
 use genmat::{DigitalNet, Field, GenMatrix, JoeKuoTable};
 
 /// A matrix as row masks: bit c of `rows[i]` is the entry (i, c).
-type Rows = Vec<u32>;
-
-/// The rank of `rows` over GF(2).
-fn rank(rows: &mut [u32]) -> usize {
-    let mut r = 0;
-    for bit in 0..32 {
-        let Some(p) = (r..rows.len()).find(|&i| rows[i] >> bit & 1 == 1) else {
-            continue;
-        };
-        rows.swap(r, p);
-        let pivot = rows[r];
-        for (i, v) in rows.iter_mut().enumerate() {
-            if i != r && *v >> bit & 1 == 1 {
-                *v ^= pivot;
-            }
-        }
-        r += 1;
-    }
-    r
-}
+type Rows = Vec<u64>;
 
 /// The base-4 condition at prefix k (see the module text).
 fn holds(mats: &[&Rows; 4], k: usize) -> bool {
     let kappa = k.div_ceil(2);
-    let mask = if k == 32 { !0 } else { (1u32 << k) - 1 };
+    let mask = (1u64 << k) - 1;
     let mut rows = Vec::with_capacity(k + 1);
     for d0 in 0..=kappa {
         for d1 in 0..=kappa - d0 {
@@ -68,7 +50,7 @@ fn holds(mats: &[&Rows; 4], k: usize) -> bool {
                 for (m, &dj) in mats.iter().zip(&d) {
                     rows.extend(m.iter().take(2 * dj).map(|r| r & mask));
                 }
-                if rank(&mut rows) < k {
+                if rank2(&rows) < k {
                     return false;
                 }
             }
@@ -78,7 +60,7 @@ fn holds(mats: &[&Rows; 4], k: usize) -> bool {
 }
 
 /// `a · b` for square matrices as row masks.
-fn mul(a: &[u32], b: &[u32]) -> Rows {
+fn mul(a: &[u64], b: &[u64]) -> Rows {
     a.iter()
         .map(|&r| {
             (0..b.len())
@@ -88,7 +70,7 @@ fn mul(a: &[u32], b: &[u32]) -> Rows {
         .collect()
 }
 
-fn to_matrix(rows: &[u32], m: usize) -> GenMatrix {
+fn to_matrix(rows: &[u64], m: usize) -> GenMatrix {
     let mut g = GenMatrix::identity(Field::BINARY, m, m).expect("size");
     for (i, &r) in rows.iter().enumerate() {
         for c in 0..m {
@@ -130,11 +112,7 @@ fn main() {
     );
     let jk = JoeKuoTable::embedded();
     let sobol = |d: usize| jk.matrix(d, m, m).expect("embedded");
-    let as_rows = |g: &GenMatrix| -> Rows {
-        (0..m)
-            .map(|i| (0..m).fold(0, |acc, c| acc | g.get(i, c) << c))
-            .collect()
-    };
+    let as_rows = |g: &GenMatrix| -> Rows { (0..m).map(|i| g.row_mask(i)).collect() };
     let id: Rows = (0..m).map(|i| 1 << i).collect();
     let p = as_rows(&sobol(1));
 
@@ -143,7 +121,7 @@ fn main() {
     for c in 1..m {
         let mut next = Vec::new();
         for t in &level {
-            for code in 0u32..1 << c {
+            for code in 0u64..1 << c {
                 let mut t2 = t.clone();
                 for (i, row) in t2.iter_mut().enumerate().take(c) {
                     *row |= (code >> i & 1) << c;
