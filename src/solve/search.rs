@@ -417,6 +417,11 @@ struct Failure {
     /// rejected every candidate of this one).
     column: usize,
     blame: Vec<usize>,
+    /// Whether no column can follow the ones before (the hard equations
+    /// have no solution, or look-ahead rejected every solution). When
+    /// look-ahead rejected a sample of the solutions, another one may
+    /// still continue, so the failure proves nothing.
+    proved: bool,
 }
 
 /// `merit`: order the candidates by the merit at this prefix too (the
@@ -445,6 +450,7 @@ fn candidates(
                 return Err(Failure {
                     column: c,
                     blame: vec![req.cond],
+                    proved: true,
                 });
             }
             Status::Dead => {}
@@ -459,6 +465,7 @@ fn candidates(
                     return Err(Failure {
                         column: c,
                         blame: vec![req.cond],
+                        proved: true,
                     });
                 }
                 if req.hard {
@@ -482,7 +489,11 @@ fn candidates(
             let i = sys.first_inconsistent().unwrap_or(0);
             let mut blame = vec![p.reqs[c][hard[i].req].cond];
             blame.dedup();
-            return Err(Failure { column: c, blame });
+            return Err(Failure {
+                column: c,
+                blame,
+                proved: true,
+            });
         };
         let free = sol.free_vars().len();
         let to_digits = |x: &crate::linalg::Bits| -> Vec<Digit> {
@@ -545,7 +556,12 @@ fn candidates(
             let mut blame: Vec<usize> = hard.iter().map(|lf| p.reqs[c][lf.req].cond).collect();
             blame.sort_unstable();
             blame.dedup();
-            return Err(Failure { column: c, blame });
+            // A sample that found no assignment proves nothing.
+            return Err(Failure {
+                column: c,
+                blame,
+                proved: exhaustive,
+            });
         }
     }
     // Expand variable values into full columns.
@@ -664,16 +680,17 @@ fn candidates(
     });
     let rest = std::mem::take(&mut scored);
     scored = keyed.into_iter().map(|(_, c)| c).chain(rest).collect();
+    // Only a search that keeps every candidate can prove anything.
+    let exhaustive = exhaustive && limit == usize::MAX;
     if scored.is_empty() && c + 1 < m {
         ahead_blame.sort_unstable();
         ahead_blame.dedup();
         return Err(Failure {
             column: c + 1,
             blame: ahead_blame,
+            proved: exhaustive,
         });
     }
-    // Only a search that keeps every candidate can prove anything.
-    let exhaustive = exhaustive && limit == usize::MAX;
     scored.truncate(limit);
     let cands: Vec<Vec<Digit>> = scored.into_iter().map(|t| t.2).collect();
     Ok(Node {
@@ -805,6 +822,7 @@ fn one_restart(
                 stack.push(node);
             }
             Err(fail) => {
+                all_exhaustive &= fail.proved;
                 for &b in &fail.blame {
                     stats.blame_counts[b] += 1;
                 }
@@ -814,7 +832,7 @@ fn one_restart(
                 stack.push(Node {
                     cands: Vec::new(),
                     next: 0,
-                    exhaustive: true,
+                    exhaustive: fail.proved,
                 });
             }
         }
