@@ -1162,3 +1162,60 @@ fn merit_power_is_checked_where_it_is_written() {
         ],
     );
 }
+
+/// `shapes = { multiple_of = 2 }`: two (0,2)-sequence pairs that are
+/// together a (0,4)-sequence in base 4 (the SZ construction of Ahmed,
+/// Pharr, Ostromoukhov and Huang, 2025), solved and then counted point by
+/// point: at every even k = 2κ each of the C(κ+3, 3) base-4 box shapes of
+/// volume 4^-κ holds one point per box, no shape is asked at odd k, and
+/// the two pairs hold at every k. At m = 14 the search used to prove this
+/// spec impossible, wrongly (`examples/base4_pairs` builds such a net to
+/// m = 16): when look-ahead rejected every candidate of a sampled column,
+/// the restart still counted as exhaustive.
+#[test]
+fn two_pairs_that_are_one_base_4_sequence_solve_and_count_fair() {
+    let text = "base = 2\nm = 14\ndims = 4\nseed = 3\n\
+                [[net]]\ndims = [0, 1]\n[[net]]\ndims = [2, 3]\n\
+                [[net]]\ndims = [0, 1, 2, 3]\nshapes = { multiple_of = 2 }\n";
+    let spec = parse_spec(text, "base4.toml").unwrap();
+    let sol = solve(&spec, &SolveOptions::default(), &|_| {}).unwrap();
+    let base4 = &spec.conditions()[2];
+    let counted =
+        brute::condition_by_counting_at_t(&sol.net, &[0, 1, 2, 3], 0, 1, 14, base4.shapes).unwrap();
+    for p in &counted {
+        let kappa = p.k / 2;
+        let want = if p.k % 2 == 0 {
+            (kappa + 1) * (kappa + 2) * (kappa + 3) / 6
+        } else {
+            0
+        };
+        assert_eq!(p.shapes, want, "shapes at k = {}", p.k);
+        assert_eq!(p.fair, p.shapes, "fair base-4 shapes at k = {}", p.k);
+    }
+    for pair in [[0, 1], [2, 3]] {
+        let all = genmat::spec::ShapeFilter::All;
+        for p in brute::condition_by_counting_at_t(&sol.net, &pair, 0, 1, 14, all).unwrap() {
+            assert_eq!(p.fair, p.shapes, "pair {pair:?} at k = {}", p.k);
+        }
+    }
+    // Without the condition the same two pairs are not one: the count
+    // above is the condition's work.
+    let plain = parse_spec(&text[..text.rfind("[[net]]").unwrap()], "pairs.toml").unwrap();
+    let sol = solve(&plain, &SolveOptions::default(), &|_| {}).unwrap();
+    let counted =
+        brute::condition_by_counting_at_t(&sol.net, &[0, 1, 2, 3], 0, 1, 14, base4.shapes).unwrap();
+    assert!(
+        counted.iter().any(|p| p.fair < p.shapes),
+        "two pairs solved without the condition came out base-4 (0,4) by chance"
+    );
+    let bad = parse_spec(
+        "base = 2\nm = 9\ndims = 4\n[[net]]\ndims = [0, 1]\nshapes = { multiple_of = 0 }\n",
+        "bad.toml",
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        bad.contains("line 4") && bad.contains("multiple_of = 0") && bad.contains("from 1 to 64"),
+        "{bad}"
+    );
+}

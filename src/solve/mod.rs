@@ -209,10 +209,15 @@ fn check_bounds(spec: &Spec) -> Result<()> {
                 vec![describe(c)],
             ));
         }
+        // The shapes at k = 2 that take one digit of two dimensions (every
+        // filter but multiples of 2 or more keeps them).
+        let mut two_ones = vec![0; q];
+        two_ones[..2.min(q)].fill(1);
         if spec.structure() == Structure::UpperTriangular
             && c.from <= 2
             && c.to >= 2
             && q > b
+            && c.allows(&two_ones)
             && c.dims.iter().all(|d| !fixed.contains(d))
         {
             return Err(Error::infeasible(

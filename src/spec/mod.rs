@@ -23,6 +23,13 @@ pub enum ShapeFilter {
     /// Shapes whose nonzero parts differ by at most this much
     /// (MatBuilder's `net uU`).
     MaxUnbalance(usize),
+    /// Shapes whose every part is a multiple of r: the elementary
+    /// intervals of base b^r. With t = 0 at prefix size k = r·κ this is a
+    /// (0, κ, s)-net in base b^r; at k − t not a multiple of r there is no
+    /// shape. Two binary (0,2)-sequences that together are a base-4
+    /// (0,4)-sequence (Ahmed, Pharr, Ostromoukhov and Huang, "SZ
+    /// sequences", 2025) are this with r = 2 on their four dimensions.
+    MultipleOf(usize),
 }
 
 /// The generator-matrix structure the solver searches.
@@ -80,6 +87,7 @@ impl Condition {
                     _ => true,
                 }
             }
+            ShapeFilter::MultipleOf(r) => shape.iter().all(|&d| d % r == 0),
         }
     }
 

@@ -14,7 +14,7 @@
 //! t = 0
 //! from = 1
 //! to = 16
-//! shapes = "all"             # "all" | "stratified" | { max_unbalance = 2 }
+//! shapes = "all"             # "all" | "stratified" | { max_unbalance = 2 } | { multiple_of = 2 }
 //! weight = 1.0               # present => soft
 //!
 //! [[fixed]]
@@ -120,12 +120,19 @@ enum RawSelection {
 enum RawShapes {
     Name(String),
     Unbalance(RawUnbalance),
+    Multiple(RawMultiple),
 }
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawUnbalance {
     max_unbalance: u64,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawMultiple {
+    multiple_of: u64,
 }
 
 #[derive(Deserialize)]
@@ -352,11 +359,23 @@ pub fn parse(text: &str, source: &str) -> Result<SpecParts> {
                 return Err(at(
                     span,
                     format!(
-                        "unknown shapes `{s}`: expected \"all\", \"stratified\" or {{ max_unbalance = U }}"
+                        "unknown shapes `{s}`: expected \"all\", \"stratified\", {{ max_unbalance = U }} or {{ multiple_of = R }}"
                     ),
                 ));
             }
             Some(RawShapes::Unbalance(u)) => ShapeFilter::MaxUnbalance(u.max_unbalance as usize),
+            Some(RawShapes::Multiple(r)) if (1..=64).contains(&r.multiple_of) => {
+                ShapeFilter::MultipleOf(r.multiple_of as usize)
+            }
+            Some(RawShapes::Multiple(r)) => {
+                return Err(at(
+                    span,
+                    format!(
+                        "shapes {{ multiple_of = {} }}: expected an integer from 1 to 64 (the digits of one base-b^r digit)",
+                        r.multiple_of
+                    ),
+                ));
+            }
         };
         for set in sets {
             let mut dims = set.clone();

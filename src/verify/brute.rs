@@ -156,8 +156,9 @@ pub fn t_value(net: &DigitalNet, dims: &[usize]) -> Result<usize> {
 /// The shapes of `total` digits over `parts` dimensions that `filter`
 /// keeps, generated from each filter's definition: every composition for
 /// all shapes and for an unbalance bound (then filtered on its nonzero
-/// parts), and the distinct arrangements of `floor(total/parts)` and one
-/// more for stratified shapes.
+/// parts), the distinct arrangements of `floor(total/parts)` and one
+/// more for stratified shapes, and r times every composition of
+/// `total / r` for multiples of r.
 fn filtered_shapes(
     filter: crate::spec::ShapeFilter,
     total: usize,
@@ -179,6 +180,15 @@ fn filtered_shapes(
                 }
             }
             out.sort();
+        }
+        ShapeFilter::MultipleOf(r) => {
+            // The compositions of total / r, each part times r.
+            if total % r == 0 {
+                for_each_composition(total / r, parts, &mut |d| {
+                    out.push(d.iter().map(|&x| x * r).collect());
+                    true
+                });
+            }
         }
         ShapeFilter::All | ShapeFilter::MaxUnbalance(_) => {
             for_each_composition(total, parts, &mut |d| {

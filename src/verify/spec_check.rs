@@ -71,6 +71,7 @@ pub fn filter_keeps(filter: ShapeFilter, shape: &[usize]) -> bool {
             }
             lo == usize::MAX || hi - lo <= u
         }
+        ShapeFilter::MultipleOf(r) => shape.iter().all(|&d| d % r == 0),
     }
 }
 
@@ -307,5 +308,16 @@ mod tests {
         assert!(!filter_keeps(ShapeFilter::MaxUnbalance(1), &[1, 3, 0]));
         assert!(filter_keeps(ShapeFilter::MaxUnbalance(2), &[1, 3, 0]));
         assert!(filter_keeps(ShapeFilter::MaxUnbalance(0), &[0, 0, 0]));
+        // Multiples of 2: base-4 boxes; 6 digits over 3 dims are the
+        // compositions of 3, doubled (10 of them), and 7 digits have none.
+        let kept = |k| {
+            compositions(k, 3)
+                .into_iter()
+                .filter(|d| filter_keeps(ShapeFilter::MultipleOf(2), d))
+                .count()
+        };
+        assert_eq!((kept(6), kept(7)), (10, 0));
+        assert!(filter_keeps(ShapeFilter::MultipleOf(2), &[0, 4, 2]));
+        assert!(!filter_keeps(ShapeFilter::MultipleOf(2), &[1, 3, 2]));
     }
 }
