@@ -1179,6 +1179,9 @@ fn two_pairs_that_are_one_base_4_sequence_solve_and_count_fair() {
                 [[net]]\ndims = [0, 1, 2, 3]\nshapes = { multiple_of = 2 }\n";
     let spec = parse_spec(text, "base4.toml").unwrap();
     let sol = solve(&spec, &SolveOptions::default(), &|_| {}).unwrap();
+    // Every condition fair at every k, by counting (the pairs and the
+    // base-4 shapes alike).
+    brute_check(&sol.net, &spec, &sol.report);
     let base4 = &spec.conditions()[2];
     let counted =
         brute::condition_by_counting_at_t(&sol.net, &[0, 1, 2, 3], 0, 1, 14, base4.shapes).unwrap();
@@ -1190,13 +1193,6 @@ fn two_pairs_that_are_one_base_4_sequence_solve_and_count_fair() {
             0
         };
         assert_eq!(p.shapes, want, "shapes at k = {}", p.k);
-        assert_eq!(p.fair, p.shapes, "fair base-4 shapes at k = {}", p.k);
-    }
-    for pair in [[0, 1], [2, 3]] {
-        let all = genmat::spec::ShapeFilter::All;
-        for p in brute::condition_by_counting_at_t(&sol.net, &pair, 0, 1, 14, all).unwrap() {
-            assert_eq!(p.fair, p.shapes, "pair {pair:?} at k = {}", p.k);
-        }
     }
     // Without the condition the same two pairs are not one: the count
     // above is the condition's work.
