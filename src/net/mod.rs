@@ -172,6 +172,53 @@ impl DigitalNet {
         })
     }
 
+    /// Two (0,2)-sequences in base 2 that are together a (0,4)-sequence in
+    /// base 4: `(I, P, T, P·T)` with `n_cols` columns and rows, where `P` is
+    /// the Pascal matrix mod 2 and `T` the binary image of the base-4 Faure
+    /// matrix of ω (a root of x² + x + 1 in GF(4)): with ω written as the 2x2
+    /// block `W = [[0, 1], [1, 1]]`, block (i, j) of `T` is
+    /// `binom(j, i) mod 2 · W^(j − i)` (columns and rows taken in pairs, the
+    /// last pair cut off when `n_cols` is odd).
+    ///
+    /// Dimensions (0, 1) and (2, 3) are (0,2)-sequences (t = 0 at every
+    /// prefix), and at every even prefix size 2κ every elementary interval
+    /// of base 4 (sides 4^-a, a₁ + ... + a₄ = κ) holds one point: the
+    /// structure of the SZ sequences of Ahmed, Pharr, Ostromoukhov and Huang
+    /// (arXiv:2505.20434, 2025). A spec asks for it with `shapes = {
+    /// multiple_of = 2 }` (constraints/README.md); the solver starts from
+    /// this net where it meets a 4-dimension block's conditions.
+    ///
+    /// # Errors
+    /// When `n_cols` is 0 or above 64.
+    pub fn base4_pairs(n_cols: usize) -> Result<Self> {
+        let field = Field::BINARY;
+        check_size(field, n_cols, n_cols)?;
+        let id = GenMatrix::identity(field, n_cols, n_cols)?;
+        let p = Self::faure(field, 2, n_cols)?.matrices[1].clone();
+        // W^0, W^1, W^2 as rows of bits ([a][b] = row a, column b); W^3 = I.
+        const W: [[[Digit; 2]; 2]; 3] = [[[1, 0], [0, 1]], [[0, 1], [1, 1]], [[1, 1], [1, 0]]];
+        let binom = pascal_mod(field, n_cols.div_ceil(2));
+        let mut t = GenMatrix::zeros(field, n_cols, n_cols)?;
+        for (j, binom_col) in binom.iter().enumerate() {
+            for (i, &odd) in binom_col.iter().enumerate() {
+                if odd == 0 {
+                    continue;
+                }
+                let w = &W[(j - i) % 3];
+                for (a, w_row) in w.iter().enumerate() {
+                    for (b, &bit) in w_row.iter().enumerate() {
+                        let (row, col) = (2 * i + a, 2 * j + b);
+                        if row < n_cols && col < n_cols {
+                            t.set(row, col, bit);
+                        }
+                    }
+                }
+            }
+        }
+        let pt = p.mul_right(&t)?;
+        DigitalNet::new(vec![id, p, t, pt])
+    }
+
     /// The Hammersley-style net: dimension 0 is the reversed identity
     /// (`i / b^m`), dimensions `1..s` are the identity (van der Corput) —
     /// a (0, m, 2)-net for `s = 2`.
@@ -251,6 +298,56 @@ mod tests {
             assert_eq!(net.matrix(1).row_digits(k), row.to_vec());
         }
         assert!(DigitalNet::faure(f, 4, 4).is_err());
+    }
+
+    /// Counted point by point: at every even k each box of base 4
+    /// (a₁ + ... + a₄ = k/2 base-4 digits) holds one of the first 2^k
+    /// points, and each pair is a (0,2)-sequence in base 2.
+    #[test]
+    fn base4_pairs_are_fair_in_every_base_4_box() {
+        let m = 8;
+        let net = DigitalNet::base4_pairs(m).unwrap();
+        let mut coords = vec![[0usize; 4]; 1 << m];
+        let mut out = vec![0; m];
+        for (i, x) in coords.iter_mut().enumerate() {
+            for (d, xd) in x.iter_mut().enumerate() {
+                net.point_digits(i as u64, d, &mut out);
+                *xd = out.iter().fold(0, |acc, &y| 2 * acc + y as usize);
+            }
+        }
+        // The box of x along one side of `digits` binary digits.
+        let cell = |x: usize, digits: usize| x >> (m - digits);
+        for k in 1..=m {
+            let n = 1usize << k;
+            if k % 2 == 0 {
+                let kappa = k / 2;
+                for a0 in 0..=kappa {
+                    for a1 in 0..=kappa - a0 {
+                        for a2 in 0..=kappa - a0 - a1 {
+                            let a = [a0, a1, a2, kappa - a0 - a1 - a2];
+                            let mut seen = vec![false; n];
+                            for x in &coords[..n] {
+                                let key = (0..4)
+                                    .fold(0, |acc, d| (acc << (2 * a[d])) | cell(x[d], 2 * a[d]));
+                                assert!(!seen[key], "k = {k}, sides {a:?}: two points in a box");
+                                seen[key] = true;
+                            }
+                        }
+                    }
+                }
+            }
+            for pair in [[0, 1], [2, 3]] {
+                for a in 0..=k {
+                    let mut seen = vec![false; n];
+                    for x in &coords[..n] {
+                        let key = (cell(x[pair[0]], a) << (k - a)) | cell(x[pair[1]], k - a);
+                        assert!(!seen[key], "k = {k}, pair {pair:?}, split {a}");
+                        seen[key] = true;
+                    }
+                }
+            }
+        }
+        assert!(DigitalNet::base4_pairs(0).is_err() && DigitalNet::base4_pairs(65).is_err());
     }
 
     #[test]
