@@ -1215,3 +1215,35 @@ fn two_pairs_that_are_one_base_4_sequence_solve_and_count_fair() {
         "{bad}"
     );
 }
+
+/// Past m = 14 the search alone does not find two (0,2)-pairs that are one
+/// base-4 sequence (none in 90 s at m = 16); the solver starts from
+/// `DigitalNet::base4_pairs` where that meets a 4-dimension block's
+/// conditions, with the pairs split any way. Checked here at m = 32 by the
+/// verifier (ranks, code apart from the solver), and at m = 18 by counting
+/// (to 2^16 points).
+/// The time limit (the merit optimisation runs to it) turns a lost start
+/// into a failure (exit 4) instead of a hang.
+#[test]
+fn two_pairs_that_are_one_base_4_sequence_solve_at_any_m() {
+    let opts = SolveOptions {
+        time_limit: Some(std::time::Duration::from_secs(2)),
+        ..SolveOptions::default()
+    };
+    for (m, pairs) in [
+        (32, "[0, 1]\n[[net]]\ndims = [2, 3]"),
+        (18, "[0, 3]\n[[net]]\ndims = [2, 1]"),
+    ] {
+        let text = format!(
+            "base = 2\nm = {m}\ndims = 4\n[[net]]\ndims = {pairs}\n\
+             [[net]]\ndims = [0, 1, 2, 3]\nshapes = {{ multiple_of = 2 }}\n"
+        );
+        let spec = parse_spec(&text, "base4.toml").unwrap();
+        let sol = solve(&spec, &opts, &|_| {}).unwrap();
+        let report = genmat::verify::spec_check::check_spec(&sol.net, &spec, None).unwrap();
+        assert!(report.hard_ok(), "m = {m}: {report:?}");
+        if m == 18 {
+            brute_check(&sol.net, &spec, &sol.report);
+        }
+    }
+}

@@ -411,30 +411,35 @@ struct InternalStats {
 impl Plan<'_> {
     /// One internal solution of block `b` from stream `stream`: matrices
     /// for its dimensions (in `dims` order).
+    /// With `max_restarts` (a block that already has a solution), `None`
+    /// when a search finds nothing in that many restarts.
     fn internal(
         &self,
         b: usize,
         stream: u64,
         stats: &mut InternalStats,
+        max_restarts: Option<u64>,
         progress: &(dyn Fn(search::SearchProgress) + Sync),
-    ) -> Result<Vec<Rows>> {
+    ) -> Result<Option<Vec<Rows>>> {
         let block = &self.blocks[b];
         let (field, m) = (self.field, self.m);
         if block.hard.is_empty() {
             // Nothing to satisfy: the identity, which its orientation turns
             // into anything (or a random triangular matrix when it has none).
             let mut rng = ChaCha8Rng::seed_from_u64(stream);
-            return Ok(block
-                .dims
-                .iter()
-                .map(|_| {
-                    if block.orientable || block.anchored {
-                        identity_rows(field, m)
-                    } else {
-                        random_triangular(field, m, &mut rng)
-                    }
-                })
-                .collect());
+            return Ok(Some(
+                block
+                    .dims
+                    .iter()
+                    .map(|_| {
+                        if block.orientable || block.anchored {
+                            identity_rows(field, m)
+                        } else {
+                            random_triangular(field, m, &mut rng)
+                        }
+                    })
+                    .collect(),
+            ));
         }
         let mut gfixed = self.fixed.clone();
         let mut out: Vec<Option<Rows>> = vec![None; self.spec.n_dims()];
@@ -487,12 +492,16 @@ impl Plan<'_> {
                 continue;
             }
             let problem = search::Problem::new(self.spec, part, &gfixed, &pm, self.deadline)?;
-            let got = search::run(
+            let Some(got) = search::run(
                 &problem,
                 stream.wrapping_add((pi as u64) << 20),
                 self.deadline,
+                max_restarts,
                 progress,
-            )?;
+            )?
+            else {
+                return Ok(None);
+            };
             stats.restarts += got.restarts;
             stats.backtracks += got.backtracks;
             for (local, &d) in part.iter().enumerate() {
@@ -500,11 +509,13 @@ impl Plan<'_> {
                 gfixed[d] = Some(got.matrices[local].clone());
             }
         }
-        Ok(block
-            .dims
-            .iter()
-            .map(|&d| out[d].take().expect("every dimension of the block solved"))
-            .collect())
+        Ok(Some(
+            block
+                .dims
+                .iter()
+                .map(|&d| out[d].take().expect("every dimension of the block solved"))
+                .collect(),
+        ))
     }
 
     /// The block's matrices for a placement.
@@ -626,18 +637,58 @@ fn sobol_start(spec: &Spec, block: &Block) -> Result<Option<Vec<Rows>>> {
         return Ok(None);
     }
     let (net, rows) = sobol_rows(&block.dims, spec.m())?;
-    for (_, c) in &block.hard {
+    Ok(meets_all(&net, block).then_some(rows))
+}
+
+/// [`DigitalNet::base4_pairs`] for a block of four dimensions whose hard
+/// conditions it meets (checked by the independent checker), with the pairs
+/// taken in each of the three ways four dimensions split into two: two
+/// (0,2)-sequences that are one base-4 (0,4)-sequence, which the search
+/// alone finds only for small m.
+fn base4_start(spec: &Spec, block: &Block) -> Result<Option<Vec<Rows>>> {
+    let m = spec.m();
+    let d = &block.dims;
+    if block.hard.is_empty()
+        || d.len() != 4
+        || !(block.orientable || block.anchored)
+        || !spec.field().is_binary()
+        || spec.structure() != Structure::UpperTriangular
+        || block
+            .hard
+            .iter()
+            .any(|(_, c)| c.dims.iter().any(|x| !d.contains(x)))
+    {
+        return Ok(None);
+    }
+    let net = DigitalNet::base4_pairs(m)?;
+    // Role r of (I, P, T, P·T) goes to block position order[r].
+    for order in [[0, 1, 2, 3], [0, 2, 1, 3], [0, 3, 1, 2]] {
+        let mut mats = vec![net.matrix(0).clone(); 4];
+        for (r, &pos) in order.iter().enumerate() {
+            mats[pos] = net.matrix(r).clone();
+        }
+        let local = DigitalNet::new(mats)?;
+        if meets_all(&local, block) {
+            return Ok(Some(
+                local.matrices().iter().map(|c| Rows::of(c, m)).collect(),
+            ));
+        }
+    }
+    Ok(None)
+}
+
+/// Whether `net` (the block's dimensions, in block order) meets every hard
+/// condition of `block`, by the independent checker.
+fn meets_all(net: &DigitalNet, block: &Block) -> bool {
+    block.hard.iter().all(|(_, c)| {
         let mut local = c.clone();
         local.dims = c
             .dims
             .iter()
             .map(|d| block.dims.iter().position(|x| x == d).expect("inside"))
             .collect();
-        if !crate::verify::spec_check::check_condition(&net, &local).ok {
-            return Ok(None);
-        }
-    }
-    Ok(Some(rows))
+        crate::verify::spec_check::check_condition(net, &local).ok
+    })
 }
 
 /// Joe–Kuo Sobol' dimensions `dims` with m columns and rows, as the
@@ -648,6 +699,12 @@ fn sobol_rows(dims: &[usize], m: usize) -> Result<(DigitalNet, Vec<Rows>)> {
     let rows = net.matrices().iter().map(|c| Rows::of(c, m)).collect();
     Ok((net, rows))
 }
+
+/// Restarts the search of a block that has a known construction may take
+/// for each further internal solution (the construction may be the only
+/// cheap one: two (0,2)-pairs that are one base-4 sequence take the search
+/// seconds at m = 14 and more than 90 s at m = 16).
+const EXTRA_RESTARTS: u64 = 8;
 
 /// Under a time limit, the optimisation also stops after this many passes
 /// in a row that improve nothing (a small spec has nothing left to find).
@@ -955,6 +1012,9 @@ fn solve_in_pool(
     let mut internals: Vec<Vec<Vec<Rows>>> = vec![Vec::new(); n_blocks];
     // Where a block's own Joe–Kuo matrices meet its hard conditions.
     let mut sobol_internal: Vec<Option<usize>> = vec![None; n_blocks];
+    // How many of each block's internal solutions are known constructions
+    // rather than searched.
+    let mut known: Vec<usize> = vec![0; n_blocks];
     let report = |phase: Phase, block: usize, pass: usize, cands: u64, value: Option<Value>| {
         progress(&SolveProgress {
             phase,
@@ -987,6 +1047,12 @@ fn solve_in_pool(
                 merit: None,
             })
         };
+        // A known construction that meets the block's conditions comes
+        // first: the search then only adds to it, within a few restarts.
+        if let Some(sol) = base4_start(spec, block)? {
+            internals[bi].push(sol);
+            known[bi] += 1;
+        }
         for i in 0..wanted {
             // Later internal solutions are extras: a time limit skips them,
             // and so does a block whose first solution took many restarts
@@ -998,14 +1064,21 @@ fn solve_in_pool(
             {
                 break;
             }
+            let cap = (known[bi] > 0).then_some(EXTRA_RESTARTS);
             // Kept even when equal to an earlier one: equal solutions from
             // different streams tell that the hard conditions leave no choice.
-            let sol = plan.internal(bi, stream(seed, 0, bi, i), &mut ist, &sp)?;
-            internals[bi].push(sol);
+            match plan.internal(bi, stream(seed, 0, bi, i), &mut ist, cap, &sp) {
+                Ok(Some(sol)) => internals[bi].push(sol),
+                Ok(None) => break,
+                // An extra cut by the time limit: the block has a solution.
+                Err(Error::TimeLimit { .. }) if !internals[bi].is_empty() => break,
+                Err(e) => return Err(e),
+            }
         }
         stats.restarts += ist.restarts;
         stats.backtracks += ist.backtracks;
         if let Some(sol) = sobol_start(spec, &plan.blocks[bi])? {
+            known[bi] += 1;
             sobol_internal[bi] = Some(internals[bi].len());
             internals[bi].push(sol);
         }
@@ -1143,11 +1216,12 @@ fn solve_in_pool(
                 let mut cands: Vec<Placement> = Vec::new();
                 // New internal solutions with the current orientation
                 // (where the first ones came cheaply).
-                let searched = internals[bi].len() - usize::from(sobol_internal[bi].is_some());
+                let searched = internals[bi].len() - known[bi];
                 if !block.hard.is_empty() && searched >= 2 && internals[bi].len() < 16 {
                     let mut ist = InternalStats::default();
                     let extra = stream(rseed, pass + 1, bi, 1 << 24);
-                    if let Ok(sol) = plan.internal(bi, extra, &mut ist, &|_| {}) {
+                    let cap = (known[bi] > 0).then_some(EXTRA_RESTARTS);
+                    if let Ok(Some(sol)) = plan.internal(bi, extra, &mut ist, cap, &|_| {}) {
                         stats.restarts += ist.restarts;
                         stats.backtracks += ist.backtracks;
                         if !internals[bi].contains(&sol) {

@@ -890,13 +890,16 @@ pub(super) struct SearchProgress {
 }
 
 /// Search with restarts until a solution, a proof, or the deadline, on the
-/// current thread pool.
+/// current thread pool. With `max_restarts`, `None` once that many restarts
+/// found nothing (restarts are judged in index order, so this does not
+/// depend on the thread count).
 pub(super) fn run(
     p: &Problem,
     seed: u64,
     deadline: Option<Instant>,
+    max_restarts: Option<u64>,
     progress: &(dyn Fn(SearchProgress) + Sync),
-) -> Result<RunOutput> {
+) -> Result<Option<RunOutput>> {
     let mut backtracks = 0u64;
     let mut blame_total = vec![0u64; p.names.len()];
     let mut first = 0u64;
@@ -948,6 +951,9 @@ pub(super) fn run(
             (out, stats)
         });
         for (i, (out, stats)) in results.into_iter().enumerate() {
+            if max_restarts.is_some_and(|cap| first + i as u64 >= cap) {
+                return Ok(None);
+            }
             backtracks += stats.backtracks;
             for (t, b) in blame_total.iter_mut().zip(&stats.blame_counts) {
                 *t += b;
@@ -963,11 +969,11 @@ pub(super) fn run(
                             None => matrix_of(p.field, p.m, entries),
                         })
                         .collect::<Result<Vec<_>>>()?;
-                    return Ok(RunOutput {
+                    return Ok(Some(RunOutput {
                         matrices,
                         restarts: first + i as u64 + 1,
                         backtracks,
-                    });
+                    }));
                 }
                 Outcome::Proved { column, blame } => {
                     let names: Vec<String> = blame.iter().map(|&b| describe(&p.names[b])).collect();
