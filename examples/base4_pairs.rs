@@ -22,10 +22,11 @@
 //! t <= 1 and triples t <= 2 (a base-2 box of volume 2^-(2κ-t) is a union
 //! of base-4 boxes of volume 4^-κ when at most two of its exponents are
 //! odd). At even k that ties Sobol' dimensions 0–3 on the four triples
-//! (whose t are 1, 2, 2, 3 at k = 16); odd k carry no such bound. The
-//! program prints the t-values of the result, computed by genmat's
-//! verifier, beside Sobol's: BENCHMARKS.md ("What two (0,2)-pairs can
-//! reach") quotes its output.
+//! (whose t are 1, 2, 2, 3 at k = 16); odd k carry no such bound. The T
+//! found include the closed form that `DigitalNet::base4_pairs` builds
+//! (checked and printed). The program prints the t-values of the result,
+//! computed by genmat's verifier, beside Sobol's: BENCHMARKS.md ("What two
+//! (0,2)-pairs can reach") quotes its output.
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -143,6 +144,13 @@ fn main() {
         println!("no T makes (I, P, T, PT) a base-4 (0,4)-sequence to k = {m}");
         return;
     };
+    // The library's closed form (the binary image of the base-4 Faure
+    // matrix of ω) should be one of the T found.
+    let known = as_rows(DigitalNet::base4_pairs(m).expect("m <= 64").matrix(2));
+    println!(
+        "DigitalNet::base4_pairs's T is one of them: {}",
+        level.contains(&known)
+    );
 
     let net = DigitalNet::new(vec![
         to_matrix(&id, m),
