@@ -1244,6 +1244,19 @@ fn two_pairs_that_are_one_base_4_sequence_solve_at_any_m() {
         assert!(report.hard_ok(), "m = {m}: {report:?}");
         if m == 18 {
             brute_check(&sol.net, &spec, &sol.report);
+            // With the start found, a solve without a time limit ends, and
+            // the capped search behind it gives one net on any thread count.
+            let nets: Vec<DigitalNet> = [1, 3]
+                .iter()
+                .map(|&t| {
+                    let o = SolveOptions {
+                        threads: Some(t),
+                        ..SolveOptions::default()
+                    };
+                    solve(&spec, &o, &|_| {}).unwrap().net
+                })
+                .collect();
+            assert_eq!(nets[0], nets[1]);
         }
     }
 }
