@@ -411,6 +411,7 @@ struct InternalStats {
 impl Plan<'_> {
     /// One internal solution of block `b` from stream `stream`: matrices
     /// for its dimensions (in `dims` order).
+    ///
     /// With `max_restarts` (a block that already has a solution), `None`
     /// when a search finds nothing in that many restarts.
     fn internal(
