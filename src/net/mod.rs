@@ -300,51 +300,43 @@ mod tests {
         assert!(DigitalNet::faure(f, 4, 4).is_err());
     }
 
-    /// Counted point by point: at every even k each box of base 4
+    /// Counted point by point (`verify::brute`, which shares no code with
+    /// the construction): at every even k each box of base 4
     /// (a₁ + ... + a₄ = k/2 base-4 digits) holds one of the first 2^k
     /// points, and each pair is a (0,2)-sequence in base 2.
     #[test]
     fn base4_pairs_are_fair_in_every_base_4_box() {
-        let m = 8;
+        use crate::spec::ShapeFilter;
+        use crate::verify::brute::condition_by_counting_at_t;
+        let m = 12;
         let net = DigitalNet::base4_pairs(m).unwrap();
-        let mut coords = vec![[0usize; 4]; 1 << m];
-        let mut out = vec![0; m];
-        for (i, x) in coords.iter_mut().enumerate() {
-            for (d, xd) in x.iter_mut().enumerate() {
-                net.point_digits(i as u64, d, &mut out);
-                *xd = out.iter().fold(0, |acc, &y| 2 * acc + y as usize);
-            }
+        let boxes =
+            condition_by_counting_at_t(&net, &[0, 1, 2, 3], 0, 1, m, ShapeFilter::MultipleOf(2))
+                .unwrap();
+        for p in &boxes {
+            let kappa = p.k / 2;
+            let want = if p.k % 2 == 0 {
+                (kappa + 1) * (kappa + 2) * (kappa + 3) / 6
+            } else {
+                0
+            };
+            assert_eq!(
+                (p.shapes, p.fair),
+                (want, want),
+                "base-4 boxes at k = {}",
+                p.k
+            );
         }
-        // The box of x along one side of `digits` binary digits.
-        let cell = |x: usize, digits: usize| x >> (m - digits);
-        for k in 1..=m {
-            let n = 1usize << k;
-            if k % 2 == 0 {
-                let kappa = k / 2;
-                for a0 in 0..=kappa {
-                    for a1 in 0..=kappa - a0 {
-                        for a2 in 0..=kappa - a0 - a1 {
-                            let a = [a0, a1, a2, kappa - a0 - a1 - a2];
-                            let mut seen = vec![false; n];
-                            for x in &coords[..n] {
-                                let key = (0..4)
-                                    .fold(0, |acc, d| (acc << (2 * a[d])) | cell(x[d], 2 * a[d]));
-                                assert!(!seen[key], "k = {k}, sides {a:?}: two points in a box");
-                                seen[key] = true;
-                            }
-                        }
-                    }
-                }
-            }
-            for pair in [[0, 1], [2, 3]] {
-                for a in 0..=k {
-                    let mut seen = vec![false; n];
-                    for x in &coords[..n] {
-                        let key = (cell(x[pair[0]], a) << (k - a)) | cell(x[pair[1]], k - a);
-                        assert!(!seen[key], "k = {k}, pair {pair:?}, split {a}");
-                        seen[key] = true;
-                    }
-                }
+        for pair in [[0, 1], [2, 3]] {
+            let counted =
+                condition_by_counting_at_t(&net, &pair, 0, 1, m, ShapeFilter::All).unwrap();
+            for p in &counted {
+                assert_eq!(
+                    (p.shapes, p.fair),
+                    (p.k + 1, p.k + 1),
+                    "pair {pair:?} at k = {}",
+                    p.k
+                );
             }
         }
         assert!(DigitalNet::base4_pairs(0).is_err() && DigitalNet::base4_pairs(65).is_err());
