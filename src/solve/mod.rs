@@ -1016,6 +1016,8 @@ fn solve_in_pool(
     // How many of each block's internal solutions are known constructions
     // rather than searched.
     let mut known: Vec<usize> = vec![0; n_blocks];
+    // Blocks that start from `base4_start`: their searches are capped.
+    let mut capped: Vec<bool> = vec![false; n_blocks];
     let report = |phase: Phase, block: usize, pass: usize, cands: u64, value: Option<Value>| {
         progress(&SolveProgress {
             phase,
@@ -1053,6 +1055,7 @@ fn solve_in_pool(
         if let Some(sol) = base4_start(spec, block)? {
             internals[bi].push(sol);
             known[bi] += 1;
+            capped[bi] = true;
         }
         for i in 0..wanted {
             // Later internal solutions are extras: a time limit skips them,
@@ -1065,7 +1068,7 @@ fn solve_in_pool(
             {
                 break;
             }
-            let cap = (known[bi] > 0).then_some(EXTRA_RESTARTS);
+            let cap = capped[bi].then_some(EXTRA_RESTARTS);
             // Kept even when equal to an earlier one: equal solutions from
             // different streams tell that the hard conditions leave no choice.
             match plan.internal(bi, stream(seed, 0, bi, i), &mut ist, cap, &sp) {
@@ -1221,7 +1224,7 @@ fn solve_in_pool(
                 if !block.hard.is_empty() && searched >= 2 && internals[bi].len() < 16 {
                     let mut ist = InternalStats::default();
                     let extra = stream(rseed, pass + 1, bi, 1 << 24);
-                    let cap = (known[bi] > 0).then_some(EXTRA_RESTARTS);
+                    let cap = capped[bi].then_some(EXTRA_RESTARTS);
                     if let Ok(Some(sol)) = plan.internal(bi, extra, &mut ist, cap, &|_| {}) {
                         stats.restarts += ist.restarts;
                         stats.backtracks += ist.backtracks;
