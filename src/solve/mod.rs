@@ -1013,10 +1013,8 @@ fn solve_in_pool(
     let mut internals: Vec<Vec<Vec<Rows>>> = vec![Vec::new(); n_blocks];
     // Where a block's own Joe–Kuo matrices meet its hard conditions.
     let mut sobol_internal: Vec<Option<usize>> = vec![None; n_blocks];
-    // How many of each block's internal solutions are known constructions
-    // rather than searched.
-    let mut known: Vec<usize> = vec![0; n_blocks];
-    // Blocks that start from `base4_start`: their searches are capped.
+    // Blocks that start from `base4_start` (internal solution 0): their
+    // searches are capped.
     let mut capped: Vec<bool> = vec![false; n_blocks];
     let report = |phase: Phase, block: usize, pass: usize, cands: u64, value: Option<Value>| {
         progress(&SolveProgress {
@@ -1054,7 +1052,6 @@ fn solve_in_pool(
         // first: the search then only adds to it, within a few restarts.
         if let Some(sol) = base4_start(spec, block)? {
             internals[bi].push(sol);
-            known[bi] += 1;
             capped[bi] = true;
         }
         for i in 0..wanted {
@@ -1082,7 +1079,6 @@ fn solve_in_pool(
         stats.restarts += ist.restarts;
         stats.backtracks += ist.backtracks;
         if let Some(sol) = sobol_start(spec, &plan.blocks[bi])? {
-            known[bi] += 1;
             sobol_internal[bi] = Some(internals[bi].len());
             internals[bi].push(sol);
         }
@@ -1220,7 +1216,10 @@ fn solve_in_pool(
                 let mut cands: Vec<Placement> = Vec::new();
                 // New internal solutions with the current orientation
                 // (where the first ones came cheaply).
-                let searched = internals[bi].len() - known[bi];
+                // Known constructions are not searched solutions.
+                let searched = internals[bi].len()
+                    - usize::from(capped[bi])
+                    - usize::from(sobol_internal[bi].is_some());
                 if !block.hard.is_empty() && searched >= 2 && internals[bi].len() < 16 {
                     let mut ist = InternalStats::default();
                     let extra = stream(rseed, pass + 1, bi, 1 << 24);
