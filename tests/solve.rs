@@ -1171,7 +1171,9 @@ fn merit_power_is_checked_where_it_is_written() {
 /// the two pairs hold at every k. At m = 14 the search used to prove this
 /// spec impossible, wrongly (`examples/base4_pairs` builds such a net to
 /// m = 16): when look-ahead rejected every candidate of a sampled column,
-/// the restart still counted as exhaustive.
+/// the restart still counted as exhaustive. The solver now starts from
+/// `DigitalNet::base4_pairs` here, and the capped search that adds to it
+/// still reports that false proof (so this test fails) if the fix is undone.
 #[test]
 fn two_pairs_that_are_one_base_4_sequence_solve_and_count_fair() {
     let text = "base = 2\nm = 14\ndims = 4\nseed = 3\n\
