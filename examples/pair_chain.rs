@@ -1,6 +1,6 @@
 //! N (0,2)-sequence pairs as one orbit: (U^a, P·U^a) for a = 0..N.
 //!
-//!     cargo run --release --example pair_chain [M [N [OUT]]]   (M 2..=16, default 16; N 2..=5, default 4)
+//!     cargo run --release --example pair_chain [--4d] [M [N [OUT]]]   (M 2..=16, default 16; N 2..=5, default 4)
 //!
 //! In base 2 every (0,2)-sequence pair of unit upper-triangular matrices
 //! is (U, P·U) for one U (P the Pascal matrix, Sobol' dimension 1), so
@@ -12,6 +12,8 @@
 //! column, keeping the one whose prefix k = c + 1 is least above Joe–Kuo
 //! Sobol' dimensions 0..2N (per order 2 and 3: how far the max and the sum
 //! of t exceed Sobol's, then the sum of t; the first such column on ties).
+//! With `--4d` the 4D projections of every two blocks join the score as
+//! a third order, against the same four Sobol' dimensions.
 //! Then genmat's verifier (not the search's bookkeeping) gives the t-values
 //! per prefix beside Sobol's. With OUT it writes the net there as genmat
 //! JSON, for `genmat compare OUT sobol`; BENCHMARKS.md ("Pair blocks as
@@ -111,9 +113,9 @@ fn step(mats: &[Rows], projs: &[Vec<usize>], k: usize, prev: &[usize]) -> Vec<us
         .collect()
 }
 
-/// [max, sum] of t per order (2, 3) at prefix k.
-fn stats(projs: &[Vec<usize>], st: &[usize], k: usize) -> [[usize; 2]; 2] {
-    let mut o = [[0; 2]; 2];
+/// [max, sum] of t per order (2, 3, and 4 for the `--4d` terms) at prefix k.
+fn stats(projs: &[Vec<usize>], st: &[usize], k: usize) -> [[usize; 2]; 3] {
+    let mut o = [[0; 2]; 3];
     for (pr, &s) in projs.iter().zip(st) {
         let q = pr.len() - 2;
         o[q][0] = o[q][0].max(k - s);
@@ -135,12 +137,14 @@ fn verified(net: &DigitalNet, m: usize) -> Vec<[[usize; 2]; 2]> {
 }
 
 fn main() {
+    let all: Vec<String> = std::env::args().skip(1).collect();
+    let four = all.iter().any(|a| a == "--4d");
+    let args: Vec<&String> = all.iter().filter(|a| *a != "--4d").collect();
     let arg = |i: usize, default: usize| {
-        std::env::args()
-            .nth(i)
+        args.get(i)
             .map_or(default, |a| a.parse().expect("an integer"))
     };
-    let (m, n) = (arg(1, 16), arg(2, 4));
+    let (m, n) = (arg(0, 16), arg(1, 4));
     assert!((2..=16).contains(&m), "M from 2 to 16");
     assert!((2..=5).contains(&n), "N from 2 to 5");
     let s = 2 * n;
@@ -151,10 +155,17 @@ fn main() {
         .collect();
     let p = sobol[1].clone();
     let dims: Vec<usize> = (0..s).collect();
-    let projs: Vec<Vec<usize>> = subsets(&dims, 2)
+    let mut projs: Vec<Vec<usize>> = subsets(&dims, 2)
         .into_iter()
         .chain(subsets(&dims, 3))
         .collect();
+    if four {
+        for a in 0..n {
+            for b in a + 1..n {
+                projs.push(vec![2 * a, 2 * a + 1, 2 * b, 2 * b + 1]);
+            }
+        }
+    }
 
     let mut sob_st = vec![0; projs.len()];
     let mut sob_stats = Vec::new();
@@ -179,12 +190,12 @@ fn main() {
             let mats = chain(&v, &p, n, m);
             let next = step(&mats, &projs, k, &st);
             let got = stats(&projs, &next, k);
-            let excess: usize = (0..2)
+            let excess: usize = (0..3)
                 .map(|q| {
                     got[q][0].saturating_sub(want[q][0]) + got[q][1].saturating_sub(want[q][1])
                 })
                 .sum();
-            let key = (excess, got[0][1] + got[1][1]);
+            let key = (excess, got.iter().map(|o| o[1]).sum::<usize>());
             if best.as_ref().is_none_or(|b| key < b.0) {
                 best = Some((key, code, next));
             }
@@ -232,12 +243,15 @@ fn main() {
         "every pair (2a, 2a + 1) is a (0,2)-sequence at every prefix (verifier): {pairs_zero}"
     );
     println!("every prefix within Sobol's max + 1 and 1.1 x its sum: {within}");
-    if let Some(out) = std::env::args().nth(3) {
+    if let Some(out) = args.get(2) {
         let meta = genmat::formats::JsonMetadata {
-            source: Some(format!("examples/pair_chain {m} {n}")),
+            source: Some(format!(
+                "examples/pair_chain{} {m} {n}",
+                if four { " --4d" } else { "" }
+            )),
             ..Default::default()
         };
-        let mut file = std::fs::File::create(&out).unwrap_or_else(|e| panic!("{out}: {e}"));
+        let mut file = std::fs::File::create(out).unwrap_or_else(|e| panic!("{out}: {e}"));
         genmat::formats::write_net(&net, genmat::formats::Format::Json, &meta, &mut file)
             .expect("writing the net");
         println!("wrote {out}");
