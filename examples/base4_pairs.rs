@@ -33,10 +33,11 @@ use std::fmt::Write as _;
 
 use genmat::linalg::rank2;
 use genmat::verify::merit::{subsets, t_profile};
-use genmat::{DigitalNet, Field, GenMatrix, JoeKuoTable};
+use genmat::{DigitalNet, GenMatrix, JoeKuoTable};
 
-/// A matrix as row masks: bit c of `rows[i]` is the entry (i, c).
-type Rows = Vec<u64>;
+#[path = "common/rows.rs"]
+mod rows;
+use rows::{Rows, mul, to_matrix};
 
 /// The base-4 condition at prefix k (see the module text).
 fn holds(mats: &[&Rows; 4], k: usize) -> bool {
@@ -58,27 +59,6 @@ fn holds(mats: &[&Rows; 4], k: usize) -> bool {
         }
     }
     true
-}
-
-/// `a · b` for square matrices as row masks.
-fn mul(a: &[u64], b: &[u64]) -> Rows {
-    a.iter()
-        .map(|&r| {
-            (0..b.len())
-                .filter(|&l| r >> l & 1 == 1)
-                .fold(0, |acc, l| acc ^ b[l])
-        })
-        .collect()
-}
-
-fn to_matrix(rows: &[u64], m: usize) -> GenMatrix {
-    let mut g = GenMatrix::identity(Field::BINARY, m, m).expect("size");
-    for (i, &r) in rows.iter().enumerate() {
-        for c in 0..m {
-            g.set(i, c, (r >> c & 1) as _);
-        }
-    }
-    g
 }
 
 /// Per prefix k = 1..=m: (sum of t over the pairs, over the triples, the

@@ -98,6 +98,20 @@ def new_columns(p, x, k):
     return out
 
 
+def grow(p, level, k):
+    """Every admissible X with k columns, from those with k - 1."""
+    out = []
+    for x in level:
+        for v in new_columns(p, x, k):
+            y = list(x)
+            for r in range(k - 1):
+                if (v >> r) & 1:
+                    y[r] |= 1 << (k - 1)
+            y[k - 1] |= 1 << (k - 1)
+            out.append(y)
+    return out
+
+
 def strength_ok(mats, k, d):
     """Every split of d rows over the matrices is independent at prefix k."""
     mask = (1 << k) - 1
@@ -134,16 +148,7 @@ def main():
         p = load(os.path.join(d, "p.txt"), 16)
         level = [[1] + [0] * 15]
         for k in range(2, 7):
-            nxt = []
-            for x in level:
-                for v in new_columns(p, x, k):
-                    y = list(x)
-                    for r in range(k - 1):
-                        if (v >> r) & 1:
-                            y[r] |= 1 << (k - 1)
-                    y[k - 1] |= 1 << (k - 1)
-                    nxt.append(y)
-            level = nxt
+            level = grow(p, level, k)
             b = brute_count([r & ((1 << k) - 1) for r in p[:k]], k)
             print(f"k = {k}: enumerated {len(level)}, every X tried {b}")
             assert len(level) == b
@@ -155,16 +160,7 @@ def main():
     pt = load(os.path.join(d, "pt.txt"), m)
     level = [[1] + [0] * (m - 1)]
     for k in range(2, m + 1):
-        nxt = []
-        for x in level:
-            for v in new_columns(p, x, k):
-                y = list(x)
-                for r in range(k - 1):
-                    if (v >> r) & 1:
-                        y[r] |= 1 << (k - 1)
-                y[k - 1] |= 1 << (k - 1)
-                nxt.append(y)
-        level = nxt
+        level = grow(p, level, k)
         print(f"k = {k}: {len(level)} X with (I, P, X) t <= 1 at every prefix so far", file=sys.stderr)
     tu = min(t_pair(t, x, m) for x in level)
     tv = min(t_pair(pt, x, m) for x in level)
