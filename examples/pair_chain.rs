@@ -160,7 +160,7 @@ fn main() {
     for c in 0..m {
         let k = c + 1;
         let want = sob_stats[c];
-        let mut best: Option<((usize, usize), u64, Vec<usize>)> = None;
+        let mut best: Option<((usize, usize), Rows, Vec<usize>)> = None;
         for code in 0u64..1 << c {
             let mut v = u.clone();
             for (i, row) in v.iter_mut().enumerate().take(c) {
@@ -177,15 +177,10 @@ fn main() {
                 .sum();
             let key = (excess, got.iter().map(|o| o[1]).sum::<usize>());
             if best.as_ref().is_none_or(|b| key < b.0) {
-                best = Some((key, code, next));
+                best = Some((key, v, next));
             }
         }
-        let (_, code, next) = best.expect("at least one column");
-        for (i, row) in u.iter_mut().enumerate().take(c) {
-            *row |= (code >> i & 1) << c;
-        }
-        u[c] |= 1 << c;
-        st = next;
+        (_, u, st) = best.expect("at least one column");
     }
     let secs = start.elapsed().as_secs_f64();
 
