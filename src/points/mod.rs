@@ -16,7 +16,7 @@ pub use convert::{fraction_to_f32, fraction_to_f64, u32_to_f32};
 pub use net32::{Coord, Net32};
 pub use randomize::{
     DigitalShift, Lms, NoScramble, Owen, OwenExact, Randomization, Rotation, Scrambler,
-    WithScrambler,
+    WithScrambler, dim_salt, mix64,
 };
 
 use std::io::Write;

@@ -4,7 +4,7 @@
 
 use super::Order;
 use super::convert::u32_to_f32;
-use super::randomize::Scrambler;
+use super::randomize::{Scrambler, dim_salt, mix64, salted_hashes};
 use crate::error::{Error, Result};
 use crate::net::DigitalNet;
 
@@ -70,12 +70,25 @@ pub struct Net32 {
     n_bytes: usize,
     reversed: bool,
     dims: Vec<usize>,
+    /// [`dim_salt`] of each key dimension, padded to whole groups of four
+    /// (lane l past the last dimension salted as dimension `usize::MAX - l`),
+    /// so a key drawn per call is one hash.
+    salts: Vec<u64>,
     /// Byte tables, `[(group * n_bytes + byte) * 256 + v][lane]`: the XOR
     /// of the columns `8 * byte + bit` for the bits of v, of dimension
     /// `4 * group + lane` (stored orientation).
     tables: Vec<[u32; 4]>,
     /// Columns `[c * n_dims + j]` in the normal orientation.
     cols: Vec<u32>,
+}
+
+/// The salts of key dimensions `dims`, padded to whole groups of four (see
+/// [`Net32::keys_4d`]).
+fn salts(dims: &[usize]) -> Vec<u64> {
+    let padded = dims.len().div_ceil(4) * 4;
+    (0..padded)
+        .map(|j| dim_salt(dims.get(j).copied().unwrap_or(usize::MAX - j % 4)))
+        .collect()
 }
 
 impl Net32 {
@@ -138,6 +151,7 @@ impl Net32 {
             n_bytes,
             reversed,
             dims: dims.to_vec(),
+            salts: salts(dims),
             tables,
             cols,
         })
@@ -157,6 +171,7 @@ impl Net32 {
             )));
         }
         self.dims = numbers.to_vec();
+        self.salts = salts(numbers);
         Ok(self)
     }
 
@@ -232,7 +247,8 @@ impl Net32 {
     /// When `dim >= n_dims()`.
     #[inline]
     pub fn key<S: Scrambler>(&self, seed: u64, dim: usize) -> S::Key {
-        S::key(seed, self.dims[dim])
+        assert!(dim < self.n_dims, "dimension {dim} of {}", self.n_dims);
+        S::key_of_hash(mix64(seed.wrapping_add(self.salts[dim])))
     }
 
     /// Coordinate `dim` of point `index`, scrambled by `S` with `seed`, as
@@ -242,8 +258,7 @@ impl Net32 {
     /// When `dim >= n_dims()` or `index >= 2^m`.
     #[inline]
     pub fn sample_u32<S: Scrambler>(&self, index: u64, dim: usize, seed: u64) -> u32 {
-        assert!(dim < self.n_dims, "dimension {dim} of {}", self.n_dims);
-        self.sample_u32_keyed::<S>(index, dim, &S::key(seed, self.dims[dim]))
+        self.sample_u32_keyed::<S>(index, dim, &self.key::<S>(seed, dim))
     }
 
     /// [`sample_u32`](Self::sample_u32) with the key drawn beforehand by
@@ -281,7 +296,7 @@ impl Net32 {
     /// When `4 * group >= n_dims()` or `index >= 2^m`.
     #[inline]
     pub fn sample_4d_u32<S: Scrambler>(&self, index: u64, group: usize, seed: u64) -> [u32; 4] {
-        self.sample_4d_u32_keyed::<S>(index, group, &self.keys_4d::<S>(seed, group))
+        S::apply32_x4_salted(seed, self.salts4(group), self.input4::<S>(index, group))
     }
 
     /// The keys of dimensions `4 * group .. 4 * group + 4` under `seed`:
@@ -290,13 +305,18 @@ impl Net32 {
     ///
     /// # Panics
     /// When `4 * group >= n_dims()`.
-    #[inline]
+    #[inline(always)]
     pub fn keys_4d<S: Scrambler>(&self, seed: u64, group: usize) -> [S::Key; 4] {
+        salted_hashes(seed, self.salts4(group)).map(S::key_of_hash)
+    }
+
+    /// The salts of group `group`'s four lanes, the group checked.
+    #[inline(always)]
+    fn salts4(&self, group: usize) -> &[u64; 4] {
         self.check_group(group);
-        std::array::from_fn(|l| {
-            let dim = self.dims.get(4 * group + l).copied();
-            S::key(seed, dim.unwrap_or(usize::MAX - l))
-        })
+        self.salts[4 * group..4 * group + 4]
+            .try_into()
+            .expect("four lanes")
     }
 
     /// [`sample_4d_u32`](Self::sample_4d_u32) with the keys drawn
@@ -349,7 +369,7 @@ impl Net32 {
     /// As [`sample_4d_u32`](Self::sample_4d_u32).
     #[inline]
     pub fn sample_4d_f32<S: Scrambler>(&self, index: u64, group: usize, seed: u64) -> [f32; 4] {
-        self.sample_4d_f32_keyed::<S>(index, group, &self.keys_4d::<S>(seed, group))
+        S::apply32_x4_f32_salted(seed, self.salts4(group), self.input4::<S>(index, group))
     }
 
     /// Fill `out` with the points at positions `first .. first + n` of

@@ -113,16 +113,45 @@ pub fn mix64(mut z: u64) -> u64 {
     z ^ (z >> 31)
 }
 
+/// What the seed is offset by, before hashing, for dimension `dim`: the
+/// hash every scrambler's key starts from is `mix64(seed + dim_salt(dim))`
+/// ([`Scrambler::key`]). A table keeps its dimensions' salts, so a key
+/// drawn per call costs one [`mix64`] and no multiply by the dimension.
+#[inline]
+pub fn dim_salt(dim: usize) -> u64 {
+    (dim as u64)
+        .wrapping_add(1)
+        .wrapping_mul(0xd1b5_4a32_d192_ed03)
+}
+
+/// `x`, through an empty `asm!` block the compiler cannot look into: it
+/// keeps the four key hashes of a 4-wide sample in general registers.
+/// Left alone, LLVM vectorizes them, and x86-64 has no 64-bit vector
+/// multiply below AVX-512, so each multiply becomes three 32 x 32 -> 64
+/// ones and shuffles: measured 1.2-1.4x slower per call (BENCHMARKS.md).
+#[inline(always)]
+fn scalar(mut x: u64) -> u64 {
+    #[cfg(target_arch = "x86_64")]
+    // SAFETY: the block is empty (the operand appears only in a comment):
+    // it reads and writes `x` in its register and touches no memory,
+    // stack or flags.
+    unsafe {
+        std::arch::asm!("/* {0} */", inout(reg) x, options(pure, nomem, nostack, preserves_flags));
+    }
+    x
+}
+
+/// The hashes `mix64(seed + salts[l])` of four dimensions with salts
+/// [`dim_salt`], each in a general register (see [`scalar`]).
+#[inline(always)]
+pub(crate) fn salted_hashes(seed: u64, salts: &[u64; 4]) -> [u64; 4] {
+    salts.map(|salt| scalar(mix64(seed.wrapping_add(salt))))
+}
+
 /// The per-dimension hash every scrambler's key starts from.
 #[inline]
 fn dim_hash(seed: u64, dim: usize) -> u64 {
-    mix64(
-        seed.wrapping_add(
-            (dim as u64)
-                .wrapping_add(1)
-                .wrapping_mul(0xd1b5_4a32_d192_ed03),
-        ),
-    )
+    mix64(seed.wrapping_add(dim_salt(dim)))
 }
 
 /// One randomization of the coordinates of a digital net.
@@ -148,8 +177,14 @@ pub trait Scrambler: Copy + Default + Send + Sync + std::fmt::Debug + 'static {
     /// (digit 0 in bit 0): the tables of [`Net32`](super::Net32) built for
     /// this scrambler store columns that way, saving a bit reversal.
     const REVERSED_INPUT: bool = false;
-    /// The key of dimension `dim` under `seed`.
-    fn key(seed: u64, dim: usize) -> Self::Key;
+    /// The key of dimension `dim` under `seed`: [`key_of_hash`](Self::key_of_hash)
+    /// of `mix64(seed + dim_salt(dim))` ([`mix64`], [`dim_salt`]).
+    #[inline(always)]
+    fn key(seed: u64, dim: usize) -> Self::Key {
+        Self::key_of_hash(dim_hash(seed, dim))
+    }
+    /// The key whose dimension and seed hash to `hash`.
+    fn key_of_hash(hash: u64) -> Self::Key;
     /// Base 2: scramble a 64-digit fraction.
     fn apply64(key: &Self::Key, x: u64) -> u64;
     /// Base 2: scramble 32 digits (see the laws above).
@@ -175,6 +210,19 @@ pub trait Scrambler: Copy + Default + Send + Sync + std::fmt::Debug + 'static {
     #[inline(always)]
     fn apply32_x4_f32(keys: &[Self::Key; 4], x: [u32; 4]) -> [f32; 4] {
         Self::apply32_x4(keys, x).map(super::u32_to_f32)
+    }
+    /// [`apply32_x4`](Self::apply32_x4) with the keys of the four
+    /// dimensions whose [`dim_salt`]s are `salts`, drawn here under `seed`
+    /// (a type may override it to draw them where it hashes).
+    #[inline(always)]
+    fn apply32_x4_salted(seed: u64, salts: &[u64; 4], x: [u32; 4]) -> [u32; 4] {
+        Self::apply32_x4(&salted_hashes(seed, salts).map(Self::key_of_hash), x)
+    }
+    /// [`apply32_x4_salted`](Self::apply32_x4_salted) as `f32` values, as
+    /// [`apply32_x4_f32`](Self::apply32_x4_f32) makes them.
+    #[inline(always)]
+    fn apply32_x4_f32_salted(seed: u64, salts: &[u64; 4], x: [u32; 4]) -> [f32; 4] {
+        Self::apply32_x4_f32(&salted_hashes(seed, salts).map(Self::key_of_hash), x)
     }
     /// Base b: scramble the digits `y` (most significant first) in place.
     fn apply_digits(key: &Self::Key, field: Field, y: &mut [Digit]);
@@ -213,6 +261,8 @@ impl Scrambler for NoScramble {
     #[inline]
     fn key(_: u64, _: usize) {}
     #[inline]
+    fn key_of_hash(_: u64) {}
+    #[inline]
     fn apply64(_: &(), x: u64) -> u64 {
         x
     }
@@ -243,9 +293,9 @@ impl Scrambler for DigitalShift {
     type Key = u64;
     const NAME: &'static str = "shift";
     const AFFINE: bool = true;
-    #[inline]
-    fn key(seed: u64, dim: usize) -> u64 {
-        dim_hash(seed, dim)
+    #[inline(always)]
+    fn key_of_hash(hash: u64) -> u64 {
+        hash
     }
     #[inline]
     fn apply64(key: &u64, x: u64) -> u64 {
@@ -326,6 +376,44 @@ mod owen_sse {
         to_f32(hashed(k, x))
     }
 
+    /// [`u32x4`] with the keys drawn from salts (see
+    /// [`Scrambler::apply32_x4_salted`]).
+    #[inline(always)]
+    pub(super) fn u32x4_salted(seed: u64, s: &[u64; 4], x: [u32; 4]) -> [u32; 4] {
+        to_u32(hashed_salted(seed, s, x))
+    }
+
+    /// [`f32x4`] with the keys drawn from salts.
+    #[inline(always)]
+    pub(super) fn f32x4_salted(seed: u64, s: &[u64; 4], x: [u32; 4]) -> [f32; 4] {
+        to_f32(hashed_salted(seed, s, x))
+    }
+
+    /// The hash of keys drawn from salts, by the kernel this CPU runs:
+    /// with SSE4.1 the keys are drawn inside the kernel's call, so the
+    /// four hashes enter it as the seed and the salts, in general
+    /// registers.
+    #[inline(always)]
+    fn hashed_salted(seed: u64, s: &[u64; 4], x: [u32; 4]) -> __m128i {
+        let xv = lanes(x);
+        if v2() {
+            // SAFETY: the CPU has SSE4.1 and SSSE3 (checked just above).
+            unsafe { salted_v2(seed, s[0], s[1], s[2], s[3], xv) }
+        } else {
+            let (a, b) = key_halves(&super::salted_hashes(seed, s));
+            // SAFETY: the SSE2 kernel needs nothing beyond the baseline.
+            unsafe { hash::<false>(a, b, xv) }
+        }
+    }
+
+    #[target_feature(enable = "sse4.1,ssse3")]
+    #[inline]
+    fn salted_v2(seed: u64, s0: u64, s1: u64, s2: u64, s3: u64, x: __m128i) -> __m128i {
+        let (a, b) = key_halves(&super::salted_hashes(seed, &[s0, s1, s2, s3]));
+        // SAFETY: this function runs only where SSE4.1 and SSSE3 are.
+        unsafe { hash::<true>(a, b, x) }
+    }
+
     /// The kernels' operands: the low and the high halves of the four
     /// keys, and the four lanes, each in a register. They enter the
     /// kernels as registers, not arrays: four 4-byte stores read back by
@@ -333,6 +421,13 @@ mod owen_sse {
     /// (measured: 2x slower).
     #[inline(always)]
     fn operands(k: &[u64; 4], x: [u32; 4]) -> (__m128i, __m128i, __m128i) {
+        let (a, b) = key_halves(k);
+        (a, b, lanes(x))
+    }
+
+    /// The low and the high halves of the four keys, each in a register.
+    #[inline(always)]
+    fn key_halves(k: &[u64; 4]) -> (__m128i, __m128i) {
         // SAFETY: SSE2 is the x86-64 baseline.
         unsafe {
             let lo = _mm_castsi128_ps(_mm_set_epi64x(k[1] as i64, k[0] as i64));
@@ -340,9 +435,15 @@ mod owen_sse {
             (
                 _mm_castps_si128(_mm_shuffle_ps::<0b10_00_10_00>(lo, hi)),
                 _mm_castps_si128(_mm_shuffle_ps::<0b11_01_11_01>(lo, hi)),
-                _mm_set_epi32(x[3] as i32, x[2] as i32, x[1] as i32, x[0] as i32),
             )
         }
+    }
+
+    /// The four lanes in a register.
+    #[inline(always)]
+    fn lanes(x: [u32; 4]) -> __m128i {
+        // SAFETY: SSE2 is the x86-64 baseline.
+        unsafe { _mm_set_epi32(x[3] as i32, x[2] as i32, x[1] as i32, x[0] as i32) }
     }
 
     /// The hash in a register, by the kernel this CPU runs.
@@ -534,6 +635,19 @@ mod owen_sse {
                 }
                 assert_eq!(u32x4(&k, x), want, "dispatch");
                 assert_eq!(f32x4(&k, x), want.map(u32_to_f32), "f32 conversion");
+                // Keys drawn inside the call, from a seed and four salts.
+                let seed = z.rotate_left(17);
+                let salts = k.map(|k| k ^ 0x5555);
+                let keys = salts.map(|s| mix64(seed.wrapping_add(s)));
+                let want = u32x4(&keys, x);
+                assert_eq!(u32x4_salted(seed, &salts, x), want, "salted dispatch");
+                assert_eq!(f32x4_salted(seed, &salts, x), want.map(u32_to_f32));
+                if has_v2 {
+                    let (s0, s1, s2, s3) = (salts[0], salts[1], salts[2], salts[3]);
+                    // SAFETY: checked above.
+                    let v = unsafe { salted_v2(seed, s0, s1, s2, s3, lanes(x)) };
+                    assert_eq!(to_u32(v), want, "salted SSE4.1 kernel");
+                }
             }
         }
     }
@@ -578,8 +692,8 @@ impl Scrambler for Owen {
     const AFFINE: bool = false;
     const REVERSED_INPUT: bool = true;
     #[inline(always)]
-    fn key(seed: u64, dim: usize) -> u64 {
-        dim_hash(seed, dim)
+    fn key_of_hash(hash: u64) -> u64 {
+        hash
     }
     #[inline]
     fn apply64(key: &u64, x: u64) -> u64 {
@@ -639,6 +753,31 @@ impl Scrambler for Owen {
             lanes(|l| owen_hash32(x[l], k[l] as u32, (k[l] >> 32) as u32)).map(u32::reverse_bits)
         }
     }
+    /// On x86-64 the keys are drawn inside the kernel's call (see
+    /// `owen_sse`).
+    #[inline(always)]
+    fn apply32_x4_salted(seed: u64, salts: &[u64; 4], x: [u32; 4]) -> [u32; 4] {
+        #[cfg(target_arch = "x86_64")]
+        {
+            owen_sse::u32x4_salted(seed, salts, x)
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            Self::apply32_x4(&salted_hashes(seed, salts), x)
+        }
+    }
+    /// As [`apply32_x4_salted`](Scrambler::apply32_x4_salted).
+    #[inline(always)]
+    fn apply32_x4_f32_salted(seed: u64, salts: &[u64; 4], x: [u32; 4]) -> [f32; 4] {
+        #[cfg(target_arch = "x86_64")]
+        {
+            owen_sse::f32x4_salted(seed, salts, x)
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            Self::apply32_x4_f32(&salted_hashes(seed, salts), x)
+        }
+    }
     /// On x86-64 the hash and the exact conversion stay in one vector
     /// register (SSE2 everywhere, SSE4.1 and SSSE3 where the CPU has
     /// them), which saves moving the lanes out and back.
@@ -693,9 +832,9 @@ impl Scrambler for OwenExact {
     type Key = u64;
     const NAME: &'static str = "owen-exact";
     const AFFINE: bool = false;
-    #[inline]
-    fn key(seed: u64, dim: usize) -> u64 {
-        dim_hash(seed, dim)
+    #[inline(always)]
+    fn key_of_hash(hash: u64) -> u64 {
+        hash
     }
     fn apply64(key: &u64, x: u64) -> u64 {
         Self::bits(*key, x, 64)
@@ -777,8 +916,7 @@ impl Scrambler for Lms {
     type Key = LmsKey;
     const NAME: &'static str = "lms";
     const AFFINE: bool = true;
-    fn key(seed: u64, dim: usize) -> LmsKey {
-        let hash = dim_hash(seed, dim);
+    fn key_of_hash(hash: u64) -> LmsKey {
         let mut cols = Box::new([0u64; 64]);
         for (i, c) in cols.iter_mut().enumerate() {
             let own = 1u64 << (63 - i);
@@ -843,9 +981,9 @@ impl Scrambler for Rotation {
     type Key = u64;
     const NAME: &'static str = "rotation";
     const AFFINE: bool = false;
-    #[inline]
-    fn key(seed: u64, dim: usize) -> u64 {
-        dim_hash(seed, dim)
+    #[inline(always)]
+    fn key_of_hash(hash: u64) -> u64 {
+        hash
     }
     #[inline]
     fn apply64(key: &u64, x: u64) -> u64 {
