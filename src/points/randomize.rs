@@ -575,26 +575,23 @@ mod owen_sse {
     }
 
     /// The four lanes as [`u32_to_f32`](crate::points::u32_to_f32) makes
-    /// them: each lane exactly as an `f64` (`2^52 + x` by its bits, less
-    /// `2^52`), the mantissa bits below the top 24 cleared (so the `f32`
-    /// conversion cannot round), then scaled by 2^-32 (exact).
+    /// them: each lane exactly as an `f64` scaled by 2^-32 (`2^20 + x ·
+    /// 2^-32` by its bits, x the low half of the mantissa, less `2^20`:
+    /// both steps exact), the mantissa bits below the top 24 cleared (so
+    /// the `f32` conversion cannot round).
     #[inline(always)]
     fn to_f32(v: __m128i) -> [f32; 4] {
         // SAFETY: SSE2 is the x86-64 baseline; `out` is 16 writable bytes
         // and the store is unaligned.
         unsafe {
-            let magic = _mm_set1_epi32(0x4330_0000);
-            let two52 = _mm_set1_pd(4_503_599_627_370_496.0);
+            let magic = _mm_set1_epi32(0x4130_0000);
+            let two20 = _mm_set1_pd(1_048_576.0);
             let keep = _mm_castsi128_pd(_mm_set1_epi64x(!((1i64 << 29) - 1)));
-            let exact = |w: __m128i| _mm_and_pd(_mm_sub_pd(_mm_castsi128_pd(w), two52), keep);
+            let exact = |w: __m128i| _mm_and_pd(_mm_sub_pd(_mm_castsi128_pd(w), two20), keep);
             let lo = _mm_cvtpd_ps(exact(_mm_unpacklo_epi32(v, magic)));
             let hi = _mm_cvtpd_ps(exact(_mm_unpackhi_epi32(v, magic)));
-            let f = _mm_mul_ps(
-                _mm_movelh_ps(lo, hi),
-                _mm_set1_ps(f32::from_bits(0x2f80_0000)),
-            );
             let mut out = [0f32; 4];
-            _mm_storeu_ps(out.as_mut_ptr(), f);
+            _mm_storeu_ps(out.as_mut_ptr(), _mm_movelh_ps(lo, hi));
             out
         }
     }
