@@ -130,14 +130,19 @@ pub fn dim_salt(dim: usize) -> u64 {
 /// multiply below AVX-512, so each multiply becomes three 32 x 32 -> 64
 /// ones and shuffles: measured 1.2-1.4x slower per call (BENCHMARKS.md).
 #[inline(always)]
-fn scalar(mut x: u64) -> u64 {
+fn scalar(x: u64) -> u64 {
     #[cfg(target_arch = "x86_64")]
-    // SAFETY: the block is empty (the operand appears only in a comment):
-    // it reads and writes `x` in its register and touches no memory,
-    // stack or flags.
-    unsafe {
-        std::arch::asm!("/* {0} */", inout(reg) x, options(pure, nomem, nostack, preserves_flags));
+    {
+        let mut x = x;
+        // SAFETY: the block is empty (the operand appears only in a
+        // comment): it reads and writes `x` in its register and touches
+        // no memory, stack or flags.
+        unsafe {
+            std::arch::asm!("/* {0} */", inout(reg) x, options(pure, nomem, nostack, preserves_flags));
+        }
+        x
     }
+    #[cfg(not(target_arch = "x86_64"))]
     x
 }
 
