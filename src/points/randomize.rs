@@ -756,29 +756,17 @@ impl Scrambler for Owen {
         }
     }
     /// On x86-64 the keys are drawn inside the kernel's call (see
-    /// `owen_sse`).
+    /// `owen_sse`); elsewhere the trait's default.
+    #[cfg(target_arch = "x86_64")]
     #[inline(always)]
     fn apply32_x4_salted(seed: u64, salts: &[u64; 4], x: [u32; 4]) -> [u32; 4] {
-        #[cfg(target_arch = "x86_64")]
-        {
-            owen_sse::u32x4_salted(seed, salts, x)
-        }
-        #[cfg(not(target_arch = "x86_64"))]
-        {
-            Self::apply32_x4(&salted_hashes(seed, salts), x)
-        }
+        owen_sse::u32x4_salted(seed, salts, x)
     }
     /// As [`apply32_x4_salted`](Scrambler::apply32_x4_salted).
+    #[cfg(target_arch = "x86_64")]
     #[inline(always)]
     fn apply32_x4_f32_salted(seed: u64, salts: &[u64; 4], x: [u32; 4]) -> [f32; 4] {
-        #[cfg(target_arch = "x86_64")]
-        {
-            owen_sse::f32x4_salted(seed, salts, x)
-        }
-        #[cfg(not(target_arch = "x86_64"))]
-        {
-            Self::apply32_x4_f32(&salted_hashes(seed, salts), x)
-        }
+        owen_sse::f32x4_salted(seed, salts, x)
     }
     /// On x86-64 the hash and the exact conversion stay in one vector
     /// register (SSE2 everywhere, SSE4.1 and SSSE3 where the CPU has
