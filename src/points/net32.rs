@@ -4,7 +4,7 @@
 
 use super::Order;
 use super::convert::u32_to_f32;
-use super::randomize::{Scrambler, dim_salt, mix64, salted_hashes};
+use super::randomize::{Scrambler, dim_salt, salted_hash, salted_hashes};
 use crate::error::{Error, Result};
 use crate::net::DigitalNet;
 
@@ -248,7 +248,7 @@ impl Net32 {
     #[inline]
     pub fn key<S: Scrambler>(&self, seed: u64, dim: usize) -> S::Key {
         assert!(dim < self.n_dims, "dimension {dim} of {}", self.n_dims);
-        S::key_of_hash(mix64(seed.wrapping_add(self.salts[dim])))
+        S::key_of_hash(salted_hash(seed, self.salts[dim]))
     }
 
     /// Coordinate `dim` of point `index`, scrambled by `S` with `seed`, as

@@ -146,17 +146,24 @@ fn scalar(x: u64) -> u64 {
     x
 }
 
-/// The hashes `mix64(seed + salts[l])` of four dimensions with salts
-/// [`dim_salt`], each in a general register (see [`scalar`]).
+/// The hash a key is drawn from: `mix64(seed + salt)` for the dimension's
+/// [`dim_salt`].
+#[inline(always)]
+pub(crate) fn salted_hash(seed: u64, salt: u64) -> u64 {
+    mix64(seed.wrapping_add(salt))
+}
+
+/// [`salted_hash`] of four dimensions, each in a general register (see
+/// [`scalar`]).
 #[inline(always)]
 pub(crate) fn salted_hashes(seed: u64, salts: &[u64; 4]) -> [u64; 4] {
-    salts.map(|salt| scalar(mix64(seed.wrapping_add(salt))))
+    salts.map(|salt| scalar(salted_hash(seed, salt)))
 }
 
 /// The per-dimension hash every scrambler's key starts from.
 #[inline]
 fn dim_hash(seed: u64, dim: usize) -> u64 {
-    mix64(seed.wrapping_add(dim_salt(dim)))
+    salted_hash(seed, dim_salt(dim))
 }
 
 /// One randomization of the coordinates of a digital net.
@@ -263,8 +270,6 @@ impl Scrambler for NoScramble {
     type Key = ();
     const NAME: &'static str = "none";
     const AFFINE: bool = true;
-    #[inline]
-    fn key(_: u64, _: usize) {}
     #[inline]
     fn key_of_hash(_: u64) {}
     #[inline]
