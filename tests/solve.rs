@@ -798,20 +798,22 @@ fn the_general_purpose_spec_beats_joe_kuo_sobol_at_its_size() {
 
 #[test]
 fn the_scene_specs_stay_near_joe_kuo_sobol_at_every_prefix() {
-    // What the path-tracer specs reach (see BENCHMARKS.md): pairs within
-    // Sobol's max + 1 and 1.15 x its sum at every prefix; triples within
-    // max + 1 and 1.2 x. A regression gate, not the target (DESIGN.md §9).
-    for f in ["default.toml"] {
+    // Issue 8's per-prefix rule for the two scenes, as the bundled specs
+    // (their own seeds) reach it: for pairs and triples at every prefix
+    // size, the max of t at most Joe–Kuo Sobol's + 1 and the sum at most
+    // 1.1 x Sobol's. Counted by `compare` (the verifier's t-values), not
+    // by the search. A regression gate: other seeds may miss it.
+    for f in ["default.toml", "pathtracer.toml"] {
         let sol = solve_file(f).unwrap();
         let dims: Vec<usize> = (0..sol.net.n_dims()).collect();
         let m = sol.net.n_cols();
         let sobol = DigitalNet::sobol(genmat::JoeKuoTable::embedded(), &dims, m, 32).unwrap();
         let c =
             genmat::verify::compare::compare(&sol.net, &sobol, &dims, &[2, 3], 1, m, None).unwrap();
+        assert_eq!(c.rows.len(), 2 * m, "{f}: every order and prefix compared");
         for r in &c.rows {
-            let slack = if r.order == 2 { 1.15 } else { 1.2 };
             assert!(r.net_max <= r.base_max + 1, "{f}: {r:?}");
-            assert!(r.net_sum as f64 <= slack * r.base_sum as f64, "{f}: {r:?}");
+            assert!(10 * r.net_sum <= 11 * r.base_sum, "{f}: {r:?}");
         }
     }
 }

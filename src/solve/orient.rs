@@ -499,6 +499,179 @@ impl OrientProblem<'_> {
     }
 }
 
+impl OrientProblem<'_> {
+    /// Base 2, every column set: the strength at prefix c + 1 of each of
+    /// `projs` when column c of the block's matrices `internal` (= S_j,
+    /// complete) becomes column c plus the columns `u` names (bit l =
+    /// column l < c), for every `u` of `cands`; `key` folds each
+    /// candidate's strengths. `starts` are the strengths at prefix c,
+    /// which no such change alters. Parallel over chunks, in order.
+    pub(super) fn score_column<K: Send>(
+        &self,
+        c: usize,
+        starts: &[usize],
+        cands: &[u64],
+        key: &(dyn Fn(&[usize]) -> K + Sync),
+    ) -> Vec<K> {
+        debug_assert!(self.field.is_binary());
+        let m = self.m;
+        let part = Partial {
+            t: Vec::new(),
+            rows: self.internal.to_vec(),
+            strength: starts.to_vec(),
+            score: (0.0, 0.0),
+            commuting: false,
+        };
+        let forms: Vec<Forms> = self
+            .projs
+            .iter()
+            .zip(starts)
+            .map(|((dims, _), &st)| self.forms(&part, dims, c, st))
+            .collect();
+        let scol: Vec<Vec<u64>> = self
+            .internal
+            .iter()
+            .map(|s| match s {
+                Rows::Binary(r) => (0..m)
+                    .map(|l| (0..m).fold(0u64, |acc, i| acc | (((r[i] >> l) & 1) << i)))
+                    .collect(),
+                Rows::Digits(_) => unreachable!("binary"),
+            })
+            .collect();
+        let mut slots: Vec<usize> = self.block.to_vec();
+        for (dims, _) in &self.projs {
+            for &d in dims {
+                if !slots.contains(&d) {
+                    slots.push(d);
+                }
+            }
+        }
+        let pslots: Vec<Vec<usize>> = self
+            .projs
+            .iter()
+            .map(|(dims, _)| {
+                dims.iter()
+                    .map(|d| slots.iter().position(|x| x == d).expect("slot"))
+                    .collect()
+            })
+            .collect();
+        let fixed_cols: Vec<u64> = slots
+            .iter()
+            .map(|&d| match self.block_pos(d) {
+                Some(_) => 0,
+                None => self.column_bits(d, c, 0, &scol),
+            })
+            .collect();
+        // Each form's parity is affine in u: bit l of `a` is the parity
+        // the form gives column l of the block's matrices, `b` that of
+        // column c and of the fixed dimensions' columns.
+        let parity = |x: u64| x.count_ones() & 1 == 1;
+        let affine: Vec<Vec<Option<Vec<AffineForm>>>> = forms
+            .iter()
+            .zip(&pslots)
+            .map(|(f, ps)| {
+                f.levels
+                    .iter()
+                    .map(|level| {
+                        level.as_ref().map(|ys| {
+                            ys.chunks_exact(f.q)
+                                .map(|y| {
+                                    let (mut a, mut b) = (0u64, false);
+                                    for (i, &yi) in y.iter().enumerate() {
+                                        match scol.get(ps[i]) {
+                                            Some(sc) => {
+                                                for (l, &col) in sc.iter().enumerate().take(c) {
+                                                    a ^= u64::from(parity(yi & col)) << l;
+                                                }
+                                                b ^= parity(yi & sc[c]);
+                                            }
+                                            None => b ^= parity(yi & fixed_cols[ps[i]]),
+                                        }
+                                    }
+                                    (a, b)
+                                })
+                                .collect()
+                        })
+                    })
+                    .collect()
+            })
+            .collect();
+        // Bit j of SLICE[x]: the parity of x & j (j < 64).
+        let slice: [u64; 64] = std::array::from_fn(|x| {
+            (0..64u64).fold(0, |w, j| w | (u64::from(parity(x as u64 & j)) << j))
+        });
+        let chunks: Vec<&[u64]> = cands.chunks(1024).collect();
+        crate::par::map_in_order(chunks, |chunk| {
+            let mut strengths = vec![0usize; forms.len()];
+            let mut out: Vec<K> = Vec::with_capacity(chunk.len());
+            let mut levels_ok: Vec<Vec<u64>> = affine.iter().map(|l| vec![0; l.len()]).collect();
+            for group in chunk.chunks(64) {
+                let base = group[0] & low_bits(c);
+                // 64 candidates that differ in their six low bits only,
+                // in order: one word per form (bit j: candidate j passes).
+                let sliced = c >= 6
+                    && group.len() == 64
+                    && base & 63 == 0
+                    && group
+                        .iter()
+                        .enumerate()
+                        .all(|(j, &u)| u & low_bits(c) == base | j as u64);
+                if !sliced {
+                    for &u in group {
+                        let u = u & low_bits(c);
+                        for ((st, f), levels) in strengths.iter_mut().zip(&forms).zip(&affine) {
+                            let mut rho = f.start;
+                            for level in levels {
+                                match level {
+                                    Some(fs) if fs.iter().all(|&(a, b)| parity(a & u) != b) => {
+                                        rho += 1
+                                    }
+                                    _ => break,
+                                }
+                            }
+                            *st = rho;
+                        }
+                        out.push(key(&strengths));
+                    }
+                    continue;
+                }
+                for (ok, levels) in levels_ok.iter_mut().zip(&affine) {
+                    let mut acc = !0u64;
+                    ok.iter_mut().for_each(|w| *w = 0);
+                    for (slot, level) in ok.iter_mut().zip(levels) {
+                        let Some(fs) = level else { break };
+                        for &(a, b) in fs {
+                            let flip = if parity(a & base) != b { !0 } else { 0 };
+                            acc &= slice[(a & 63) as usize] ^ flip;
+                            if acc == 0 {
+                                break;
+                            }
+                        }
+                        *slot = acc;
+                        if acc == 0 {
+                            break;
+                        }
+                    }
+                }
+                for j in 0..64 {
+                    for ((st, f), ok) in strengths.iter_mut().zip(&forms).zip(&levels_ok) {
+                        *st = f.start + ok.iter().take_while(|w| (*w >> j) & 1 == 1).count();
+                    }
+                    out.push(key(&strengths));
+                }
+            }
+            out
+        })
+        .into_iter()
+        .flatten()
+        .collect()
+    }
+}
+
+/// A form's parity as an affine function of the change u of a column:
+/// parity(a & u) xor b; the candidate passes the form when it is 1.
+type AffineForm = (u64, bool);
+
 /// The next composition in lexicographic order (same total, same number of
 /// parts); false after the last.
 fn next_composition(d: &mut [usize]) -> bool {
@@ -611,6 +784,90 @@ mod tests {
                     direct_strength(&rows, c + 1),
                     "c = {c}"
                 );
+            }
+        }
+    }
+
+    /// `score_column` gives, for every candidate change of column c of a
+    /// two-dimension block, the strengths a rank search finds on the
+    /// changed matrices, for pairs and triples with a placed dimension.
+    #[test]
+    fn score_column_agrees_with_a_rank_search() {
+        let m = 9;
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        let tri = |rng: &mut ChaCha8Rng| -> Vec<u64> {
+            (0..m)
+                .map(|i| (1u64 << i) | (rng.next_u64() & !low_bits(i + 1) & low_bits(m)))
+                .collect()
+        };
+        for _ in 0..12 {
+            let all: Vec<Vec<u64>> = (0..4).map(|_| tri(&mut rng)).collect();
+            // Dimensions 1 and 3 are the block; 0 and 2 are placed.
+            let mats: Vec<Option<Rows>> =
+                all.iter().map(|r| Some(Rows::Binary(r.clone()))).collect();
+            let internal = [Rows::Binary(all[1].clone()), Rows::Binary(all[3].clone())];
+            let t_weight: Vec<f64> = (0..=m).map(|t| t as f64).collect();
+            let projs: Vec<(Vec<usize>, f64)> = [
+                vec![0, 1],
+                vec![1, 3],
+                vec![2, 3],
+                vec![0, 1, 2],
+                vec![1, 2, 3],
+            ]
+            .into_iter()
+            .map(|d| (d, 1.0))
+            .collect();
+            let p = OrientProblem {
+                field: Field::BINARY,
+                m,
+                internal: &internal,
+                block: &[1, 3],
+                mats: &mats,
+                projs: projs.clone(),
+                t_weight: &t_weight,
+            };
+            for c in 1..m {
+                let starts: Vec<usize> = projs
+                    .iter()
+                    .map(|(dims, _)| {
+                        let rows: Vec<&[u64]> = dims.iter().map(|&d| all[d].as_slice()).collect();
+                        direct_strength(&rows, c)
+                    })
+                    .collect();
+                // Drawn ones, and (c >= 6) a run of 64 that differ in their
+                // six low bits only, which is scored 64 at a time.
+                let mut cands: Vec<u64> = Vec::new();
+                if c >= 6 {
+                    let base = rng.next_u64() & low_bits(c) & !63;
+                    cands.extend((0..64).map(|j| base | j));
+                }
+                cands.extend((0..40).map(|_| rng.next_u64() & low_bits(c)));
+                let got = p.score_column(c, &starts, &cands, &|st| st.to_vec());
+                for (u, st) in cands.iter().zip(&got) {
+                    // Column c plus the columns u names, by rows.
+                    let changed: Vec<Vec<u64>> = all
+                        .iter()
+                        .enumerate()
+                        .map(|(d, r)| {
+                            if d == 1 || d == 3 {
+                                r.iter()
+                                    .map(|&row| row ^ (u64::from((row & u).count_ones() & 1) << c))
+                                    .collect()
+                            } else {
+                                r.clone()
+                            }
+                        })
+                        .collect();
+                    for ((dims, _), &s) in projs.iter().zip(st) {
+                        let rows: Vec<&[u64]> =
+                            dims.iter().map(|&d| changed[d].as_slice()).collect();
+                        assert_eq!(
+                            s,
+                            direct_strength(&rows, c + 1),
+                            "c = {c}, u = {u:#b}, dims {dims:?}"
+                        );
+                    }
+                }
             }
         }
     }

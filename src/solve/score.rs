@@ -56,8 +56,15 @@ pub(super) struct Value {
     /// How far the complete (order, prefix) cells are above the baseline's
     /// max and sum (0 without a baseline).
     pub excess: f64,
+    /// How far the complete cells are above the scene rule of issue 8 /
+    /// `compare`'s reading of "as good as": the sum at most 1.1 times the
+    /// baseline's and the max at most its + 1 (0 without a baseline).
+    pub over_rule: f64,
     pub primary: f64,
     pub secondary: f64,
+    /// `primary` without the soft conditions' penalty, and that penalty.
+    pub t_primary: f64,
+    pub soft: f64,
 }
 
 impl Value {
@@ -67,7 +74,101 @@ impl Value {
             .then(self.primary.total_cmp(&other.primary))
             .then(self.secondary.total_cmp(&other.secondary))
     }
+
+    /// The polish's order: the excess, then the t-values alone (in the
+    /// aggregate's order), then the soft penalty. A soft condition's
+    /// penalty is a fraction of its weight, and in `cmp` it outranks any
+    /// sum of t-values; one column's change moves it little and can
+    /// otherwise buy it with much larger sums.
+    pub(super) fn polish_cmp(&self, other: &Value) -> std::cmp::Ordering {
+        self.over_rule
+            .total_cmp(&other.over_rule)
+            .then(self.excess.total_cmp(&other.excess))
+            .then(self.t_primary.total_cmp(&other.t_primary))
+            .then(self.secondary.total_cmp(&other.secondary))
+            .then(self.soft.total_cmp(&other.soft))
+    }
 }
+
+/// Screen keys at one prefix for many candidates ([`Scorer::screen_at`]):
+/// the cell's sums move by the candidates' differences, and the max is
+/// recounted only when the old top loses every projection it had.
+pub(super) struct Screen<'a> {
+    scorer: &'a Scorer,
+    k: usize,
+    ids: Vec<usize>,
+    order_of: Vec<usize>,
+    old_t: Vec<usize>,
+    /// Per order, the cell as placed.
+    cells: Vec<Cell>,
+}
+
+impl Screen<'_> {
+    /// What [`Scorer::screen`] gives for strengths `new` of the ids.
+    pub(super) fn key(&self, new: &[usize]) -> [f64; 4] {
+        const MAX_ORDERS: usize = 8;
+        let (sc, k) = (self.scorer, self.k);
+        let n_orders = self.cells.len();
+        if n_orders > MAX_ORDERS {
+            return sc.screen(k, &self.ids, new);
+        }
+        let mut dt = [0i64; MAX_ORDERS];
+        let mut dw = [0f64; MAX_ORDERS];
+        let mut top = [0usize; MAX_ORDERS];
+        // Change of the count at the placed max.
+        let mut at_max = [0i64; MAX_ORDERS];
+        let mut touched = [false; MAX_ORDERS];
+        for ((&o, &t_old), &st) in self.order_of.iter().zip(&self.old_t).zip(new) {
+            let t_new = k - st.min(k);
+            dt[o] += t_new as i64 - t_old as i64;
+            dw[o] += sc.t_weight[t_new] - sc.t_weight[t_old];
+            top[o] = top[o].max(t_new);
+            let m = self.cells[o].max;
+            at_max[o] += i64::from(t_new == m) - i64::from(t_old == m);
+            touched[o] = true;
+        }
+        let ki = k - sc.from;
+        let mut out = [0.0; 4];
+        for oi in 0..n_orders {
+            if !touched[oi] {
+                continue;
+            }
+            let w = sc.orders[oi].1;
+            let placed = self.cells[oi];
+            let max = if top[oi] >= placed.max {
+                top[oi]
+            } else if i64::from(sc.hist[oi][ki][placed.max]) + at_max[oi] > 0 {
+                placed.max
+            } else {
+                // The old top emptied: recount from the histogram.
+                let mut h = sc.hist[oi][ki].clone();
+                for ((&o, &t_old), &st) in self.order_of.iter().zip(&self.old_t).zip(new) {
+                    if o == oi {
+                        h[t_old] -= 1;
+                        h[k - st.min(k)] += 1;
+                    }
+                }
+                h.iter().rposition(|&c| c > 0).unwrap_or(0)
+            };
+            let t_sum = (placed.t_sum as i64 + dt[oi]) as usize;
+            if let Some(b) = sc.baseline.as_ref().map(|b| b[oi][ki])
+                && b.count == placed.count
+            {
+                out[0] += w
+                    * ((10 * t_sum).saturating_sub(11 * b.t_sum) as f64 / 10.0
+                        + max.saturating_sub(b.max + 1) as f64);
+                out[1] += w * (t_sum.saturating_sub(b.t_sum) + max.saturating_sub(b.max)) as f64;
+            }
+            out[2] += w * max as f64;
+            out[3] += w * (placed.sum + dw[oi]);
+        }
+        out
+    }
+}
+
+/// A baseline's cells per (order, prefix), from [`Scorer::baseline_of`].
+#[derive(Clone, Debug)]
+pub(super) struct BaselineCells(Vec<Vec<Cell>>);
 
 /// One (order, prefix) cell of a baseline net: its projection count, max
 /// t and weighted sum.
@@ -125,6 +226,9 @@ pub(super) struct Scorer {
     /// Per (order, prefix): how many placed projections have each t.
     hist: Vec<Vec<Vec<u32>>>,
     soft_pen: Vec<Option<f64>>,
+    /// Per soft condition and prefix k (index k): its shapes met, kept
+    /// with its penalty.
+    soft_met: Vec<Option<Vec<usize>>>,
     /// Per (order, prefix): the baseline's cell ([`Scorer::set_baseline`]).
     baseline: Option<Vec<Vec<Cell>>>,
 }
@@ -236,6 +340,7 @@ impl Scorer {
             projs,
             by_dim,
             soft_pen: vec![None; soft.len()],
+            soft_met: vec![None; soft.len()],
             soft,
             soft_by_dim,
             mats: vec![None; s],
@@ -338,6 +443,107 @@ impl Scorer {
             .collect()
     }
 
+    /// The placed projections that contain a dimension of `block` and
+    /// score prefix `k`: (id, dimensions, order weight).
+    pub(super) fn scored_at(&self, block: &[usize], k: usize) -> Vec<(usize, Vec<usize>, f64)> {
+        let mut ids: Vec<usize> = block
+            .iter()
+            .flat_map(|&d| self.by_dim[d].iter().copied())
+            .filter(|&p| {
+                let pr = &self.projs[p];
+                self.placed[p] && (pr.first..=pr.last).contains(&k)
+            })
+            .collect();
+        ids.sort_unstable();
+        ids.dedup();
+        ids.into_iter()
+            .map(|p| {
+                let pr = &self.projs[p];
+                (p, pr.dims.clone(), self.orders[pr.order].1)
+            })
+            .collect()
+    }
+
+    /// The kept strength of placed projection `id` at prefix `k`.
+    pub(super) fn strength_of(&self, id: usize, k: usize) -> Option<usize> {
+        let pr = &self.projs[id];
+        (self.placed[id] && (pr.first..=pr.last).contains(&k))
+            .then(|| self.strength[id][k - pr.first] as usize)
+    }
+
+    /// A quick look at prefix `k` alone if projections `ids` had strengths
+    /// `new` there: the cell's (over the rule, excess, weighted max,
+    /// weighted sum) summed over orders, ordered as [`Value::polish_cmp`]
+    /// orders the whole merit (soft conditions left out).
+    pub(super) fn screen(&self, k: usize, ids: &[usize], new: &[usize]) -> [f64; 4] {
+        let ki = k - self.from;
+        let mut out = [0.0; 4];
+        for (oi, &(_, w)) in self.orders.iter().enumerate() {
+            let src = &self.hist[oi][ki];
+            let mut buf = [0u32; 65];
+            let h = &mut buf[..src.len()];
+            h.copy_from_slice(src);
+            let mut touched = false;
+            for (&p, &st) in ids.iter().zip(new) {
+                if self.projs[p].order == oi {
+                    let old = k - self.strength[p][k - self.projs[p].first] as usize;
+                    h[old] -= 1;
+                    h[k - st.min(k)] += 1;
+                    touched = true;
+                }
+            }
+            if !touched {
+                continue;
+            }
+            let c = self.cell(h);
+            if let Some(b) = self.baseline.as_ref().map(|b| b[oi][ki])
+                && b.count == c.count
+            {
+                out[0] += w
+                    * ((10 * c.t_sum).saturating_sub(11 * b.t_sum) as f64 / 10.0
+                        + c.max.saturating_sub(b.max + 1) as f64);
+                out[1] +=
+                    w * (c.t_sum.saturating_sub(b.t_sum) + c.max.saturating_sub(b.max)) as f64;
+            }
+            out[2] += w * c.max as f64;
+            out[3] += w * c.sum;
+        }
+        out
+    }
+
+    /// [`Scorer::screen`] made ready for many candidates of the same
+    /// projections `ids` at prefix `k`.
+    pub(super) fn screen_at(&self, k: usize, ids: &[usize]) -> Screen<'_> {
+        let ki = k - self.from;
+        Screen {
+            scorer: self,
+            k,
+            ids: ids.to_vec(),
+            order_of: ids.iter().map(|&p| self.projs[p].order).collect(),
+            old_t: ids
+                .iter()
+                .map(|&p| k - self.strength[p][k - self.projs[p].first] as usize)
+                .collect(),
+            cells: (0..self.orders.len())
+                .map(|oi| self.cell(&self.hist[oi][ki]))
+                .collect(),
+        }
+    }
+
+    /// The smallest prefix size whose cell (any order) is above the rule
+    /// [`Value::over_rule`] counts, with a baseline.
+    pub(super) fn first_over_rule(&self) -> Option<usize> {
+        let base = self.baseline.as_ref()?;
+        (0..(self.to + 1).saturating_sub(self.from))
+            .find(|&ki| {
+                self.hist.iter().zip(base).any(|(per_k, b)| {
+                    let (c, b) = (self.cell(&per_k[ki]), b[ki]);
+                    b.count == c.count && (10 * c.t_sum > 11 * b.t_sum || c.max > b.max + 1)
+                })
+            })
+            .map(|ki| ki + self.from)
+    }
+
     /// The merit of what is set now.
     pub(super) fn value(&self) -> Value {
         let pen: f64 = self.soft_pen.iter().flatten().sum();
@@ -358,7 +564,7 @@ impl Scorer {
     }
 
     fn fold(&self, hist: &[Vec<Vec<u32>>], soft_pen: f64) -> Value {
-        let (mut maxes, mut sums, mut excess) = (0.0, 0.0, 0.0);
+        let (mut maxes, mut sums, mut excess, mut over_rule) = (0.0, 0.0, 0.0, 0.0);
         for (oi, &(_, w)) in self.orders.iter().enumerate() {
             let mut max = 0;
             for (ki, h) in hist[oi].iter().enumerate() {
@@ -370,6 +576,10 @@ impl Scorer {
                 {
                     excess +=
                         w * (c.t_sum.saturating_sub(b.t_sum) + c.max.saturating_sub(b.max)) as f64;
+                    // 1.1 times the sum, exactly: 10 sum > 11 base.
+                    over_rule += w
+                        * ((10 * c.t_sum).saturating_sub(11 * b.t_sum) as f64 / 10.0
+                            + c.max.saturating_sub(b.max + 1) as f64);
                 }
             }
             maxes += w * max as f64;
@@ -377,39 +587,63 @@ impl Scorer {
         match self.aggregate {
             Aggregate::MaxThenSum => Value {
                 excess,
+                over_rule,
                 primary: maxes + soft_pen,
                 secondary: sums,
+                t_primary: maxes,
+                soft: soft_pen,
             },
             Aggregate::SumThenMax => Value {
                 excess,
+                over_rule,
                 primary: sums + soft_pen,
                 secondary: maxes,
+                t_primary: sums,
+                soft: soft_pen,
             },
         }
     }
 
     /// Judge complete nets first by how far they are above `base` (every
     /// dimension's matrix) in each (order, prefix) cell's max and sum.
+    pub(super) fn has_baseline(&self) -> bool {
+        self.baseline.is_some()
+    }
+
     pub(super) fn set_baseline(&mut self, base: &[(usize, Rows)]) {
+        self.baseline = Some(self.baseline_of(base).0);
+    }
+
+    /// The cells [`Scorer::set_baseline`] would set, to set later with
+    /// [`Scorer::set_baseline_cells`] (computing them commits every
+    /// matrix of `base`).
+    pub(super) fn baseline_of(&self, base: &[(usize, Rows)]) -> BaselineCells {
         let mut s = self.clone();
         s.baseline = None;
         s.commit(base);
-        let cells = s
-            .hist
-            .iter()
-            .map(|per_k| per_k.iter().map(|h| s.cell(h)).collect())
-            .collect();
-        self.baseline = Some(cells);
+        BaselineCells(
+            s.hist
+                .iter()
+                .map(|per_k| per_k.iter().map(|h| s.cell(h)).collect())
+                .collect(),
+        )
+    }
+
+    pub(super) fn set_baseline_cells(&mut self, cells: &BaselineCells) {
+        self.baseline = Some(cells.0.clone());
     }
 
     /// Strengths at every scored prefix of projection `p` with `changes`
     /// applied; `fresh` holds the strengths already recomputed under the
-    /// same changes (for the sub-projection bounds).
+    /// same changes (for the sub-projection bounds). Below prefix size
+    /// `unchanged_below` the changes alter no column, so a placed
+    /// projection keeps its strengths there.
     fn strengths_of<'m, 'f>(
         &self,
         p: usize,
         mats: &dyn Fn(usize) -> Option<&'m Rows>,
         fresh: &dyn Fn(usize) -> Option<&'f [u8]>,
+        unchanged_below: usize,
     ) -> Vec<u8> {
         let proj = &self.projs[p];
         let rows: Vec<&Rows> = proj
@@ -420,6 +654,10 @@ impl Scorer {
         let mut out = Vec::with_capacity(proj.last + 1 - proj.first);
         for k in proj.first..=proj.last {
             let ki = k - self.from;
+            if k < unchanged_below && self.placed[p] {
+                out.push(self.strength[p][k - proj.first]);
+                continue;
+            }
             let (upper, positive) = match &proj.subs {
                 Some(subs) => {
                     let mut u = k;
@@ -474,26 +712,39 @@ impl Scorer {
         }
     }
 
-    /// The soft penalty of condition `i` with `mats` (all its dims set).
-    fn soft_penalty<'m>(&self, i: usize, mats: &dyn Fn(usize) -> Option<&'m Rows>) -> f64 {
+    /// The soft penalty of condition `i` with `mats` (all its dims set),
+    /// and its shapes met per prefix k (index k). Below prefix size
+    /// `unchanged_below` the kept counts stand, where there are any.
+    fn soft_penalty<'m>(
+        &self,
+        i: usize,
+        mats: &dyn Fn(usize) -> Option<&'m Rows>,
+        unchanged_below: usize,
+    ) -> (f64, Vec<usize>) {
         let c = &self.soft[i].cond;
         let w = c.weight.unwrap_or(0.0);
         let rows: Vec<&Rows> = c.dims.iter().map(|&d| mats(d).expect("placed")).collect();
+        let kept = self.soft_met[i].as_deref();
         // Weight − earned: the weight times the mean, over prefix sizes
         // with shapes, of the fraction of shapes unmet.
         let (mut unmet, mut n) = (0.0, 0usize);
+        let mut mets = vec![0; self.m + 1];
         for k in c.from..=c.to {
             if k <= c.t {
                 continue;
             }
             let total = self.soft[i].totals[k];
-            let met = count_independent(self.field, &rows, self.m, k, k - c.t, c);
+            let met = match kept {
+                Some(kept) if k < unchanged_below => kept[k],
+                _ => count_independent(self.field, &rows, self.m, k, k - c.t, c),
+            };
+            mets[k] = met;
             if total > 0 {
                 unmet += 1.0 - met as f64 / total as f64;
                 n += 1;
             }
         }
-        if n == 0 { 0.0 } else { w * unmet / n as f64 }
+        (if n == 0 { 0.0 } else { w * unmet / n as f64 }, mets)
     }
 
     /// Projections and soft conditions that `changed` touches and that are
@@ -519,7 +770,19 @@ impl Scorer {
     /// The merit if `changes` (dimension, matrix) were set, nothing
     /// changed. Only the projections they touch are recomputed.
     pub(super) fn evaluate(&self, changes: &[(usize, &Rows)]) -> Value {
-        let (_, _, value) = self.recompute(changes);
+        let (_, _, value) = self.recompute(changes, 0);
+        value
+    }
+
+    /// [`Scorer::evaluate`] for changes that leave the first
+    /// `unchanged_below - 1` columns of every matrix as they are: the
+    /// prefixes below `unchanged_below` are not recomputed.
+    pub(super) fn evaluate_from(
+        &self,
+        changes: &[(usize, &Rows)],
+        unchanged_below: usize,
+    ) -> Value {
+        let (_, _, value) = self.recompute(changes, unchanged_below);
         value
     }
 
@@ -530,8 +793,9 @@ impl Scorer {
     fn recompute(
         &self,
         changes: &[(usize, &Rows)],
+        unchanged_below: usize,
     ) -> (
-        (Vec<(usize, Vec<u8>)>, Vec<(usize, f64)>),
+        (Vec<(usize, Vec<u8>)>, Vec<(usize, (f64, Vec<usize>))>),
         Vec<Vec<Vec<u32>>>,
         Value,
     ) {
@@ -553,7 +817,7 @@ impl Scorer {
                         .ok()
                         .map(|i| fresh[i].1.as_slice())
                 };
-                self.strengths_of(p, &lookup, &fr)
+                self.strengths_of(p, &lookup, &fr, unchanged_below)
             };
             fresh.push((p, st));
         }
@@ -570,15 +834,15 @@ impl Scorer {
                 hist[pr.order][ki][k - r as usize] += 1;
             }
         }
-        let mut pens: Vec<(usize, f64)> = Vec::with_capacity(softs.len());
+        let mut pens: Vec<(usize, (f64, Vec<usize>))> = Vec::with_capacity(softs.len());
         for &i in &softs {
-            pens.push((i, self.soft_penalty(i, &lookup)));
+            pens.push((i, self.soft_penalty(i, &lookup, unchanged_below)));
         }
         let pen: f64 = (0..self.soft.len())
             .map(|i| {
                 pens.iter()
                     .find(|e| e.0 == i)
-                    .map(|e| e.1)
+                    .map(|e| e.1.0)
                     .or(self.soft_pen[i])
                     .unwrap_or(0.0)
             })
@@ -590,7 +854,7 @@ impl Scorer {
     /// Set `changes` (dimension, matrix) and update the kept t-values.
     pub(super) fn commit(&mut self, changes: &[(usize, Rows)]) {
         let refs: Vec<(usize, &Rows)> = changes.iter().map(|(d, r)| (*d, r)).collect();
-        let ((fresh, pens), hist, _) = self.recompute(&refs);
+        let ((fresh, pens), hist, _) = self.recompute(&refs, 0);
         for (d, r) in changes {
             self.mats[*d] = Some(r.clone());
         }
@@ -599,8 +863,9 @@ impl Scorer {
             self.strength[p] = st;
             self.placed[p] = true;
         }
-        for (i, v) in pens {
+        for (i, (v, met)) in pens {
             self.soft_pen[i] = Some(v);
+            self.soft_met[i] = Some(met);
         }
     }
 }
