@@ -16,6 +16,11 @@
 //! column costs one parity per form (base 2). Other bases score a
 //! candidate by a direct rank search.
 //!
+//! The polish (`score_column`) uses the same forms on a complete block:
+//! column c becomes column c plus a combination u of the columns before
+//! it, so each form's parity is affine in u, and a run of 64 candidates
+//! that differ in u's six low bits is scored with one word per form.
+//!
 //! Optionally T is kept in the centraliser of the block's internal
 //! matrices (T S_j = S_j T, a linear condition on each new column given the
 //! earlier ones): then every pair of blocks built from the same internal
