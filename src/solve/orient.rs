@@ -99,6 +99,43 @@ impl OrientProblem<'_> {
         self.block.iter().position(|&x| x == d)
     }
 
+    /// Base 2: the columns of each S_j as row bits.
+    fn internal_columns(&self) -> Vec<Vec<u64>> {
+        let m = self.m;
+        self.internal
+            .iter()
+            .map(|s| match s {
+                Rows::Binary(r) => (0..m)
+                    .map(|l| (0..m).fold(0u64, |acc, i| acc | (((r[i] >> l) & 1) << i)))
+                    .collect(),
+                Rows::Digits(_) => unreachable!("one base"),
+            })
+            .collect()
+    }
+
+    /// Slots: the block's dimensions first, then every placed dimension a
+    /// projection names; and each projection as its dimensions' slots.
+    fn slots(&self) -> (Vec<usize>, Vec<Vec<usize>>) {
+        let mut slots: Vec<usize> = self.block.to_vec();
+        for (dims, _) in &self.projs {
+            for &d in dims {
+                if !slots.contains(&d) {
+                    slots.push(d);
+                }
+            }
+        }
+        let pslots = self
+            .projs
+            .iter()
+            .map(|(dims, _)| {
+                dims.iter()
+                    .map(|d| slots.iter().position(|x| x == d).expect("slot"))
+                    .collect()
+            })
+            .collect();
+        (slots, pslots)
+    }
+
     /// The rows of dimension `d` under partial `p`.
     fn rows_of<'a>(&'a self, p: &'a Partial, d: usize) -> &'a Rows {
         match self.block_pos(d) {
@@ -211,37 +248,11 @@ impl OrientProblem<'_> {
         }];
         // Columns of each S_j as row bits (binary).
         let scol: Vec<Vec<u64>> = if field.is_binary() {
-            self.internal
-                .iter()
-                .map(|s| match s {
-                    Rows::Binary(r) => (0..m)
-                        .map(|l| (0..m).fold(0u64, |acc, i| acc | (((r[i] >> l) & 1) << i)))
-                        .collect(),
-                    Rows::Digits(_) => unreachable!("one base"),
-                })
-                .collect()
+            self.internal_columns()
         } else {
             Vec::new()
         };
-        // Slots: the block's dimensions first, then every placed dimension a
-        // projection names; each projection as its dimensions' slots.
-        let mut slots: Vec<usize> = self.block.to_vec();
-        for (dims, _) in &self.projs {
-            for &d in dims {
-                if !slots.contains(&d) {
-                    slots.push(d);
-                }
-            }
-        }
-        let pslots: Vec<Vec<usize>> = self
-            .projs
-            .iter()
-            .map(|(dims, _)| {
-                dims.iter()
-                    .map(|d| slots.iter().position(|x| x == d).expect("slot"))
-                    .collect()
-            })
-            .collect();
+        let (slots, pslots) = self.slots();
         for c in 0..m {
             let k = c + 1;
             // Candidates per partial drawn in order (reproducible), scored
@@ -519,7 +530,6 @@ impl OrientProblem<'_> {
         key: &(dyn Fn(&[usize]) -> K + Sync),
     ) -> Vec<K> {
         debug_assert!(self.field.is_binary());
-        let m = self.m;
         let part = Partial {
             t: Vec::new(),
             rows: self.internal.to_vec(),
@@ -533,33 +543,8 @@ impl OrientProblem<'_> {
             .zip(starts)
             .map(|((dims, _), &st)| self.forms(&part, dims, c, st))
             .collect();
-        let scol: Vec<Vec<u64>> = self
-            .internal
-            .iter()
-            .map(|s| match s {
-                Rows::Binary(r) => (0..m)
-                    .map(|l| (0..m).fold(0u64, |acc, i| acc | (((r[i] >> l) & 1) << i)))
-                    .collect(),
-                Rows::Digits(_) => unreachable!("binary"),
-            })
-            .collect();
-        let mut slots: Vec<usize> = self.block.to_vec();
-        for (dims, _) in &self.projs {
-            for &d in dims {
-                if !slots.contains(&d) {
-                    slots.push(d);
-                }
-            }
-        }
-        let pslots: Vec<Vec<usize>> = self
-            .projs
-            .iter()
-            .map(|(dims, _)| {
-                dims.iter()
-                    .map(|d| slots.iter().position(|x| x == d).expect("slot"))
-                    .collect()
-            })
-            .collect();
+        let scol = self.internal_columns();
+        let (slots, pslots) = self.slots();
         let fixed_cols: Vec<u64> = slots
             .iter()
             .map(|&d| match self.block_pos(d) {
