@@ -987,3 +987,73 @@ fn dfs_count<E>(
         pop(e);
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    fn random_rows(m: usize, rng: &mut ChaCha8Rng) -> Rows {
+        Rows::Binary(
+            (0..m)
+                .map(|i| {
+                    (1u64 << i)
+                        | (rng.next_u64()
+                            & !crate::field::bits::low_bits(i + 1)
+                            & crate::field::bits::low_bits(m))
+                })
+                .collect(),
+        )
+    }
+
+    /// The polish's incremental screen equals the one that rebuilds each
+    /// cell's histogram, on random strengths (so that tops empty and grow),
+    /// with a baseline for the rule and excess terms.
+    #[test]
+    fn the_incremental_screen_equals_the_recount() {
+        let m = 10;
+        let spec = crate::spec::parse_spec(
+            &format!("base = 2\nm = {m}\ndims = 5\n[merit]\norders = [2, 3]\n"),
+            "screen.toml",
+        )
+        .unwrap();
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let mut scorer = Scorer::new(&spec);
+        let base: Vec<(usize, Rows)> = (0..5).map(|d| (d, random_rows(m, &mut rng))).collect();
+        let cells = scorer.baseline_of(&base);
+        let mats: Vec<(usize, Rows)> = (0..5).map(|d| (d, random_rows(m, &mut rng))).collect();
+        scorer.commit(&mats);
+        scorer.set_baseline_cells(&cells);
+        for k in 1..=m {
+            // Every projection (a block of all five dimensions), so that a
+            // cell's top can empty.
+            let ids: Vec<usize> = scorer
+                .scored_at(&[0, 1, 2, 3, 4], k)
+                .into_iter()
+                .map(|x| x.0)
+                .collect();
+            assert_eq!(ids.len(), 10 + 10, "k = {k}: every pair and triple");
+            let screen = scorer.screen_at(k, &ids);
+            for _ in 0..200 {
+                let new: Vec<usize> = ids
+                    .iter()
+                    .map(|&id| {
+                        let old = scorer.strength_of(id, k).unwrap();
+                        // Mostly near the old strength, sometimes anywhere.
+                        match rng.next_u64() % 4 {
+                            0 => (rng.next_u64() % (k as u64 + 1)) as usize,
+                            1 => old.saturating_sub(1),
+                            2 => (old + 1).min(k),
+                            _ => old,
+                        }
+                    })
+                    .collect();
+                let (a, b) = (screen.key(&new), scorer.screen(k, &ids, &new));
+                for (x, y) in a.iter().zip(&b) {
+                    assert!((x - y).abs() < 1e-9, "k = {k}: {a:?} against {b:?}");
+                }
+            }
+        }
+    }
+}
