@@ -849,32 +849,24 @@ fn polish(
     let c0 = plan.m.saturating_sub(POLISH_COLUMNS).max(1);
     // Base 2: the screen's draws per column within `POLISH_UNITS`
     // (candidates times the projections each is screened on, summed over
-    // blocks, columns and the beam), the same share for every block; a
-    // block left fewer than 1024 is not polished.
+    // blocks, columns and the beam), the same for every block; with fewer
+    // than 1024 nothing is polished.
     let width = ((TAIL_BEAM as f64 * effort).round() as usize).max(1) as f64;
     let draws = (SCREEN_DRAWS as f64 * effort).round().max(64.0);
-    let projections: Vec<f64> = plan
+    let projections: f64 = plan
         .blocks
         .iter()
-        .map(|bl| match bl.orientable {
-            true => own.scored_at(&bl.dims, plan.m).len() as f64,
-            false => 0.0,
-        })
-        .collect();
-    let units: f64 = projections
-        .iter()
-        .map(|p| p * width * (plan.m - c0) as f64 * draws)
+        .filter(|bl| bl.orientable)
+        .map(|bl| own.scored_at(&bl.dims, plan.m).len() as f64)
         .sum();
+    let units = projections * width * (plan.m - c0) as f64 * draws;
     let scale = (POLISH_UNITS * effort / units.max(1.0)).min(1.0);
-    let limits: Vec<u64> = projections
-        .iter()
-        .map(|_| (draws * scale) as u64 / 64 * 64)
-        .collect();
+    let limit = (draws * scale) as u64 / 64 * 64;
     'sweeps: for sweep in 0..POLISH_SWEEPS {
         let seed = stream(seed, usize::MAX - 2, sweep, 0);
         let mut improved = false;
         for (bi, block) in plan.blocks.iter().enumerate() {
-            if !block.orientable || (plan.field.is_binary() && limits[bi] < 1024) {
+            if !block.orientable || (plan.field.is_binary() && limit < 1024) {
                 continue;
             }
             if plan.deadline.is_some_and(|d| Instant::now() >= d) {
@@ -894,7 +886,7 @@ fn polish(
             let tails: Vec<(usize, Vec<Vec<Rows>>)> = if plan.field.is_binary() {
                 vec![(
                     c0,
-                    tail_beam(plan, &own, bi, &cur, c0, seed, effort, limits[bi], stats),
+                    tail_beam(plan, &own, bi, &cur, c0, seed, effort, limit, stats),
                 )]
             } else {
                 // One column at a time, each scored exactly.
@@ -904,16 +896,8 @@ fn polish(
             };
             for (c, cands) in tails {
                 stats.candidates += cands.len() as u64;
-                let base: Vec<(usize, Rows)> = block
-                    .dims
-                    .iter()
-                    .map(|&d| (d, own.matrix(d).expect("placed").clone()))
-                    .collect();
                 let scored = crate::par::map_in_order(cands, |rows| {
-                    let mats: Vec<(usize, Rows)> = match rows.len() {
-                        0 => base.clone(),
-                        _ => block.dims.iter().copied().zip(rows).collect(),
-                    };
+                    let mats: Vec<(usize, Rows)> = block.dims.iter().copied().zip(rows).collect();
                     let refs: Vec<(usize, &Rows)> = mats.iter().map(|(d, r)| (*d, r)).collect();
                     let v = own.evaluate_from(&refs, c + 1);
                     let clashes = lines.clashes(mats.iter().map(|(_, r)| r));
@@ -1015,11 +999,10 @@ fn column_draws(
 /// time with a beam of `TAIL_BEAM` partial tails. Each candidate column c
 /// (every combination of the columns below it, or `SCREEN_DRAWS` of them)
 /// is screened at prefix c + 1 alone through the greedy's null-vector
-/// forms (one parity per form, no rank search) by [`Scorer::screen`], and
+/// forms (one parity per form, no rank search) by [`score::Screen`], and
 /// the tails are ranked by their screens summed over their columns
-/// (`limit`: the draws per column where there are more). The
-/// final beam is returned for the exact score (an empty entry: the block
-/// as it is).
+/// (`limit`: the draws per column where there are more). The final beam
+/// is returned for the exact score.
 #[allow(clippy::too_many_arguments)]
 fn tail_beam(
     plan: &Plan,
