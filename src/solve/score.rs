@@ -75,8 +75,9 @@ impl Value {
             .then(self.secondary.total_cmp(&other.secondary))
     }
 
-    /// The polish's order: the excess, then the t-values alone (in the
-    /// aggregate's order), then the soft penalty. A soft condition's
+    /// The polish's order: how far above the rule, then the excess, then
+    /// the t-values alone (in the aggregate's order), then the soft
+    /// penalty. A soft condition's
     /// penalty is a fraction of its weight, and in `cmp` it outranks any
     /// sum of t-values; one column's change moves it little and can
     /// otherwise buy it with much larger sums.
@@ -154,10 +155,9 @@ impl Screen<'_> {
             if let Some(b) = sc.baseline.as_ref().map(|b| b[oi][ki])
                 && b.count == placed.count
             {
-                out[0] += w
-                    * ((10 * t_sum).saturating_sub(11 * b.t_sum) as f64 / 10.0
-                        + max.saturating_sub(b.max + 1) as f64);
-                out[1] += w * (t_sum.saturating_sub(b.t_sum) + max.saturating_sub(b.max)) as f64;
+                let (over, excess) = b.above(t_sum, max);
+                out[0] += w * over;
+                out[1] += w * excess;
             }
             out[2] += w * max as f64;
             out[3] += w * (placed.sum + dw[oi]);
@@ -180,6 +180,19 @@ struct Cell {
     sum: f64,
     /// The plain sum of t, as `genmat compare` prints it.
     t_sum: usize,
+}
+
+impl Cell {
+    /// How far a cell with this plain sum and max of t is above this
+    /// baseline cell: (above the rule — the sum at most 1.1 times the
+    /// baseline's, exactly 10·sum <= 11·base, and the max at most its + 1;
+    /// the excess — above the sum and the max themselves).
+    fn above(&self, t_sum: usize, max: usize) -> (f64, f64) {
+        let over = (10 * t_sum).saturating_sub(11 * self.t_sum) as f64 / 10.0
+            + max.saturating_sub(self.max + 1) as f64;
+        let excess = (t_sum.saturating_sub(self.t_sum) + max.saturating_sub(self.max)) as f64;
+        (over, excess)
+    }
 }
 
 #[derive(Clone)]
@@ -499,11 +512,9 @@ impl Scorer {
             if let Some(b) = self.baseline.as_ref().map(|b| b[oi][ki])
                 && b.count == c.count
             {
-                out[0] += w
-                    * ((10 * c.t_sum).saturating_sub(11 * b.t_sum) as f64 / 10.0
-                        + c.max.saturating_sub(b.max + 1) as f64);
-                out[1] +=
-                    w * (c.t_sum.saturating_sub(b.t_sum) + c.max.saturating_sub(b.max)) as f64;
+                let (over, excess) = b.above(c.t_sum, c.max);
+                out[0] += w * over;
+                out[1] += w * excess;
             }
             out[2] += w * c.max as f64;
             out[3] += w * c.sum;
@@ -538,7 +549,7 @@ impl Scorer {
             .find(|&ki| {
                 self.hist.iter().zip(base).any(|(per_k, b)| {
                     let (c, b) = (self.cell(&per_k[ki]), b[ki]);
-                    b.count == c.count && (10 * c.t_sum > 11 * b.t_sum || c.max > b.max + 1)
+                    b.count == c.count && b.above(c.t_sum, c.max).0 > 0.0
                 })
             })
             .map(|ki| ki + self.from)
@@ -574,12 +585,9 @@ impl Scorer {
                 if let Some(b) = self.baseline.as_ref().map(|b| b[oi][ki])
                     && b.count == c.count
                 {
-                    excess +=
-                        w * (c.t_sum.saturating_sub(b.t_sum) + c.max.saturating_sub(b.max)) as f64;
-                    // 1.1 times the sum, exactly: 10 sum > 11 base.
-                    over_rule += w
-                        * ((10 * c.t_sum).saturating_sub(11 * b.t_sum) as f64 / 10.0
-                            + c.max.saturating_sub(b.max + 1) as f64);
+                    let (over, ex) = b.above(c.t_sum, c.max);
+                    excess += w * ex;
+                    over_rule += w * over;
                 }
             }
             maxes += w * max as f64;
