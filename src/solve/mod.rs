@@ -1460,9 +1460,10 @@ fn solve_in_pool(
     // improving is followed by a fresh one from another stream while time
     // remains, and the best net of all rounds is kept.
     let base = scorer.clone();
-    // Joe–Kuo Sobol's cells, which the polish measures against.
+    // Joe–Kuo Sobol's cells, which the polish measures against (a spec
+    // baseline has set them already).
     let sobol_cells = match (&own_sobol, optimise) {
-        (Some(rows), true) => Some(base.baseline_of(rows)),
+        (Some(rows), true) if !base.has_baseline() => Some(base.baseline_of(rows)),
         _ => None,
     };
     let mut best_round: Option<(Scorer, (usize, Value))> = None;
