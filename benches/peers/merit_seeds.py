@@ -50,14 +50,14 @@ def targets(net):
     return out, ratio, excess, ok
 
 
-def rmse(net, tmp):
+def rmse(net, tmp, dims=(4, 8)):
     study = os.path.join(tmp, "study.toml")
     with open(study, "w") as f:
         f.write(
             'samplers = ["sobol-owen"]\nmatrices = [%s]\nrandomize = ["owen"]\n'
             'integrands = ["gaussian", "genz-oscillatory", "genz-product-peak"]\n'
-            "dims = [4, 8]\nmin_log2_n = 4\nmax_log2_n = 16\nreplicates = 32\nseed = 7\n"
-            % json.dumps(net)
+            "dims = %s\nmin_log2_n = 4\nmax_log2_n = 16\nreplicates = 32\nseed = 7\n"
+            % (json.dumps(net), json.dumps(list(dims)))
         )
     out = os.path.join(tmp, "report")
     run(["report", study, "-o", out, "--quiet"])
