@@ -397,7 +397,8 @@ fn malformed_specs_are_exit_2_with_a_line() {
             4,
             "names no",
         ),
-        ("base = 4\nm = 8\ndims = 2\n", 0, "not a prime"),
+        ("base = 4\nm = 8\ndims = 2\n", 1, "not a prime"),
+        ("m = 8\ndims = 2\nbase = 65536\n", 3, "out of range"),
         ("base = 2\nm = 80\ndims = 2\n", 2, "out of range"),
         (
             "p=3\ns=4\nm=6\nnet 0 1\nstrat 1 2\n",
@@ -411,6 +412,7 @@ fn malformed_specs_are_exit_2_with_a_line() {
         ),
         ("p=3\ns=4\nm= 6\nfrom 9 net 0 1\n", 4, "to <= m"),
         ("p=3\ns=4\nm=6\nweak x net 0 1\n", 4, "weight"),
+        ("s=4\np=4\nm=6\nnet 0 1\n", 2, "not a prime"),
     ];
     let dir = tempfile::tempdir().unwrap();
     for (i, (text, line, words)) in cases.iter().enumerate() {

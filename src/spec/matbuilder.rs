@@ -32,7 +32,7 @@ fn number(tok: Option<&str>, what: &str, source: &str, line: usize) -> Result<u6
 /// Parse a profile into the parts [`super::Spec::new`] validates. A
 /// profile has the default merit (DESIGN.md §9).
 pub fn parse(text: &str, source: &str) -> Result<SpecParts> {
-    let mut base: Option<u64> = None;
+    let mut base: Option<(u64, usize)> = None;
     let mut s: Option<(u64, usize)> = None;
     let mut m: Option<(u64, usize)> = None;
     // (line, text, from, to, weak, shapes, dims, prop multiplier)
@@ -64,7 +64,7 @@ pub fn parse(text: &str, source: &str) -> Result<SpecParts> {
                 line,
             )?;
             match key {
-                "p" | "b" => base = Some(v),
+                "p" | "b" => base = Some((v, line)),
                 "s" => s = Some((v, line)),
                 "m" => m = Some((v, line)),
                 other => {
@@ -151,7 +151,10 @@ pub fn parse(text: &str, source: &str) -> Result<SpecParts> {
     }
     let here = |msg: &str| Error::input_at(Location::source(source), msg.to_string());
     let base = base.ok_or_else(|| here("no `p=` (or `b=`) line giving the base"))?;
-    let field = Field::new(base).map_err(|e| e.in_source(source))?;
+    let field = Field::new(base.0).map_err(|e| match e {
+        Error::Input(ie) => Error::at_line(source, base.1, ie.message),
+        other => other,
+    })?;
     let (s, s_line) = s.ok_or_else(|| here("no `s=` line giving the number of dimensions"))?;
     if s == 0 || s > crate::limits::MAX_SPEC_DIMS as u64 {
         return Err(Error::at_line(

@@ -49,8 +49,8 @@ use crate::net::{GenMatrix, JoeKuoTable};
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct RawSpec {
-    #[serde(default = "default_base")]
-    base: u64,
+    /// 2 when absent.
+    base: Option<Spanned<u64>>,
     m: Spanned<u64>,
     rows: Option<Spanned<u64>>,
     dims: Spanned<RawDims>,
@@ -84,10 +84,6 @@ struct RawMeritTable {
     neighbours: Option<u64>,
     all_pairs_at: Option<u64>,
     baseline: Option<String>,
-}
-
-fn default_base() -> u64 {
-    2
 }
 
 fn default_seed() -> u64 {
@@ -185,7 +181,13 @@ pub fn parse(text: &str, source: &str) -> Result<SpecParts> {
     let at = |span: std::ops::Range<usize>, msg: String| {
         Error::at_line(source, line_col(text, span.start).0, msg)
     };
-    let field = Field::new(raw.base).map_err(|e| e.in_source(source))?;
+    let field = match &raw.base {
+        None => Field::BINARY,
+        Some(b) => Field::new(*b.get_ref()).map_err(|e| match e {
+            Error::Input(ie) => at(b.span(), ie.message),
+            o => o,
+        })?,
+    };
     let m = *raw.m.get_ref() as usize;
     crate::net::check_size(field, m, m).map_err(|e| match e {
         Error::Input(ie) => at(raw.m.span(), ie.message),
