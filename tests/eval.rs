@@ -383,6 +383,40 @@ fn report_writes_csv_and_plots_and_takes_matrix_files() {
     ]);
     assert_eq!(out.status.code(), Some(2));
     assert!(stderr(&out).contains("line 2"), "{}", stderr(&out));
+    // Bad values: exit 2 with the line of the key that holds them.
+    for (text, line, words) in [
+        (
+            "seed = 1\nsamplers = [\"sobol\", \"nope\"]\n",
+            2,
+            "unknown sampler `nope`",
+        ),
+        ("integrands = [\"gausian\"]\n", 1, "unknown integrand"),
+        ("dims = [2]\n\ndims2 = 1\n", 3, "unknown field"),
+        ("samplers = [\"random\"]\ndims = [0]\n", 2, "dims must be"),
+        ("samplers = [\"random\"]\nreplicates = 0\n", 2, "replicates"),
+        (
+            "min_log2_n = 9\nmax_log2_n = 5\n",
+            2,
+            "min_log2_n <= max_log2_n",
+        ),
+        (
+            "matrices = [\"mine.json\"]\nrandomize = [\"owen\", \"nope\"]\n",
+            2,
+            "unknown randomization",
+        ),
+    ] {
+        std::fs::write(&cfg, text).unwrap();
+        let out = genmat(&[
+            "report",
+            cfg.to_str().unwrap(),
+            "--out",
+            rep.to_str().unwrap(),
+        ]);
+        let err = stderr(&out);
+        assert_eq!(out.status.code(), Some(2), "{text}: {err}");
+        assert!(err.contains(&format!("line {line}:")), "{text}: {err}");
+        assert!(err.contains(words), "{text}: {err}");
+    }
 }
 
 /// The text of every `<text>` element of an SVG.

@@ -15,6 +15,7 @@ only, merit orders 2-4 over those dims, --effort 4) isolate the lens pair.
 """
 import argparse, os, sys, tempfile
 
+sys.dont_write_bytecode = True  # no __pycache__ in the repo
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from merit_seeds import ROOT, rmse, run, targets, walsh  # noqa: E402
 

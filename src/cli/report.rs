@@ -6,6 +6,7 @@ use std::sync::Mutex;
 
 use indicatif::{ProgressBar, ProgressStyle};
 use serde::Deserialize;
+use toml::Spanned;
 
 use genmat::error::Location;
 use genmat::eval::samplers::NetSampler;
@@ -49,21 +50,31 @@ pub struct Args {
 #[derive(Deserialize, Default)]
 #[serde(deny_unknown_fields)]
 struct Config {
-    samplers: Option<Vec<String>>,
-    matrices: Option<Vec<String>>,
-    randomize: Option<Vec<String>>,
-    integrands: Option<Vec<String>>,
-    dims: Option<Vec<usize>>,
-    min_log2_n: Option<u32>,
-    max_log2_n: Option<u32>,
-    replicates: Option<usize>,
+    samplers: Option<Spanned<Vec<String>>>,
+    matrices: Option<Spanned<Vec<String>>>,
+    randomize: Option<Spanned<Vec<String>>>,
+    integrands: Option<Spanned<Vec<String>>>,
+    dims: Option<Spanned<Vec<usize>>>,
+    min_log2_n: Option<Spanned<u32>>,
+    max_log2_n: Option<Spanned<u32>>,
+    replicates: Option<Spanned<usize>>,
     seed: Option<u64>,
-    scene_spec: Option<String>,
+    scene_spec: Option<Spanned<String>>,
+}
+
+/// A key's value, without its place.
+fn value<T: Clone>(x: &Option<Spanned<T>>) -> Option<T> {
+    x.as_ref().map(|v| v.get_ref().clone())
 }
 
 pub fn run(a: Args) -> Result<()> {
-    let (cfg, cfg_name, cfg_dir) = match &a.config {
-        None => (Config::default(), String::new(), PathBuf::from(".")),
+    let (cfg, cfg_name, cfg_dir, text) = match &a.config {
+        None => (
+            Config::default(),
+            String::new(),
+            PathBuf::from("."),
+            String::new(),
+        ),
         Some(p) => {
             let name = p.display().to_string();
             let text = read_text(p)?;
@@ -84,30 +95,42 @@ pub fn run(a: Args) -> Result<()> {
                 p.parent()
                     .map(|d| d.to_path_buf())
                     .unwrap_or_else(|| PathBuf::from(".")),
+                text,
             )
         }
     };
-    let at = |msg: String| {
+    // The line a key's value starts on, when the study file gave it.
+    let line = |span: Option<std::ops::Range<usize>>| {
+        span.map(|s| text[..s.start].matches('\n').count() + 1)
+    };
+    let at_line = |line: Option<usize>, msg: String| {
         Error::input_at(
-            Location::source(if cfg_name.is_empty() {
-                "report"
-            } else {
-                &cfg_name
-            }),
+            Location {
+                source: Some(if cfg_name.is_empty() {
+                    "report".to_string()
+                } else {
+                    cfg_name.clone()
+                }),
+                line,
+                column: None,
+            },
             msg,
         )
     };
-    let names = cfg
-        .samplers
-        .clone()
-        .unwrap_or_else(|| SAMPLERS.iter().map(|s| s.to_string()).collect());
+    let at = |msg: String| at_line(None, msg);
+    let names =
+        value(&cfg.samplers).unwrap_or_else(|| SAMPLERS.iter().map(|s| s.to_string()).collect());
+    let samplers_line = line(cfg.samplers.as_ref().map(|v| v.span()));
     let mut samplers: Vec<Box<dyn Sampler>> = Vec::new();
     for n in &names {
         samplers.push(sampler(n).ok_or_else(|| {
-            at(format!(
-                "unknown sampler `{n}`: expected one of {}",
-                SAMPLERS.join(", ")
-            ))
+            at_line(
+                samplers_line,
+                format!(
+                    "unknown sampler `{n}`: expected one of {}",
+                    SAMPLERS.join(", ")
+                ),
+            )
         })?);
     }
     // The scene's dimensions by the spec's names, the same layout for
@@ -115,7 +138,7 @@ pub fn run(a: Args) -> Result<()> {
     let scene = match &cfg.scene_spec {
         None => SceneDims::default(),
         Some(f) => {
-            let path = cfg_dir.join(f);
+            let path = cfg_dir.join(f.get_ref());
             let spec = genmat::spec::parse_spec(&read_text(&path)?, &path.display().to_string())?;
             let names = spec.dim_names();
             let find = |want: &str| -> Option<usize> {
@@ -133,19 +156,23 @@ pub fn run(a: Args) -> Result<()> {
             };
             for (slot, want) in scene.at.iter_mut().zip(SCENE_DIMS) {
                 *slot = find(want).ok_or_else(|| {
-                    at(format!(
-                        "scene_spec {}: no dimension named `{want}` (the scene reads {})",
-                        path.display(),
-                        SCENE_DIMS.join(", ")
-                    ))
+                    at_line(
+                        line(Some(f.span())),
+                        format!(
+                            "scene_spec {}: no dimension named `{want}` (the scene reads {})",
+                            path.display(),
+                            SCENE_DIMS.join(", ")
+                        ),
+                    )
                 })?;
             }
             scene
         }
     };
-    let randomizations = cfg.randomize.clone().unwrap_or_else(|| vec!["owen".into()]);
+    let randomizations = value(&cfg.randomize).unwrap_or_else(|| vec!["owen".into()]);
+    let randomize_line = line(cfg.randomize.as_ref().map(|v| v.span()));
     let mut min_s = genmat::eval::samplers::SOBOL_DIMS;
-    for file in cfg.matrices.clone().unwrap_or_default() {
+    for file in value(&cfg.matrices).unwrap_or_default() {
         let path = cfg_dir.join(&file);
         let name = path.display().to_string();
         let net: DigitalNet =
@@ -164,7 +191,9 @@ pub fn run(a: Args) -> Result<()> {
             .map(|s| s.to_string_lossy().into_owned())
             .unwrap_or(file.clone());
         for r in &randomizations {
-            let kind: Randomization = r.parse().map_err(|e: Error| at(e.to_string()))?;
+            let kind: Randomization = r
+                .parse()
+                .map_err(|e: Error| at_line(randomize_line, e.to_string()))?;
             samplers.push(Box::new(NetSampler::randomized(
                 &format!("{stem}-{r}"),
                 net.clone(),
@@ -172,16 +201,17 @@ pub fn run(a: Args) -> Result<()> {
             )));
         }
     }
-    let integrands = cfg
-        .integrands
-        .clone()
+    let integrands = value(&cfg.integrands)
         .unwrap_or_else(|| INTEGRANDS.iter().map(|s| s.to_string()).collect());
     for i in &integrands {
         if !INTEGRANDS.contains(&i.as_str()) {
-            return Err(at(format!(
-                "unknown integrand `{i}`: expected one of {}",
-                INTEGRANDS.join(", ")
-            )));
+            return Err(at_line(
+                line(cfg.integrands.as_ref().map(|v| v.span())),
+                format!(
+                    "unknown integrand `{i}`: expected one of {}",
+                    INTEGRANDS.join(", ")
+                ),
+            ));
         }
     }
     let (lo, hi, reps, dims) = if a.quick {
@@ -191,14 +221,18 @@ pub fn run(a: Args) -> Result<()> {
     };
     let study = Study {
         integrands,
-        dims: cfg.dims.clone().unwrap_or(dims),
-        log2_n: cfg.min_log2_n.unwrap_or(lo)..=cfg.max_log2_n.unwrap_or(hi),
-        replicates: cfg.replicates.unwrap_or(reps),
+        dims: value(&cfg.dims).unwrap_or(dims),
+        log2_n: value(&cfg.min_log2_n).unwrap_or(lo)..=value(&cfg.max_log2_n).unwrap_or(hi),
+        replicates: value(&cfg.replicates).unwrap_or(reps),
         seed: cfg.seed.unwrap_or(1),
         scene,
     };
     if study.log2_n.is_empty() || *study.log2_n.end() > 24 {
-        return Err(at("expected min_log2_n <= max_log2_n <= 24".into()));
+        let span = cfg.max_log2_n.as_ref().or(cfg.min_log2_n.as_ref());
+        return Err(at_line(
+            line(span.map(|v| v.span())),
+            "expected min_log2_n <= max_log2_n <= 24".into(),
+        ));
     }
     let needs = study.dims.iter().copied().max().unwrap_or(0).max(
         if study.integrands.iter().any(|i| i == "scene") {
@@ -208,7 +242,10 @@ pub fn run(a: Args) -> Result<()> {
         },
     );
     if study.dims.iter().any(|&d| d == 0 || d > 64) {
-        return Err(at("dims must be between 1 and 64".into()));
+        return Err(at_line(
+            line(cfg.dims.as_ref().map(|v| v.span())),
+            "dims must be between 1 and 64".into(),
+        ));
     }
     if needs > min_s {
         return Err(at(format!(
@@ -216,7 +253,10 @@ pub fn run(a: Args) -> Result<()> {
         )));
     }
     if study.replicates == 0 {
-        return Err(at("replicates must be at least 1".into()));
+        return Err(at_line(
+            line(cfg.replicates.as_ref().map(|v| v.span())),
+            "replicates must be at least 1".into(),
+        ));
     }
     std::fs::create_dir_all(&a.out)
         .map_err(|e| Error::io(format!("creating {}", a.out.display()), e))?;
