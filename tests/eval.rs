@@ -775,3 +775,50 @@ fn report_runs_a_net_against_sobol_on_the_scene_of_a_spec() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("no dimension named `time`"), "{err}");
 }
+
+/// How many of `pts` (rows of `dims` coordinates) fall in each box of `a`
+/// x `b` dyadic strips of dims `x` and `y`, counted directly.
+fn box_counts(pts: &[f64], dims: usize, x: usize, y: usize, a: u32, b: u32) -> Vec<usize> {
+    let mut c = vec![0usize; 1 << (a + b)];
+    for p in pts.chunks_exact(dims) {
+        let i = (p[x] * f64::from(1u32 << a)) as usize;
+        let j = (p[y] * f64::from(1u32 << b)) as usize;
+        c[(i << b) | j] += 1;
+    }
+    c
+}
+
+#[test]
+fn padded_sobol_gives_every_pair_its_own_scrambled_0_2_net() {
+    // 2^9 points in 5 dimensions: pairs (0, 1) and (2, 3) each a
+    // (0,9,2)-net, counted box by box for every shape; dimension 4 alone
+    // one point per 1/2^9 strip.
+    let (m, dims) = (9u32, 5);
+    let s = sampler("padded-sobol-owen").unwrap();
+    let mut pts = Vec::new();
+    s.fill(1 << m, dims, 7, &mut pts).unwrap();
+    assert!(pts.iter().all(|x| (0.0..1.0).contains(x)));
+    for (x, y) in [(0, 1), (2, 3)] {
+        for a in 0..=m {
+            let c = box_counts(&pts, dims, x, y, a, m - a);
+            assert!(
+                c.iter().all(|&n| n == 1),
+                "dims {x}, {y}, shape {a} x {}",
+                m - a
+            );
+        }
+    }
+    let c = box_counts(&pts, dims, 4, 4, m, 0);
+    assert!(c.iter().all(|&n| n == 1));
+    // Different pairs are independent: without a permutation of their own
+    // dims 0 and 2 would be two scrambles of one van der Corput sequence,
+    // their first digits equal or opposite in every point, so two
+    // quadrants would be empty. Independent, each holds about n / 4
+    // (binomial: 128 +- 11).
+    let c = box_counts(&pts, dims, 0, 2, 1, 1);
+    assert!(c.iter().all(|&n| (96..=160).contains(&n)), "{c:?}");
+    // Replicates differ.
+    let mut other = Vec::new();
+    s.fill(1 << m, dims, 8, &mut other).unwrap();
+    assert_ne!(pts, other);
+}

@@ -23,6 +23,7 @@ use super::common::{read_text, write_output};
 #[command(
     about = "Work–precision study: RMSE against N and against run time, samplers x integrands x dimensions",
     after_help = "Samplers: random, jittered, latin-hypercube, halton, hammersley, lattice, sobol, sobol-owen, \
+                  padded-sobol-owen (pbrt-v4's PaddedSobolSampler: each pair of dims its own scrambled, permuted (0,2)-sequence), \
                   and every matrix file under `matrices` (each with every randomization under `randomize`: \
                   none, shift, owen, lms, rotation; default owen).\n\
                   Integrands: gaussian, narrow-gaussian, heaviside, genz-oscillatory, genz-product-peak, \

@@ -282,6 +282,75 @@ impl Sampler for NetSampler {
     }
 }
 
+/// pbrt-v4's `PaddedSobolSampler` with Owen scrambling, the usual way a
+/// renderer gets a (0,2)-sequence for every pair of dimensions: each
+/// pair (2j, 2j + 1) is Sobol' dimensions 0 and 1, Owen-scrambled with
+/// its own seeds, at a random permutation of the point indices of its
+/// own (a last odd dimension is Sobol' dimension 0 alone). Every pair of
+/// the n points is then a scrambled (0,m,2)-net when n = 2^m, and
+/// different pairs are independent: the padding that a designed net's
+/// cross-pair projections are meant to beat.
+pub struct PaddedSobolOwen {
+    net: DigitalNet,
+}
+
+impl PaddedSobolOwen {
+    /// Sobol' dimensions 0 and 1, 32 columns and rows.
+    pub fn new() -> Self {
+        PaddedSobolOwen {
+            net: DigitalNet::sobol(JoeKuoTable::embedded(), &[0, 1], 32, 32).expect("Sobol' table"),
+        }
+    }
+}
+
+impl Default for PaddedSobolOwen {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl Sampler for PaddedSobolOwen {
+    fn name(&self) -> String {
+        "padded-sobol-owen".into()
+    }
+    fn fill(&self, n: usize, dims: usize, rep: u64, out: &mut Vec<f64>) -> Result<()> {
+        out.clear();
+        out.resize(n * dims, 0.0);
+        let mut pair = Vec::with_capacity(2 * n);
+        let mut p = [0u64; 2];
+        for j in 0..dims.div_ceil(2) {
+            let seed = mix64(rep ^ 0x9add_ed50 ^ mix64(j as u64 + 1));
+            let width = (dims - 2 * j).min(2);
+            let sel = [0, 1];
+            let mut st = RandomizedStream::new(
+                &self.net,
+                &sel[..width],
+                n as u64,
+                Order::Natural,
+                Randomization::Owen,
+                seed,
+            )?;
+            pair.clear();
+            while st.next_into(&mut p[..width]).is_some() {
+                pair.extend(p[..width].iter().map(|&x| fraction_to_f64(x)));
+            }
+            // Point i of the estimate is point perm[i] of the pair's net.
+            let mut perm: Vec<usize> = (0..n).collect();
+            let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5eed);
+            for x in (1..n).rev() {
+                let y = (rng.next_u64() % (x as u64 + 1)) as usize;
+                perm.swap(x, y);
+            }
+            for (i, &from) in perm.iter().enumerate() {
+                for c in 0..width {
+                    out[i * dims + 2 * j + c] = pair[from * width + c];
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
 /// The built-in samplers by name.
 pub fn sampler(name: &str) -> Option<Box<dyn Sampler>> {
     Some(match name {
@@ -293,12 +362,13 @@ pub fn sampler(name: &str) -> Option<Box<dyn Sampler>> {
         "lattice" => Box::new(Lattice),
         "sobol" => Box::new(NetSampler::sobol(false)),
         "sobol-owen" => Box::new(NetSampler::sobol(true)),
+        "padded-sobol-owen" => Box::new(PaddedSobolOwen::new()),
         _ => return None,
     })
 }
 
 /// Every built-in sampler name.
-pub const SAMPLERS: [&str; 8] = [
+pub const SAMPLERS: [&str; 9] = [
     "random",
     "jittered",
     "latin-hypercube",
@@ -307,4 +377,5 @@ pub const SAMPLERS: [&str; 8] = [
     "lattice",
     "sobol",
     "sobol-owen",
+    "padded-sobol-owen",
 ];
