@@ -2,7 +2,7 @@
 """Issue 8's scene targets over several seeds, and optionally the error study.
 
     python3 benches/peers/merit_seeds.py SPEC [--seeds 8] [--args "--effort 2"] [--rmse]
-    python3 benches/peers/merit_seeds.py --nets NET... [--rmse]
+    python3 benches/peers/merit_seeds.py --nets NET... [--rmse [--peers padded-sobol-owen]]
 
 Solves SPEC with seeds 1..N (genmat from target/release), compares each net
 with Joe-Kuo Sobol' (`genmat compare NET sobol --prefixes --json`) and prints,
@@ -12,7 +12,8 @@ over every prefix, and whether issue 8's scene target holds (full size: max
 and sum no worse; every prefix: max <= Sobol' + 1, sum <= 1.1 x Sobol').
 With --rmse it also runs `genmat report` (Owen scrambling, 32 replicates,
 N = 2^4..2^16, gaussian / genz-oscillatory / genz-product-peak in 4D and 8D)
-and prints the geometric mean over N of RMSE(net) / RMSE(Sobol'-Owen).
+and prints the geometric mean over N of RMSE(net) / RMSE(Sobol'-Owen);
+--peers adds built-in samplers to that study and prints their ratios too.
 Always, it prints the Walsh figure of dims 0-3 and 0-7 (orders 2, 3, 4;
 `genmat compare NET sobol --dims D --max-order 4 --json`): the geometric
 mean over prefixes of net / Sobol', a proxy for those RMSE ratios that costs
@@ -50,14 +51,16 @@ def targets(net):
     return out, ratio, excess, ok
 
 
-def rmse(net, tmp, dims=(4, 8)):
+def rmse(net, tmp, dims=(4, 8), peers=()):
+    """Per (integrand, dims): the geometric mean over N of RMSE / RMSE(Sobol'-Owen),
+    for the net and, keyed by (sampler, integrand, dims), for each built-in peer."""
     study = os.path.join(tmp, "study.toml")
     with open(study, "w") as f:
         f.write(
-            'samplers = ["sobol-owen"]\nmatrices = [%s]\nrandomize = ["owen"]\n'
+            "samplers = %s\nmatrices = [%s]\nrandomize = [\"owen\"]\n"
             'integrands = ["gaussian", "genz-oscillatory", "genz-product-peak"]\n'
             "dims = %s\nmin_log2_n = 4\nmax_log2_n = 16\nreplicates = 32\nseed = 7\n"
-            % (json.dumps(net), json.dumps(list(dims)))
+            % (json.dumps(["sobol-owen"] + list(peers)), json.dumps(net), json.dumps(list(dims)))
         )
     out = os.path.join(tmp, "report")
     run(["report", study, "-o", out, "--quiet"])
@@ -67,9 +70,10 @@ def rmse(net, tmp, dims=(4, 8)):
     res = {}
     for key, v in sorted(by.items()):
         base = v.pop("sobol-owen")
-        (vals,) = v.values()
-        ns = [n for n in vals if n in base]
-        res[key] = math.exp(sum(math.log(vals[n] / base[n]) for n in ns) / len(ns))
+        for name, vals in v.items():
+            ns = [n for n in vals if n in base]
+            g = math.exp(sum(math.log(vals[n] / base[n]) for n in ns) / len(ns))
+            res[(name,) + key if name in peers else key] = g
     return res
 
 
@@ -80,6 +84,8 @@ def main():
     ap.add_argument("--args", default="")
     ap.add_argument("--rmse", action="store_true")
     ap.add_argument("--nets", nargs="+", metavar="NET")
+    ap.add_argument("--peers", nargs="+", default=[], metavar="SAMPLER",
+                    help="built-in samplers to put in the error study too (e.g. padded-sobol-owen)")
     a = ap.parse_args()
     if (a.spec is None) == (a.nets is None):
         ap.error("give SPEC or --nets NET...")
@@ -106,10 +112,14 @@ def main():
                 wk[dims].append(w)
                 line += f"  Walsh {dims} " + "/".join(f"{g:.2f}" for g in w)
             if a.rmse:
-                for key, g in rmse(net, tmp).items():
+                for key, g in rmse(net, tmp, peers=a.peers).items():
                     rm[key].append(g)
-                    line += f"  {key[0]}/{key[1]}D {g:.2f}"
+                    if len(key) == 2:
+                        line += f"  {key[0]}/{key[1]}D {g:.2f}"
             print(line, flush=True)
+    for key, v in sorted(rm.items()):
+        if len(key) == 3:
+            print(f"  RMSE ratio of {key[0]} {key[1]}/{key[2]}D: {min(v):.2f}-{max(v):.2f} (mean {sum(v) / len(v):.2f})")
     if a.nets:
         return
     mean = "  ".join(f"order {q} sum {sum(v) / len(v):.1f}" for q, v in sorted(sums.items()))
@@ -119,7 +129,8 @@ def main():
             means = [sum(w[i] for w in ws) / len(ws) for i in range(len(ws[0]))]
             print(f"  Walsh figure dims {dims}, orders 2-4, mean over seeds: " + " / ".join(f"{g:.2f}" for g in means))
     for key, v in sorted(rm.items()):
-        print(f"  RMSE ratio {key[0]}/{key[1]}D: {min(v):.2f}-{max(v):.2f} (mean {sum(v) / len(v):.2f})")
+        if len(key) == 2:
+            print(f"  RMSE ratio {key[0]}/{key[1]}D: {min(v):.2f}-{max(v):.2f} (mean {sum(v) / len(v):.2f})")
 
 
 if __name__ == "__main__":
