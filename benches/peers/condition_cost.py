@@ -2,6 +2,7 @@
 """What each hard condition of constraints/default.toml costs against Joe-Kuo Sobol'.
 
     python3 benches/peers/condition_cost.py [--seeds 3] [--rmse]
+    python3 benches/peers/condition_cost.py --write-specs DIR
 
 Solves default.toml and variants of it with some of its [[net]] tables
 removed or loosened (written to a temporary directory; the bundled file is
@@ -53,6 +54,8 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--seeds", type=int, default=3)
     ap.add_argument("--rmse", action="store_true")
+    ap.add_argument("--write-specs", metavar="DIR",
+                    help="write the variants' specs to DIR (variant1.toml ...) and solve nothing")
     a = ap.parse_args()
     text = open(os.path.join(ROOT, "constraints", "default.toml")).read()
     loose = text.replace("dims = " + PAIRS["lens"] + "\n", "dims = " + PAIRS["lens"] + "\nt = 1\n", 1)
@@ -66,6 +69,14 @@ def main():
         ("4 dims, pixel and lens pairs", FOUR % '\n[[net]]\ndims = ["lens_u", "lens_v"]\n', ["--effort", "4"]),
         ("4 dims, pixel pair only", FOUR % "", ["--effort", "4"]),
     ]
+    if a.write_specs:
+        os.makedirs(a.write_specs, exist_ok=True)
+        for i, (name, spec_text, extra) in enumerate(variants, 1):
+            path = os.path.join(a.write_specs, f"variant{i}.toml")
+            with open(path, "w") as f:
+                f.write(f"# {name}" + (f" (solve with {' '.join(extra)})" if extra else "") + "\n" + spec_text)
+            print(path, "-", name)
+        return
     print("variant | pairs / triples sum at k = 16 | rule at every prefix | whole target | Walsh 0-3 (orders 2/3/4)"
           + (" | RMSE 4D gaussian / oscillatory / product-peak" if a.rmse else ""))
     with tempfile.TemporaryDirectory() as tmp:
