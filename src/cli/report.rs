@@ -68,6 +68,11 @@ fn value<T: Clone>(x: &Option<Spanned<T>>) -> Option<T> {
     x.as_ref().map(|v| v.get_ref().clone())
 }
 
+/// Where a key's value stands in the study file, when it is there.
+fn span<T>(x: &Option<Spanned<T>>) -> Option<std::ops::Range<usize>> {
+    x.as_ref().map(|v| v.span())
+}
+
 pub fn run(a: Args) -> Result<()> {
     let (cfg, cfg_name, cfg_dir, text) = match &a.config {
         None => (
@@ -121,7 +126,7 @@ pub fn run(a: Args) -> Result<()> {
     let at = |msg: String| at_line(None, msg);
     let names =
         value(&cfg.samplers).unwrap_or_else(|| SAMPLERS.iter().map(|s| s.to_string()).collect());
-    let samplers_line = line(cfg.samplers.as_ref().map(|v| v.span()));
+    let samplers_line = line(span(&cfg.samplers));
     let mut samplers: Vec<Box<dyn Sampler>> = Vec::new();
     for n in &names {
         samplers.push(sampler(n).ok_or_else(|| {
@@ -171,7 +176,7 @@ pub fn run(a: Args) -> Result<()> {
         }
     };
     let randomizations = value(&cfg.randomize).unwrap_or_else(|| vec!["owen".into()]);
-    let randomize_line = line(cfg.randomize.as_ref().map(|v| v.span()));
+    let randomize_line = line(span(&cfg.randomize));
     let mut min_s = genmat::eval::samplers::SOBOL_DIMS;
     for file in value(&cfg.matrices).unwrap_or_default() {
         let path = cfg_dir.join(&file);
@@ -207,7 +212,7 @@ pub fn run(a: Args) -> Result<()> {
     for i in &integrands {
         if !INTEGRANDS.contains(&i.as_str()) {
             return Err(at_line(
-                line(cfg.integrands.as_ref().map(|v| v.span())),
+                line(span(&cfg.integrands)),
                 format!(
                     "unknown integrand `{i}`: expected one of {}",
                     INTEGRANDS.join(", ")
@@ -229,9 +234,8 @@ pub fn run(a: Args) -> Result<()> {
         scene,
     };
     if study.log2_n.is_empty() || *study.log2_n.end() > 24 {
-        let span = cfg.max_log2_n.as_ref().or(cfg.min_log2_n.as_ref());
         return Err(at_line(
-            line(span.map(|v| v.span())),
+            line(span(&cfg.max_log2_n).or(span(&cfg.min_log2_n))),
             "expected min_log2_n <= max_log2_n <= 24".into(),
         ));
     }
@@ -244,7 +248,7 @@ pub fn run(a: Args) -> Result<()> {
     );
     if study.dims.iter().any(|&d| d == 0 || d > 64) {
         return Err(at_line(
-            line(cfg.dims.as_ref().map(|v| v.span())),
+            line(span(&cfg.dims)),
             "dims must be between 1 and 64".into(),
         ));
     }
@@ -255,7 +259,7 @@ pub fn run(a: Args) -> Result<()> {
     }
     if study.replicates == 0 {
         return Err(at_line(
-            line(cfg.replicates.as_ref().map(|v| v.span())),
+            line(span(&cfg.replicates)),
             "replicates must be at least 1".into(),
         ));
     }

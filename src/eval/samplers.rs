@@ -79,16 +79,22 @@ impl Sampler for LatinHypercube {
         out.clear();
         out.resize(n * dims, 0.0);
         for d in 0..dims {
-            let mut perm: Vec<usize> = (0..n).collect();
-            for i in (1..n).rev() {
-                perm.swap(i, (rng.next_u64() % (i as u64 + 1)) as usize);
-            }
+            let perm = permutation(n, &mut rng);
             for (i, &p) in perm.iter().enumerate() {
                 out[i * dims + d] = (p as f64 + unit(&mut rng)) / n as f64;
             }
         }
         Ok(())
     }
+}
+
+/// A uniform random permutation of `0..n` (Fisher–Yates, from the top).
+fn permutation(n: usize, rng: &mut ChaCha8Rng) -> Vec<usize> {
+    let mut p: Vec<usize> = (0..n).collect();
+    for i in (1..n).rev() {
+        p.swap(i, (rng.next_u64() % (i as u64 + 1)) as usize);
+    }
+    p
 }
 
 /// `x mod 1` for `x` in [0, 2): a point after a random shift.
@@ -117,11 +123,10 @@ fn digit_perms(b: u64, rng: &mut ChaCha8Rng) -> Vec<Vec<u64>> {
     let n_digits = (53.0 / (b as f64).log2()).ceil() as usize;
     (0..n_digits)
         .map(|_| {
-            let mut p: Vec<u64> = (0..b).collect();
-            for i in (1..b as usize).rev() {
-                p.swap(i, (rng.next_u64() % (i as u64 + 1)) as usize);
-            }
-            p
+            permutation(b as usize, rng)
+                .into_iter()
+                .map(|x| x as u64)
+                .collect()
         })
         .collect()
 }
@@ -335,12 +340,7 @@ impl Sampler for PaddedSobolOwen {
                 pair.extend(p[..width].iter().map(|&x| fraction_to_f64(x)));
             }
             // Point i of the estimate is point perm[i] of the pair's net.
-            let mut perm: Vec<usize> = (0..n).collect();
-            let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5eed);
-            for x in (1..n).rev() {
-                let y = (rng.next_u64() % (x as u64 + 1)) as usize;
-                perm.swap(x, y);
-            }
+            let perm = permutation(n, &mut ChaCha8Rng::seed_from_u64(seed ^ 0x5eed));
             for (i, &from) in perm.iter().enumerate() {
                 for c in 0..width {
                     out[i * dims + 2 * j + c] = pair[from * width + c];
