@@ -412,10 +412,7 @@ fn report_writes_csv_and_plots_and_takes_matrix_files() {
             "--out",
             rep.to_str().unwrap(),
         ]);
-        let err = stderr(&out);
-        assert_eq!(out.status.code(), Some(2), "{text}: {err}");
-        assert!(err.contains(&format!("line {line}:")), "{text}: {err}");
-        assert!(err.contains(words), "{text}: {err}");
+        assert_bad_input(&out, text, "study.toml", Some(line), words);
     }
 }
 

@@ -158,20 +158,7 @@ fn rejects(name: &str, content: &str, line: Option<usize>, words: &str) {
         ],
     ] {
         let out = genmat(&args);
-        let err = stderr(&out);
-        assert_eq!(out.status.code(), Some(2), "{name}: {err}");
-        assert!(!err.contains("panicked"), "{name}: {err}");
-        assert!(
-            err.contains(name),
-            "{name}: message does not name the file: {err}"
-        );
-        if let Some(l) = line {
-            assert!(
-                err.contains(&format!("line {l}")),
-                "{name}: message does not name line {l}: {err}"
-            );
-        }
-        assert!(err.contains(words), "{name}: expected `{words}` in: {err}");
+        assert_bad_input(&out, name, name, line, words);
         assert!(!out_path.exists(), "{name}: output written on failure");
         let leftovers: Vec<_> = std::fs::read_dir(dir.path())
             .unwrap()

@@ -425,14 +425,14 @@ fn malformed_specs_are_exit_2_with_a_line() {
             "-o",
             out_path.to_str().unwrap(),
         ]);
-        let err = stderr(&out);
-        assert_eq!(out.status.code(), Some(2), "case {i}: {err}");
-        assert!(err.contains(&format!("bad{i}.toml")), "case {i}: {err}");
-        if *line > 0 {
-            assert!(err.contains(&format!("line {line}")), "case {i}: {err}");
-        }
-        assert!(err.contains(words), "case {i}: {err}");
-        assert!(!err.contains("panicked"), "case {i}: {err}");
+        let line = (*line > 0).then_some(*line);
+        assert_bad_input(
+            &out,
+            &format!("case {i}"),
+            &format!("bad{i}.toml"),
+            line,
+            words,
+        );
         assert!(!out_path.exists());
     }
 }

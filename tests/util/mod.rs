@@ -47,6 +47,22 @@ pub fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
+/// Assert that `out` rejected bad input as the command-line contract says:
+/// exit 2, no panic, and a message naming `file`, exactly `line` (when
+/// given) and containing `words`. `case` labels the failure.
+pub fn assert_bad_input(out: &Output, case: &str, file: &str, line: Option<usize>, words: &str) {
+    let err = stderr(out);
+    assert_eq!(out.status.code(), Some(2), "{case}: {err}");
+    assert!(err.contains(file), "{case}: {err}");
+    if let Some(line) = line {
+        // "line N:" or "line N, column C:", never the start of a longer number.
+        let at = [format!("line {line}:"), format!("line {line}, column")];
+        assert!(at.iter().any(|a| err.contains(a)), "{case}: {err}");
+    }
+    assert!(err.contains(words), "{case}: {err}");
+    assert!(!err.contains("panicked"), "{case}: {err}");
+}
+
 /// Write Joe–Kuo Sobol' dims `dims` with `m` columns to `path` as JSON
 /// (`genmat export --sobol`), asserting that it works.
 pub fn export_sobol_json(path: &Path, dims: &str, m: &str) {
