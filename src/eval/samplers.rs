@@ -294,7 +294,10 @@ impl Sampler for NetSampler {
 /// own (a last odd dimension is Sobol' dimension 0 alone). Every pair of
 /// the n points is then a scrambled (0,m,2)-net when n = 2^m, and
 /// different pairs are independent: the padding that a designed net's
-/// cross-pair projections are meant to beat.
+/// cross-pair projections are meant to beat. The pairs are consecutive
+/// output dimensions, as pbrt pairs consecutive `Get2D` calls; a
+/// `scene_spec` whose 2D samples do not start at even dimensions (a 1D
+/// time between pairs) is not laid out that way.
 pub struct PaddedSobolOwen {
     net: DigitalNet,
 }
