@@ -299,14 +299,17 @@ impl Sampler for NetSampler {
 /// `scene_spec` whose 2D samples do not start at even dimensions (a 1D
 /// time between pairs) is not laid out that way.
 pub struct PaddedSobolOwen {
-    net: DigitalNet,
+    /// Sobol' dimensions 0 and 1, Owen-scrambled: one pair's net.
+    pair: NetSampler,
 }
 
 impl PaddedSobolOwen {
     /// Sobol' dimensions 0 and 1, 32 columns and rows.
     pub fn new() -> Self {
+        let net =
+            DigitalNet::sobol(JoeKuoTable::embedded(), &[0, 1], 32, 32).expect("Sobol' table");
         PaddedSobolOwen {
-            net: DigitalNet::sobol(JoeKuoTable::embedded(), &[0, 1], 32, 32).expect("Sobol' table"),
+            pair: NetSampler::owen("sobol-0-1", net),
         }
     }
 }
@@ -325,29 +328,15 @@ impl Sampler for PaddedSobolOwen {
         out.clear();
         out.resize(n * dims, 0.0);
         let mut pair = Vec::with_capacity(2 * n);
-        let mut p = [0u64; 2];
         for j in 0..dims.div_ceil(2) {
+            // Each pair its own replicate of the scrambled net.
             let seed = mix64(rep ^ 0x9add_ed50 ^ mix64(j as u64 + 1));
             let width = (dims - 2 * j).min(2);
-            let sel = [0, 1];
-            let mut st = RandomizedStream::new(
-                &self.net,
-                &sel[..width],
-                n as u64,
-                Order::Natural,
-                Randomization::Owen,
-                seed,
-            )?;
-            pair.clear();
-            while st.next_into(&mut p[..width]).is_some() {
-                pair.extend(p[..width].iter().map(|&x| fraction_to_f64(x)));
-            }
+            self.pair.fill(n, width, seed, &mut pair)?;
             // Point i of the estimate is point perm[i] of the pair's net.
             let perm = permutation(n, &mut ChaCha8Rng::seed_from_u64(seed ^ 0x5eed));
             for (i, &from) in perm.iter().enumerate() {
-                for c in 0..width {
-                    out[i * dims + 2 * j + c] = pair[from * width + c];
-                }
+                out[i * dims + 2 * j..][..width].copy_from_slice(&pair[from * width..][..width]);
             }
         }
         Ok(())
