@@ -90,7 +90,7 @@ fn main() {
         .nth(1)
         .map_or(16, |a| a.parse().expect("M: an integer"));
     assert!(
-        (2..=20).contains(&m) && m % 2 == 0,
+        (2..=20).contains(&m) && m.is_multiple_of(2),
         "M even, from 2 to 20 (the last prefix is a base-4 one)"
     );
     let jk = JoeKuoTable::embedded();

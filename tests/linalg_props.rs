@@ -16,7 +16,7 @@ fn naive_rank(p: u64, rows: &[Vec<u64>]) -> usize {
     let n_cols = a.first().map_or(0, |r| r.len());
     let mut rank = 0;
     for c in 0..n_cols {
-        let Some(piv) = (rank..a.len()).find(|&i| a[i][c] % p != 0) else {
+        let Some(piv) = (rank..a.len()).find(|&i| !a[i][c].is_multiple_of(p)) else {
             continue;
         };
         a.swap(rank, piv);

@@ -377,7 +377,9 @@ pub fn t_heatmap_svg(net: &DigitalNet, labels: &DimLabels) -> Result<String> {
             .map_err(plot_err)?;
         let lab = |v: &SegmentValue<i32>, long: bool| -> String {
             match v {
-                SegmentValue::CenterOf(k) if (*k as usize) < s && (*k as usize) % step == 0 => {
+                SegmentValue::CenterOf(k)
+                    if (*k as usize) < s && (*k as usize).is_multiple_of(step) =>
+                {
                     if long && s <= 32 {
                         labels.long(*k as usize)
                     } else {

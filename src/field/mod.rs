@@ -34,7 +34,7 @@ pub fn is_prime(n: u64) -> bool {
     }
     let mut d = 2u64;
     while d <= n / d {
-        if n % d == 0 {
+        if n.is_multiple_of(d) {
             return false;
         }
         d += 1;

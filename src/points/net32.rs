@@ -471,7 +471,7 @@ impl Net32 {
     }
 
     fn check_fill(&self, first: u64, len: usize) -> Result<()> {
-        if self.n_dims == 0 || len % self.n_dims != 0 {
+        if self.n_dims == 0 || !len.is_multiple_of(self.n_dims) {
             return Err(Error::invalid(format!(
                 "a buffer of {len} values is not a whole number of {}-dimensional points",
                 self.n_dims
@@ -645,7 +645,9 @@ fn streams<T>(out: &[T]) -> bool {
 /// (measured: 5.1–5.7 ms for 64 MiB of u32, against 3.1–3.5 ms for the
 /// stores alone).
 fn streams_direct<T>(out: &[T], n_dims: usize) -> bool {
-    cfg!(target_arch = "x86_64") && out.as_ptr() as usize % 16 == 0 && n_dims % 4 == 0
+    cfg!(target_arch = "x86_64")
+        && (out.as_ptr() as usize).is_multiple_of(16)
+        && n_dims.is_multiple_of(4)
 }
 
 /// [`step_into`] with the point written by non-temporal stores, four
@@ -656,7 +658,7 @@ fn streams_direct<T>(out: &[T], n_dims: usize) -> bool {
 /// four ([`streams_direct`] says when they are).
 #[inline(always)]
 fn step_stream<T: Coord>(state: &mut [u32], delta: &[u32], out: &mut [T]) {
-    assert!(out.as_ptr() as usize % 16 == 0 && out.len() % 4 == 0);
+    assert!((out.as_ptr() as usize).is_multiple_of(16) && out.len().is_multiple_of(4));
     let lanes = state.chunks_exact_mut(4).zip(delta.chunks_exact(4));
     for ((a, b), o) in lanes.zip(out.chunks_exact_mut(4)) {
         let v: [u32; 4] = std::array::from_fn(|l| a[l] ^ b[l]);

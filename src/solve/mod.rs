@@ -563,7 +563,7 @@ impl Plan<'_> {
         // later blocks (low degrees keep t low: a Sobol' projection has t
         // at most the sum of its degrees less one each); the scorer rejects
         // the ones that clash with what is placed.
-        if self.field.is_binary() && rng.next_u64() % 8 != 0 {
+        if self.field.is_binary() && !rng.next_u64().is_multiple_of(8) {
             let pool = (2 * block.slot + 3).min(SOBOL_POLYS) as u64;
             let poly = 1 + (rng.next_u64() % pool) as usize;
             let deg = table.entries()[poly - 1].degree as usize;
@@ -582,7 +582,7 @@ impl Plan<'_> {
         match o {
             Orientation::Identity => Orientation::Identity,
             Orientation::Sobol { poly, initial }
-                if initial.len() >= 2 && rng.next_u64() % 2 == 0 =>
+                if initial.len() >= 2 && rng.next_u64().is_multiple_of(2) =>
             {
                 // Flip one free bit of one initial number (odd, below 2^c).
                 let mut initial = initial.clone();

@@ -183,7 +183,7 @@ fn filtered_shapes(
         }
         ShapeFilter::MultipleOf(r) => {
             // The compositions of total / r, each part times r.
-            if total % r == 0 {
+            if total.is_multiple_of(r) {
                 for_each_composition(total / r, parts, &mut |d| {
                     out.push(d.iter().map(|&x| x * r).collect());
                     true

@@ -310,7 +310,7 @@ fn run(
                     table_ref.strength(&net_dims, m)
                 };
                 let d = done.fetch_add(1, Ordering::Relaxed) + 1;
-                if d % 256 == 0 || d == total {
+                if d.is_multiple_of(256) || d == total {
                     progress(Progress {
                         order,
                         done: d,
