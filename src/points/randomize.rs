@@ -354,23 +354,85 @@ fn owen_hash32(v: u32, a: u32, b: u32) -> u32 {
 
 /// [`Owen`]'s four-lane hash in vector registers: the same steps as the
 /// portable lanes, so the same values (tested in `tests/scramble.rs`
-/// against the coordinate-by-coordinate path whatever the build). Two
+/// against the coordinate-by-coordinate path whatever the build). Three
 /// kernels: SSE2 (every x86-64: each 32-bit multiply is two 32 x 32 -> 64
 /// multiplies of the even and odd lanes, the bit reversal five
-/// shift-and-mask swaps) and SSE4.1 with SSSE3 (`pmulld`, and the reversal
-/// by a byte shuffle and nibble lookups). A build that targets SSE4.1 and
-/// SSSE3 uses the second inline; any other build picks it at run time when
-/// the CPU has them (`is_x86_feature_detected!`, a cached flag), at the
-/// price of a call that is not inlined.
+/// shift-and-mask swaps); SSE4.1 with SSSE3 (`pmulld`, and the reversal
+/// by a byte shuffle and nibble lookups); and that one with AVX-512F, DQ
+/// and VL, which draws keys from salts with the four SplitMix64 hashes in
+/// one register (`vpmullq`) and converts to `f32` inside the call. A build
+/// that targets a kernel's features uses it inline; any other build picks
+/// the best one the CPU has at run time (detected once, then one load and
+/// one compare a call), at the price of a call that is not inlined. All
+/// three give the same bits.
+///
+/// The kernels that are called, not inlined, are `extern "C"`: the C
+/// calling convention passes `__m128i` operands and the result in `xmm`
+/// registers, where the Rust one passes them through memory, which puts a
+/// store and a load on both ends of every call (measured in
+/// BENCHMARKS.md). They are never called from C, so the lint on types
+/// that are not FFI-safe does not apply.
 #[cfg(target_arch = "x86_64")]
+#[allow(improper_ctypes_definitions)]
 mod owen_sse {
     use std::arch::x86_64::*;
+
+    use std::sync::atomic::{AtomicU8, Ordering};
+
+    /// What the build targets: SSE4.1 and SSSE3 ...
+    const BUILT_V2: bool = cfg!(all(target_feature = "sse4.1", target_feature = "ssse3"));
+    /// ... and AVX-512F, DQ and VL with them.
+    const BUILT_V4: bool = BUILT_V2
+        && cfg!(all(
+            target_feature = "avx512f",
+            target_feature = "avx512dq",
+            target_feature = "avx512vl"
+        ));
+
+    /// The kernels this CPU runs, detected on the first call: 1 for the
+    /// SSE4.1 + SSSE3 hash, 2 for that with the keys drawn by AVX-512F,
+    /// DQ and VL, 0 for neither. One load and one compare a call, where
+    /// `is_x86_feature_detected!` for five features takes five of each.
+    #[inline(always)]
+    fn level() -> u8 {
+        match LEVEL.load(Ordering::Relaxed) {
+            u8::MAX => detect(),
+            l => l,
+        }
+    }
+
+    /// [`level`]'s value, `u8::MAX` until the first call has detected it.
+    static LEVEL: AtomicU8 = AtomicU8::new(u8::MAX);
+
+    #[cold]
+    #[inline(never)]
+    fn detect() -> u8 {
+        let v2 = std::is_x86_feature_detected!("sse4.1") && std::is_x86_feature_detected!("ssse3");
+        let v4 = v2
+            && std::is_x86_feature_detected!("avx512f")
+            && std::is_x86_feature_detected!("avx512dq")
+            && std::is_x86_feature_detected!("avx512vl");
+        let l = v2 as u8 + v4 as u8;
+        LEVEL.store(l, Ordering::Relaxed);
+        l
+    }
 
     /// Whether this CPU runs the SSE4.1 + SSSE3 kernel.
     #[inline(always)]
     fn v2() -> bool {
-        cfg!(all(target_feature = "sse4.1", target_feature = "ssse3"))
-            || (std::is_x86_feature_detected!("sse4.1") && std::is_x86_feature_detected!("ssse3"))
+        BUILT_V2 || level() >= 1
+    }
+
+    /// Whether the AVX-512F, DQ and VL kernel runs (`vpmullq`, the 64-bit
+    /// multiply of four lanes, `vpmovqd` and `vcvtudq2pd`, with the
+    /// SSE4.1 and SSSE3 hash): inline in a build that targets them, and picked at
+    /// run time only by a build that calls the SSE4.1 kernel too. A build
+    /// that inlines the SSE4.1 kernel keeps it, because there a call to
+    /// this one costs more than it saves (x86-64-v3 build, keyed: 1.6 ns
+    /// a coordinate against 1.0-1.2 inline; BENCHMARKS.md).
+    #[inline(always)]
+    fn v4() -> bool {
+        BUILT_V4 || (!BUILT_V2 && level() >= 2)
     }
 
     /// The four lanes of `x` hashed with keys `k`, as `u32` values.
@@ -383,7 +445,13 @@ mod owen_sse {
     /// [`to_f32`]).
     #[inline(always)]
     pub(super) fn f32x4(k: &[u64; 4], x: [u32; 4]) -> [f32; 4] {
-        to_f32(hashed(k, x))
+        if v4() {
+            let (a, b, x) = operands(k, x);
+            // SAFETY: the CPU has the kernel's features (checked just above).
+            f32_bits(unsafe { hash_v4_f32(a, b, x) })
+        } else {
+            to_f32(hashed(k, x))
+        }
     }
 
     /// [`u32x4`] with the keys drawn from salts (see
@@ -396,7 +464,12 @@ mod owen_sse {
     /// [`f32x4`] with the keys drawn from salts.
     #[inline(always)]
     pub(super) fn f32x4_salted(seed: u64, s: &[u64; 4], x: [u32; 4]) -> [f32; 4] {
-        to_f32(hashed_salted(seed, s, x))
+        if v4() {
+            // SAFETY: the CPU has the kernel's features (checked just above).
+            f32_bits(unsafe { salted_v4::<true>(seed, s, lanes(x)) })
+        } else {
+            to_f32(hashed_salted(seed, s, x))
+        }
     }
 
     /// The hash of keys drawn from salts, by the kernel this CPU runs:
@@ -406,7 +479,11 @@ mod owen_sse {
     #[inline(always)]
     fn hashed_salted(seed: u64, s: &[u64; 4], x: [u32; 4]) -> __m128i {
         let xv = lanes(x);
-        if v2() {
+        if v4() {
+            // SAFETY: the CPU has AVX-512F, DQ and VL, SSE4.1 and SSSE3
+            // (checked just above).
+            unsafe { salted_v4::<false>(seed, s, xv) }
+        } else if v2() {
             // SAFETY: the CPU has SSE4.1 and SSSE3 (checked just above).
             unsafe { salted_v2(seed, s[0], s[1], s[2], s[3], xv) }
         } else {
@@ -416,9 +493,68 @@ mod owen_sse {
         }
     }
 
+    /// [`salted_v2`] with the four [`mix64`](super::mix64) hashes in one
+    /// 256-bit register: two `vpmullq` for the four keys, where the
+    /// general registers take eight 64-bit multiplies. With `F32` the
+    /// lanes come back as the bits of their `f32` values ([`to_f32_v4`]).
+    #[target_feature(enable = "avx512f,avx512dq,avx512vl,sse4.1,ssse3")]
+    #[inline]
+    extern "C" fn salted_v4<const F32: bool>(seed: u64, s: &[u64; 4], x: __m128i) -> __m128i {
+        // SAFETY: this function runs only where its features are; `s` is
+        // 32 readable bytes and the load is unaligned.
+        unsafe {
+            let c = |v: u64| _mm256_set1_epi64x(v as i64);
+            let salts = _mm256_loadu_si256(s.as_ptr().cast());
+            let mut z = _mm256_add_epi64(salts, c(seed.wrapping_add(0x9e37_79b9_7f4a_7c15)));
+            z = _mm256_xor_si256(z, _mm256_srli_epi64::<30>(z));
+            z = _mm256_mullo_epi64(z, c(0xbf58_476d_1ce4_e5b9));
+            z = _mm256_xor_si256(z, _mm256_srli_epi64::<27>(z));
+            z = _mm256_mullo_epi64(z, c(0x94d0_49bb_1331_11eb));
+            z = _mm256_xor_si256(z, _mm256_srli_epi64::<31>(z));
+            let a = _mm256_cvtepi64_epi32(z);
+            let b = _mm256_cvtepi64_epi32(_mm256_srli_epi64::<32>(z));
+            let v = hash::<true>(a, b, x);
+            if F32 { to_f32_v4(v) } else { v }
+        }
+    }
+
+    /// The SSE4.1 kernel with the lanes converted to `f32` inside the
+    /// call ([`to_f32_v4`]), where the caller would convert them with
+    /// SSE2 after it.
+    #[target_feature(enable = "avx512f,avx512vl,sse4.1,ssse3")]
+    #[inline]
+    extern "C" fn hash_v4_f32(a: __m128i, b: __m128i, x: __m128i) -> __m128i {
+        // SAFETY: this function runs only where its features are.
+        unsafe { to_f32_v4(hash::<true>(a, b, x)) }
+    }
+
+    /// The four lanes as the bits of the `f32` values [`to_f32`] makes:
+    /// each exactly as an `f64` (`vcvtudq2pd`), times 2^-32 (exact), the
+    /// mantissa cut to its top 24 bits, then to `f32` (exact, so no
+    /// rounding).
+    ///
+    /// # Safety
+    /// The CPU must have AVX-512F and VL.
+    #[inline(always)]
+    unsafe fn to_f32_v4(v: __m128i) -> __m128i {
+        // SAFETY: the caller guarantees the features.
+        unsafe {
+            let scale = _mm256_set1_pd(f64::from_bits(0x3df0_0000_0000_0000)); // 2^-32
+            let keep = _mm256_castsi256_pd(_mm256_set1_epi64x(!((1i64 << 29) - 1)));
+            let exact = _mm256_and_pd(_mm256_mul_pd(_mm256_cvtepu32_pd(v), scale), keep);
+            _mm_castps_si128(_mm256_cvtpd_ps(exact))
+        }
+    }
+
+    /// The four `f32` values whose bits the lanes hold.
+    #[inline(always)]
+    fn f32_bits(v: __m128i) -> [f32; 4] {
+        to_u32(v).map(f32::from_bits)
+    }
+
     #[target_feature(enable = "sse4.1,ssse3")]
     #[inline]
-    fn salted_v2(seed: u64, s0: u64, s1: u64, s2: u64, s3: u64, x: __m128i) -> __m128i {
+    extern "C" fn salted_v2(seed: u64, s0: u64, s1: u64, s2: u64, s3: u64, x: __m128i) -> __m128i {
         let (a, b) = key_halves(&super::salted_hashes(seed, &[s0, s1, s2, s3]));
         // SAFETY: this function runs only where SSE4.1 and SSSE3 are.
         unsafe { hash::<true>(a, b, x) }
@@ -471,7 +607,7 @@ mod owen_sse {
 
     #[target_feature(enable = "sse4.1,ssse3")]
     #[inline]
-    fn hash_v2(a: __m128i, b: __m128i, x: __m128i) -> __m128i {
+    extern "C" fn hash_v2(a: __m128i, b: __m128i, x: __m128i) -> __m128i {
         // SAFETY: this function runs only where SSE4.1 and SSSE3 are.
         unsafe { hash::<true>(a, b, x) }
     }
@@ -612,13 +748,16 @@ mod owen_sse {
         use crate::points::randomize::{mix64, owen_hash32};
         use crate::points::u32_to_f32;
 
-        /// Both kernels against the portable lanes, whichever one the
-        /// dispatch picks on this CPU; the SSE4.1 + SSSE3 one where the
-        /// CPU has it (every x86-64-v2 machine, CI's included).
+        /// Every kernel against the portable lanes, and whichever one the
+        /// dispatch picks on this CPU: the SSE2 one always, the SSE4.1 +
+        /// SSSE3 one where the CPU has it (every x86-64-v2 machine, CI's
+        /// included), the AVX-512 ones where the CPU has AVX-512F, DQ and
+        /// VL, whatever the build targets.
         #[test]
-        fn both_kernels_equal_the_portable_hash() {
+        fn every_kernel_equals_the_portable_hash() {
             let has_v2 =
                 std::is_x86_feature_detected!("sse4.1") && std::is_x86_feature_detected!("ssse3");
+            let has_v4 = detect() == 2;
             let mut z = 7u64;
             for _ in 0..20_000 {
                 let k: [u64; 4] = std::array::from_fn(|_| {
@@ -654,6 +793,19 @@ mod owen_sse {
                     // SAFETY: checked above.
                     let v = unsafe { salted_v2(seed, s0, s1, s2, s3, lanes(x)) };
                     assert_eq!(to_u32(v), want, "salted SSE4.1 kernel");
+                }
+                if has_v4 {
+                    // SAFETY: checked above.
+                    let v = unsafe { salted_v4::<false>(seed, &salts, lanes(x)) };
+                    assert_eq!(to_u32(v), want, "salted AVX-512 kernel");
+                    // SAFETY: checked above.
+                    let v = unsafe { salted_v4::<true>(seed, &salts, lanes(x)) };
+                    assert_eq!(f32_bits(v), want.map(u32_to_f32), "salted AVX-512, f32");
+                    let (a, b, xv) = operands(&k, x);
+                    // SAFETY: checked above.
+                    let v = unsafe { hash_v4_f32(a, b, xv) };
+                    let want = u32x4(&k, x).map(u32_to_f32);
+                    assert_eq!(f32_bits(v), want, "keyed AVX-512 kernel, f32");
                 }
             }
         }
