@@ -397,6 +397,33 @@ fn malformed_specs_are_exit_2_with_a_line() {
             4,
             "names no",
         ),
+        // Values of the wrong kind for a key that takes several kinds name
+        // what it takes, not serde's "did not match any variant".
+        (
+            "base = 2\nm = 8\ndims = -3\n",
+            3,
+            "expected a count of dimensions",
+        ),
+        (
+            "base = 2\nm = 8\ndims = 2\n[[net]]\ndims = [0, 1]\nshapes = { max_unbalance = -1 }\n",
+            6,
+            "`shapes`: expected",
+        ),
+        (
+            "base = 2\nm = 8\ndims = 2\n[[net]]\ndims = [0, 1.5]\n",
+            5,
+            "`dims`: expected a list of dimensions",
+        ),
+        (
+            "base = 2\nm = 8\ndims = 2\nmerit = 3\n",
+            4,
+            "`merit`: expected",
+        ),
+        (
+            "base = 2\nm = 8\ndims = 2\n[[fixed]]\ndim = 0\nmatrix = 7\n",
+            6,
+            "`matrix`: expected",
+        ),
         ("base = 4\nm = 8\ndims = 2\n", 1, "not a prime"),
         ("m = 8\ndims = 2\nbase = 65536\n", 3, "out of range"),
         ("base = 2\nm = 80\ndims = 2\n", 2, "out of range"),
@@ -1151,6 +1178,8 @@ fn merit_power_is_checked_where_it_is_written() {
                 "power = 0.9: expected a number from 1 to 4",
             ),
             ("from = 9\npower = inf\n", "power = inf: expected a number"),
+            // Shown with an exponent, not as 309 digits.
+            ("power = 1e308\n", "power = 1e308: expected a number"),
             (
                 "aggregate = \"sum-then-max\"\npower = 0.5\n",
                 "power = 0.5: expected a number from 1 to 4",

@@ -501,8 +501,9 @@ impl Spec {
                 && !(w.is_finite() && w > 0.0)
             {
                 return Err(at(format!(
-                    "`{}`: weight {w} must be a positive number",
-                    c.name
+                    "`{}`: weight {} must be a positive number",
+                    c.name,
+                    shown(w)
                 )));
             }
             let shapes = c.shape_count_bound();
@@ -731,7 +732,7 @@ fn validate_merit(
     if let Some(w) = weights.iter().find(|w| !(w.is_finite() && **w >= 0.0)) {
         return Err(at(
             line,
-            format!("[merit]: weight {w} must be a number >= 0"),
+            format!("[merit]: weight {} must be a number >= 0", shown(*w)),
         ));
     }
     let mut pairs: Vec<(usize, f64)> = orders.drain(..).zip(weights).collect();
@@ -770,7 +771,10 @@ fn validate_merit(
         (_, Some(p)) if !(p.is_finite() && (1.0..=MAX_POWER).contains(&p)) => {
             return Err(at(
                 line,
-                format!("[merit]: power = {p}: expected a number from 1 to {MAX_POWER}"),
+                format!(
+                    "[merit]: power = {}: expected a number from 1 to {MAX_POWER}",
+                    shown(p)
+                ),
             ));
         }
         (_, Some(p)) => p,
@@ -876,4 +880,16 @@ pub(crate) fn line_col(text: &str, offset: usize) -> (usize, usize) {
     let line = before.matches('\n').count() + 1;
     let col = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
     (line, col)
+}
+
+/// A number of the spec as an error message shows it: as written (`5`,
+/// `0.5`, `inf`), or with an exponent where that would run past a dozen
+/// characters (`1e308`, not 309 digits).
+fn shown(x: f64) -> String {
+    let plain = x.to_string();
+    if plain.len() > 12 {
+        format!("{x:e}")
+    } else {
+        plain
+    }
 }

@@ -65,7 +65,10 @@ struct RawSpec {
 }
 
 #[derive(Deserialize)]
-#[serde(untagged)]
+#[serde(
+    untagged,
+    expecting = "`merit`: expected true, false or a [merit] table"
+)]
 enum RawMerit {
     Switch(bool),
     Table(Box<RawMeritTable>),
@@ -91,28 +94,40 @@ fn default_seed() -> u64 {
 }
 
 #[derive(Deserialize)]
-#[serde(untagged)]
+#[serde(
+    untagged,
+    expecting = "`dims`: expected a count of dimensions (an integer >= 1) or a list of names"
+)]
 enum RawDims {
     Count(u64),
     Names(Vec<String>),
 }
 
 #[derive(Deserialize, Clone)]
-#[serde(untagged)]
+#[serde(
+    untagged,
+    expecting = "expected a dimension: its 0-based index or its name"
+)]
 enum RawDimRef {
     Index(u64),
     Name(String),
 }
 
 #[derive(Deserialize)]
-#[serde(untagged)]
+#[serde(
+    untagged,
+    expecting = "`dims`: expected a list of dimensions (0-based indices or names) or a keyword such as \"all\""
+)]
 enum RawSelection {
     Keyword(String),
     List(Vec<RawDimRef>),
 }
 
 #[derive(Deserialize)]
-#[serde(untagged)]
+#[serde(
+    untagged,
+    expecting = "`shapes`: expected \"all\", \"stratified\", { max_unbalance = U } or { multiple_of = R } (U, R integers >= 0)"
+)]
 enum RawShapes {
     Name(String),
     Unbalance(RawUnbalance),
@@ -146,7 +161,10 @@ struct RawNet {
 }
 
 #[derive(Deserialize)]
-#[serde(untagged)]
+#[serde(
+    untagged,
+    expecting = "`matrix`: expected \"identity\", \"reversed-identity\", \"sobol:N\" or { file = \"...\" }"
+)]
 enum RawMatrix {
     Name(String),
     File(RawFile),
