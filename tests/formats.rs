@@ -254,6 +254,10 @@ fn bad_input_is_exit_2_with_file_and_line() {
         "must be odd",
     );
     rejects("empty.txt", "", None, "no matrix found");
+    // A JSON net that does not parse: the place once, in front, not again
+    // at the end of serde_json's message.
+    let half = r#"{"base":2,"m":2,"matrices":[]}"#;
+    rejects("half.json", half, Some(1), "missing field `format`\n");
 }
 
 #[test]

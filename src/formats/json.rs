@@ -250,7 +250,16 @@ pub(super) fn read(text: &str, source: &str) -> Result<DigitalNet> {
                 line: Some(e.line()),
                 column: Some(e.column()),
             },
-            format!("invalid genmat JSON: {e}"),
+            // serde_json's message ends with the place, which the
+            // location already gives.
+            format!(
+                "invalid genmat JSON: {}",
+                e.to_string().trim_end_matches(&format!(
+                    " at line {} column {}",
+                    e.line(),
+                    e.column()
+                ))
+            ),
         )
     })?;
     let here = |msg: String| Error::input_at(Location::source(source), msg);
