@@ -404,6 +404,23 @@ fn report_writes_csv_and_plots_and_takes_matrix_files() {
             2,
             "unknown randomization",
         ),
+        // Checked with no matrix file too, not ignored.
+        (
+            "samplers = [\"random\"]\nrandomize = [\"nope\"]\n",
+            2,
+            "unknown randomization",
+        ),
+        (
+            "matrices = [\"mine.json\"]\nrandomize = []\n",
+            2,
+            "`randomize` is empty",
+        ),
+        ("seed = 2\nsamplers = []\n", 2, "no sampler"),
+        (
+            "samplers = [\"random\"]\nreplicates = 100000000\n",
+            2,
+            "expected 1 to 100000",
+        ),
     ] {
         std::fs::write(&cfg, text).unwrap();
         let out = genmat(&[

@@ -25,12 +25,12 @@ use super::common::{read_text, write_output};
     after_help = "Samplers: random, jittered, latin-hypercube, halton, hammersley, lattice, sobol, sobol-owen, \
                   padded-sobol-owen (pbrt-v4's PaddedSobolSampler: each pair of dims its own scrambled, permuted (0,2)-sequence), \
                   and every matrix file under `matrices` (each with every randomization under `randomize`: \
-                  none, shift, owen, lms, rotation; default owen).\n\
+                  none, shift, owen, owen-exact, lms, rotation; default owen).\n\
                   Integrands: gaussian, narrow-gaussian, heaviside, genz-oscillatory, genz-product-peak, \
                   scene (a pixel, a thin lens, a moving occluder and an area light in 7 named dimensions; \
                   `scene_spec` maps them onto a spec's dimensions by name).\n\
                   Config keys (TOML, all optional): samplers, matrices, randomize, integrands, dims (1 to 64, \
-                  at most the matrices' s), min_log2_n, max_log2_n, replicates, seed, scene_spec."
+                  at most the matrices' s), min_log2_n, max_log2_n (up to 24), replicates (1 to 100000), seed, scene_spec."
 )]
 pub struct Args {
     /// A TOML config (see below); every key optional.
@@ -47,6 +47,10 @@ pub struct Args {
     #[arg(long)]
     quiet: bool,
 }
+
+/// The most replicates a study takes: at 2^24 points each, 100,000 of
+/// them are days of work, so more is taken for a typo.
+const MAX_REPLICATES: usize = 100_000;
 
 #[derive(Deserialize, Default)]
 #[serde(deny_unknown_fields)]
@@ -175,10 +179,27 @@ pub fn run(a: Args) -> Result<()> {
             scene
         }
     };
-    let randomizations = value(&cfg.randomize).unwrap_or_else(|| vec!["owen".into()]);
     let randomize_line = line(span(&cfg.randomize));
+    // Checked here, whether or not there are matrix files to use them on.
+    let randomizations = value(&cfg.randomize)
+        .unwrap_or_else(|| vec!["owen".into()])
+        .into_iter()
+        .map(|r| {
+            let kind: Randomization = r
+                .parse()
+                .map_err(|e: Error| at_line(randomize_line, e.to_string()))?;
+            Ok((r, kind))
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let files = value(&cfg.matrices).unwrap_or_default();
+    if !files.is_empty() && randomizations.is_empty() {
+        return Err(at_line(
+            randomize_line,
+            "`randomize` is empty: each file under `matrices` needs at least one (\"none\" for the plain net)".into(),
+        ));
+    }
     let mut min_s = genmat::eval::samplers::SOBOL_DIMS;
-    for file in value(&cfg.matrices).unwrap_or_default() {
+    for file in files {
         let path = cfg_dir.join(&file);
         let name = path.display().to_string();
         let net: DigitalNet =
@@ -196,16 +217,19 @@ pub fn run(a: Args) -> Result<()> {
             .file_stem()
             .map(|s| s.to_string_lossy().into_owned())
             .unwrap_or(file.clone());
-        for r in &randomizations {
-            let kind: Randomization = r
-                .parse()
-                .map_err(|e: Error| at_line(randomize_line, e.to_string()))?;
+        for (r, kind) in &randomizations {
             samplers.push(Box::new(NetSampler::randomized(
                 &format!("{stem}-{r}"),
                 net.clone(),
-                kind,
+                *kind,
             )));
         }
+    }
+    if samplers.is_empty() {
+        return Err(at_line(
+            samplers_line,
+            "the study has no sampler: `samplers` is empty and no `matrices` are given".into(),
+        ));
     }
     let integrands = value(&cfg.integrands)
         .unwrap_or_else(|| INTEGRANDS.iter().map(|s| s.to_string()).collect());
@@ -257,10 +281,13 @@ pub fn run(a: Args) -> Result<()> {
             "the study needs {needs} dimensions (dims, or the scene's: 7, or scene_spec's count); a matrix file has only {min_s}"
         )));
     }
-    if study.replicates == 0 {
+    if !(1..=MAX_REPLICATES).contains(&study.replicates) {
         return Err(at_line(
             line(span(&cfg.replicates)),
-            "replicates must be at least 1".into(),
+            format!(
+                "replicates = {}: expected 1 to {MAX_REPLICATES}",
+                study.replicates
+            ),
         ));
     }
     std::fs::create_dir_all(&a.out)
