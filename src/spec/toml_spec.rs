@@ -126,7 +126,7 @@ enum RawSelection {
 #[derive(Deserialize)]
 #[serde(
     untagged,
-    expecting = "`shapes`: expected \"all\", \"stratified\", { max_unbalance = U } or { multiple_of = R } (U, R integers >= 0)"
+    expecting = "`shapes`: expected \"all\", \"stratified\", { max_unbalance = U } or { multiple_of = R } (integers U >= 0, R >= 1)"
 )]
 enum RawShapes {
     Name(String),
