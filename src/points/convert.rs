@@ -27,6 +27,11 @@ pub fn fraction_to_f32(x: u64) -> f32 {
     kept as f32 * f32::from_bits(0x1f80_0000) // 2^-64, exact
 }
 
+/// An `f64`'s bits with its mantissa cut to the top 24 significant bits
+/// (the low 29 of its 52 cleared): an `f32` holds the value exactly.
+/// [`u32_to_f32`] and the Owen kernels' vector conversions use it.
+pub(super) const KEEP_F32_BITS: u64 = !((1 << 29) - 1);
+
 /// The largest `f32` not above `x / 2^32` (branch-free, vectorizes): the
 /// exact `f64` of `x` with its low mantissa bits cleared is representable
 /// as an `f32`. (Clearing the low bits of `x` itself and converting the
@@ -34,7 +39,7 @@ pub fn fraction_to_f32(x: u64) -> f32 {
 /// access and up to 2x in fills, where the `f64` route vectorizes better.)
 #[inline]
 pub fn u32_to_f32(x: u32) -> f32 {
-    let wide = f64::from_bits((x as f64).to_bits() & !((1u64 << 29) - 1));
+    let wide = f64::from_bits((x as f64).to_bits() & KEEP_F32_BITS);
     wide as f32 * f32::from_bits(0x2f80_0000) // 2^-32, exact
 }
 

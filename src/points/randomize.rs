@@ -104,12 +104,18 @@ impl Randomization {
     }
 }
 
+/// SplitMix64's constants: the increment, and the two multipliers of
+/// its finalizer (shared by [`mix64`] and the four-lane key kernel).
+const MIX_GAMMA: u64 = 0x9e37_79b9_7f4a_7c15;
+const MIX_M1: u64 = 0xbf58_476d_1ce4_e5b9;
+const MIX_M2: u64 = 0x94d0_49bb_1331_11eb;
+
 /// SplitMix64: a fast, well-mixed hash of a 64-bit value.
 #[inline]
 pub fn mix64(mut z: u64) -> u64 {
-    z = z.wrapping_add(0x9e37_79b9_7f4a_7c15);
-    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z = z.wrapping_add(MIX_GAMMA);
+    z = (z ^ (z >> 30)).wrapping_mul(MIX_M1);
+    z = (z ^ (z >> 27)).wrapping_mul(MIX_M2);
     z ^ (z >> 31)
 }
 
@@ -425,8 +431,9 @@ mod owen_sse {
 
     /// Whether the AVX-512F, DQ and VL kernel runs (`vpmullq`, the 64-bit
     /// multiply of four lanes, `vpmovqd` and `vcvtudq2pd`, with the
-    /// SSE4.1 and SSSE3 hash): inline in a build that targets them, and picked at
-    /// run time only by a build that calls the SSE4.1 kernel too. A build
+    /// SSE4.1 and SSSE3 hash): inline in a build that targets them, and
+    /// picked at run time only by a build that calls the SSE4.1 kernel
+    /// too. A build
     /// that inlines the SSE4.1 kernel keeps it, because there a call to
     /// this one costs more than it saves (x86-64-v3 build, keyed: 1.6 ns
     /// a coordinate against 1.0-1.2 inline; BENCHMARKS.md).
@@ -505,11 +512,12 @@ mod owen_sse {
         unsafe {
             let c = |v: u64| _mm256_set1_epi64x(v as i64);
             let salts = _mm256_loadu_si256(s.as_ptr().cast());
-            let mut z = _mm256_add_epi64(salts, c(seed.wrapping_add(0x9e37_79b9_7f4a_7c15)));
+            // mix64 of the four lanes, step by step.
+            let mut z = _mm256_add_epi64(salts, c(seed.wrapping_add(super::MIX_GAMMA)));
             z = _mm256_xor_si256(z, _mm256_srli_epi64::<30>(z));
-            z = _mm256_mullo_epi64(z, c(0xbf58_476d_1ce4_e5b9));
+            z = _mm256_mullo_epi64(z, c(super::MIX_M1));
             z = _mm256_xor_si256(z, _mm256_srli_epi64::<27>(z));
-            z = _mm256_mullo_epi64(z, c(0x94d0_49bb_1331_11eb));
+            z = _mm256_mullo_epi64(z, c(super::MIX_M2));
             z = _mm256_xor_si256(z, _mm256_srli_epi64::<31>(z));
             let a = _mm256_cvtepi64_epi32(z);
             let b = _mm256_cvtepi64_epi32(_mm256_srli_epi64::<32>(z));
@@ -540,7 +548,7 @@ mod owen_sse {
         // SAFETY: the caller guarantees the features.
         unsafe {
             let scale = _mm256_set1_pd(f64::from_bits(0x3df0_0000_0000_0000)); // 2^-32
-            let keep = _mm256_castsi256_pd(_mm256_set1_epi64x(!((1i64 << 29) - 1)));
+            let keep = _mm256_castsi256_pd(_mm256_set1_epi64x(KEEP_24_BITS));
             let exact = _mm256_and_pd(_mm256_mul_pd(_mm256_cvtepu32_pd(v), scale), keep);
             _mm_castps_si128(_mm256_cvtpd_ps(exact))
         }
@@ -720,6 +728,10 @@ mod owen_sse {
         out
     }
 
+    /// [`KEEP_F32_BITS`](super::super::convert::KEEP_F32_BITS) as the
+    /// vector intrinsics take it.
+    const KEEP_24_BITS: i64 = super::super::convert::KEEP_F32_BITS as i64;
+
     /// The four lanes as [`u32_to_f32`](crate::points::u32_to_f32) makes
     /// them: each lane exactly as an `f64` scaled by 2^-32 (`2^20 + x ·
     /// 2^-32` by its bits, x the low half of the mantissa, less `2^20`:
@@ -732,7 +744,7 @@ mod owen_sse {
         unsafe {
             let magic = _mm_set1_epi32(0x4130_0000);
             let two20 = _mm_set1_pd(1_048_576.0);
-            let keep = _mm_castsi128_pd(_mm_set1_epi64x(!((1i64 << 29) - 1)));
+            let keep = _mm_castsi128_pd(_mm_set1_epi64x(KEEP_24_BITS));
             let exact = |w: __m128i| _mm_and_pd(_mm_sub_pd(_mm_castsi128_pd(w), two20), keep);
             let lo = _mm_cvtpd_ps(exact(_mm_unpacklo_epi32(v, magic)));
             let hi = _mm_cvtpd_ps(exact(_mm_unpackhi_epi32(v, magic)));
@@ -755,9 +767,8 @@ mod owen_sse {
         /// VL, whatever the build targets.
         #[test]
         fn every_kernel_equals_the_portable_hash() {
-            let has_v2 =
-                std::is_x86_feature_detected!("sse4.1") && std::is_x86_feature_detected!("ssse3");
-            let has_v4 = detect() == 2;
+            let level = detect();
+            let (has_v2, has_v4) = (level >= 1, level == 2);
             let mut z = 7u64;
             for _ in 0..20_000 {
                 let k: [u64; 4] = std::array::from_fn(|_| {
