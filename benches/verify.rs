@@ -1,5 +1,5 @@
 //! t-values of Joe–Kuo nets, the three cases LatNet Builder 2.1.3 was
-//! timed on (DESIGN.md §8), on 1 and 2 threads:
+//! timed on (docs/design.md §8), on 1 and 2 threads:
 //! (a) all 1023 projections, s = 10, 2^20 points;
 //! (b) the same at 2^30 points;
 //! (c) all pairs and triples of the first 64 dimensions at 2^32 points.

@@ -1,5 +1,5 @@
 //! Typed errors of the library. The binary maps them to exit codes
-//! (DESIGN.md §5): [`Error::Input`] is 2, [`Error::Infeasible`] 3,
+//! (docs/design.md §5): [`Error::Input`] is 2, [`Error::Infeasible`] 3,
 //! [`Error::TimeLimit`] 4, [`Error::CheckFailed`] 5, everything else 1.
 
 use std::fmt;

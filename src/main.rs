@@ -1,4 +1,4 @@
-//! The `genmat` command: a thin shell over the library (DESIGN.md §5).
+//! The `genmat` command: a thin shell over the library (docs/design.md §5).
 
 mod cli;
 

@@ -568,7 +568,7 @@ fn solve_with_no_argument_solves_the_bundled_default() {
 
 #[test]
 fn a_t1_triple_in_base_2_solves_without_a_guiding_pair() {
-    // DESIGN.md §2: most valid prefixes of a t = 1 triple are dead ends
+    // docs/design.md §2: most valid prefixes of a t = 1 triple are dead ends
     // found late; the look-ahead on the next column's freedom finds one.
     let spec = parse_spec(
         "base = 2\nm = 14\ndims = 3\n[[net]]\ndims = [0, 1, 2]\nt = 1\n",

@@ -1,4 +1,4 @@
-//! Readers and writers of generator-matrix tables (DESIGN.md §7).
+//! Readers and writers of generator-matrix tables (docs/design.md §7).
 //!
 //! Readers take the whole text and a source name (for messages that name
 //! file and line) and detect the format by content unless told.

@@ -18,7 +18,7 @@ enum Entries {
 /// A generator matrix `C` of a digital net: `n_rows` (r) output digits by
 /// `n_cols` (m) index digits, over GF(b).
 ///
-/// **Convention** (DESIGN.md §1, shared with Joe–Kuo, pbrt, LDData and
+/// **Convention** (docs/design.md §1, shared with Joe–Kuo, pbrt, LDData and
 /// LatNet Builder): point `i` with digits `a_0 a_1 … a_{m-1}`, least
 /// significant first, has `y = C · a` and coordinate
 /// `x = Σ_k y_k b^-(k+1)`. So **row 0 is the most significant output digit

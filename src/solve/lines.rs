@@ -1,4 +1,4 @@
-//! The guard against pairs on a few lines (DESIGN.md §9).
+//! The guard against pairs on a few lines (docs/design.md §9).
 //!
 //! For two dimensions with upper-triangular matrices (nonzero diagonal),
 //! rows 0 and 1 of one matrix are independent on any k >= 2 columns, so

@@ -1,4 +1,4 @@
-//! The solver (DESIGN.md §2 and §9): meet every hard condition exactly,
+//! The solver (docs/design.md §2 and §9): meet every hard condition exactly,
 //! then make every projection the merit scores as good as the search can.
 //!
 //! A solve is a plan of passes:

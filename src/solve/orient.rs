@@ -1,4 +1,4 @@
-//! Choosing a block's orientation T column by column (DESIGN.md §9).
+//! Choosing a block's orientation T column by column (docs/design.md §9).
 //!
 //! A block's matrices are `S_j · T` for its internal solution S and a unit
 //! upper-triangular T. Column c of `S_j · T` is `S_j` times column c of T,
@@ -10,7 +10,7 @@
 //! Scoring is exact and incremental. With columns `0..c` fixed, a shape's
 //! rows on the first c + 1 columns are independent iff (rank on c columns
 //! full) or (rank one short and `y · x != 0`, y the left null vector, x the
-//! new column's entries in those rows) — DESIGN.md §2. So for each
+//! new column's entries in those rows) — docs/design.md §2. So for each
 //! projection and each strength level above its strength at prefix c the
 //! null vectors ("forms") are computed once per column, and a candidate
 //! column costs one parity per form (base 2). Other bases score a

@@ -1,4 +1,4 @@
-//! The search's own evaluator of the figure of merit (DESIGN.md §9): exact
+//! The search's own evaluator of the figure of merit (docs/design.md §9): exact
 //! t-values of the scored projections at every scored prefix size, kept
 //! per projection and updated only for the projections a change touches.
 //! It steers the search; what the solver reports is computed again by

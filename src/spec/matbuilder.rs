@@ -30,7 +30,7 @@ fn number(tok: Option<&str>, what: &str, source: &str, line: usize) -> Result<u6
 }
 
 /// Parse a profile into the parts [`super::Spec::new`] validates. A
-/// profile has the default merit (DESIGN.md §9).
+/// profile has the default merit (docs/design.md §9).
 pub fn parse(text: &str, source: &str) -> Result<SpecParts> {
     let mut base: Option<(u64, usize)> = None;
     let mut s: Option<(u64, usize)> = None;

@@ -1,6 +1,6 @@
 //! Constraint specs: what a user asks of a set of generator matrices.
 //!
-//! Two stages (DESIGN.md §6): a raw serde layer that reads the TOML as
+//! Two stages (docs/design.md §6): a raw serde layer that reads the TOML as
 //! typed, with `deny_unknown_fields` and line numbers ([`toml_spec`]), or a
 //! MatBuilder profile ([`matbuilder`]); then a validated [`Spec`] whose
 //! [`Condition`]s expand into rank conditions, one per prefix size and shape.
@@ -127,7 +127,7 @@ impl Condition {
 }
 
 /// How the t-values of the scored projections are folded into one merit
-/// (DESIGN.md §9). With t_k(P) the t-value of projection P on the first
+/// (docs/design.md §9). With t_k(P) the t-value of projection P on the first
 /// b^k points, per order q: `M_q` = the largest t_k(P) over the scored
 /// projections of order q and the scored prefixes k, `S_q` = the sum of
 /// t_k(P) over both. Merits compare lexicographically, smaller better.
@@ -148,7 +148,7 @@ pub enum Aggregate {
 
 /// The figure of merit a spec optimises under its hard conditions: the
 /// t-values of every projection of the scored orders over the scored
-/// dimensions, at every scored prefix size (DESIGN.md §9).
+/// dimensions, at every scored prefix size (docs/design.md §9).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Merit {
     orders: Vec<usize>,

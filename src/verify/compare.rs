@@ -1,7 +1,7 @@
 //! A net against a baseline (Joe–Kuo Sobol' by default in the CLI): per
 //! order and prefix size, the largest and the summed t of both, and how
 //! many projections are better, equal or worse. The regression gate of
-//! DESIGN.md §9. Beside the t-values, the Walsh figure ([`super::walsh`])
+//! docs/design.md §9. Beside the t-values, the Walsh figure ([`super::walsh`])
 //! of both: what the failures cost a smooth integrand, Owen-scrambled.
 
 use std::collections::BTreeMap;

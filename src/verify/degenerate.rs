@@ -2,7 +2,7 @@
 //! lie on a few lines — t_k >= k - 1, every elementary interval but the
 //! coarsest empty — at a prefix size large enough to matter, and pairs
 //! whose matrices share their leading columns (then t_k = k - 1 for every
-//! k up to the shared count). DESIGN.md §9 lists how specs cause them.
+//! k up to the shared count). docs/design.md §9 lists how specs cause them.
 
 use serde::Serialize;
 

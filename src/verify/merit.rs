@@ -1,5 +1,5 @@
 //! The figure of merit of a net, computed by the verifier from exact
-//! t-values (DESIGN.md §9): for each scored order q and prefix size k, the
+//! t-values (docs/design.md §9): for each scored order q and prefix size k, the
 //! t-value `t_k(P)` of every scored projection P on the first b^k points,
 //! and per (q, k) their maximum and sum. `genmat verify --spec`, `genmat
 //! compare` and the report `genmat solve` writes all come from here, never
@@ -161,7 +161,7 @@ pub struct OrderMerit {
     pub sum: Vec<usize>,
 }
 
-/// A net's figure of merit under a spec (DESIGN.md §9).
+/// A net's figure of merit under a spec (docs/design.md §9).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct MeritReport {
     /// The scored dimensions.

@@ -1,4 +1,4 @@
-//! Exact t-values by the rank criterion (DESIGN.md §3).
+//! Exact t-values by the rank criterion (docs/design.md §3).
 //!
 //! The net restricted to its first `k` columns has strength
 //! `ρ = k - t`: every set "first `d_j` rows of each `C_j`" with
