@@ -1,0 +1,350 @@
+//! Construction (docs/design.md §2, pass 3): each block's internal
+//! solutions — matrices that meet its hard conditions — from the column
+//! search, and the known constructions that join them.
+
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+use super::budget::{Budget, stream};
+use super::orientation::{identity_rows, random_triangular};
+use super::plan::{Block, Plan};
+use super::score::Rows;
+use super::search;
+use super::{Reporter, SolveStats};
+use crate::error::{Error, Result};
+use crate::net::{DigitalNet, GenMatrix, JoeKuoTable};
+use crate::spec::{Condition, Spec, Structure};
+
+/// Connected components of `dims` where two dimensions meet when a
+/// condition names both (fixed dimensions join nothing).
+fn components(
+    dims: &[usize],
+    conds: &[(usize, Condition)],
+    fixed: &[Option<GenMatrix>],
+) -> Vec<Vec<usize>> {
+    let mut parts: Vec<Vec<usize>> = dims.iter().map(|&d| vec![d]).collect();
+    for (_, c) in conds {
+        let touched: Vec<usize> = (0..parts.len())
+            .filter(|&p| {
+                parts[p]
+                    .iter()
+                    .any(|d| c.dims.contains(d) && fixed[*d].is_none())
+            })
+            .collect();
+        if touched.len() > 1 {
+            let mut merged = Vec::new();
+            for &p in touched.iter().rev() {
+                merged.extend(parts.remove(p));
+            }
+            merged.sort_unstable();
+            parts.push(merged);
+        }
+    }
+    parts.sort();
+    parts
+}
+
+/// The hard search's statistics of one block.
+#[derive(Default)]
+pub(super) struct InternalStats {
+    pub restarts: u64,
+    pub backtracks: u64,
+}
+
+impl Plan<'_> {
+    /// One internal solution of block `b` from stream `stream`: matrices
+    /// for its dimensions (in `dims` order).
+    ///
+    /// With `max_restarts` (a block that already has a solution), `None`
+    /// when a search finds nothing in that many restarts.
+    pub(super) fn internal(
+        &self,
+        b: usize,
+        stream: u64,
+        stats: &mut InternalStats,
+        max_restarts: Option<u64>,
+        progress: &(dyn Fn(search::SearchProgress) + Sync),
+    ) -> Result<Option<Vec<Rows>>> {
+        let block = &self.blocks[b];
+        let (field, m) = (self.field, self.m);
+        if block.hard.is_empty() {
+            // Nothing to satisfy: the identity, which its orientation turns
+            // into anything (or a random triangular matrix when it has none).
+            let mut rng = ChaCha8Rng::seed_from_u64(stream);
+            return Ok(Some(
+                block
+                    .dims
+                    .iter()
+                    .map(|_| {
+                        if block.orientable || block.anchored {
+                            identity_rows(field, m)
+                        } else {
+                            random_triangular(field, m, &mut rng)
+                        }
+                    })
+                    .collect(),
+            ));
+        }
+        let mut gfixed = self.fixed.clone();
+        let mut out: Vec<Option<Rows>> = vec![None; self.spec.n_dims()];
+        let parts: Vec<Vec<usize>> = if block.orientable || block.anchored {
+            // Symmetry breaking: the busiest dimension is the identity; the
+            // rest may fall apart into parts that only met in it.
+            let busiest = *block
+                .dims
+                .iter()
+                .max_by_key(|&&d| {
+                    let n = block
+                        .hard
+                        .iter()
+                        .filter(|(_, c)| c.dims.contains(&d))
+                        .count();
+                    (n, std::cmp::Reverse(d))
+                })
+                .expect("a block has a dimension");
+            let id = GenMatrix::identity(field, m, m)?;
+            gfixed[busiest] = Some(id);
+            out[busiest] = Some(identity_rows(field, m));
+            let rest: Vec<usize> = block
+                .dims
+                .iter()
+                .copied()
+                .filter(|&d| d != busiest)
+                .collect();
+            components(&rest, &block.hard, &gfixed)
+        } else {
+            vec![block.dims.clone()]
+        };
+        for (pi, part) in parts.iter().enumerate() {
+            let pm: Vec<(usize, Condition)> = block
+                .hard
+                .iter()
+                .filter(|(_, c)| {
+                    c.dims.iter().any(|d| part.contains(d))
+                        && c.dims
+                            .iter()
+                            .all(|d| part.contains(d) || gfixed[*d].is_some())
+                })
+                .cloned()
+                .collect();
+            if pm.is_empty() {
+                let mut rng = ChaCha8Rng::seed_from_u64(stream ^ (pi as u64) << 32);
+                for &d in part {
+                    out[d] = Some(random_triangular(field, m, &mut rng));
+                    gfixed[d] = Some(out[d].as_ref().expect("set").to_matrix(field, m)?);
+                }
+                continue;
+            }
+            let problem = search::Problem::new(self.spec, part, &gfixed, &pm, self.deadline)?;
+            let Some(got) = search::run(
+                &problem,
+                stream.wrapping_add((pi as u64) << 20),
+                self.deadline,
+                max_restarts,
+                progress,
+            )?
+            else {
+                return Ok(None);
+            };
+            stats.restarts += got.restarts;
+            stats.backtracks += got.backtracks;
+            for (local, &d) in part.iter().enumerate() {
+                out[d] = Some(Rows::of(&got.matrices[local], m));
+                gfixed[d] = Some(got.matrices[local].clone());
+            }
+        }
+        Ok(Some(
+            block
+                .dims
+                .iter()
+                .map(|&d| out[d].take().expect("every dimension of the block solved"))
+                .collect(),
+        ))
+    }
+}
+
+/// Whether Joe–Kuo Sobol' can stand for dimensions below `n_dims` of
+/// `spec`: base 2, upper-triangular matrices, nothing given, m <= 64.
+pub(super) fn sobol_fits(spec: &Spec, n_dims: usize) -> bool {
+    spec.field().is_binary()
+        && spec.structure() == Structure::UpperTriangular
+        && spec.fixed().is_empty()
+        && spec.m() <= 64
+        && n_dims <= JoeKuoTable::embedded().n_dims()
+}
+
+/// Block `block`'s own Joe–Kuo Sobol' matrices (dimension d of the spec is
+/// Sobol' dimension d) when they meet all its hard conditions: a spec that
+/// Sobol' already satisfies then starts from Sobol', and the improvement
+/// passes only keep what beats it. `None` where that does not apply
+/// (see [`sobol_fits`], or a reduced dimension) or the matrices break a
+/// condition, checked by the independent checker.
+fn sobol_start(spec: &Spec, block: &Block) -> Result<Option<Vec<Rows>>> {
+    let largest = block.dims.iter().max().map_or(0, |&d| d + 1);
+    // A condition that reaches outside the block involves a reduced
+    // (fixed) dimension.
+    if block.hard.is_empty()
+        || !sobol_fits(spec, largest)
+        || block
+            .hard
+            .iter()
+            .any(|(_, c)| c.dims.iter().any(|d| !block.dims.contains(d)))
+    {
+        return Ok(None);
+    }
+    let (net, rows) = sobol_rows(&block.dims, spec.m())?;
+    Ok(meets_all(&net, block).then_some(rows))
+}
+
+/// [`DigitalNet::base4_pairs`] for a block of four dimensions whose hard
+/// conditions it meets (checked by the independent checker), with the pairs
+/// taken in each of the three ways four dimensions split into two: two
+/// (0,2)-sequences that are one base-4 (0,4)-sequence, which the search
+/// alone finds only for small m.
+fn base4_start(spec: &Spec, block: &Block) -> Result<Option<Vec<Rows>>> {
+    let m = spec.m();
+    let d = &block.dims;
+    if block.hard.is_empty()
+        || d.len() != 4
+        || !(block.orientable || block.anchored)
+        || !spec.field().is_binary()
+        || spec.structure() != Structure::UpperTriangular
+        || block
+            .hard
+            .iter()
+            .any(|(_, c)| c.dims.iter().any(|x| !d.contains(x)))
+    {
+        return Ok(None);
+    }
+    let net = DigitalNet::base4_pairs(m)?;
+    // Role r of (I, P, T, P·T) goes to block position order[r].
+    for order in [[0, 1, 2, 3], [0, 2, 1, 3], [0, 3, 1, 2]] {
+        let mut mats = vec![net.matrix(0).clone(); 4];
+        for (r, &pos) in order.iter().enumerate() {
+            mats[pos] = net.matrix(r).clone();
+        }
+        let local = DigitalNet::new(mats)?;
+        if meets_all(&local, block) {
+            return Ok(Some(
+                local.matrices().iter().map(|c| Rows::of(c, m)).collect(),
+            ));
+        }
+    }
+    Ok(None)
+}
+
+/// Whether `net` (the block's dimensions, in block order) meets every hard
+/// condition of `block`, by the independent checker.
+fn meets_all(net: &DigitalNet, block: &Block) -> bool {
+    block.hard.iter().all(|(_, c)| {
+        let mut local = c.clone();
+        local.dims = c
+            .dims
+            .iter()
+            .map(|d| block.dims.iter().position(|x| x == d).expect("inside"))
+            .collect();
+        crate::verify::spec_check::check_condition(net, &local).ok
+    })
+}
+
+/// Joe–Kuo Sobol' dimensions `dims` with m columns and rows, as the
+/// scorer's rows (Sobol' matrices are upper triangular: rows past m are
+/// zero).
+pub(super) fn sobol_rows(dims: &[usize], m: usize) -> Result<(DigitalNet, Vec<Rows>)> {
+    let net = DigitalNet::sobol(JoeKuoTable::embedded(), dims, m, m)?;
+    let rows = net.matrices().iter().map(|c| Rows::of(c, m)).collect();
+    Ok((net, rows))
+}
+
+/// Restarts the search of a block that has a known construction may take
+/// for each further internal solution (the construction may be the only
+/// cheap one: two (0,2)-pairs that are one base-4 sequence take the search
+/// seconds at m = 14 and more than 90 s at m = 16).
+pub(super) const EXTRA_RESTARTS: u64 = 8;
+
+/// A block's internal solutions: matrices for its dimensions (in block
+/// order) that meet its hard conditions.
+#[derive(Clone, Debug, Default)]
+pub(super) struct Internals {
+    /// The solutions; a placement names one by index.
+    pub sols: Vec<Vec<Rows>>,
+    /// Which one is the block's own Joe–Kuo matrices, where they meet its
+    /// conditions.
+    pub sobol: Option<usize>,
+    /// Solution 0 is a known construction ([`base4_start`]): further
+    /// searches are capped at [`EXTRA_RESTARTS`].
+    pub capped: bool,
+}
+
+impl Internals {
+    /// How many of the solutions came from the search.
+    pub(super) fn searched(&self) -> usize {
+        self.sols.len() - usize::from(self.capped) - usize::from(self.sobol.is_some())
+    }
+
+    /// The restart cap of further searches.
+    pub(super) fn cap(&self) -> Option<u64> {
+        self.capped.then_some(EXTRA_RESTARTS)
+    }
+}
+
+/// Every block's internal solutions: a known construction first where one
+/// meets the block's conditions, then up to `budget.n_internal()` searched
+/// ones (fewer under a time limit, or for a block whose first search was
+/// hard), then its own Joe–Kuo matrices where they meet its conditions.
+///
+/// # Errors
+/// [`crate::Error::Infeasible`] or [`crate::Error::TimeLimit`] from a
+/// block's first search.
+pub(super) fn construct(
+    plan: &Plan,
+    budget: &Budget,
+    seed: u64,
+    stats: &mut SolveStats,
+    progress: &Reporter,
+) -> Result<Vec<Internals>> {
+    let mut all = Vec::with_capacity(plan.blocks.len());
+    for (bi, block) in plan.blocks.iter().enumerate() {
+        let mut own = Internals::default();
+        if let Some(sol) = base4_start(plan.spec, block)? {
+            own.sols.push(sol);
+            own.capped = true;
+        }
+        let wanted = if block.hard.is_empty() {
+            1
+        } else {
+            budget.n_internal()
+        };
+        let mut ist = InternalStats::default();
+        let sp = |p: search::SearchProgress| progress.searching(bi, p);
+        for i in 0..wanted {
+            // Later solutions are extras: a time limit skips them, and so
+            // does a block whose first solution took many restarts (a hard
+            // one: its search is the cost, not the choice).
+            if i > 0
+                && (budget.expired()
+                    || ist.restarts > 2 * i as u64
+                    || ist.backtracks > 64 * i as u64)
+            {
+                break;
+            }
+            // Kept even when equal to an earlier one: equal solutions from
+            // different streams tell that the hard conditions leave no choice.
+            match plan.internal(bi, stream(seed, 0, bi, i), &mut ist, own.cap(), &sp) {
+                Ok(Some(sol)) => own.sols.push(sol),
+                Ok(None) => break,
+                // An extra cut by the time limit: the block has a solution.
+                Err(Error::TimeLimit { .. }) if !own.sols.is_empty() => break,
+                Err(e) => return Err(e),
+            }
+        }
+        stats.restarts += ist.restarts;
+        stats.backtracks += ist.backtracks;
+        if let Some(sol) = sobol_start(plan.spec, block)? {
+            own.sobol = Some(own.sols.len());
+            own.sols.push(sol);
+        }
+        all.push(own);
+    }
+    Ok(all)
+}

@@ -1,0 +1,141 @@
+//! Finish (docs/design.md §2, passes 7 and 8): the Sobol' floor, the
+//! matrices assembled, checked by the independent checker, and the
+//! warnings.
+
+use std::time::Instant;
+
+use super::construct::{Internals, sobol_fits};
+use super::explore::{Explored, all_clashes, ranks_before};
+use super::plan::{Plan, describe};
+use super::score::{Rows, Scorer};
+use super::{Solution, SolveStats, Warning};
+use crate::error::{Error, Result};
+use crate::net::{DigitalNet, GenMatrix};
+use crate::spec::Spec;
+use crate::verify::spec_check::check_spec;
+
+/// The floor: where Joe–Kuo Sobol' itself meets every hard condition
+/// (every block with conditions has its Sobol' start, and no dimension
+/// was reduced), the result is no worse than Sobol' on the merit.
+pub(super) fn sobol_floor(
+    plan: &Plan,
+    base: &Scorer,
+    internals: &[Internals],
+    own_sobol: Option<&[(usize, Rows)]>,
+    found: Explored,
+    optimise: bool,
+) -> Explored {
+    let meets = sobol_fits(plan.spec, plan.spec.n_dims())
+        && plan.fixed.iter().all(Option::is_none)
+        && plan
+            .blocks
+            .iter()
+            .zip(internals)
+            .all(|(b, own)| b.hard.is_empty() || own.sobol.is_some());
+    let (true, true, Some(rows)) = (optimise, meets, own_sobol) else {
+        return found;
+    };
+    let mut sobol = base.clone();
+    sobol.commit(rows);
+    let value = (all_clashes(plan, &sobol), sobol.value());
+    if ranks_before(&value, &found.value) {
+        Explored {
+            scorer: sobol,
+            value,
+            cut: found.cut,
+        }
+    } else {
+        found
+    }
+}
+
+/// The net assembled from the given matrices and the evaluator's, with
+/// the spec's rows, checked by the independent checker; a net that fails
+/// it is an internal error, never an output.
+pub(super) fn finish(
+    plan: &Plan,
+    found: Explored,
+    internals: &[Internals],
+    mut warnings: Vec<Warning>,
+    mut stats: SolveStats,
+    start: Instant,
+) -> Result<Solution> {
+    let spec = plan.spec;
+    let mut mats: Vec<GenMatrix> = Vec::with_capacity(spec.n_dims());
+    for (d, f) in plan.fixed.iter().enumerate() {
+        let c = match (f, found.scorer.matrix(d)) {
+            (Some(f), _) => f.clone(),
+            (None, Some(r)) => r.to_matrix(plan.field, plan.m)?,
+            (None, None) => {
+                return Err(Error::Internal(format!(
+                    "dimension {d} is in no block; please report this spec"
+                )));
+            }
+        };
+        mats.push(c.with_rows(spec.n_rows())?);
+    }
+    let net = DigitalNet::new(mats)?;
+    let report = check_spec(&net, spec, None)?;
+    if let Some(bad) = report.conditions.iter().find(|c| c.hard && !c.ok) {
+        return Err(Error::Internal(format!(
+            "the solver's matrices fail `{}` at prefix sizes {:?} on the independent check; please report this spec",
+            bad.name, bad.failed_at
+        )));
+    }
+    warnings.extend(degeneracy_warnings(&net, spec, plan, internals));
+    stats.seconds = start.elapsed().as_secs_f64();
+    Ok(Solution {
+        net,
+        report,
+        stats,
+        cut: found.cut,
+        warnings,
+    })
+}
+
+fn degeneracy_warnings(
+    net: &DigitalNet,
+    spec: &Spec,
+    plan: &Plan,
+    internals: &[Internals],
+) -> Vec<Warning> {
+    let dims: Vec<usize> = (0..net.n_dims()).collect();
+    crate::verify::degenerate::pairs(net, &dims)
+        .into_iter()
+        .map(|d| {
+            let p = d.dims;
+            // Forced: both in one block whose internal solutions were all
+            // alike there (searches from different streams found the same
+            // matrices up to the common right factor), so the hard
+            // conditions leave no choice.
+            let forced_by = plan.blocks.iter().enumerate().find_map(|(bi, bl)| {
+                let (ia, ib) = (
+                    bl.dims.iter().position(|&x| x == p[0])?,
+                    bl.dims.iter().position(|&x| x == p[1])?,
+                );
+                let sols = &internals[bi].sols;
+                let alike = sols.len() >= 2
+                    && sols
+                        .iter()
+                        .all(|x| x[ia] == sols[0][ia] && x[ib] == sols[0][ib]);
+                alike.then(|| {
+                    bl.hard
+                        .iter()
+                        .filter(|(_, c)| c.dims.contains(&p[0]) || c.dims.contains(&p[1]))
+                        .map(|(_, c)| describe(c))
+                        .collect::<Vec<_>>()
+                })
+            });
+            let mut message = crate::verify::degenerate::describe(&d, Some(spec.dim_names()));
+            if let Some(f) = &forced_by {
+                message += &format!("; forced by the hard conditions {}", f.join(", "));
+            }
+            Warning {
+                dims: p.to_vec(),
+                prefixes: d.prefixes,
+                forced_by,
+                message,
+            }
+        })
+        .collect()
+}

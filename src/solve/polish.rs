@@ -1,0 +1,374 @@
+//! The polish (pass 6 of docs/design.md §2): each orientable block's last
+//! columns chosen again with every other column of the net fixed.
+
+use std::time::Instant;
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use super::SolveStats;
+use super::budget::stream;
+use super::lines::Lines;
+use super::orient;
+use super::plan::Plan;
+use super::score::{self, Rows, Scorer, Value};
+use crate::field::Field;
+
+/// Other bases: candidates the polish scores exactly per (block, column),
+/// at effort 1 (every one when a column has no more, else draws).
+const POLISH_DRAWS: usize = 256;
+/// Other bases: the work budget of one (block, column) of the polish, in
+/// the units of [`Scorer::cost_estimate`] (about 1 ns each here).
+const POLISH_BUDGET: f64 = 1.5e6;
+/// The polish revisits this many last columns.
+const POLISH_COLUMNS: usize = 3;
+/// Sweeps of the polish at most (a further one only while a cell is above
+/// the rule).
+const POLISH_SWEEPS: usize = 2;
+/// Base 2: candidate columns screened per partial tail and column, at
+/// effort 1 (every one when the column has no more).
+const SCREEN_DRAWS: usize = 1 << 15;
+/// Base 2: partial tails kept per column (the beam).
+const TAIL_BEAM: usize = 4;
+/// Base 2: the polish's work budget, in candidates times the projections
+/// each is screened on.
+const POLISH_UNITS: f64 = 4e8;
+
+/// Matrix `r` with `u` (one digit per column `0..c`) times those columns
+/// added to column `c`: `r` times a unit upper-triangular matrix that is
+/// the identity but in column `c`, which keeps the span of every leading
+/// set of columns, so every rank condition within a block.
+fn add_columns(field: Field, m: usize, r: &Rows, c: usize, u: &[crate::field::Digit]) -> Rows {
+    match r {
+        Rows::Binary(rows) => {
+            let mask = u
+                .iter()
+                .enumerate()
+                .fold(0u64, |a, (j, &x)| a | (u64::from(x & 1) << j));
+            Rows::Binary(add_columns2(rows, c, mask))
+        }
+        Rows::Digits(d) => {
+            let mut d = d.clone();
+            for i in 0..m {
+                let mut v = d[i * m + c];
+                for (j, &x) in u.iter().enumerate() {
+                    v = field.mul_add(x, d[i * m + j], v);
+                }
+                d[i * m + c] = v;
+            }
+            Rows::Digits(d)
+        }
+    }
+}
+
+/// [`add_columns`] in base 2, `u` as a mask of the columns below `c`.
+fn add_columns2(rows: &[u64], c: usize, u: u64) -> Vec<u64> {
+    rows.iter()
+        .map(|&row| row ^ (u64::from((row & u).count_ones() & 1) << c))
+        .collect()
+}
+
+/// The polish (step 6): each orientable block's last `POLISH_COLUMNS`
+/// columns chosen again with every other column of the net fixed, through
+/// [`add_columns`] (so no hard condition can break), judged first by how
+/// far each (order, prefix) cell is above the issue-8 rule against Joe–Kuo
+/// Sobol' where Sobol' exists, then by the excess over Sobol', then by the
+/// merit (see [`Value::polish_cmp`]). A block's new columns replace its
+/// old ones only when the whole net's exact merit says so. `false` when
+/// the deadline cut it.
+pub(super) fn polish(
+    plan: &Plan,
+    scorer: &mut Scorer,
+    sobol: Option<&score::BaselineCells>,
+    seed: u64,
+    effort: f64,
+    stats: &mut SolveStats,
+) -> bool {
+    // Judged against Joe–Kuo Sobol' where it exists (the gate of `genmat
+    // compare`), whether or not the spec names it as its baseline.
+    let mut own = scorer.clone();
+    if let Some(cells) = sobol
+        && !own.has_baseline()
+    {
+        own.set_baseline_cells(cells);
+    }
+    let mut done = true;
+    let c0 = plan.m.saturating_sub(POLISH_COLUMNS).max(1);
+    // Base 2: the screen's draws per column within `POLISH_UNITS`
+    // (candidates times the projections each is screened on, summed over
+    // blocks, columns and the beam), the same for every block; with fewer
+    // than 1024 nothing is polished.
+    let width = ((TAIL_BEAM as f64 * effort).round() as usize).max(1) as f64;
+    let draws = (SCREEN_DRAWS as f64 * effort).round().max(64.0);
+    let projections: f64 = plan
+        .blocks
+        .iter()
+        .filter(|bl| bl.orientable)
+        .map(|bl| own.scored_at(&bl.dims, plan.m).len() as f64)
+        .sum();
+    let units = projections * width * (plan.m - c0) as f64 * draws;
+    let scale = (POLISH_UNITS * effort / units.max(1.0)).min(1.0);
+    let limit = (draws * scale) as u64 / 64 * 64;
+    'sweeps: for sweep in 0..POLISH_SWEEPS {
+        let seed = stream(seed, usize::MAX - 2, sweep, 0);
+        let mut improved = false;
+        for (bi, block) in plan.blocks.iter().enumerate() {
+            if !block.orientable || (plan.field.is_binary() && limit < 1024) {
+                continue;
+            }
+            if plan.deadline.is_some_and(|d| Instant::now() >= d) {
+                done = false;
+                break 'sweeps;
+            }
+            let cur: Vec<(usize, Rows)> = block
+                .dims
+                .iter()
+                .map(|&d| (d, own.matrix(d).expect("placed").clone()))
+                .collect();
+            let lines = Lines::new(plan.field, plan.m, own.matrices(), &block.dims);
+            let before = |a: &(usize, Value), b: &(usize, Value)| {
+                a.0.cmp(&b.0).then(a.1.polish_cmp(&b.1)).is_lt()
+            };
+            let mut now = (lines.clashes(cur.iter().map(|(_, r)| r)), own.value());
+            let tails: Vec<(usize, Vec<Vec<Rows>>)> = if plan.field.is_binary() {
+                vec![(
+                    c0,
+                    tail_beam(plan, &own, bi, &cur, c0, seed, effort, limit, stats),
+                )]
+            } else {
+                // One column at a time, each scored exactly.
+                (c0..plan.m)
+                    .map(|c| (c, column_draws(plan, &own, bi, c, seed, effort)))
+                    .collect()
+            };
+            for (c, cands) in tails {
+                stats.candidates += cands.len() as u64;
+                let scored = crate::par::map_in_order(cands, |rows| {
+                    let mats: Vec<(usize, Rows)> = block.dims.iter().copied().zip(rows).collect();
+                    let refs: Vec<(usize, &Rows)> = mats.iter().map(|(d, r)| (*d, r)).collect();
+                    let v = own.evaluate_from(&refs, c + 1);
+                    let clashes = lines.clashes(mats.iter().map(|(_, r)| r));
+                    (mats, (clashes, v))
+                });
+                let mut best: Option<Scored> = None;
+                for (mats, v) in scored {
+                    if best.as_ref().is_none_or(|(_, bv)| before(&v, bv)) {
+                        best = Some((mats, v));
+                    }
+                }
+                if let Some((mats, v)) = best
+                    && before(&v, &now)
+                {
+                    own.commit(&mats);
+                    now = v;
+                    stats.improvements += 1;
+                    improved = true;
+                }
+            }
+        }
+        // Again while a cell is above the rule and the sweep found something.
+        if !improved || own.first_over_rule().is_none() {
+            break;
+        }
+    }
+    let changed: Vec<(usize, Rows)> = plan
+        .blocks
+        .iter()
+        .filter(|bl| bl.orientable)
+        .flat_map(|bl| bl.dims.iter())
+        .filter_map(|&d| {
+            let r = own.matrix(d).expect("placed");
+            (scorer.matrix(d) != Some(r)).then(|| (d, r.clone()))
+        })
+        .collect();
+    if !changed.is_empty() {
+        scorer.commit(&changed);
+    }
+    done
+}
+
+/// A block's matrices with the pairs they put on a few lines and their
+/// merit.
+type Scored = (Vec<(usize, Rows)>, (usize, Value));
+
+/// Other bases: block `bi`'s matrices with column `c` changed by
+/// [`add_columns`], for every combination when there are few, else
+/// `POLISH_DRAWS` drawn ones, fewer within `POLISH_BUDGET`, none when
+/// fewer than 8 would fit.
+fn column_draws(
+    plan: &Plan,
+    scorer: &Scorer,
+    bi: usize,
+    c: usize,
+    seed: u64,
+    effort: f64,
+) -> Vec<Vec<Rows>> {
+    let (field, m) = (plan.field, plan.m);
+    let b = u64::from(field.base());
+    // Within a work budget (estimated rank-search units, deterministic):
+    // a block whose every evaluation is costly is left as it is.
+    let per = scorer.cost_estimate(&plan.blocks[bi].dims).max(1.0);
+    let draws = ((POLISH_DRAWS as f64 * effort).round() as usize)
+        .min((POLISH_BUDGET * effort / per) as usize);
+    if draws < 8 {
+        return Vec::new();
+    }
+    let us: Vec<Vec<crate::field::Digit>> = match b.checked_pow(c as u32) {
+        Some(space) if space <= draws as u64 => (1..space)
+            .map(|mut x| {
+                (0..c)
+                    .map(|_| {
+                        let dgt = (x % b) as crate::field::Digit;
+                        x /= b;
+                        dgt
+                    })
+                    .collect()
+            })
+            .collect(),
+        _ => {
+            let mut rng = ChaCha8Rng::seed_from_u64(stream(seed, usize::MAX, bi, c));
+            (0..draws)
+                .map(|_| (0..c).map(|_| field.reduce(rng.next_u64())).collect())
+                .collect()
+        }
+    };
+    let dims = &plan.blocks[bi].dims;
+    us.iter()
+        .map(|u| {
+            dims.iter()
+                .map(|&d| add_columns(field, m, scorer.matrix(d).expect("placed"), c, u))
+                .collect()
+        })
+        .collect()
+}
+
+/// Base 2: block `bi`'s columns `c0..m` chosen again, one column at a
+/// time with a beam of `TAIL_BEAM` partial tails. Each candidate column c
+/// (every combination of the columns below it, or `SCREEN_DRAWS` of them)
+/// is screened at prefix c + 1 alone through the greedy's null-vector
+/// forms (one parity per form, no rank search) by [`score::Screen`], and
+/// the tails are ranked by their screens summed over their columns
+/// (`limit`: the draws per column where there are more). The final beam
+/// is returned for the exact score.
+#[allow(clippy::too_many_arguments)]
+fn tail_beam(
+    plan: &Plan,
+    scorer: &Scorer,
+    bi: usize,
+    cur: &[(usize, Rows)],
+    c0: usize,
+    seed: u64,
+    effort: f64,
+    limit: u64,
+    stats: &mut SolveStats,
+) -> Vec<Vec<Rows>> {
+    let m = plan.m;
+    let block = &plan.blocks[bi];
+    let width = ((TAIL_BEAM as f64 * effort).round() as usize).max(1);
+    let masks = |r: &Rows| -> Vec<u64> {
+        match r {
+            Rows::Binary(x) => x.clone(),
+            Rows::Digits(_) => unreachable!("binary"),
+        }
+    };
+    // (the block's rows, summed screen).
+    let mut beam: Vec<(Vec<Vec<u64>>, [f64; 4])> =
+        vec![(cur.iter().map(|(_, r)| masks(r)).collect(), [0.0; 4])];
+    for c in c0..m {
+        let k = c + 1;
+        let scored = scorer.scored_at(&block.dims, k);
+        if scored.is_empty() {
+            continue;
+        }
+        let ids: Vec<usize> = scored.iter().map(|x| x.0).collect();
+        let projs: Vec<(Vec<usize>, f64)> =
+            scored.iter().map(|(_, d, w)| (d.clone(), *w)).collect();
+        let mut children: Vec<(Vec<Vec<u64>>, [f64; 4])> = Vec::new();
+        for (pi, (rows, key)) in beam.iter().enumerate() {
+            let internal: Vec<Rows> = rows.iter().map(|r| Rows::Binary(r.clone())).collect();
+            // Strengths at prefix c, which column c does not change.
+            let starts: Vec<usize> = scored
+                .iter()
+                .map(|(id, dims, _)| {
+                    let unchanged = c == c0;
+                    match scorer.strength_of(*id, c) {
+                        Some(st) if unchanged => st,
+                        _ => {
+                            let rs: Vec<&[u64]> = dims
+                                .iter()
+                                .map(|d| match block.dims.iter().position(|x| x == d) {
+                                    Some(j) => rows[j].as_slice(),
+                                    None => match scorer.matrix(*d).expect("placed") {
+                                        Rows::Binary(r) => r.as_slice(),
+                                        Rows::Digits(_) => unreachable!("binary"),
+                                    },
+                                })
+                                .collect();
+                            crate::verify::tvalue::strength_binary(&rs, c, c, false)
+                        }
+                    }
+                })
+                .collect();
+            let problem = orient::OrientProblem {
+                field: plan.field,
+                m,
+                internal: &internal,
+                block: &block.dims,
+                mats: scorer.matrices(),
+                projs: projs.clone(),
+                t_weight: scorer.t_weights(),
+            };
+            let cands: Vec<u64> = if c < 63 && (1u64 << c) <= limit {
+                (0..1u64 << c).collect()
+            } else {
+                // Runs of 64 that share all but the six low bits (scored 64
+                // at a time), the first one holding the column as it is.
+                let mut rng = ChaCha8Rng::seed_from_u64(stream(seed, usize::MAX - 1 - pi, bi, c));
+                let high = crate::field::bits::low_bits(c) & !63;
+                (0..limit.div_ceil(64))
+                    .flat_map(|r| {
+                        let base = if r == 0 { 0 } else { rng.next_u64() & high };
+                        (0..64).map(move |j| base | j)
+                    })
+                    .collect()
+            };
+            stats.candidates += cands.len() as u64;
+            let screen = scorer.screen_at(k, &ids);
+            let keys = problem.score_column(c, &starts, &cands, &|st| screen.key(st));
+            // The best `width` (the lowest index among equals).
+            let mut order: Vec<usize> = (0..cands.len()).collect();
+            let by = |a: &usize, b: &usize| cmp_keys(&keys[*a], &keys[*b]).then(a.cmp(b));
+            if order.len() > width {
+                order.select_nth_unstable_by(width, by);
+                order.truncate(width);
+            }
+            order.sort_by(by);
+            for &i in order.iter() {
+                let mut sum = *key;
+                for (x, y) in sum.iter_mut().zip(&keys[i]) {
+                    *x += y;
+                }
+                children.push((
+                    rows.iter().map(|r| add_columns2(r, c, cands[i])).collect(),
+                    sum,
+                ));
+            }
+        }
+        children.sort_by(|a, b| cmp_keys(&a.1, &b.1));
+        children.dedup_by(|a, b| a.0 == b.0);
+        children.truncate(width);
+        beam = children;
+    }
+    beam.into_iter()
+        .map(|(rows, _)| rows.into_iter().map(Rows::Binary).collect())
+        .collect()
+}
+
+/// Lexicographic order of screen keys.
+fn cmp_keys(a: &[f64; 4], b: &[f64; 4]) -> std::cmp::Ordering {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| x.total_cmp(y))
+        .find(|o| o.is_ne())
+        .unwrap_or(std::cmp::Ordering::Equal)
+}
