@@ -198,16 +198,7 @@ fn improve(
             if budget.expired() {
                 return (pass, true);
             }
-            improved |= improve_block(
-                ctx,
-                scorer,
-                bi,
-                current,
-                own,
-                rseed,
-                pass,
-                stats,
-            );
+            improved |= improve_block(ctx, scorer, bi, current, own, rseed, pass, stats);
         }
         pass += 1;
         quiet = if improved { 0 } else { quiet + 1 };

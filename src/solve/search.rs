@@ -76,6 +76,74 @@ pub(super) struct Problem {
     power: f64,
 }
 
+/// The conditions lowered to rank conditions per column, over the local
+/// dimensions `local`.
+///
+/// # Errors
+/// [`Error::TimeLimit`] when `deadline` passes meanwhile; [`Error::Input`]
+/// for a shape of more than 64 rows.
+fn lower(
+    m: usize,
+    local: &[usize],
+    conds: &[(usize, Condition)],
+    deadline: Option<Instant>,
+) -> Result<Vec<Vec<Req>>> {
+    let index = |d: usize| local.iter().position(|&x| x == d).expect("local dimension");
+    let mut reqs: Vec<Vec<Req>> = vec![Vec::new(); m];
+    for (ci, (_, c)) in conds.iter().enumerate() {
+        if ci % 256 == 255 && deadline.is_some_and(|d| Instant::now() >= d) {
+            return Err(Error::TimeLimit {
+                reason: format!(
+                    "the time limit passed while {} of {} conditions were lowered to rank conditions",
+                    ci,
+                    conds.len()
+                ),
+                restarts: 0,
+                blocking: None,
+            });
+        }
+        for (col, shapes) in (1..=m).map(|k| c.shapes_at(k)).enumerate() {
+            // A soft condition costs its weight times the fraction of its
+            // shapes unmet at each prefix (the merit's soft term).
+            let weight = c.weight.map_or(0.0, |w| w / shapes.len().max(1) as f64);
+            for shape in shapes {
+                let rows = c
+                    .dims
+                    .iter()
+                    .zip(&shape)
+                    .flat_map(|(&d, &n)| (0..n).map(move |i| (d, i)))
+                    .map(|(d, i)| (index(d), i))
+                    .collect();
+                reqs[col].push(Req {
+                    cond: ci,
+                    rows,
+                    hard: c.is_hard(),
+                    weight,
+                });
+            }
+        }
+    }
+    if reqs.iter().flatten().any(|r| r.rows.len() > 64) {
+        return Err(Error::invalid("a shape has more than 64 rows"));
+    }
+    Ok(reqs)
+}
+
+/// The merit's projections of order 2 or more inside `local` (as local
+/// indices), with their order's index.
+fn scored_within(mr: &crate::spec::Merit, local: &[usize]) -> Vec<(Vec<usize>, usize)> {
+    let index = |d: usize| local.iter().position(|&x| x == d).expect("local dimension");
+    let mut scored = Vec::new();
+    for (oi, &q) in mr.orders().iter().enumerate() {
+        for pdims in mr.projections(q) {
+            if pdims.len() >= 2 && pdims.iter().all(|d| local.contains(d)) {
+                scored.push((pdims.iter().map(|&d| index(d)).collect(), oi));
+            }
+        }
+    }
+    scored
+}
+
 impl Problem {
     /// # Errors
     /// [`Error::TimeLimit`] when `deadline` passes while the conditions are
@@ -98,66 +166,18 @@ impl Problem {
         }
         let n_searched = searched.len();
         let fixed_local: Vec<Option<GenMatrix>> = local.iter().map(|&d| fixed[d].clone()).collect();
-        let index = |d: usize| local.iter().position(|&x| x == d).expect("local dimension");
-        let mut reqs: Vec<Vec<Req>> = vec![Vec::new(); m];
-        for (ci, (_, c)) in conds.iter().enumerate() {
-            if ci % 256 == 255 && deadline.is_some_and(|d| Instant::now() >= d) {
-                return Err(Error::TimeLimit {
-                    reason: format!(
-                        "the time limit passed while {} of {} conditions were lowered to rank conditions",
-                        ci,
-                        conds.len()
-                    ),
-                    restarts: 0,
-                    blocking: None,
-                });
-            }
-            let per_k: Vec<Vec<Vec<usize>>> = (1..=m).map(|k| c.shapes_at(k)).collect();
-            for (col, shapes) in per_k.into_iter().enumerate() {
-                // A soft condition costs its weight times the fraction of
-                // its shapes unmet at each prefix (the merit's soft term).
-                let weight = c.weight.map_or(0.0, |w| w / shapes.len().max(1) as f64);
-                for shape in shapes {
-                    let rows = c
-                        .dims
-                        .iter()
-                        .zip(&shape)
-                        .flat_map(|(&d, &n)| (0..n).map(move |i| (d, i)))
-                        .map(|(d, i)| (index(d), i))
-                        .collect();
-                    reqs[col].push(Req {
-                        cond: ci,
-                        rows,
-                        hard: c.is_hard(),
-                        weight,
-                    });
-                }
-            }
-        }
-        if reqs.iter().flatten().any(|r| r.rows.len() > 64) {
-            return Err(Error::invalid("a shape has more than 64 rows"));
-        }
+        let reqs = lower(m, &local, conds, deadline)?;
         let (scored, orders, merit_range, aggregate) = match spec.merit() {
-            Some(mr) => {
-                let mut scored = Vec::new();
-                for (oi, &q) in mr.orders().iter().enumerate() {
-                    for pdims in mr.projections(q) {
-                        if pdims.len() >= 2 && pdims.iter().all(|d| local.contains(d)) {
-                            scored.push((pdims.iter().map(|&d| index(d)).collect(), oi));
-                        }
-                    }
-                }
-                (
-                    scored,
-                    mr.orders()
-                        .iter()
-                        .copied()
-                        .zip(mr.order_weights().iter().copied())
-                        .collect(),
-                    (mr.from(), mr.to()),
-                    mr.aggregate(),
-                )
-            }
+            Some(mr) => (
+                scored_within(mr, &local),
+                mr.orders()
+                    .iter()
+                    .copied()
+                    .zip(mr.order_weights().iter().copied())
+                    .collect(),
+                (mr.from(), mr.to()),
+                mr.aggregate(),
+            ),
             None => (
                 Vec::new(),
                 Vec::new(),
@@ -424,49 +444,45 @@ struct Failure {
     proved: bool,
 }
 
-/// `merit`: order the candidates by the merit at this prefix too (the
-/// first descent of a restart; backtracking is about feasibility).
-fn candidates(
-    p: &Problem,
-    st: &mut State,
-    c: usize,
-    rng: &mut ChaCha8Rng,
-    limit: usize,
-    merit: bool,
-) -> std::result::Result<Node, Failure> {
-    let f = p.field;
-    let m = p.m;
-    let vars = p.vars(c);
-    let mut var_index = vec![vec![None; m]; p.n_local];
+/// The index of each variable of column `c` by (local dim, row), and the
+/// variables in order.
+fn var_index(p: &Problem, c: usize) -> (Vec<(usize, usize)>, Vec<Vec<Option<usize>>>) {
+    let vars = if c < p.m { p.vars(c) } else { Vec::new() };
+    let mut index = vec![vec![None; p.m]; p.n_local];
     for (v, &(j, i)) in vars.iter().enumerate() {
-        var_index[j][i] = Some(v);
+        index[j][i] = Some(v);
     }
-    let mut hard: Vec<LinForm> = Vec::new();
-    let mut soft: Vec<LinForm> = Vec::new();
+    (vars, index)
+}
+
+/// The hard and soft forms that column `c` must satisfy (hard) or should
+/// (soft), or the condition whose prefix is already dead.
+fn column_forms(
+    p: &Problem,
+    st: &State,
+    c: usize,
+    var_index: &[Vec<Option<usize>>],
+) -> std::result::Result<(Vec<LinForm>, Vec<LinForm>), Failure> {
+    let dead = |req: &Req| Failure {
+        column: c,
+        blame: vec![req.cond],
+        proved: true,
+    };
+    let (mut hard, mut soft) = (Vec::new(), Vec::new());
     for (ri, req) in p.reqs[c].iter().enumerate() {
         match status(p, st, req, c) {
             Status::Holds => {}
-            Status::Dead if req.hard => {
-                return Err(Failure {
-                    column: c,
-                    blame: vec![req.cond],
-                    proved: true,
-                });
-            }
+            Status::Dead if req.hard => return Err(dead(req)),
             Status::Dead => {}
             Status::Form(y) => {
-                let (terms, constant) = form_of(p, req, &y, c, &var_index);
+                let (terms, constant) = form_of(p, req, &y, c, var_index);
                 let lf = LinForm {
                     terms,
                     constant,
                     req: ri,
                 };
                 if lf.terms.is_empty() && lf.constant == 0 && req.hard {
-                    return Err(Failure {
-                        column: c,
-                        blame: vec![req.cond],
-                        proved: true,
-                    });
+                    return Err(dead(req));
                 }
                 if req.hard {
                     hard.push(lf)
@@ -476,190 +492,205 @@ fn candidates(
             }
         }
     }
-    let n_vars = vars.len();
+    Ok((hard, soft))
+}
+
+/// How many solutions a column draws: few when nothing but feasibility
+/// orders them.
+fn draws(p: &Problem, soft: &[LinForm], merit: bool, ordered: usize) -> usize {
+    if soft.is_empty() && (p.scored.is_empty() || !merit) {
+        TRIES
+    } else {
+        ordered
+    }
+}
+
+/// Base 2: the solutions of the column's affine system — all of them in a
+/// random order when there are few (then `true`: exhaustive), else
+/// random draws.
+fn pool_binary(
+    p: &Problem,
+    c: usize,
+    n_vars: usize,
+    (hard, soft): (&[LinForm], &[LinForm]),
+    rng: &mut ChaCha8Rng,
+    merit: bool,
+) -> std::result::Result<(Vec<Vec<Digit>>, bool), Failure> {
+    let mut sys = AffineSystem2::new(n_vars);
+    for lf in hard {
+        // Σ a x + const = 1 over GF(2).
+        sys.add_equation(lf.terms.iter().map(|t| t.0), lf.constant == 0);
+    }
+    let Some(sol) = sys.solve() else {
+        let i = sys.first_inconsistent().unwrap_or(0);
+        return Err(Failure {
+            column: c,
+            blame: vec![p.reqs[c][hard[i].req].cond],
+            proved: true,
+        });
+    };
+    let free = sol.free_vars().len();
+    let to_digits =
+        |x: &crate::linalg::Bits| -> Vec<Digit> { (0..n_vars).map(|v| x[v] as Digit).collect() };
+    if free <= EXHAUSTIVE_BITS {
+        let mut codes: Vec<u64> = (0..1u64 << free).collect();
+        shuffle(&mut codes, rng);
+        let pool = codes
+            .into_iter()
+            .map(|code| to_digits(&sol.from_code(code)))
+            .collect();
+        return Ok((pool, true));
+    }
+    let n = draws(p, soft, merit, SOFT_DRAWS);
+    Ok(((0..n).map(|_| to_digits(&sol.sample(rng))).collect(), false))
+}
+
+/// Base b > 2: every assignment that meets the hard forms when there are
+/// few (then `true`: exhaustive), else draws by propagation.
+fn pool_digits(
+    p: &Problem,
+    c: usize,
+    n_vars: usize,
+    (hard, soft): (&[LinForm], &[LinForm]),
+    rng: &mut ChaCha8Rng,
+    merit: bool,
+) -> std::result::Result<(Vec<Vec<Digit>>, bool), Failure> {
+    let f = p.field;
+    let b = f.base() as u64;
+    let total = (0..n_vars).try_fold(1u64, |acc, _| {
+        acc.checked_mul(b).filter(|&x| x <= EXHAUSTIVE_ASSIGNMENTS)
+    });
     let mut pool: Vec<Vec<Digit>> = Vec::new();
-    let mut exhaustive = false;
-    if f.is_binary() {
-        let mut sys = AffineSystem2::new(n_vars);
-        for lf in &hard {
-            // Σ a x + const = 1 over GF(2).
-            sys.add_equation(lf.terms.iter().map(|t| t.0), lf.constant == 0);
-        }
-        let Some(sol) = sys.solve() else {
-            let i = sys.first_inconsistent().unwrap_or(0);
-            let mut blame = vec![p.reqs[c][hard[i].req].cond];
-            blame.dedup();
-            return Err(Failure {
-                column: c,
-                blame,
-                proved: true,
-            });
-        };
-        let free = sol.free_vars().len();
-        let to_digits = |x: &crate::linalg::Bits| -> Vec<Digit> {
-            (0..n_vars).map(|v| x[v] as Digit).collect()
-        };
-        if free <= EXHAUSTIVE_BITS {
-            exhaustive = true;
-            let mut codes: Vec<u64> = (0..1u64 << free).collect();
-            shuffle(&mut codes, rng);
-            pool.extend(
-                codes
-                    .into_iter()
-                    .map(|code| to_digits(&sol.from_code(code))),
-            );
-        } else {
-            let draws = if soft.is_empty() && (p.scored.is_empty() || !merit) {
-                TRIES
-            } else {
-                SOFT_DRAWS
-            };
-            pool.extend((0..draws).map(|_| to_digits(&sol.sample(rng))));
+    let exhaustive = total.is_some();
+    if let Some(total) = total {
+        let mut codes: Vec<u64> = (0..total).collect();
+        shuffle(&mut codes, rng);
+        for code in codes {
+            let mut x = vec![0; n_vars];
+            let mut r = code;
+            for xv in x.iter_mut() {
+                *xv = (r % b) as Digit;
+                r /= b;
+            }
+            if hard.iter().all(|lf| holds(f, lf, &x)) {
+                pool.push(x);
+            }
         }
     } else {
-        let b = f.base() as u64;
-        let total = (0..n_vars).try_fold(1u64, |acc, _| {
-            acc.checked_mul(b).filter(|&x| x <= EXHAUSTIVE_ASSIGNMENTS)
+        let n = draws(p, soft, merit, SOFT_DRAWS / 2);
+        for _ in 0..n * 4 {
+            if let Some(x) = propagate(f, n_vars, hard, rng) {
+                pool.push(x);
+                if pool.len() >= n {
+                    break;
+                }
+            }
+        }
+    }
+    if pool.is_empty() {
+        // Every hard condition with a say in this column shares the blame.
+        let mut blame: Vec<usize> = hard.iter().map(|lf| p.reqs[c][lf.req].cond).collect();
+        blame.sort_unstable();
+        blame.dedup();
+        // A sample that found no assignment proves nothing.
+        return Err(Failure {
+            column: c,
+            blame,
+            proved: exhaustive,
         });
-        if let Some(total) = total {
-            exhaustive = true;
-            let mut codes: Vec<u64> = (0..total).collect();
-            shuffle(&mut codes, rng);
-            for code in codes {
-                let mut x = vec![0; n_vars];
-                let mut r = code;
-                for xv in x.iter_mut() {
-                    *xv = (r % b) as Digit;
-                    r /= b;
-                }
-                if hard.iter().all(|lf| holds(f, lf, &x)) {
-                    pool.push(x);
-                }
-            }
-        } else {
-            let draws = if soft.is_empty() && (p.scored.is_empty() || !merit) {
-                TRIES
-            } else {
-                SOFT_DRAWS / 2
+    }
+    Ok((pool, exhaustive))
+}
+
+/// Column `c` with these variable values, every entry filled in.
+fn expand(p: &Problem, c: usize, var_index: &[Vec<Option<usize>>], x: &[Digit]) -> Vec<Digit> {
+    let m = p.m;
+    let mut col = vec![0; p.n_local * m];
+    for j in 0..p.n_local {
+        for i in 0..m {
+            col[j * m + i] = match var_index[j][i] {
+                Some(v) => x[v],
+                None => p.constant(j, i, c).expect("constant"),
             };
-            for _ in 0..draws * 4 {
-                if let Some(x) = propagate(f, n_vars, &hard, rng) {
-                    pool.push(x);
-                    if pool.len() >= draws {
-                        break;
+        }
+    }
+    col
+}
+
+/// With column `c` assigned in `st`, the freedom it leaves column `c + 1`
+/// (base 2: the free variables of its hard system; other bases: the hard
+/// shapes already independent there), or `None` when it kills a hard
+/// shape of the next prefix (the condition joins `blame`).
+fn look_ahead(
+    p: &Problem,
+    st: &State,
+    c: usize,
+    next_index: &[Vec<Option<usize>>],
+    n_next: usize,
+    blame: &mut Vec<usize>,
+) -> Option<f64> {
+    let mut slack = 0.0;
+    // Base 2: the next column's hard equations, to check that they are
+    // consistent and to count its free variables.
+    let mut next_sys = p.field.is_binary().then(|| AffineSystem2::new(n_next));
+    let mut eq_conds: Vec<usize> = Vec::new();
+    for req in p.reqs[c + 1].iter().filter(|r| r.hard) {
+        match status(p, st, req, c + 1) {
+            Status::Dead => {
+                blame.push(req.cond);
+                return None;
+            }
+            Status::Holds => slack += 1.0,
+            Status::Form(y) => {
+                if let Some(sys) = next_sys.as_mut() {
+                    let (terms, constant) = form_of(p, req, &y, c + 1, next_index);
+                    if terms.is_empty() && constant == 0 {
+                        blame.push(req.cond);
+                        return None;
                     }
+                    sys.add_equation(terms.iter().map(|t| t.0), constant == 0);
+                    eq_conds.push(req.cond);
                 }
             }
         }
-        if pool.is_empty() {
-            // Every hard condition with a say in this column shares the blame.
-            let mut blame: Vec<usize> = hard.iter().map(|lf| p.reqs[c][lf.req].cond).collect();
-            blame.sort_unstable();
-            blame.dedup();
-            // A sample that found no assignment proves nothing.
-            return Err(Failure {
-                column: c,
-                blame,
-                proved: exhaustive,
-            });
-        }
     }
-    // Expand variable values into full columns.
-    let expand = |x: &[Digit]| -> Vec<Digit> {
-        let mut col = vec![0; p.n_local * m];
-        for j in 0..p.n_local {
-            for i in 0..m {
-                col[j * m + i] = match var_index[j][i] {
-                    Some(v) => x[v],
-                    None => p.constant(j, i, c).expect("constant"),
-                };
-            }
-        }
-        col
+    let Some(sys) = next_sys else {
+        return Some(slack);
     };
-    let next_vars = if c + 1 < m { p.vars(c + 1) } else { Vec::new() };
-    let mut next_index = vec![vec![None; m]; p.n_local];
-    for (v, &(j, i)) in next_vars.iter().enumerate() {
-        next_index[j][i] = Some(v);
-    }
-    // Score: look one column ahead (a candidate that kills a hard shape of
-    // the next prefix is dropped; more shapes already independent there
-    // leave more freedom), then the soft weight earned now.
-    let binary = f.is_binary();
-    // A restart that keeps a few candidates scores a random sample of them.
-    if limit != usize::MAX {
-        pool.truncate(SCORED);
-    }
-    // (soft weight lost at this prefix, slack, column)
-    let mut scored: Vec<(f64, f64, Vec<Digit>)> = Vec::with_capacity(pool.len());
-    // Conditions that rejected candidates in the look-ahead, for the
-    // message when every candidate is rejected.
-    let mut ahead_blame: Vec<usize> = Vec::new();
-    for x in pool {
-        let soft_lost: f64 = soft
-            .iter()
-            .filter(|lf| !holds(f, lf, &x))
-            .map(|lf| p.reqs[c][lf.req].weight)
-            .sum();
-        let col = expand(&x);
-        let mut slack = 0.0;
-        if c + 1 < m {
-            st.assign(c, &col, binary);
-            let mut dead = false;
-            // Base 2: the next column's hard equations, to check that they
-            // are consistent and to count its free variables.
-            let mut next_sys = binary.then(|| AffineSystem2::new(next_vars.len()));
-            let mut eq_conds: Vec<usize> = Vec::new();
-            for req in p.reqs[c + 1].iter().filter(|r| r.hard) {
-                match status(p, st, req, c + 1) {
-                    Status::Dead => {
-                        ahead_blame.push(req.cond);
-                        dead = true;
-                        break;
-                    }
-                    Status::Holds => slack += 1.0,
-                    Status::Form(y) => {
-                        if let Some(sys) = next_sys.as_mut() {
-                            let (terms, constant) = form_of(p, req, &y, c + 1, &next_index);
-                            if terms.is_empty() && constant == 0 {
-                                ahead_blame.push(req.cond);
-                                dead = true;
-                                break;
-                            }
-                            sys.add_equation(terms.iter().map(|t| t.0), constant == 0);
-                            eq_conds.push(req.cond);
-                        }
-                    }
-                }
-            }
-            if dead {
-                continue;
-            }
-            if let Some(sys) = next_sys {
-                match sys.solve() {
-                    None => {
-                        let first = sys.first_inconsistent().unwrap_or(0);
-                        ahead_blame.extend(eq_conds.get(first).copied());
-                        continue;
-                    }
-                    // More freedom in the next column: a better bet.
-                    Some(sol) => slack = sol.free_vars().len() as f64,
-                }
-            }
+    match sys.solve() {
+        None => {
+            let first = sys.first_inconsistent().unwrap_or(0);
+            blame.extend(eq_conds.get(first).copied());
+            None
         }
-        scored.push((soft_lost, slack, col));
+        // More freedom in the next column: a better bet.
+        Some(sol) => Some(sol.free_vars().len() as f64),
     }
-    // Most freedom for the next column first; among the few with the most
-    // freedom, equal freedom is ordered by the merit at this prefix
-    // (internal projections and soft conditions); the rest keep their order.
+}
+
+/// A scored candidate column: (soft weight lost at this prefix, freedom
+/// left to the next column, the column).
+type Scored = (f64, f64, Vec<Digit>);
+
+/// Most freedom for the next column first; among the `MERIT_SCORED` with
+/// the most freedom, equal freedom is ordered by the merit at this prefix
+/// (internal projections and soft conditions); the rest keep their order.
+fn order_candidates(
+    p: &Problem,
+    st: &mut State,
+    c: usize,
+    mut scored: Vec<Scored>,
+    merit: bool,
+    has_soft: bool,
+) -> Vec<Scored> {
     scored.sort_by(|a, b| b.1.total_cmp(&a.1));
-    let head = if merit || !soft.is_empty() {
+    let head = if merit || has_soft {
         scored.len().min(MERIT_SCORED)
     } else {
         0
     };
-    type Keyed = ((f64, f64), (f64, f64, Vec<Digit>));
-    let mut keyed: Vec<Keyed> = scored
+    let binary = p.field.is_binary();
+    let mut keyed: Vec<((f64, f64), Scored)> = scored
         .drain(..head)
         .map(|cand| {
             st.assign(c, &cand.2, binary);
@@ -678,8 +709,58 @@ fn candidates(
             .then(x.0.0.total_cmp(&y.0.0))
             .then(x.0.1.total_cmp(&y.0.1))
     });
-    let rest = std::mem::take(&mut scored);
-    scored = keyed.into_iter().map(|(_, c)| c).chain(rest).collect();
+    keyed.into_iter().map(|(_, c)| c).chain(scored).collect()
+}
+
+/// Candidates for column `c`, best first: the solutions of its hard forms
+/// (all of them, or draws), those that leave the next column no solution
+/// dropped. `merit`: order them by the merit at this prefix too (the
+/// first descent of a restart; backtracking is about feasibility).
+fn candidates(
+    p: &Problem,
+    st: &mut State,
+    c: usize,
+    rng: &mut ChaCha8Rng,
+    limit: usize,
+    merit: bool,
+) -> std::result::Result<Node, Failure> {
+    let m = p.m;
+    let (vars, index) = var_index(p, c);
+    let (hard, soft) = column_forms(p, st, c, &index)?;
+    let forms = (hard.as_slice(), soft.as_slice());
+    let (mut pool, exhaustive) = if p.field.is_binary() {
+        pool_binary(p, c, vars.len(), forms, rng, merit)?
+    } else {
+        pool_digits(p, c, vars.len(), forms, rng, merit)?
+    };
+    let (next_vars, next_index) = var_index(p, c + 1);
+    let binary = p.field.is_binary();
+    // A restart that keeps a few candidates scores a random sample of them.
+    if limit != usize::MAX {
+        pool.truncate(SCORED);
+    }
+    let mut scored: Vec<Scored> = Vec::with_capacity(pool.len());
+    // Conditions that rejected candidates in the look-ahead, for the
+    // message when every candidate is rejected.
+    let mut ahead_blame: Vec<usize> = Vec::new();
+    for x in pool {
+        let soft_lost: f64 = soft
+            .iter()
+            .filter(|lf| !holds(p.field, lf, &x))
+            .map(|lf| p.reqs[c][lf.req].weight)
+            .sum();
+        let col = expand(p, c, &index, &x);
+        let mut slack = 0.0;
+        if c + 1 < m {
+            st.assign(c, &col, binary);
+            match look_ahead(p, st, c, &next_index, next_vars.len(), &mut ahead_blame) {
+                Some(x) => slack = x,
+                None => continue,
+            }
+        }
+        scored.push((soft_lost, slack, col));
+    }
+    let mut scored = order_candidates(p, st, c, scored, merit, !soft.is_empty());
     // Only a search that keeps every candidate can prove anything.
     let exhaustive = exhaustive && limit == usize::MAX;
     if scored.is_empty() && c + 1 < m {
@@ -692,9 +773,8 @@ fn candidates(
         });
     }
     scored.truncate(limit);
-    let cands: Vec<Vec<Digit>> = scored.into_iter().map(|t| t.2).collect();
     Ok(Node {
-        cands,
+        cands: scored.into_iter().map(|t| t.2).collect(),
         next: 0,
         exhaustive,
     })
@@ -904,52 +984,8 @@ pub(super) fn run(
     let mut blame_total = vec![0u64; p.names.len()];
     let mut first = 0u64;
     loop {
-        // A restart gives up once a lower-index one has succeeded: it could
-        // not win, and the winner does not depend on timing.
-        let won = AtomicU64::new(u64::MAX);
         let size = batch_size();
-        let batch: Vec<u64> = (first..first + size).collect();
-        let results = crate::par::map_in_order(batch, |restart| {
-            // The stream of restart i depends on (seed, i) only.
-            let mut rng =
-                ChaCha8Rng::seed_from_u64(seed ^ restart.wrapping_mul(0x9e37_79b9_7f4a_7c15));
-            let mut stats = RunStats {
-                backtracks: 0,
-                deepest: 0,
-                blame_counts: vec![0; p.names.len()],
-                deepest_blame: (0, Vec::new()),
-            };
-            // A budget that grows with the restart index, so long searches
-            // (and proofs) get their chance.
-            let budget = 400 * (1 + restart / 8) * p.m as u64;
-            // Every fourth restart (3, 7, ...) keeps every candidate (and can prove
-            // infeasibility); the others try a few, best first.
-            let tries = match (restart % 4 == 3, p.field.is_binary()) {
-                (true, _) => usize::MAX,
-                (false, true) => TRIES_BINARY,
-                (false, false) => TRIES,
-            };
-            let cancelled = || won.load(Ordering::Relaxed) < restart;
-            let out = one_restart(
-                p,
-                &mut rng,
-                tries,
-                budget,
-                deadline,
-                &cancelled,
-                &mut stats,
-                &|col, _| {
-                    progress(SearchProgress {
-                        restarts: restart + 1,
-                        column: col,
-                    })
-                },
-            );
-            if matches!(out, Outcome::Found(_)) {
-                won.fetch_min(restart, Ordering::Relaxed);
-            }
-            (out, stats)
-        });
+        let results = restarts(p, seed, first..first + size, deadline, progress);
         for (i, (out, stats)) in results.into_iter().enumerate() {
             if max_restarts.is_some_and(|cap| first + i as u64 >= cap) {
                 return Ok(None);
@@ -960,64 +996,129 @@ pub(super) fn run(
             }
             match out {
                 Outcome::Found(cols) => {
-                    let matrices = cols
-                        .iter()
-                        .take(p.n_searched)
-                        .enumerate()
-                        .map(|(j, entries)| match &p.fixed[j] {
-                            Some(f) => Ok(f.clone()),
-                            None => matrix_of(p.field, p.m, entries),
-                        })
-                        .collect::<Result<Vec<_>>>()?;
                     return Ok(Some(RunOutput {
-                        matrices,
+                        matrices: found_matrices(p, &cols)?,
                         restarts: first + i as u64 + 1,
                         backtracks,
                     }));
                 }
-                Outcome::Proved { column, blame } => {
-                    let names: Vec<String> = blame.iter().map(|&b| describe(&p.names[b])).collect();
-                    let structure = match p.structure {
-                        Structure::UpperTriangular => "upper-triangular ",
-                        Structure::Full => "",
-                    };
-                    return Err(Error::Infeasible {
-                        reason: format!(
-                            "no {structure}solution: an exhaustive search over the first {} columns finds no column {} \
-                             (prefix size k = {}) satisfying {}",
-                            column,
-                            column,
-                            column + 1,
-                            if names.is_empty() {
-                                "the conditions".to_string()
-                            } else {
-                                names.join(" + ")
-                            }
-                        ),
-                        column: Some(column),
-                        conditions: names,
-                    });
-                }
+                Outcome::Proved { column, blame } => return Err(proof(p, column, &blame)),
                 Outcome::Budget => {}
             }
         }
         first += size;
         if deadline.is_some_and(|d| Instant::now() >= d) {
-            let worst = blame_total
-                .iter()
-                .enumerate()
-                .max_by_key(|&(_, &b)| b)
-                .filter(|&(_, &b)| b > 0);
-            let what = match worst {
-                Some((i, b)) => format!("`{}` blocked most ({b} dead ends)", describe(&p.names[i])),
-                None => "no condition blocked".to_string(),
-            };
-            return Err(Error::TimeLimit {
-                reason: format!("no solution after {first} restarts; {what}"),
-                restarts: first,
-                blocking: worst.map(|(i, _)| describe(&p.names[i])),
-            });
+            return Err(out_of_time(p, first, &blame_total));
         }
+    }
+}
+
+/// Restarts `range` of one batch, in parallel, in order. A restart gives
+/// up once a lower-index one has succeeded: it could not win, and the
+/// winner does not depend on timing.
+fn restarts(
+    p: &Problem,
+    seed: u64,
+    range: std::ops::Range<u64>,
+    deadline: Option<Instant>,
+    progress: &(dyn Fn(SearchProgress) + Sync),
+) -> Vec<(Outcome, RunStats)> {
+    let won = AtomicU64::new(u64::MAX);
+    crate::par::map_in_order(range.collect(), |restart| {
+        // The stream of restart i depends on (seed, i) only.
+        let mut rng = ChaCha8Rng::seed_from_u64(seed ^ restart.wrapping_mul(0x9e37_79b9_7f4a_7c15));
+        let mut stats = RunStats {
+            backtracks: 0,
+            deepest: 0,
+            blame_counts: vec![0; p.names.len()],
+            deepest_blame: (0, Vec::new()),
+        };
+        // A budget that grows with the restart index, so long searches
+        // (and proofs) get their chance.
+        let budget = 400 * (1 + restart / 8) * p.m as u64;
+        // Every fourth restart (3, 7, ...) keeps every candidate (and can prove
+        // infeasibility); the others try a few, best first.
+        let tries = match (restart % 4 == 3, p.field.is_binary()) {
+            (true, _) => usize::MAX,
+            (false, true) => TRIES_BINARY,
+            (false, false) => TRIES,
+        };
+        let cancelled = || won.load(Ordering::Relaxed) < restart;
+        let out = one_restart(
+            p,
+            &mut rng,
+            tries,
+            budget,
+            deadline,
+            &cancelled,
+            &mut stats,
+            &|col, _| {
+                progress(SearchProgress {
+                    restarts: restart + 1,
+                    column: col,
+                })
+            },
+        );
+        if matches!(out, Outcome::Found(_)) {
+            won.fetch_min(restart, Ordering::Relaxed);
+        }
+        (out, stats)
+    })
+}
+
+/// The searched dimensions' matrices of a found solution.
+fn found_matrices(p: &Problem, cols: &[Vec<Digit>]) -> Result<Vec<GenMatrix>> {
+    cols.iter()
+        .take(p.n_searched)
+        .enumerate()
+        .map(|(j, entries)| match &p.fixed[j] {
+            Some(f) => Ok(f.clone()),
+            None => matrix_of(p.field, p.m, entries),
+        })
+        .collect()
+}
+
+/// The error for an exhaustive search that found no column `column`.
+fn proof(p: &Problem, column: usize, blame: &[usize]) -> Error {
+    let names: Vec<String> = blame.iter().map(|&b| describe(&p.names[b])).collect();
+    let structure = match p.structure {
+        Structure::UpperTriangular => "upper-triangular ",
+        Structure::Full => "",
+    };
+    Error::Infeasible {
+        reason: format!(
+            "no {structure}solution: an exhaustive search over the first {} columns finds no column {} \
+             (prefix size k = {}) satisfying {}",
+            column,
+            column,
+            column + 1,
+            if names.is_empty() {
+                "the conditions".to_string()
+            } else {
+                names.join(" + ")
+            }
+        ),
+        column: Some(column),
+        conditions: names,
+    }
+}
+
+/// The error for a deadline reached after `restarts` restarts, naming the
+/// condition that blocked most.
+fn out_of_time(p: &Problem, restarts: u64, blame_total: &[u64]) -> Error {
+    let worst = blame_total
+        .iter()
+        .enumerate()
+        .max_by_key(|&(_, &b)| b)
+        .filter(|&(_, &b)| b > 0);
+    let what = match worst {
+        Some((i, b)) => format!("`{}` blocked most ({b} dead ends)", describe(&p.names[i])),
+        None => "no condition blocked".to_string(),
+    };
+    Error::TimeLimit {
+        reason: format!("no solution after {restarts} restarts; {what}"),
+        restarts,
+        blocking: worst.map(|(i, _)| describe(&p.names[i])),
     }
 }
 
