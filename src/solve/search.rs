@@ -444,9 +444,12 @@ struct Failure {
     proved: bool,
 }
 
+/// Per (local dim, row), the index of that entry's variable in its column.
+type VarIndex = Vec<Vec<Option<usize>>>;
+
 /// The index of each variable of column `c` by (local dim, row), and the
 /// variables in order.
-fn var_index(p: &Problem, c: usize) -> (Vec<(usize, usize)>, Vec<Vec<Option<usize>>>) {
+fn var_index(p: &Problem, c: usize) -> (Vec<(usize, usize)>, VarIndex) {
     let vars = if c < p.m { p.vars(c) } else { Vec::new() };
     let mut index = vec![vec![None; p.m]; p.n_local];
     for (v, &(j, i)) in vars.iter().enumerate() {
