@@ -31,6 +31,21 @@ pub fn high_bits(r: usize) -> u64 {
     if r == 0 { 0 } else { u64::MAX << (64 - r) }
 }
 
+/// The GF(2) product of a row vector and a matrix: the XOR of the rows
+/// `rows[l]` for every bit `l` set in `bits` (bits past `rows` must be
+/// clear). With `rows` the rows of B as masks, `combine(a_i, rows)` is row
+/// i of A · B; the solver's products all go through here.
+#[inline]
+pub fn combine(bits: u64, rows: &[u64]) -> u64 {
+    let mut out = 0u64;
+    let mut rest = bits;
+    while rest != 0 {
+        out ^= rows[rest.trailing_zeros() as usize];
+        rest &= rest - 1;
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -44,5 +59,24 @@ mod tests {
         }
         assert_eq!(parity(0b1011), 1);
         assert_eq!(parity(0b1001), 0);
+    }
+
+    #[test]
+    fn combine_is_the_gf2_product() {
+        // A · B entry by entry: (A B)[i][j] = parity of row i of A and
+        // column j of B.
+        let b = [0b0110u64, 0b1011, 0b0001, 0b1110];
+        for a in 0u64..16 {
+            let got = combine(a, &b);
+            for j in 0..4 {
+                let col: u64 = (0..4).map(|l| ((b[l] >> j) & 1) << l).sum();
+                assert_eq!(
+                    (got >> j) & 1,
+                    u64::from(parity(a & col)),
+                    "a = {a:#b}, j = {j}"
+                );
+            }
+        }
+        assert_eq!(combine(0, &[]), 0);
     }
 }

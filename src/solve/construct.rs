@@ -87,34 +87,7 @@ impl Plan<'_> {
         }
         let mut gfixed = self.fixed.clone();
         let mut out: Vec<Option<Rows>> = vec![None; self.spec.n_dims()];
-        let parts: Vec<Vec<usize>> = if block.orientable || block.anchored {
-            // Symmetry breaking: the busiest dimension is the identity; the
-            // rest may fall apart into parts that only met in it.
-            let busiest = *block
-                .dims
-                .iter()
-                .max_by_key(|&&d| {
-                    let n = block
-                        .hard
-                        .iter()
-                        .filter(|(_, c)| c.dims.contains(&d))
-                        .count();
-                    (n, std::cmp::Reverse(d))
-                })
-                .expect("a block has a dimension");
-            let id = GenMatrix::identity(field, m, m)?;
-            gfixed[busiest] = Some(id);
-            out[busiest] = Some(identity_rows(field, m));
-            let rest: Vec<usize> = block
-                .dims
-                .iter()
-                .copied()
-                .filter(|&d| d != busiest)
-                .collect();
-            components(&rest, &block.hard, &gfixed)
-        } else {
-            vec![block.dims.clone()]
-        };
+        let parts = self.parts(block, &mut gfixed, &mut out)?;
         for (pi, part) in parts.iter().enumerate() {
             let pm: Vec<(usize, Condition)> = block
                 .hard
@@ -160,6 +133,42 @@ impl Plan<'_> {
                 .map(|&d| out[d].take().expect("every dimension of the block solved"))
                 .collect(),
         ))
+    }
+
+    /// The parts of block `block` searched one after another. Where the
+    /// block may turn (symmetry breaking), its busiest dimension becomes
+    /// the identity (set in `gfixed` and `out`) and the rest may fall apart
+    /// into parts that only met in it.
+    fn parts(
+        &self,
+        block: &Block,
+        gfixed: &mut [Option<GenMatrix>],
+        out: &mut [Option<Rows>],
+    ) -> Result<Vec<Vec<usize>>> {
+        if !(block.orientable || block.anchored) {
+            return Ok(vec![block.dims.clone()]);
+        }
+        let busiest = *block
+            .dims
+            .iter()
+            .max_by_key(|&&d| {
+                let n = block
+                    .hard
+                    .iter()
+                    .filter(|(_, c)| c.dims.contains(&d))
+                    .count();
+                (n, std::cmp::Reverse(d))
+            })
+            .expect("a block has a dimension");
+        gfixed[busiest] = Some(GenMatrix::identity(self.field, self.m, self.m)?);
+        out[busiest] = Some(identity_rows(self.field, self.m));
+        let rest: Vec<usize> = block
+            .dims
+            .iter()
+            .copied()
+            .filter(|&d| d != busiest)
+            .collect();
+        Ok(components(&rest, &block.hard, gfixed))
     }
 }
 

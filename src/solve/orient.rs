@@ -32,7 +32,7 @@ use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 
 use super::score::Rows;
-use crate::field::bits::low_bits;
+use crate::field::bits::{combine, low_bits};
 use crate::field::{Digit, Field};
 use crate::linalg::solve_affine;
 use crate::verify::tvalue::strength_digits;
@@ -94,6 +94,18 @@ struct Forms {
     levels: Vec<Option<Vec<u64>>>,
 }
 
+/// A candidate column of T with its score at its prefix (weighted sum,
+/// weighted max) and the projections' strengths there.
+type ScoredColumn = (f64, f64, Vec<Digit>, Vec<usize>);
+
+/// What the greedy computes once per block.
+struct GreedyCtx {
+    /// Base 2: the columns of each S_j as row bits.
+    scol: Vec<Vec<u64>>,
+    /// [`OrientProblem::slots`].
+    slots: (Vec<usize>, Vec<Vec<usize>>),
+}
+
 impl OrientProblem<'_> {
     fn block_pos(&self, d: usize) -> Option<usize> {
         self.block.iter().position(|&x| x == d)
@@ -148,16 +160,7 @@ impl OrientProblem<'_> {
     /// column of T (`tcol`, bit i = T[i][c]) for block dimensions.
     fn column_bits(&self, d: usize, c: usize, tcol: u64, scol: &[Vec<u64>]) -> u64 {
         match self.block_pos(d) {
-            Some(j) => {
-                let mut out = 0u64;
-                let mut bits = tcol;
-                while bits != 0 {
-                    let l = bits.trailing_zeros() as usize;
-                    out ^= scol[j][l];
-                    bits &= bits - 1;
-                }
-                out
-            }
+            Some(j) => combine(tcol, &scol[j]),
             None => match self.mats[d].as_ref().expect("placed") {
                 Rows::Binary(r) => (0..self.m).fold(0u64, |acc, i| acc | (((r[i] >> c) & 1) << i)),
                 Rows::Digits(_) => unreachable!("binary"),
@@ -231,7 +234,6 @@ impl OrientProblem<'_> {
         if self.block.is_empty() {
             return None;
         }
-        let nq = self.block.len();
         let empty_rows = || -> Rows {
             if field.is_binary() {
                 Rows::Binary(vec![0; m])
@@ -241,20 +243,20 @@ impl OrientProblem<'_> {
         };
         let mut beam = vec![Partial {
             t: vec![0; m * m],
-            rows: (0..nq).map(|_| empty_rows()).collect(),
+            rows: self.block.iter().map(|_| empty_rows()).collect(),
             strength: vec![0; self.projs.len()],
             score: (0.0, 0.0),
             commuting: commute,
         }];
-        // Columns of each S_j as row bits (binary).
-        let scol: Vec<Vec<u64>> = if field.is_binary() {
-            self.internal_columns()
-        } else {
-            Vec::new()
+        let ctx = GreedyCtx {
+            scol: if field.is_binary() {
+                self.internal_columns()
+            } else {
+                Vec::new()
+            },
+            slots: self.slots(),
         };
-        let (slots, pslots) = self.slots();
         for c in 0..m {
-            let k = c + 1;
             // Candidates per partial drawn in order (reproducible), scored
             // in parallel.
             let drawn: Vec<(usize, Vec<Vec<Digit>>, bool)> = beam
@@ -274,85 +276,12 @@ impl OrientProblem<'_> {
             let children: Vec<Vec<Partial>> =
                 crate::par::map_in_order(drawn, |(i, cands, commuting)| {
                     let part = &beam[i];
-                    let mut next: Vec<Partial> = Vec::new();
-                    let scored: Vec<(f64, f64, Vec<Digit>, Vec<usize>)> = if field.is_binary() {
-                        let forms: Vec<Forms> = self
-                            .projs
-                            .iter()
-                            .enumerate()
-                            .map(|(pi, (dims, _))| self.forms(part, dims, c, part.strength[pi]))
-                            .collect();
-                        // New columns: placed dimensions' are fixed; the block's
-                        // depend on the candidate.
-                        let mut cols: Vec<u64> = slots
-                            .iter()
-                            .map(|&d| match self.block_pos(d) {
-                                Some(_) => 0,
-                                None => self.column_bits(d, c, 0, &scol),
-                            })
-                            .collect();
-                        cands
-                            .into_iter()
-                            .map(|col| {
-                                let tcol = col
-                                    .iter()
-                                    .enumerate()
-                                    .fold(1u64 << c, |acc, (i, &v)| acc | ((v as u64) << i));
-                                for (j, sc) in scol.iter().enumerate() {
-                                    let mut out = 0u64;
-                                    let mut bits = tcol;
-                                    while bits != 0 {
-                                        let l = bits.trailing_zeros() as usize;
-                                        out ^= sc[l];
-                                        bits &= bits - 1;
-                                    }
-                                    cols[j] = out;
-                                }
-                                let strengths: Vec<usize> = pslots
-                                    .iter()
-                                    .zip(&forms)
-                                    .map(|(ps, f)| eval_forms(f, |i| cols[ps[i]]))
-                                    .collect();
-                                let (a, b) = self.fold(&strengths, k);
-                                (a, b, col, strengths)
-                            })
-                            .collect()
+                    let scored = if field.is_binary() {
+                        self.score_binary(&ctx, part, c, cands)
                     } else {
-                        cands
-                            .into_iter()
-                            .map(|col| {
-                                let mut trial = part.clone();
-                                self.assign(&mut trial, c, &col);
-                                let strengths: Vec<usize> = self
-                                    .projs
-                                    .iter()
-                                    .map(|(dims, _)| {
-                                        let rows: Vec<&[Digit]> = dims
-                                            .iter()
-                                            .map(|&d| match self.rows_of(&trial, d) {
-                                                Rows::Digits(x) => x.as_slice(),
-                                                Rows::Binary(_) => unreachable!("one base"),
-                                            })
-                                            .collect();
-                                        strength_digits(field, &rows, m, k, k, false)
-                                    })
-                                    .collect();
-                                let (a, b) = self.fold(&strengths, k);
-                                (a, b, col, strengths)
-                            })
-                            .collect()
+                        self.score_digits(part, c, cands)
                     };
-                    let mut scored = scored;
-                    scored.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.total_cmp(&y.1)));
-                    for (a, b, col, strengths) in scored.into_iter().take(effort.beam.max(1) * 2) {
-                        let mut child = part.clone();
-                        self.assign(&mut child, c, &col);
-                        child.strength = strengths;
-                        child.score = (part.score.0 + a, part.score.1 + b);
-                        child.commuting = commuting;
-                        next.push(child);
-                    }
-                    next
+                    self.children(part, c, scored, commuting, effort.beam.max(1) * 2)
                 });
             let mut next: Vec<Partial> = children.into_iter().flatten().collect();
             next.sort_by(|x, y| {
@@ -377,6 +306,105 @@ impl OrientProblem<'_> {
             ),
             false => Rows::Digits(best.t.clone()),
         })
+    }
+
+    /// Base 2: candidate columns `cands` of T for column `c` after
+    /// `part`, scored through the null-vector forms (one parity each).
+    fn score_binary(
+        &self,
+        ctx: &GreedyCtx,
+        part: &Partial,
+        c: usize,
+        cands: Vec<Vec<Digit>>,
+    ) -> Vec<ScoredColumn> {
+        let (slots, pslots) = &ctx.slots;
+        let forms: Vec<Forms> = self
+            .projs
+            .iter()
+            .enumerate()
+            .map(|(pi, (dims, _))| self.forms(part, dims, c, part.strength[pi]))
+            .collect();
+        // New columns: placed dimensions' are fixed; the block's depend on
+        // the candidate.
+        let mut cols: Vec<u64> = slots
+            .iter()
+            .map(|&d| match self.block_pos(d) {
+                Some(_) => 0,
+                None => self.column_bits(d, c, 0, &ctx.scol),
+            })
+            .collect();
+        cands
+            .into_iter()
+            .map(|col| {
+                let tcol = col
+                    .iter()
+                    .enumerate()
+                    .fold(1u64 << c, |acc, (i, &v)| acc | ((v as u64) << i));
+                for (j, sc) in ctx.scol.iter().enumerate() {
+                    cols[j] = combine(tcol, sc);
+                }
+                let strengths: Vec<usize> = pslots
+                    .iter()
+                    .zip(&forms)
+                    .map(|(ps, f)| eval_forms(f, |i| cols[ps[i]]))
+                    .collect();
+                let (a, b) = self.fold(&strengths, c + 1);
+                (a, b, col, strengths)
+            })
+            .collect()
+    }
+
+    /// Other bases: candidate columns of T for column `c` after `part`,
+    /// scored by a rank search each.
+    fn score_digits(&self, part: &Partial, c: usize, cands: Vec<Vec<Digit>>) -> Vec<ScoredColumn> {
+        let k = c + 1;
+        cands
+            .into_iter()
+            .map(|col| {
+                let mut trial = part.clone();
+                self.assign(&mut trial, c, &col);
+                let strengths: Vec<usize> = self
+                    .projs
+                    .iter()
+                    .map(|(dims, _)| {
+                        let rows: Vec<&[Digit]> = dims
+                            .iter()
+                            .map(|&d| match self.rows_of(&trial, d) {
+                                Rows::Digits(x) => x.as_slice(),
+                                Rows::Binary(_) => unreachable!("one base"),
+                            })
+                            .collect();
+                        strength_digits(self.field, &rows, self.m, k, k, false)
+                    })
+                    .collect();
+                let (a, b) = self.fold(&strengths, k);
+                (a, b, col, strengths)
+            })
+            .collect()
+    }
+
+    /// The best `keep` of the scored columns, each as a child of `part`.
+    fn children(
+        &self,
+        part: &Partial,
+        c: usize,
+        mut scored: Vec<ScoredColumn>,
+        commuting: bool,
+        keep: usize,
+    ) -> Vec<Partial> {
+        scored.sort_by(|x, y| x.0.total_cmp(&y.0).then(x.1.total_cmp(&y.1)));
+        scored
+            .into_iter()
+            .take(keep)
+            .map(|(a, b, col, strengths)| {
+                let mut child = part.clone();
+                self.assign(&mut child, c, &col);
+                child.strength = strengths;
+                child.score = (part.score.0 + a, part.score.1 + b);
+                child.commuting = commuting;
+                child
+            })
+            .collect()
     }
 
     /// (weighted sum of t, weighted max of t) over the projections at
@@ -552,43 +580,10 @@ impl OrientProblem<'_> {
                 None => self.column_bits(d, c, 0, &scol),
             })
             .collect();
-        // Each form's parity is affine in u: bit l of `a` is the parity
-        // the form gives column l of the block's matrices, `b` that of
-        // column c and of the fixed dimensions' columns.
-        let parity = |x: u64| x.count_ones() & 1 == 1;
-        let affine: Vec<Vec<Option<Vec<AffineForm>>>> = forms
-            .iter()
-            .zip(&pslots)
-            .map(|(f, ps)| {
-                f.levels
-                    .iter()
-                    .map(|level| {
-                        level.as_ref().map(|ys| {
-                            ys.chunks_exact(f.q)
-                                .map(|y| {
-                                    let (mut a, mut b) = (0u64, false);
-                                    for (i, &yi) in y.iter().enumerate() {
-                                        match scol.get(ps[i]) {
-                                            Some(sc) => {
-                                                for (l, &col) in sc.iter().enumerate().take(c) {
-                                                    a ^= u64::from(parity(yi & col)) << l;
-                                                }
-                                                b ^= parity(yi & sc[c]);
-                                            }
-                                            None => b ^= parity(yi & fixed_cols[ps[i]]),
-                                        }
-                                    }
-                                    (a, b)
-                                })
-                                .collect()
-                        })
-                    })
-                    .collect()
-            })
-            .collect();
+        let affine = affine_forms(c, &forms, &pslots, &scol, &fixed_cols);
         // Bit j of SLICE[x]: the parity of x & j (j < 64).
         let slice: [u64; 64] = std::array::from_fn(|x| {
-            (0..64u64).fold(0, |w, j| w | (u64::from(parity(x as u64 & j)) << j))
+            (0..64u64).fold(0, |w, j| w | (u64::from(odd(x as u64 & j)) << j))
         });
         let chunks: Vec<&[u64]> = cands.chunks(1024).collect();
         crate::par::map_in_order(chunks, |chunk| {
@@ -608,41 +603,12 @@ impl OrientProblem<'_> {
                         .all(|(j, &u)| u & low_bits(c) == base | j as u64);
                 if !sliced {
                     for &u in group {
-                        let u = u & low_bits(c);
-                        for ((st, f), levels) in strengths.iter_mut().zip(&forms).zip(&affine) {
-                            let mut rho = f.start;
-                            for level in levels {
-                                match level {
-                                    Some(fs) if fs.iter().all(|&(a, b)| parity(a & u) != b) => {
-                                        rho += 1
-                                    }
-                                    _ => break,
-                                }
-                            }
-                            *st = rho;
-                        }
+                        strengths_of_one(&forms, &affine, u & low_bits(c), &mut strengths);
                         out.push(key(&strengths));
                     }
                     continue;
                 }
-                for (ok, levels) in levels_ok.iter_mut().zip(&affine) {
-                    let mut acc = !0u64;
-                    ok.iter_mut().for_each(|w| *w = 0);
-                    for (slot, level) in ok.iter_mut().zip(levels) {
-                        let Some(fs) = level else { break };
-                        for &(a, b) in fs {
-                            let flip = if parity(a & base) != b { !0 } else { 0 };
-                            acc &= slice[(a & 63) as usize] ^ flip;
-                            if acc == 0 {
-                                break;
-                            }
-                        }
-                        *slot = acc;
-                        if acc == 0 {
-                            break;
-                        }
-                    }
-                }
+                sliced_levels(&affine, base, &slice, &mut levels_ok);
                 for j in 0..64 {
                     for ((st, f), ok) in strengths.iter_mut().zip(&forms).zip(&levels_ok) {
                         *st = f.start + ok.iter().take_while(|w| (*w >> j) & 1 == 1).count();
@@ -659,8 +625,14 @@ impl OrientProblem<'_> {
 }
 
 /// A form's parity as an affine function of the change u of a column:
-/// parity(a & u) xor b; the candidate passes the form when it is 1.
+/// odd(a & u) xor b; the candidate passes the form when it is 1.
 type AffineForm = (u64, bool);
+
+/// Whether `x` has an odd number of set bits (a GF(2) dot product is
+/// `odd(a & b)`).
+fn odd(x: u64) -> bool {
+    crate::field::bits::parity(x) == 1
+}
 
 /// The next composition in lexicographic order (same total, same number of
 /// parts); false after the last.
@@ -716,6 +688,98 @@ fn eval_forms(f: &Forms, col: impl Fn(usize) -> u64) -> usize {
 
 /// The same strengths by a direct rank search (the slow twin of
 /// [`OrientProblem::greedy`]'s forms, for tests).
+/// Per projection and strength level, each form's parity as an affine
+/// function of u (the combination of the block's columns below `c` added
+/// to column c): bit l of `a` is the parity the form gives column l of the
+/// block's matrices, `b` that of column c and of the fixed dimensions'
+/// columns. `None` for a level that is dead whatever u is.
+fn affine_forms(
+    c: usize,
+    forms: &[Forms],
+    pslots: &[Vec<usize>],
+    scol: &[Vec<u64>],
+    fixed_cols: &[u64],
+) -> Vec<Vec<Option<Vec<AffineForm>>>> {
+    let affine_of = |y: &[u64], ps: &[usize]| -> AffineForm {
+        let (mut a, mut b) = (0u64, false);
+        for (i, &yi) in y.iter().enumerate() {
+            match scol.get(ps[i]) {
+                Some(sc) => {
+                    for (l, &col) in sc.iter().enumerate().take(c) {
+                        a ^= u64::from(odd(yi & col)) << l;
+                    }
+                    b ^= odd(yi & sc[c]);
+                }
+                None => b ^= odd(yi & fixed_cols[ps[i]]),
+            }
+        }
+        (a, b)
+    };
+    forms
+        .iter()
+        .zip(pslots)
+        .map(|(f, ps)| {
+            f.levels
+                .iter()
+                .map(|level| {
+                    level
+                        .as_ref()
+                        .map(|ys| ys.chunks_exact(f.q).map(|y| affine_of(y, ps)).collect())
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// The strength of each projection for one candidate u: levels pass while
+/// every form's parity is nonzero.
+fn strengths_of_one(
+    forms: &[Forms],
+    affine: &[Vec<Option<Vec<AffineForm>>>],
+    u: u64,
+    strengths: &mut [usize],
+) {
+    for ((st, f), levels) in strengths.iter_mut().zip(forms).zip(affine) {
+        let mut rho = f.start;
+        for level in levels {
+            match level {
+                Some(fs) if fs.iter().all(|&(a, b)| odd(a & u) != b) => rho += 1,
+                _ => break,
+            }
+        }
+        *st = rho;
+    }
+}
+
+/// For 64 candidates `base | j` (j < 64), per projection and level, the
+/// word whose bit j says candidate j passes that level and every level
+/// below it (`slice[x]`: bit j is the parity of x & j).
+fn sliced_levels(
+    affine: &[Vec<Option<Vec<AffineForm>>>],
+    base: u64,
+    slice: &[u64; 64],
+    levels_ok: &mut [Vec<u64>],
+) {
+    for (ok, levels) in levels_ok.iter_mut().zip(affine) {
+        let mut acc = !0u64;
+        ok.iter_mut().for_each(|w| *w = 0);
+        for (slot, level) in ok.iter_mut().zip(levels) {
+            let Some(fs) = level else { break };
+            for &(a, b) in fs {
+                let flip = if odd(a & base) != b { !0 } else { 0 };
+                acc &= slice[(a & 63) as usize] ^ flip;
+                if acc == 0 {
+                    break;
+                }
+            }
+            *slot = acc;
+            if acc == 0 {
+                break;
+            }
+        }
+    }
+}
+
 #[cfg(test)]
 pub(super) fn direct_strength(rows: &[&[u64]], k: usize) -> usize {
     crate::verify::tvalue::strength_binary(rows, k, k, false)

@@ -9,6 +9,7 @@ use super::orient;
 use super::plan::Plan;
 use super::score::{Rows, Scorer};
 use crate::field::Field;
+use crate::field::bits::combine;
 use crate::net::{JoeKuoEntry, JoeKuoTable};
 
 /// A random unit upper-triangular m x m matrix.
@@ -51,20 +52,9 @@ pub(super) fn identity_rows(field: Field, m: usize) -> Rows {
 /// `a · b` for m x m matrices.
 fn mul_rows(field: Field, m: usize, a: &Rows, b: &Rows) -> Rows {
     match (a, b) {
-        (Rows::Binary(a), Rows::Binary(b)) => Rows::Binary(
-            a.iter()
-                .map(|&row| {
-                    let mut out = 0u64;
-                    let mut bits = row;
-                    while bits != 0 {
-                        let l = bits.trailing_zeros() as usize;
-                        out ^= b[l];
-                        bits &= bits - 1;
-                    }
-                    out
-                })
-                .collect(),
-        ),
+        (Rows::Binary(a), Rows::Binary(b)) => {
+            Rows::Binary(a.iter().map(|&row| combine(row, b)).collect())
+        }
         (Rows::Digits(a), Rows::Digits(b)) => {
             let mut out = vec![0; m * m];
             for i in 0..m {

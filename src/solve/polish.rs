@@ -94,21 +94,7 @@ pub(super) fn polish(
     }
     let mut done = true;
     let c0 = plan.m.saturating_sub(POLISH_COLUMNS).max(1);
-    // Base 2: the screen's draws per column within `POLISH_UNITS`
-    // (candidates times the projections each is screened on, summed over
-    // blocks, columns and the beam), the same for every block; with fewer
-    // than 1024 nothing is polished.
-    let width = ((TAIL_BEAM as f64 * effort).round() as usize).max(1) as f64;
-    let draws = (SCREEN_DRAWS as f64 * effort).round().max(64.0);
-    let projections: f64 = plan
-        .blocks
-        .iter()
-        .filter(|bl| bl.orientable)
-        .map(|bl| own.scored_at(&bl.dims, plan.m).len() as f64)
-        .sum();
-    let units = projections * width * (plan.m - c0) as f64 * draws;
-    let scale = (POLISH_UNITS * effort / units.max(1.0)).min(1.0);
-    let limit = (draws * scale) as u64 / 64 * 64;
+    let limit = screen_limit(plan, &own, c0, effort);
     'sweeps: for sweep in 0..POLISH_SWEEPS {
         let seed = stream(seed, usize::MAX - 2, sweep, 0);
         let mut improved = false;
@@ -120,51 +106,14 @@ pub(super) fn polish(
                 done = false;
                 break 'sweeps;
             }
-            let cur: Vec<(usize, Rows)> = block
-                .dims
-                .iter()
-                .map(|&d| (d, own.matrix(d).expect("placed").clone()))
-                .collect();
-            let lines = Lines::new(plan.field, plan.m, own.matrices(), &block.dims);
-            let before = |a: &(usize, Value), b: &(usize, Value)| {
-                a.0.cmp(&b.0).then(a.1.polish_cmp(&b.1)).is_lt()
+            let tail = Tail {
+                bi,
+                c0,
+                seed,
+                effort,
+                limit,
             };
-            let mut now = (lines.clashes(cur.iter().map(|(_, r)| r)), own.value());
-            let tails: Vec<(usize, Vec<Vec<Rows>>)> = if plan.field.is_binary() {
-                vec![(
-                    c0,
-                    tail_beam(plan, &own, bi, &cur, c0, seed, effort, limit, stats),
-                )]
-            } else {
-                // One column at a time, each scored exactly.
-                (c0..plan.m)
-                    .map(|c| (c, column_draws(plan, &own, bi, c, seed, effort)))
-                    .collect()
-            };
-            for (c, cands) in tails {
-                stats.candidates += cands.len() as u64;
-                let scored = crate::par::map_in_order(cands, |rows| {
-                    let mats: Vec<(usize, Rows)> = block.dims.iter().copied().zip(rows).collect();
-                    let refs: Vec<(usize, &Rows)> = mats.iter().map(|(d, r)| (*d, r)).collect();
-                    let v = own.evaluate_from(&refs, c + 1);
-                    let clashes = lines.clashes(mats.iter().map(|(_, r)| r));
-                    (mats, (clashes, v))
-                });
-                let mut best: Option<Scored> = None;
-                for (mats, v) in scored {
-                    if best.as_ref().is_none_or(|(_, bv)| before(&v, bv)) {
-                        best = Some((mats, v));
-                    }
-                }
-                if let Some((mats, v)) = best
-                    && before(&v, &now)
-                {
-                    own.commit(&mats);
-                    now = v;
-                    stats.improvements += 1;
-                    improved = true;
-                }
-            }
+            improved |= polish_block(plan, &mut own, &tail, stats);
         }
         // Again while a cell is above the rule and the sweep found something.
         if !improved || own.first_over_rule().is_none() {
@@ -185,6 +134,92 @@ pub(super) fn polish(
         scorer.commit(&changed);
     }
     done
+}
+
+/// Base 2: the screen's draws per column within `POLISH_UNITS`
+/// (candidates times the projections each is screened on, summed over
+/// blocks, columns and the beam), the same for every block, in runs of 64;
+/// with fewer than 1024 nothing is polished.
+fn screen_limit(plan: &Plan, own: &Scorer, c0: usize, effort: f64) -> u64 {
+    let width = ((TAIL_BEAM as f64 * effort).round() as usize).max(1) as f64;
+    let draws = (SCREEN_DRAWS as f64 * effort).round().max(64.0);
+    let projections: f64 = plan
+        .blocks
+        .iter()
+        .filter(|bl| bl.orientable)
+        .map(|bl| own.scored_at(&bl.dims, plan.m).len() as f64)
+        .sum();
+    let units = projections * width * (plan.m - c0) as f64 * draws;
+    let scale = (POLISH_UNITS * effort / units.max(1.0)).min(1.0);
+    (draws * scale) as u64 / 64 * 64
+}
+
+/// One block's polish within one sweep.
+struct Tail {
+    /// The block.
+    bi: usize,
+    /// Its first column chosen again.
+    c0: usize,
+    /// The sweep's stream.
+    seed: u64,
+    effort: f64,
+    /// Base 2: the screen's draws per column ([`screen_limit`]).
+    limit: u64,
+}
+
+/// Block `tail.bi`'s last columns chosen again in `own`; `true` when a new
+/// tail was kept (the whole net's exact merit, [`Value::polish_cmp`], says
+/// it is better).
+fn polish_block(plan: &Plan, own: &mut Scorer, tail: &Tail, stats: &mut SolveStats) -> bool {
+    let block = &plan.blocks[tail.bi];
+    let cur: Vec<(usize, Rows)> = block
+        .dims
+        .iter()
+        .map(|&d| (d, own.matrix(d).expect("placed").clone()))
+        .collect();
+    let lines = Lines::new(plan.field, plan.m, own.matrices(), &block.dims);
+    let before =
+        |a: &(usize, Value), b: &(usize, Value)| a.0.cmp(&b.0).then(a.1.polish_cmp(&b.1)).is_lt();
+    let mut now = (lines.clashes(cur.iter().map(|(_, r)| r)), own.value());
+    let tails: Vec<(usize, Vec<Vec<Rows>>)> = if plan.field.is_binary() {
+        vec![(tail.c0, tail_beam(plan, own, &cur, tail, stats))]
+    } else {
+        // One column at a time, each scored exactly.
+        (tail.c0..plan.m)
+            .map(|c| {
+                (
+                    c,
+                    column_draws(plan, own, tail.bi, c, tail.seed, tail.effort),
+                )
+            })
+            .collect()
+    };
+    let mut improved = false;
+    for (c, cands) in tails {
+        stats.candidates += cands.len() as u64;
+        let scored = crate::par::map_in_order(cands, |rows| {
+            let mats: Vec<(usize, Rows)> = block.dims.iter().copied().zip(rows).collect();
+            let refs: Vec<(usize, &Rows)> = mats.iter().map(|(d, r)| (*d, r)).collect();
+            let v = own.evaluate_from(&refs, c + 1);
+            let clashes = lines.clashes(mats.iter().map(|(_, r)| r));
+            (mats, (clashes, v))
+        });
+        let mut best: Option<Scored> = None;
+        for (mats, v) in scored {
+            if best.as_ref().is_none_or(|(_, bv)| before(&v, bv)) {
+                best = Some((mats, v));
+            }
+        }
+        if let Some((mats, v)) = best
+            && before(&v, &now)
+        {
+            own.commit(&mats);
+            now = v;
+            stats.improvements += 1;
+            improved = true;
+        }
+    }
+    improved
 }
 
 /// A block's matrices with the pairs they put on a few lines and their
@@ -250,109 +285,34 @@ fn column_draws(
 /// the tails are ranked by their screens summed over their columns
 /// (`limit`: the draws per column where there are more). The final beam
 /// is returned for the exact score.
-#[allow(clippy::too_many_arguments)]
 fn tail_beam(
     plan: &Plan,
     scorer: &Scorer,
-    bi: usize,
     cur: &[(usize, Rows)],
-    c0: usize,
-    seed: u64,
-    effort: f64,
-    limit: u64,
+    tail: &Tail,
     stats: &mut SolveStats,
 ) -> Vec<Vec<Rows>> {
-    let m = plan.m;
-    let block = &plan.blocks[bi];
-    let width = ((TAIL_BEAM as f64 * effort).round() as usize).max(1);
-    let masks = |r: &Rows| -> Vec<u64> {
-        match r {
-            Rows::Binary(x) => x.clone(),
-            Rows::Digits(_) => unreachable!("binary"),
-        }
-    };
+    let block = &plan.blocks[tail.bi];
+    let width = ((TAIL_BEAM as f64 * tail.effort).round() as usize).max(1);
     // (the block's rows, summed screen).
-    let mut beam: Vec<(Vec<Vec<u64>>, [f64; 4])> =
-        vec![(cur.iter().map(|(_, r)| masks(r)).collect(), [0.0; 4])];
-    for c in c0..m {
-        let k = c + 1;
-        let scored = scorer.scored_at(&block.dims, k);
+    let mut beam: Vec<(Vec<Vec<u64>>, [f64; 4])> = vec![(
+        cur.iter().map(|(_, r)| binary(r).to_vec()).collect(),
+        [0.0; 4],
+    )];
+    for c in tail.c0..plan.m {
+        let scored = scorer.scored_at(&block.dims, c + 1);
         if scored.is_empty() {
             continue;
         }
-        let ids: Vec<usize> = scored.iter().map(|x| x.0).collect();
-        let projs: Vec<(Vec<usize>, f64)> =
-            scored.iter().map(|(_, d, w)| (d.clone(), *w)).collect();
         let mut children: Vec<(Vec<Vec<u64>>, [f64; 4])> = Vec::new();
         for (pi, (rows, key)) in beam.iter().enumerate() {
-            let internal: Vec<Rows> = rows.iter().map(|r| Rows::Binary(r.clone())).collect();
-            // Strengths at prefix c, which column c does not change.
-            let starts: Vec<usize> = scored
-                .iter()
-                .map(|(id, dims, _)| {
-                    let unchanged = c == c0;
-                    match scorer.strength_of(*id, c) {
-                        Some(st) if unchanged => st,
-                        _ => {
-                            let rs: Vec<&[u64]> = dims
-                                .iter()
-                                .map(|d| match block.dims.iter().position(|x| x == d) {
-                                    Some(j) => rows[j].as_slice(),
-                                    None => match scorer.matrix(*d).expect("placed") {
-                                        Rows::Binary(r) => r.as_slice(),
-                                        Rows::Digits(_) => unreachable!("binary"),
-                                    },
-                                })
-                                .collect();
-                            crate::verify::tvalue::strength_binary(&rs, c, c, false)
-                        }
-                    }
-                })
-                .collect();
-            let problem = orient::OrientProblem {
-                field: plan.field,
-                m,
-                internal: &internal,
-                block: &block.dims,
-                mats: scorer.matrices(),
-                projs: projs.clone(),
-                t_weight: scorer.t_weights(),
+            let step = Step {
+                c,
+                pi,
+                width,
+                scored: &scored,
             };
-            let cands: Vec<u64> = if c < 63 && (1u64 << c) <= limit {
-                (0..1u64 << c).collect()
-            } else {
-                // Runs of 64 that share all but the six low bits (scored 64
-                // at a time), the first one holding the column as it is.
-                let mut rng = ChaCha8Rng::seed_from_u64(stream(seed, usize::MAX - 1 - pi, bi, c));
-                let high = crate::field::bits::low_bits(c) & !63;
-                (0..limit.div_ceil(64))
-                    .flat_map(|r| {
-                        let base = if r == 0 { 0 } else { rng.next_u64() & high };
-                        (0..64).map(move |j| base | j)
-                    })
-                    .collect()
-            };
-            stats.candidates += cands.len() as u64;
-            let screen = scorer.screen_at(k, &ids);
-            let keys = problem.score_column(c, &starts, &cands, &|st| screen.key(st));
-            // The best `width` (the lowest index among equals).
-            let mut order: Vec<usize> = (0..cands.len()).collect();
-            let by = |a: &usize, b: &usize| cmp_keys(&keys[*a], &keys[*b]).then(a.cmp(b));
-            if order.len() > width {
-                order.select_nth_unstable_by(width, by);
-                order.truncate(width);
-            }
-            order.sort_by(by);
-            for &i in order.iter() {
-                let mut sum = *key;
-                for (x, y) in sum.iter_mut().zip(&keys[i]) {
-                    *x += y;
-                }
-                children.push((
-                    rows.iter().map(|r| add_columns2(r, c, cands[i])).collect(),
-                    sum,
-                ));
-            }
+            children.extend(tail_children(plan, scorer, tail, &step, rows, key, stats));
         }
         children.sort_by(|a, b| cmp_keys(&a.1, &b.1));
         children.dedup_by(|a, b| a.0 == b.0);
@@ -361,6 +321,132 @@ fn tail_beam(
     }
     beam.into_iter()
         .map(|(rows, _)| rows.into_iter().map(Rows::Binary).collect())
+        .collect()
+}
+
+/// Base 2: the rows of a base-2 matrix (the polish's tail beam runs in
+/// base 2 only).
+fn binary(r: &Rows) -> &[u64] {
+    match r {
+        Rows::Binary(x) => x,
+        Rows::Digits(_) => unreachable!("binary"),
+    }
+}
+
+/// One column of the tail beam for one partial tail.
+struct Step<'a> {
+    /// The column.
+    c: usize,
+    /// The partial tail's index in the beam.
+    pi: usize,
+    /// The beam's width.
+    width: usize,
+    /// The placed projections the block shares at prefix c + 1 (id,
+    /// dimensions, weight).
+    scored: &'a [(usize, Vec<usize>, f64)],
+}
+
+/// The best `step.width` children of the partial tail `rows` (its summed
+/// screen `key`) at column `step.c`: candidate columns screened at prefix
+/// c + 1 by [`score::Screen`] (the lowest index among equals).
+fn tail_children(
+    plan: &Plan,
+    scorer: &Scorer,
+    tail: &Tail,
+    step: &Step,
+    rows: &[Vec<u64>],
+    key: &[f64; 4],
+    stats: &mut SolveStats,
+) -> Vec<(Vec<Vec<u64>>, [f64; 4])> {
+    let (c, block) = (step.c, &plan.blocks[tail.bi]);
+    let ids: Vec<usize> = step.scored.iter().map(|x| x.0).collect();
+    let internal: Vec<Rows> = rows.iter().map(|r| Rows::Binary(r.clone())).collect();
+    let problem = orient::OrientProblem {
+        field: plan.field,
+        m: plan.m,
+        internal: &internal,
+        block: &block.dims,
+        mats: scorer.matrices(),
+        projs: step
+            .scored
+            .iter()
+            .map(|(_, d, w)| (d.clone(), *w))
+            .collect(),
+        t_weight: scorer.t_weights(),
+    };
+    let starts = start_strengths(scorer, &block.dims, step, rows, c == tail.c0);
+    let cands = tail_candidates(tail, step);
+    stats.candidates += cands.len() as u64;
+    let screen = scorer.screen_at(c + 1, &ids);
+    let keys = problem.score_column(c, &starts, &cands, &|st| screen.key(st));
+    let mut order: Vec<usize> = (0..cands.len()).collect();
+    let by = |a: &usize, b: &usize| cmp_keys(&keys[*a], &keys[*b]).then(a.cmp(b));
+    if order.len() > step.width {
+        order.select_nth_unstable_by(step.width, by);
+        order.truncate(step.width);
+    }
+    order.sort_by(by);
+    order
+        .iter()
+        .map(|&i| {
+            let mut sum = *key;
+            for (x, y) in sum.iter_mut().zip(&keys[i]) {
+                *x += y;
+            }
+            (
+                rows.iter().map(|r| add_columns2(r, c, cands[i])).collect(),
+                sum,
+            )
+        })
+        .collect()
+}
+
+/// The strengths at prefix c of the projections `step.scored`, which
+/// column c does not change: kept by the scorer while the tail is
+/// `unchanged`, else computed on the partial tail's `rows`.
+fn start_strengths(
+    scorer: &Scorer,
+    block: &[usize],
+    step: &Step,
+    rows: &[Vec<u64>],
+    unchanged: bool,
+) -> Vec<usize> {
+    let c = step.c;
+    step.scored
+        .iter()
+        .map(|(id, dims, _)| match scorer.strength_of(*id, c) {
+            Some(st) if unchanged => st,
+            _ => {
+                let rs: Vec<&[u64]> = dims
+                    .iter()
+                    .map(|d| match block.iter().position(|x| x == d) {
+                        Some(j) => rows[j].as_slice(),
+                        None => binary(scorer.matrix(*d).expect("placed")),
+                    })
+                    .collect();
+                crate::verify::tvalue::strength_binary(&rs, c, c, false)
+            }
+        })
+        .collect()
+}
+
+/// The changes u of column `step.c` to screen: every combination of the
+/// columns below it when they fit `tail.limit`, else runs of 64 that share
+/// all but the six low bits (scored 64 at a time), the first run holding
+/// the column as it is.
+fn tail_candidates(tail: &Tail, step: &Step) -> Vec<u64> {
+    let c = step.c;
+    if c < 63 && (1u64 << c) <= tail.limit {
+        return (0..1u64 << c).collect();
+    }
+    let mut rng =
+        ChaCha8Rng::seed_from_u64(stream(tail.seed, usize::MAX - 1 - step.pi, tail.bi, c));
+    let high = crate::field::bits::low_bits(c) & !63;
+    (0..tail.limit.div_ceil(64))
+        .flat_map(|r| {
+            let base = if r == 0 { 0 } else { rng.next_u64() & high };
+            (0..64).map(move |j| base | j)
+        })
         .collect()
 }
 

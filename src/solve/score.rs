@@ -246,6 +246,63 @@ pub(super) struct Scorer {
     baseline: Option<Vec<Vec<Cell>>>,
 }
 
+/// The scored projections of every order (`lists`, by order index), each
+/// with its sub-projections where all are scored, then the pairs outside
+/// the merit's window at [`crate::spec::Merit::all_pairs_at`].
+fn scored_projections(
+    spec: &Spec,
+    lists: Vec<Vec<Vec<usize>>>,
+    from: usize,
+    to: usize,
+) -> Vec<Proj> {
+    let far: Option<(usize, usize, Vec<Vec<usize>>)> = spec.merit().and_then(|mr| {
+        let k = mr.all_pairs_at()?;
+        let oi = mr.orders().iter().position(|&q| q == 2)?;
+        Some((oi, k, mr.far_pairs()))
+    });
+    let mut projs: Vec<Proj> = Vec::new();
+    let mut index: std::collections::HashMap<Vec<usize>, usize> = Default::default();
+    for (oi, list) in lists.into_iter().enumerate() {
+        for dims in list {
+            let subs = if dims.len() <= 2 {
+                Some(Vec::new())
+            } else {
+                (0..dims.len())
+                    .map(|skip| {
+                        let sub: Vec<usize> = dims
+                            .iter()
+                            .enumerate()
+                            .filter(|&(i, _)| i != skip)
+                            .map(|(_, &d)| d)
+                            .collect();
+                        index.get(&sub).copied()
+                    })
+                    .collect::<Option<Vec<usize>>>()
+            };
+            index.insert(dims.clone(), projs.len());
+            projs.push(Proj {
+                dims,
+                order: oi,
+                subs,
+                first: from,
+                last: to,
+            });
+        }
+    }
+    if let Some((oi, k, pairs)) = far {
+        for dims in pairs {
+            projs.push(Proj {
+                dims,
+                order: oi,
+                subs: Some(Vec::new()),
+                first: k,
+                last: k,
+            });
+        }
+    }
+    projs
+}
+
 impl Scorer {
     /// An evaluator for `spec`'s merit and soft conditions, with no matrix
     /// set yet.
@@ -269,51 +326,7 @@ impl Scorer {
             ),
             None => (1, 0, Aggregate::MaxThenSum, Vec::new(), Vec::new()),
         };
-        let far: Option<(usize, usize, Vec<Vec<usize>>)> = spec.merit().and_then(|mr| {
-            let k = mr.all_pairs_at()?;
-            let oi = mr.orders().iter().position(|&q| q == 2)?;
-            Some((oi, k, mr.far_pairs()))
-        });
-        let mut projs: Vec<Proj> = Vec::new();
-        let mut index: std::collections::HashMap<Vec<usize>, usize> = Default::default();
-        for (oi, list) in lists.into_iter().enumerate() {
-            for dims in list {
-                let subs = if dims.len() <= 2 {
-                    Some(Vec::new())
-                } else {
-                    (0..dims.len())
-                        .map(|skip| {
-                            let sub: Vec<usize> = dims
-                                .iter()
-                                .enumerate()
-                                .filter(|&(i, _)| i != skip)
-                                .map(|(_, &d)| d)
-                                .collect();
-                            index.get(&sub).copied()
-                        })
-                        .collect::<Option<Vec<usize>>>()
-                };
-                index.insert(dims.clone(), projs.len());
-                projs.push(Proj {
-                    dims,
-                    order: oi,
-                    subs,
-                    first: from,
-                    last: to,
-                });
-            }
-        }
-        if let Some((oi, k, pairs)) = far {
-            for dims in pairs {
-                projs.push(Proj {
-                    dims,
-                    order: oi,
-                    subs: Some(Vec::new()),
-                    first: k,
-                    last: k,
-                });
-            }
-        }
+        let projs = scored_projections(spec, lists, from, to);
         let mut by_dim = vec![Vec::new(); s];
         for (i, p) in projs.iter().enumerate() {
             for &d in &p.dims {
