@@ -68,6 +68,8 @@ mod plan;
 mod polish;
 mod score;
 mod search;
+#[cfg(test)]
+mod tests;
 
 use std::time::{Duration, Instant};
 

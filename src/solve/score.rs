@@ -151,20 +151,22 @@ impl Screen<'_> {
                 }
                 h.iter().rposition(|&c| c > 0).unwrap_or(0)
             };
-            let t_sum = (placed.t_sum as i64 + dt[oi]) as usize;
-            if let Some(b) = sc.baseline.as_ref().map(|b| b[oi][ki])
-                && b.count == placed.count
-            {
-                let (over, excess) = b.above(t_sum, max);
-                out[0] += w * over;
-                out[1] += w * excess;
-            }
-            out[2] += w * max as f64;
-            out[3] += w * (placed.sum + dw[oi]);
+            let cell = Cell {
+                count: placed.count,
+                max,
+                sum: placed.sum + dw[oi],
+                t_sum: (placed.t_sum as i64 + dt[oi]) as usize,
+            };
+            sc.add_screen(&mut out, oi, ki, w, &cell);
         }
         out
     }
 }
+
+/// One cell as [`Scorer::cells`] gives it: (projections counted, max t,
+/// plain sum of t).
+#[cfg(test)]
+pub(super) type CellSummary = (u32, usize, usize);
 
 /// A baseline's cells per (order, prefix), from [`Scorer::baseline_of`].
 #[derive(Clone, Debug)]
@@ -190,7 +192,7 @@ impl Cell {
     fn above(&self, t_sum: usize, max: usize) -> (f64, f64) {
         let over = (10 * t_sum).saturating_sub(11 * self.t_sum) as f64 / 10.0
             + max.saturating_sub(self.max + 1) as f64;
-        let excess = (t_sum.saturating_sub(self.t_sum) + max.saturating_sub(self.max)) as f64;
+        let excess = crate::spec::cell_excess(max, t_sum, self.max, self.t_sum) as f64;
         (over, excess)
     }
 }
@@ -521,18 +523,24 @@ impl Scorer {
             if !touched {
                 continue;
             }
-            let c = self.cell(h);
-            if let Some(b) = self.baseline.as_ref().map(|b| b[oi][ki])
-                && b.count == c.count
-            {
-                let (over, excess) = b.above(c.t_sum, c.max);
-                out[0] += w * over;
-                out[1] += w * excess;
-            }
-            out[2] += w * c.max as f64;
-            out[3] += w * c.sum;
+            self.add_screen(&mut out, oi, ki, w, &self.cell(h));
         }
         out
+    }
+
+    /// Add cell (order `oi`, prefix index `ki`) of weight `w` to a screen
+    /// key: (over the rule, excess over the baseline, max, sum), the first
+    /// two where the baseline has the same projections there.
+    fn add_screen(&self, out: &mut [f64; 4], oi: usize, ki: usize, w: f64, c: &Cell) {
+        if let Some(b) = self.baseline.as_ref().map(|b| b[oi][ki])
+            && b.count == c.count
+        {
+            let (over, excess) = b.above(c.t_sum, c.max);
+            out[0] += w * over;
+            out[1] += w * excess;
+        }
+        out[2] += w * c.max as f64;
+        out[3] += w * c.sum;
     }
 
     /// [`Scorer::screen`] made ready for many candidates of the same
@@ -566,6 +574,28 @@ impl Scorer {
                 })
             })
             .map(|ki| ki + self.from)
+    }
+
+    /// Per scored order q and prefix k (`from..=to`), the cell of what is
+    /// set now: (q, per prefix (projections counted, max t, plain sum of
+    /// t)). `verify::merit` reports the same as `by_order[q].max` and
+    /// `.sum`; the oracle test compares the two.
+    #[cfg(test)]
+    pub(super) fn cells(&self) -> Vec<(usize, Vec<CellSummary>)> {
+        self.orders
+            .iter()
+            .zip(&self.hist)
+            .map(|(&(q, _), per_k)| {
+                let cells = per_k
+                    .iter()
+                    .map(|h| {
+                        let c = self.cell(h);
+                        (c.count, c.max, c.t_sum)
+                    })
+                    .collect();
+                (q, cells)
+            })
+            .collect()
     }
 
     /// The merit of what is set now.
@@ -605,23 +635,14 @@ impl Scorer {
             }
             maxes += w * max as f64;
         }
-        match self.aggregate {
-            Aggregate::MaxThenSum => Value {
-                excess,
-                over_rule,
-                primary: maxes + soft_pen,
-                secondary: sums,
-                t_primary: maxes,
-                soft: soft_pen,
-            },
-            Aggregate::SumThenMax => Value {
-                excess,
-                over_rule,
-                primary: sums + soft_pen,
-                secondary: maxes,
-                t_primary: sums,
-                soft: soft_pen,
-            },
+        let (primary, secondary) = self.aggregate.terms(maxes, sums, soft_pen);
+        Value {
+            excess,
+            over_rule,
+            primary,
+            secondary,
+            t_primary: self.aggregate.terms(maxes, sums, 0.0).0,
+            soft: soft_pen,
         }
     }
 

@@ -230,10 +230,7 @@ impl Problem {
             a += w * max[oi] as f64;
             b += w * sum[oi];
         }
-        match self.aggregate {
-            crate::spec::Aggregate::MaxThenSum => (a, b),
-            crate::spec::Aggregate::SumThenMax => (b, a),
-        }
+        self.aggregate.terms(a, b, 0.0)
     }
 
     /// The entry of local dimension `j`, row `i`, column `c` when it is not

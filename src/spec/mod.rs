@@ -146,6 +146,34 @@ pub enum Aggregate {
     SumThenMax,
 }
 
+impl Aggregate {
+    /// The merit's (first term, tie-break), smaller better, from
+    /// Σ_q w_q M_q (`maxes`), Σ_q w_q S_q (`sums`) and what the soft
+    /// conditions did not earn: the one place where the terms are ordered
+    /// (the solver's evaluator and `verify::merit` both fold through it).
+    pub fn terms(self, maxes: f64, sums: f64, soft_penalty: f64) -> (f64, f64) {
+        match self {
+            Aggregate::MaxThenSum => (maxes + soft_penalty, sums),
+            Aggregate::SumThenMax => (sums + soft_penalty, maxes),
+        }
+    }
+
+    /// The name specs and reports use.
+    pub fn name(self) -> &'static str {
+        match self {
+            Aggregate::MaxThenSum => "max-then-sum",
+            Aggregate::SumThenMax => "sum-then-max",
+        }
+    }
+}
+
+/// How far one (order, prefix) cell with this max and plain sum of t is
+/// above a baseline's cell: max(0, max − base max) + max(0, sum − base
+/// sum) (`baseline = "sobol"`, docs/design.md §9).
+pub fn cell_excess(max: usize, sum: usize, base_max: usize, base_sum: usize) -> usize {
+    sum.saturating_sub(base_sum) + max.saturating_sub(base_max)
+}
+
 /// The figure of merit a spec optimises under its hard conditions: the
 /// t-values of every projection of the scored orders over the scored
 /// dimensions, at every scored prefix size (docs/design.md §9).

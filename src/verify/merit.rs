@@ -12,7 +12,7 @@ use serde::Serialize;
 use super::tvalue::RowTable;
 use crate::error::{Error, Result};
 use crate::net::DigitalNet;
-use crate::spec::{Aggregate, Merit};
+use crate::spec::Merit;
 
 /// Exact t-values of a set of projections at a range of prefix sizes.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -291,7 +291,7 @@ fn excess_over(net: &MeritReport, base: &MeritReport) -> f64 {
         .map(|(q, o)| {
             let b = &base.by_order[q];
             let per_k: usize = (0..o.max.len())
-                .map(|i| o.max[i].saturating_sub(b.max[i]) + o.sum[i].saturating_sub(b.sum[i]))
+                .map(|i| crate::spec::cell_excess(o.max[i], o.sum[i], b.max[i], b.sum[i]))
                 .sum();
             o.weight * per_k as f64
         })
@@ -351,10 +351,8 @@ pub fn report_from_profile(
             },
         );
     }
-    let (primary, secondary, aggregate) = match merit.aggregate() {
-        Aggregate::MaxThenSum => (maxes + soft_penalty, sums, "max-then-sum"),
-        Aggregate::SumThenMax => (sums + soft_penalty, maxes, "sum-then-max"),
-    };
+    let (primary, secondary) = merit.aggregate().terms(maxes, sums, soft_penalty);
+    let aggregate = merit.aggregate().name();
     MeritReport {
         dims: merit.dims().to_vec(),
         from: merit.from(),

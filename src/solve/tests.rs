@@ -1,0 +1,347 @@
+//! Tests of the solver's parts, each against an oracle outside the part:
+//! the merit evaluator against `verify::merit` (t-values computed by the
+//! verifier's own code), construction and the finished net against the
+//! independent spec checker.
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use super::budget::Budget;
+use super::construct::{InternalStats, construct};
+use super::plan::Plan;
+use super::score::{Rows, Scorer};
+use super::*;
+use crate::Field;
+use crate::net::GenMatrix;
+use crate::spec::parse_spec;
+use crate::verify::spec_check::{check_condition, check_spec};
+
+/// Every spec the repository ships: the bundled TOML specs and
+/// MatBuilder's profiles, as (name, text).
+fn bundled() -> Vec<(String, String)> {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("constraints");
+    let mut out = Vec::new();
+    for dir in [root.clone(), root.join("matbuilder")] {
+        let mut names: Vec<_> = std::fs::read_dir(&dir)
+            .expect("constraints/ is in the repository")
+            .map(|e| e.expect("entry").path())
+            .filter(|p| {
+                let ext = p.extension().and_then(|e| e.to_str());
+                // The TOML twins of the profiles say the same as the .txt.
+                ext == Some("toml") && dir == root || ext == Some("txt") && dir != root
+            })
+            .collect();
+        names.sort();
+        for p in names {
+            let text = std::fs::read_to_string(&p).expect("readable");
+            out.push((p.file_name().unwrap().to_string_lossy().into_owned(), text));
+        }
+    }
+    assert!(
+        out.len() >= 17,
+        "4 bundled specs and 13 profiles, got {}",
+        out.len()
+    );
+    out
+}
+
+/// Specs written to reach every branch of the merit: both aggregates,
+/// powers, order weights, a window with far pairs, order 4, a baseline,
+/// soft conditions, base 3.
+const MERIT_SPECS: &[&str] = &[
+    "m = 8\ndims = 6\n[merit]\norders = [2, 3, 4]\nweights = [1, 0.5, 0.25]\naggregate = \"sum-then-max\"\npower = 1.7\n",
+    "m = 10\ndims = 8\n[merit]\nneighbours = 3\nall_pairs_at = 9\nfrom = 4\n",
+    "m = 9\ndims = 5\n[[net]]\ndims = [0, 1]\n[[net]]\ndims = [2, 3, 4]\nt = 2\nweight = 1.5\n[merit]\nbaseline = \"sobol\"\npower = 2\n",
+    "base = 3\nm = 5\ndims = 4\n[[net]]\ndims = [1, 2]\nshapes = \"stratified\"\nweight = 0.7\n[merit]\norders = [2, 3]\naggregate = \"sum-then-max\"\n",
+];
+
+/// A random unit upper-triangular m x m matrix.
+fn random_triangular(field: Field, m: usize, rng: &mut ChaCha8Rng) -> GenMatrix {
+    let mut c = GenMatrix::zeros(field, m, m).expect("size");
+    for i in 0..m {
+        c.set(i, i, 1);
+        for col in i + 1..m {
+            c.set(
+                i,
+                col,
+                (rng.next_u64() % u64::from(field.base())) as crate::Digit,
+            );
+        }
+    }
+    c
+}
+
+/// The evaluator fed every matrix of `net` (with the Joe–Kuo baseline
+/// where the spec names it, as `solve` sets it).
+fn evaluate(spec: &Spec, net: &DigitalNet) -> Scorer {
+    let m = spec.m();
+    let mut scorer = Scorer::new(spec);
+    if let Some(crate::spec::Baseline::Sobol) = spec.merit().and_then(|mr| mr.baseline()) {
+        let dims: Vec<usize> = (0..spec.n_dims()).collect();
+        let (_, rows) = construct::sobol_rows(&dims, m).expect("Sobol'");
+        let rows: Vec<(usize, Rows)> = rows.into_iter().enumerate().collect();
+        scorer.set_baseline(&rows);
+    }
+    let all: Vec<(usize, Rows)> = net
+        .matrices()
+        .iter()
+        .enumerate()
+        .map(|(d, c)| (d, Rows::of(c, m)))
+        .collect();
+    scorer.commit(&all);
+    scorer
+}
+
+fn close(a: f64, b: f64) -> bool {
+    (a - b).abs() <= 1e-9 * (1.0 + a.abs().max(b.abs()))
+}
+
+/// The oracle: what the evaluator holds for `net` equals `verify`'s merit
+/// (t-values by the verifier's code, folded by `verify::merit`) in every
+/// (order, prefix) cell, in both terms, in the soft penalty and in the
+/// excess over the baseline.
+fn assert_merit_agrees(name: &str, spec: &Spec, net: &DigitalNet) {
+    let report = check_spec(net, spec, None).expect("check");
+    let Some(merit) = report.merit else {
+        assert!(
+            Scorer::new(spec).is_empty(),
+            "{name}: no merit, nothing scored"
+        );
+        return;
+    };
+    let scorer = evaluate(spec, net);
+    let cells = scorer.cells();
+    assert_eq!(
+        cells.iter().map(|c| c.0).collect::<Vec<_>>(),
+        merit.by_order.keys().copied().collect::<Vec<_>>(),
+        "{name}: orders"
+    );
+    for (q, per_k) in &cells {
+        let om = &merit.by_order[q];
+        assert_eq!(per_k.len(), om.max.len(), "{name}: prefixes of order {q}");
+        for (ki, &(_, max, sum)) in per_k.iter().enumerate() {
+            let k = merit.from + ki;
+            assert_eq!(max, om.max[ki], "{name}: max t of order {q} at k = {k}");
+            assert_eq!(sum, om.sum[ki], "{name}: sum of t of order {q} at k = {k}");
+        }
+    }
+    let v = scorer.value();
+    assert!(
+        close(v.soft, merit.soft_penalty),
+        "{name}: soft {} vs {}",
+        v.soft,
+        merit.soft_penalty
+    );
+    assert!(
+        close(v.primary, merit.primary),
+        "{name}: first term {} vs {}",
+        v.primary,
+        merit.primary
+    );
+    assert!(
+        close(v.secondary, merit.secondary),
+        "{name}: tie-break {} vs {}",
+        v.secondary,
+        merit.secondary
+    );
+    let excess = merit.baseline.as_ref().map_or(0.0, |b| b.excess);
+    assert!(
+        close(v.excess, excess),
+        "{name}: excess {} vs {excess}",
+        v.excess
+    );
+}
+
+#[test]
+fn the_evaluator_agrees_with_verify_on_random_nets() {
+    let mut specs: Vec<(String, Spec)> = bundled()
+        .into_iter()
+        .map(|(n, t)| {
+            let spec = parse_spec(&t, &n).expect("bundled specs parse");
+            (n, spec)
+        })
+        .collect();
+    for (i, t) in MERIT_SPECS.iter().enumerate() {
+        specs.push((
+            format!("merit spec {i}"),
+            parse_spec(t, "test").expect("parses"),
+        ));
+    }
+    let mut rng = ChaCha8Rng::seed_from_u64(28);
+    let mut checked = 0;
+    for (name, spec) in &specs {
+        for _ in 0..2 {
+            let mats = (0..spec.n_dims())
+                .map(|_| random_triangular(spec.field(), spec.m(), &mut rng))
+                .collect();
+            let net = DigitalNet::new(mats).expect("net");
+            assert_merit_agrees(name, spec, &net);
+            checked += 1;
+        }
+    }
+    assert_eq!(checked, 2 * specs.len());
+}
+
+#[test]
+fn the_evaluator_agrees_with_verify_on_every_solved_spec() {
+    let mut solved = 0;
+    for (name, text) in bundled() {
+        let spec = parse_spec(&text, &name).expect("parses");
+        match solve(&spec, &SolveOptions::default(), &|_| {}) {
+            Ok(sol) => {
+                assert_merit_agrees(&name, &spec, &sol.net);
+                solved += 1;
+            }
+            Err(crate::Error::Infeasible { .. }) => assert_eq!(name, "optimal_control.txt"),
+            Err(e) => panic!("{name}: {e}"),
+        }
+    }
+    assert_eq!(solved, 16, "every bundled spec but optimal_control solves");
+}
+
+/// The spec and its plan.
+fn planned(text: &str) -> (Spec, Vec<Vec<usize>>, Vec<bool>) {
+    let spec = parse_spec(text, "test").expect("parses");
+    let scorer = Scorer::new(&spec);
+    let mut warnings = Vec::new();
+    let plan = Plan::new(&spec, &scorer, None, &mut warnings).expect("plan");
+    let dims = plan.blocks.iter().map(|b| b.dims.clone()).collect();
+    let anchored = plan.blocks.iter().map(|b| b.anchored).collect();
+    drop(plan);
+    (spec, dims, anchored)
+}
+
+#[test]
+fn the_plan_splits_dimensions_by_the_hard_conditions_that_link_them() {
+    let (_, blocks, anchored) = planned(
+        "m = 6\ndims = 6\n[[net]]\ndims = [4, 1]\n[[net]]\ndims = [1, 3]\nt = 1\n\
+         [[net]]\ndims = [0, 5]\n[[net]]\ndims = [2, 5]\nweight = 1\n",
+    );
+    // The soft pair links nothing; most conditions first, free dims last.
+    assert_eq!(blocks, vec![vec![1, 3, 4], vec![0, 5], vec![2]]);
+    assert_eq!(anchored, vec![true, false, false]);
+}
+
+#[test]
+fn the_plan_reduces_an_unscored_final_size_net_to_hammersley() {
+    // A (0,6,3)-net at the final size only, with no merit: one dimension
+    // becomes the reversed identity and the rest a progressive pair.
+    let spec = parse_spec(
+        "m = 6\ndims = 3\nmerit = false\n[[net]]\ndims = [0, 1, 2]\nfrom = 6\n",
+        "test",
+    )
+    .expect("parses");
+    let scorer = Scorer::new(&spec);
+    let mut warnings = Vec::new();
+    let plan = Plan::new(&spec, &scorer, None, &mut warnings).expect("plan");
+    let reduced: Vec<usize> = (0..3).filter(|&d| plan.fixed[d].is_some()).collect();
+    assert_eq!(reduced.len(), 1);
+    assert_eq!(
+        plan.fixed[reduced[0]].as_ref(),
+        Some(&GenMatrix::reversed_identity(spec.field(), 6, 6).expect("size"))
+    );
+    assert!(warnings.is_empty(), "nothing scores it: no warning");
+    assert_eq!(
+        plan.blocks[0].hard[0].1.from, 1,
+        "the rest holds progressively"
+    );
+}
+
+#[test]
+fn the_budget_scales_with_the_effort_and_stops_at_zero() {
+    let spec = parse_spec("m = 8\ndims = 4\n", "test").expect("parses");
+    let scorer = Scorer::new(&spec);
+    let at = |effort: f64| {
+        let o = SolveOptions {
+            effort,
+            ..SolveOptions::default()
+        };
+        Budget::new(&o, std::time::Instant::now(), &scorer)
+    };
+    assert!(!at(0.0).optimise);
+    assert_eq!(at(0.0).planned_passes(), 0);
+    assert_eq!(at(0.0).n_internal(), 1);
+    assert_eq!(at(1.0).planned_passes(), 2);
+    assert_eq!(at(1.0).n_internal(), 3);
+    assert_eq!(at(4.0).n_internal(), 8, "at most 8 internal solutions");
+    let (_, blocks, _) = planned("m = 8\ndims = 4\n");
+    assert_eq!(blocks.len(), 4);
+    let mut warnings = Vec::new();
+    let plan = Plan::new(&spec, &scorer, None, &mut warnings).expect("plan");
+    let n = at(1.0).n_orient_for(&scorer, &plan.blocks[0]);
+    assert!((4..=32).contains(&n), "{n} orientations");
+    assert_eq!(at(0.0).n_orient_for(&scorer, &plan.blocks[0]), 1);
+    let no_merit = parse_spec("m = 8\ndims = 4\nmerit = false\n", "test").expect("parses");
+    let o = SolveOptions::default();
+    assert!(!Budget::new(&o, std::time::Instant::now(), &Scorer::new(&no_merit)).optimise);
+}
+
+#[test]
+fn constructed_solutions_meet_their_blocks_hard_conditions() {
+    let specs = [
+        "m = 10\ndims = 5\n[[net]]\ndims = [0, 1]\n[[net]]\ndims = [1, 2, 3]\nt = 2\n[[net]]\ndims = [3, 4]\nfrom = 4\n",
+        "base = 3\nm = 6\ndims = 4\n[[net]]\ndims = [0, 1, 2]\n[[net]]\ndims = [2, 3]\nshapes = \"stratified\"\n",
+        "m = 8\ndims = 4\nstructure = \"full\"\n[[net]]\ndims = \"all-pairs\"\nt = 1\nfrom = 8\n",
+    ];
+    for text in specs {
+        let spec = parse_spec(text, "test").expect("parses");
+        let scorer = Scorer::new(&spec);
+        let mut warnings = Vec::new();
+        let plan = Plan::new(&spec, &scorer, None, &mut warnings).expect("plan");
+        let budget = Budget::new(&SolveOptions::default(), std::time::Instant::now(), &scorer);
+        let mut stats = SolveStats::default();
+        let report = Reporter {
+            progress: &|_| {},
+            n_blocks: plan.blocks.len(),
+            n_cols: plan.m,
+        };
+        let internals = construct(&plan, &budget, 7, &mut stats, &report).expect("solvable");
+        for (block, own) in plan.blocks.iter().zip(&internals) {
+            assert!(!own.sols.is_empty());
+            for sol in &own.sols {
+                let mats: Vec<GenMatrix> = sol
+                    .iter()
+                    .map(|r| r.to_matrix(plan.field, plan.m).expect("matrix"))
+                    .collect();
+                let net = DigitalNet::new(mats).expect("net");
+                for (_, c) in &block.hard {
+                    let mut local = c.clone();
+                    local.dims = c
+                        .dims
+                        .iter()
+                        .map(|d| block.dims.iter().position(|x| x == d).expect("in block"))
+                        .collect();
+                    let r = check_condition(&net, &local);
+                    assert!(r.ok, "{text}: `{}` fails at {:?}", c.name, r.failed_at);
+                }
+            }
+        }
+        // A second search from another stream also meets them.
+        let mut ist = InternalStats::default();
+        let again = plan
+            .internal(0, 99, &mut ist, None, &|_| {})
+            .expect("search");
+        assert!(again.is_some());
+    }
+}
+
+#[test]
+fn where_sobol_meets_every_condition_the_net_is_no_worse_than_sobol() {
+    // Joe–Kuo dimensions 0 and 1 are a (0,2)-sequence, so Sobol' meets
+    // this spec.
+    let text = "m = 10\ndims = 4\n[[net]]\ndims = [0, 1]\n";
+    let spec = parse_spec(text, "test").expect("parses");
+    let sol = solve(&spec, &SolveOptions::default(), &|_| {}).expect("solves");
+    let sobol =
+        DigitalNet::sobol(crate::JoeKuoTable::embedded(), &[0, 1, 2, 3], 10, 10).expect("Sobol'");
+    let mine = sol.report.merit.expect("merit");
+    let theirs = check_spec(&sobol, &spec, None)
+        .expect("check")
+        .merit
+        .expect("merit");
+    assert!(check_spec(&sobol, &spec, None).expect("check").hard_ok());
+    assert!(
+        mine.cmp_merit(&theirs).is_le(),
+        "{mine:?} worse than Sobol' {theirs:?}"
+    );
+}
