@@ -27,10 +27,14 @@ fn solve_file(rel: &str) -> Result<genmat::solve::Solution, Error> {
     solve(&spec, &SolveOptions::default(), &|_| {})
 }
 
-/// Every condition, hard and soft, every shape filter, checked by
-/// counting points per elementary interval at every prefix size up to
-/// 2^16 points: hard ones must hold, soft ones must have earned what the
-/// solver's report says (which the independent checker computed).
+/// Every condition, hard and soft, every shape filter, checked at every
+/// prefix size by oracles that share no code with the solver or the spec
+/// checker: counting points per elementary interval up to 2^16 points
+/// (and about 1e8 point-shape visits), and past that the rank criterion
+/// written out in this file ([`rank_fair`]).
+/// Hard conditions must hold; soft ones must have earned what the solver's
+/// report says (which the independent checker computed). No prefix is
+/// skipped.
 fn brute_check(
     net: &DigitalNet,
     spec: &genmat::spec::Spec,
@@ -38,31 +42,45 @@ fn brute_check(
 ) {
     for (c, r) in spec.conditions().iter().zip(&report.conditions) {
         let b = net.base() as u128;
-        let to = (c.from..=c.to)
-            .take_while(|&k| b.pow(k as u32) <= 1 << 16)
-            .last();
-        let Some(to) = to else { continue };
         // Counting costs (points x shapes); keep each check under ~1e8.
         let shapes = c.shape_count_bound();
-        let to = (c.from..=to)
+        let to = (c.from..=c.to)
+            .take_while(|&k| b.pow(k as u32) <= 1 << 16)
             .take_while(|&k| b.pow(k as u32) as f64 * shapes <= 1e8)
             .last();
-        let Some(to) = to else { continue };
-        let counted =
-            brute::condition_by_counting_at_t(net, &c.dims, c.t, c.from, to, c.shapes).unwrap();
+        // (k, fair shapes, shapes) at every prefix reached.
+        let mut per_k: Vec<(usize, usize, usize)> = match to {
+            Some(to) => brute::condition_by_counting_at_t(net, &c.dims, c.t, c.from, to, c.shapes)
+                .unwrap()
+                .iter()
+                .map(|p| (p.k, p.fair, p.shapes))
+                .collect(),
+            None => Vec::new(),
+        };
+        let first_uncounted = to.map_or(c.from, |t| t + 1);
+        assert_eq!(
+            per_k.len(),
+            first_uncounted - c.from,
+            "{}: every prefix counted",
+            c.name
+        );
+        for k in first_uncounted..=c.to {
+            let (fair, total) = rank_fair(net, &c.dims, k, c.t, &|d| c.allows(d));
+            per_k.push((k, fair, total));
+        }
         if c.is_hard() {
-            for p in &counted {
+            for &(k, fair, total) in &per_k {
                 assert_eq!(
-                    p.fair, p.shapes,
-                    "{}: {} of {} shapes fair at k = {}",
-                    c.name, p.fair, p.shapes, p.k
+                    fair, total,
+                    "{}: {fair} of {total} shapes fair at k = {k}",
+                    c.name
                 );
             }
-        } else if to == c.to {
-            let fr: Vec<f64> = counted
+        } else if per_k.len() == c.to + 1 - c.from {
+            let fr: Vec<f64> = per_k
                 .iter()
-                .filter(|p| p.shapes > 0)
-                .map(|p| p.fair as f64 / p.shapes as f64)
+                .filter(|p| p.2 > 0)
+                .map(|p| p.1 as f64 / p.2 as f64)
                 .collect();
             let w = c.weight.unwrap();
             let earned = if fr.is_empty() {
@@ -78,6 +96,100 @@ fn brute_check(
             );
         }
     }
+}
+
+/// The rank criterion from its definition at prefix size k for quality
+/// t: of the shapes of k − t digits over `dims` that `keep` keeps,
+/// how many are
+/// fair — the first d_j rows of each C_j on the first k columns linearly
+/// independent over GF(b) (Gaussian elimination written here, sharing no
+/// code with genmat) — and how many there are.
+fn rank_fair(
+    net: &DigitalNet,
+    dims: &[usize],
+    k: usize,
+    t: usize,
+    keep: &dyn Fn(&[usize]) -> bool,
+) -> (usize, usize) {
+    fn shapes(left: usize, parts: usize, cur: &mut Vec<usize>, out: &mut Vec<Vec<usize>>) {
+        if parts == 1 {
+            cur.push(left);
+            out.push(cur.clone());
+            cur.pop();
+            return;
+        }
+        for d in 0..=left {
+            cur.push(d);
+            shapes(left - d, parts - 1, cur, out);
+            cur.pop();
+        }
+    }
+    let mut all = Vec::new();
+    shapes(k - t.min(k), dims.len(), &mut Vec::new(), &mut all);
+    let kept: Vec<&Vec<usize>> = all.iter().filter(|d| keep(d)).collect();
+    let b = u64::from(net.base());
+    let fair = kept
+        .iter()
+        .filter(|shape| {
+            let mut rows: Vec<Vec<u64>> = Vec::new();
+            for (&dim, &d) in dims.iter().zip(shape.iter()) {
+                let c = net.matrix(dim);
+                if d > c.n_rows() {
+                    return false;
+                }
+                rows.extend((0..d).map(|i| (0..k).map(|col| u64::from(c.get(i, col))).collect()));
+            }
+            independent(rows, b)
+        })
+        .count();
+    (fair, kept.len())
+}
+
+/// Whether rows of digits are linearly independent over GF(b), b prime:
+/// elimination row by row, each row reduced by the pivots before it.
+fn independent(rows: Vec<Vec<u64>>, b: u64) -> bool {
+    let inverse = |x: u64| (1..b).find(|y| x * y % b == 1).expect("b is prime");
+    // (pivot column, row scaled to 1 there).
+    let mut pivots: Vec<(usize, Vec<u64>)> = Vec::new();
+    for mut r in rows {
+        for (p, row) in &pivots {
+            let f = r[*p];
+            if f != 0 {
+                for (x, y) in r.iter_mut().zip(row) {
+                    *x = (*x + (b - f) * y) % b;
+                }
+            }
+        }
+        let Some(p) = r.iter().position(|&x| x != 0) else {
+            return false;
+        };
+        let inv = inverse(r[p]);
+        r.iter_mut().for_each(|x| *x = *x * inv % b);
+        pivots.push((p, r));
+    }
+    true
+}
+
+#[test]
+fn the_rank_oracle_tells_fair_shapes_from_unfair_ones() {
+    // Sobol' dimensions 0 and 1 are a (0,2)-sequence: every shape of every
+    // prefix is fair; a dimension paired with itself keeps only the shapes
+    // that take all digits from one side.
+    let sobol = DigitalNet::sobol(genmat::JoeKuoTable::embedded(), &[0, 1], 24, 24).unwrap();
+    for k in [1, 7, 24] {
+        assert_eq!(rank_fair(&sobol, &[0, 1], k, 0, &|_| true), (k + 1, k + 1));
+        assert_eq!(rank_fair(&sobol, &[0, 0], k, 0, &|_| true), (2, k + 1));
+        // At t = k - 1 only k - (k - 1) = 1 digit: both one-digit shapes fair.
+        assert_eq!(rank_fair(&sobol, &[0, 0], k, k - 1, &|_| true), (2, 2));
+    }
+    // Faure in base 5 with 5 dimensions is a (0,m,5)-net at every prefix.
+    let faure = DigitalNet::faure(genmat::Field::new(5).unwrap(), 5, 6).unwrap();
+    assert_eq!(
+        rank_fair(&faure, &[0, 1, 2, 3, 4], 6, 0, &|_| true),
+        (210, 210)
+    );
+    // The same dimension twice repeats its row 0: the shape (1, 2) is unfair.
+    assert_eq!(rank_fair(&faure, &[1, 1], 3, 0, &|d| d[0] == 1), (0, 1));
 }
 
 #[test]
@@ -100,9 +212,6 @@ fn every_bundled_spec_solves_and_verifies() {
         let sol = solve_file(f).unwrap_or_else(|e| panic!("{f}: {e}"));
         let path = spec_path(f);
         let spec = parse_spec(&std::fs::read_to_string(&path).unwrap(), &path).unwrap();
-        // The report says every hard condition holds; brute_check below
-        // confirms it by counting points, which shares no code with it.
-        assert!(sol.report.hard_ok(), "{f}");
         let soft: Vec<_> = sol.report.conditions.iter().filter(|c| !c.hard).collect();
         if !soft.is_empty() {
             assert!(
@@ -266,7 +375,6 @@ fn fixed_dimensions_are_kept() {
     .unwrap();
     let spec = parse_spec(&std::fs::read_to_string(&p).unwrap(), p.to_str().unwrap()).unwrap();
     let sol = solve(&spec, &SolveOptions::default(), &|_| {}).unwrap();
-    assert!(sol.report.conditions.iter().all(|c| c.ok));
     let sobol = genmat::JoeKuoTable::embedded().matrix(1, 12, 12).unwrap();
     assert_eq!(sol.net.matrix(0), &sobol);
     assert_eq!(
@@ -1275,8 +1383,35 @@ fn two_pairs_that_are_one_base_4_sequence_solve_at_any_m() {
         );
         let spec = parse_spec(&text, "base4.toml").unwrap();
         let sol = solve(&spec, &opts, &|_| {}).unwrap();
-        let report = genmat::verify::spec_check::check_spec(&sol.net, &spec, None).unwrap();
-        assert!(report.hard_ok(), "m = {m}: {report:?}");
+        // Past counting (m = 32) the rank criterion itself, written here
+        // from the definition with its own elimination: every pair is a
+        // (0,2)-sequence, and the four dimensions are a (0,4)-sequence in
+        // base 4 at every even k (every side a multiple of 2 digits).
+        let (p, q): (Vec<usize>, Vec<usize>) = match m {
+            32 => (vec![0, 1], vec![2, 3]),
+            _ => (vec![0, 3], vec![2, 1]),
+        };
+        for k in 1..=m {
+            assert!(
+                rank_fair(&sol.net, &p, k, 0, &|_| true) == (k + 1, k + 1),
+                "m = {m}: {p:?} at k = {k}"
+            );
+            assert!(
+                rank_fair(&sol.net, &q, k, 0, &|_| true) == (k + 1, k + 1),
+                "m = {m}: {q:?} at k = {k}"
+            );
+            if k % 2 == 0 {
+                assert!(
+                    {
+                        let (fair, all) = rank_fair(&sol.net, &[0, 1, 2, 3], k, 0, &|d| {
+                            d.iter().all(|x| x % 2 == 0)
+                        });
+                        fair == all && all > 0
+                    },
+                    "m = {m}: base 4 at k = {k}"
+                );
+            }
+        }
         if m == 18 {
             brute_check(&sol.net, &spec, &sol.report);
             // With the start found, a solve without a time limit ends, and

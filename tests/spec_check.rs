@@ -74,7 +74,7 @@ proptest! {
         s in 2usize..5,
         seed in any::<u64>(),
         t in 0usize..3,
-        filter in 0usize..4,
+        filter in 0usize..5,
         soft in any::<bool>(),
     ) {
         let (base, m) = case;
@@ -85,7 +85,8 @@ proptest! {
             0 => ShapeFilter::All,
             1 => ShapeFilter::Stratified,
             2 => ShapeFilter::MaxUnbalance(0),
-            _ => ShapeFilter::MaxUnbalance(1 + (seed as usize >> 9) % 3),
+            3 => ShapeFilter::MaxUnbalance(1 + (seed as usize >> 9) % 3),
+            _ => ShapeFilter::MultipleOf(1 + (seed as usize >> 9) % 3),
         };
         let from = 1 + (seed as usize >> 12) % m;
         let to = from.max(t + 1).min(m);
@@ -107,6 +108,9 @@ fn three_filter_implementations_keep_the_same_shapes() {
                 ShapeFilter::Stratified,
                 ShapeFilter::MaxUnbalance(0),
                 ShapeFilter::MaxUnbalance(2),
+                ShapeFilter::MultipleOf(1),
+                ShapeFilter::MultipleOf(2),
+                ShapeFilter::MultipleOf(3),
             ] {
                 let c = condition((0..q).collect(), 0, 1, 9, filter, None);
                 for d in compositions(total, q) {
@@ -131,6 +135,12 @@ fn three_filter_implementations_keep_the_same_shapes() {
         .filter(|d| filter_keeps(ShapeFilter::Stratified, d))
         .collect();
     assert_eq!(kept, vec![vec![2, 2, 3], vec![2, 3, 2], vec![3, 2, 2]]);
+    // Multiples of 2 over 6 digits in 2 parts: (0, 6), (2, 4), (4, 2), (6, 0).
+    let kept: Vec<Vec<usize>> = compositions(6, 2)
+        .into_iter()
+        .filter(|d| filter_keeps(ShapeFilter::MultipleOf(2), d))
+        .collect();
+    assert_eq!(kept, vec![vec![0, 6], vec![2, 4], vec![4, 2], vec![6, 0]]);
 }
 
 #[test]
