@@ -13,8 +13,10 @@
 //! - Rows r: b^r <= 2^64 (64 in base 2, 40 in base 3, 8 in base 251), so a
 //!   coordinate's digits fit a `u64` exactly.
 //! - Sobol': the embedded Joe–Kuo table has 21201 dimensions.
-//! - Specs: at most 21201 dimensions, 100,000 conditions and 2e6 rank
-//!   conditions in all ([`spec::MAX_CONDITIONS`], [`spec::MAX_SHAPES_PER_SPEC`]).
+//! - Specs: at most 21201 dimensions and 100,000 conditions; hard
+//!   conditions within 2 GiB of lowered rank conditions, soft ones within
+//!   1e8 shapes counted per scoring ([`limits::MAX_LOWERED_BYTES`],
+//!   [`limits::MAX_SOFT_SHAPES`]: limits that follow memory and time).
 //! - Threads: 1 to 1024; time limits: at most a week.
 //!
 //! ## Glossary
@@ -44,11 +46,13 @@
 //! - [`points`]: points in natural and Gray-code order, exact conversions.
 //! - [`formats`]: readers and writers of matrix tables.
 //! - [`verify`]: t-values; [`verify::brute`] is the counting oracle.
+//! - [`combin`]: compositions and subsets, the enumerations every part walks.
 //! - [`dims`]: dimension lists (`0-9,21190-21200`).
 //! - [`spec`]: the TOML spec language and MatBuilder profiles, validated.
 //! - [`solve`]: the search under hard conditions with a figure of merit.
 //! - [`limits`]: the sizes every reader checks.
 
+pub mod combin;
 pub mod dims;
 pub mod error;
 pub mod eval;

@@ -24,3 +24,38 @@ pub const MAX_THREADS: usize = 1024;
 
 /// Longest time limit, in seconds (one week).
 pub const MAX_TIME_LIMIT_SECS: f64 = 7.0 * 24.0 * 3600.0;
+
+/// Most conditions a spec may have (after `all-pairs` and the like
+/// expand): a count, since every condition costs a check of its own.
+pub const MAX_CONDITIONS: usize = 100_000;
+
+/// Most orders a merit scores (`[merit] orders`): the screen keeps one
+/// fixed-size slot per order, and the projections of order q grow as
+/// C(s, q).
+pub const MAX_MERIT_ORDER: usize = 8;
+
+/// Memory the column search may hold for the rank conditions that hard
+/// conditions are lowered to, in bytes (2 GiB of the 24 a machine here
+/// has): each kept shape of each prefix is one rank condition of k − t
+/// rows, [`lowered_bytes`] each.
+pub const MAX_LOWERED_BYTES: f64 = 2.0 * (1u64 << 30) as f64;
+
+/// Bytes one lowered rank condition of `rows` rows takes: 16 a row (a
+/// dimension and a row index) and about 48 of bookkeeping.
+pub fn lowered_bytes(rows: usize) -> f64 {
+    48.0 + 16.0 * rows as f64
+}
+
+/// Most shapes (summed over prefix sizes) a spec's soft conditions may
+/// name. They are never held in memory: every scoring of a candidate that
+/// touches one counts its shapes as a stream, so this protects time. The
+/// spec checker takes about 0.3 µs a shape (9 dimensions, m = 16,
+/// `max_unbalance = 2`: 2.0e6 shapes in 0.57 s on 2 cores), so 1e8 shapes
+/// are about 30 s for the final check alone, and a solve scores dozens of
+/// candidates: such a spec does not solve in a minute.
+pub const MAX_SOFT_SHAPES: f64 = 1e8;
+
+/// Most compositions enumerated to count a hard condition's kept shapes
+/// exactly, when the upper bound (every composition) is over the memory
+/// budget: about a second of enumeration.
+pub const MAX_ENUMERATED_SHAPES: f64 = 1e8;

@@ -170,6 +170,39 @@ fn independent(rows: Vec<Vec<u64>>, b: u64) -> bool {
     true
 }
 
+/// Limits follow cost, not counts: a soft condition is counted as a
+/// stream, so nine dimensions over every prefix of m = 16 (about 2.0e6
+/// compositions, refused by a count before) solve, and the time limit
+/// holds; a hard condition is refused for the memory its rank conditions
+/// would take, a soft one for the time its counting would take.
+#[test]
+fn a_nine_dimension_soft_condition_is_not_refused_by_a_count() {
+    let text =
+        "m = 16\ndims = 9\n[[net]]\ndims = \"all\"\nshapes = { max_unbalance = 2 }\nweight = 1\n";
+    let spec = parse_spec(text, "soft9.toml").unwrap();
+    let opts = SolveOptions {
+        time_limit: Some(std::time::Duration::from_secs(1)),
+        ..SolveOptions::default()
+    };
+    let sol = solve(&spec, &opts, &|_| {}).unwrap();
+    let earned = sol.report.conditions[0].earned.unwrap();
+    assert!(earned > 0.0 && earned <= 1.0, "{earned}");
+    brute_check(&sol.net, &spec, &sol.report);
+    for (text, words) in [
+        (
+            "m = 24\ndims = 12\n[[net]]\ndims = \"all\"\nt = 3\n",
+            "GiB of rank conditions",
+        ),
+        (
+            "m = 24\ndims = 12\n[[net]]\ndims = \"all\"\nt = 3\nweight = 1\n",
+            "soft shapes",
+        ),
+    ] {
+        let e = parse_spec(text, "big.toml").unwrap_err().to_string();
+        assert!(e.contains("line 3") && e.contains(words), "{e}");
+    }
+}
+
 #[test]
 fn the_rank_oracle_tells_fair_shapes_from_unfair_ones() {
     // Sobol' dimensions 0 and 1 are a (0,2)-sequence: every shape of every

@@ -78,6 +78,8 @@ use serde::Serialize;
 use budget::Budget;
 use score::{Rows, Scorer, Value};
 
+#[cfg(doc)]
+use crate::error::Error;
 use crate::error::Result;
 use crate::net::DigitalNet;
 use crate::spec::Spec;

@@ -208,7 +208,7 @@ impl OrientProblem<'_> {
                         break;
                     }
                 }
-                if !next_composition(&mut shape) {
+                if !crate::combin::next_composition(&mut shape) {
                     break;
                 }
             }
@@ -632,30 +632,6 @@ type AffineForm = (u64, bool);
 /// `odd(a & b)`).
 fn odd(x: u64) -> bool {
     crate::field::bits::parity(x) == 1
-}
-
-/// The next composition in lexicographic order (same total, same number of
-/// parts); false after the last.
-fn next_composition(d: &mut [usize]) -> bool {
-    let q = d.len();
-    if q < 2 {
-        return false;
-    }
-    let i = if d[q - 1] > 0 {
-        q - 2
-    } else {
-        match (0..q - 1).rev().find(|&j| d[j] > 0) {
-            Some(j) if j > 0 => j - 1,
-            _ => return false,
-        }
-    };
-    let tail: usize = d[i + 1..].iter().sum();
-    d[i] += 1;
-    for x in d[i + 1..].iter_mut() {
-        *x = 0;
-    }
-    d[q - 1] = tail - 1;
-    true
 }
 
 /// The strength a candidate column gives: levels above the start whose

@@ -341,7 +341,7 @@ impl Scorer {
             .filter(|c| !c.is_hard())
             .map(|c| Soft {
                 cond: c.clone(),
-                totals: (0..=m).map(|k| c.shapes_at(k).len()).collect(),
+                totals: (0..=m).map(|k| c.shape_count_at(k)).collect(),
             })
             .collect();
         let mut soft_by_dim = vec![Vec::new(); s];

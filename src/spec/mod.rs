@@ -108,6 +108,59 @@ impl Condition {
             .sum()
     }
 
+    /// What checking and searching this condition costs, the measure its
+    /// limits follow ([`crate::limits`]): a hard condition the memory of
+    /// its lowered rank conditions (from the bound on its shapes, or their
+    /// exact count where the bound is over the budget and the count is
+    /// cheap), a soft one the shapes counted every time it is scored.
+    pub fn cost(&self) -> ConditionCost {
+        use crate::limits::{MAX_ENUMERATED_SHAPES, MAX_LOWERED_BYTES, lowered_bytes};
+        let bound = self.shape_count_bound();
+        if !self.is_hard() {
+            return ConditionCost {
+                lowered_bytes: 0.0,
+                soft_shapes: bound,
+            };
+        }
+        let bytes_of = |count: &dyn Fn(usize) -> f64| -> f64 {
+            (self.from..=self.to)
+                .filter(|&k| k > self.t)
+                .map(|k| count(k) * lowered_bytes(k - self.t))
+                .sum()
+        };
+        let mut bytes = bytes_of(&|k| self.composition_bound(k - self.t));
+        if bytes > MAX_LOWERED_BYTES && bound <= MAX_ENUMERATED_SHAPES {
+            bytes = bytes_of(&|k| self.shape_count_at(k) as f64);
+        }
+        ConditionCost {
+            lowered_bytes: bytes,
+            soft_shapes: 0.0,
+        }
+    }
+
+    /// C(n + q − 1, q − 1): the compositions of n into this condition's q
+    /// parts, as a float.
+    fn composition_bound(&self, n: usize) -> f64 {
+        let q = self.dims.len() as f64;
+        (1..=n)
+            .fold(1.0, |acc, i| acc * (q - 1.0 + i as f64) / i as f64)
+            .min(f64::MAX / 2.0)
+    }
+
+    /// How many shapes [`Condition::shapes_at`] gives at prefix size `k`,
+    /// counted as they are enumerated (none is kept).
+    pub fn shape_count_at(&self, k: usize) -> usize {
+        if k < self.from || k > self.to || self.t >= k {
+            return 0;
+        }
+        let mut n = 0;
+        crate::combin::for_each_composition(k - self.t, self.dims.len(), &mut |d| {
+            n += usize::from(self.allows(d));
+            true
+        });
+        n
+    }
+
     /// Every required shape at prefix size `k` (empty outside `from..=to`
     /// or when `t >= k`).
     pub fn shapes_at(&self, k: usize) -> Vec<Vec<usize>> {
@@ -116,7 +169,7 @@ impl Condition {
         }
         let total = k - self.t;
         let mut out = Vec::new();
-        crate::verify::brute::for_each_composition(total, self.dims.len(), &mut |d| {
+        crate::combin::for_each_composition(total, self.dims.len(), &mut |d| {
             if self.allows(d) {
                 out.push(d.to_vec());
             }
@@ -144,6 +197,51 @@ pub enum Aggregate {
     /// (t itself at ρ = 1): the total first, a high t weighing more than
     /// several low ones.
     SumThenMax,
+}
+
+/// What a condition costs ([`Condition::cost`]), summed over a spec's
+/// conditions with `+`.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ConditionCost {
+    /// Bytes of the rank conditions the column search holds (hard
+    /// conditions).
+    pub lowered_bytes: f64,
+    /// Shapes counted each time a candidate is scored (soft conditions).
+    pub soft_shapes: f64,
+}
+
+impl std::ops::Add for ConditionCost {
+    type Output = ConditionCost;
+
+    fn add(self, other: ConditionCost) -> ConditionCost {
+        ConditionCost {
+            lowered_bytes: self.lowered_bytes + other.lowered_bytes,
+            soft_shapes: self.soft_shapes + other.soft_shapes,
+        }
+    }
+}
+
+impl ConditionCost {
+    /// Why this cost is over a budget of [`crate::limits`], as the end of
+    /// a sentence ("would hold ... ", "have about ..."), or `None`.
+    pub fn over_budget(&self) -> Option<String> {
+        use crate::limits::{MAX_LOWERED_BYTES, MAX_SOFT_SHAPES};
+        if self.lowered_bytes > MAX_LOWERED_BYTES {
+            return Some(format!(
+                "would hold about {:.1} GiB of rank conditions in the search, more than its {:.0} GiB",
+                self.lowered_bytes / (1u64 << 30) as f64,
+                MAX_LOWERED_BYTES / (1u64 << 30) as f64
+            ));
+        }
+        if self.soft_shapes > MAX_SOFT_SHAPES {
+            return Some(format!(
+                "have about {:.1e} soft shapes, more than the {MAX_SOFT_SHAPES:.0e} that can be counted \
+                 for every candidate in reasonable time (about 0.3 µs a shape)",
+                self.soft_shapes
+            ));
+        }
+        None
+    }
 }
 
 impl Aggregate {
@@ -218,15 +316,7 @@ pub const DEFAULT_POWER: f64 = 1.2;
 /// The largest [`Merit::power`] a spec may ask for.
 pub const MAX_POWER: f64 = 4.0;
 
-/// Most shapes (summed over prefix sizes) one condition may name.
-pub const MAX_SHAPES_PER_CONDITION: f64 = 2e6;
-
-/// Most shapes all conditions of a spec may name together: each is a rank
-/// condition the solver keeps in memory.
-pub const MAX_SHAPES_PER_SPEC: f64 = 2e6;
-
-/// Most conditions a spec may have (after `all-pairs` and the like expand).
-pub const MAX_CONDITIONS: usize = 100_000;
+pub use crate::limits::MAX_CONDITIONS;
 
 /// Up to this many merit dimensions, the default merit scores pairs and
 /// triples.
@@ -333,12 +423,8 @@ impl Merit {
             if self.neighbours.is_none_or(|w| idx[q - 1] - idx[0] < w) {
                 out.push(idx.iter().map(|&i| self.dims[i]).collect());
             }
-            let Some(i) = (0..q).rev().find(|&i| idx[i] < n - q + i) else {
+            if !crate::combin::next_combination(&mut idx, n) {
                 return out;
-            };
-            idx[i] += 1;
-            for j in i + 1..q {
-                idx[j] = idx[j - 1] + 1;
             }
         }
     }
@@ -534,12 +620,10 @@ impl Spec {
                     shown(w)
                 )));
             }
-            let shapes = c.shape_count_bound();
-            if shapes > MAX_SHAPES_PER_CONDITION {
+            let cost = c.cost();
+            if let Some(why) = cost.over_budget() {
                 return Err(at(format!(
-                    "`{}`: its {} dimensions at prefix sizes {} to {} have about {shapes:.1e} shapes, \
-                     more than the {MAX_SHAPES_PER_CONDITION:.0e} a condition may check; \
-                     split it into smaller projections or raise t",
+                    "`{}`: its {} dimensions at prefix sizes {} to {} {why}; split it into smaller projections or raise t",
                     c.name,
                     c.dims.len(),
                     c.from,
@@ -556,13 +640,15 @@ impl Spec {
                 ),
             ));
         }
-        let total: f64 = conditions.iter().map(|c| c.shape_count_bound()).sum();
-        if total > MAX_SHAPES_PER_SPEC {
+        let total = conditions
+            .iter()
+            .map(Condition::cost)
+            .fold(ConditionCost::default(), |a, b| a + b);
+        if let Some(why) = total.over_budget() {
             return Err(at(
                 None,
                 format!(
-                    "the conditions name about {total:.1e} rank conditions (shapes over their prefix sizes), \
-                     more than the {MAX_SHAPES_PER_SPEC:.0e} a spec may: ask for fewer projections, fewer prefix sizes or a larger t"
+                    "the conditions together {why}: ask for fewer projections, fewer prefix sizes or a larger t"
                 ),
             ));
         }
@@ -774,10 +860,13 @@ fn validate_merit(
             format!("[merit]: order {q} is out of range: expected 1 to the {n} scored dimensions"),
         ));
     }
-    if let Some(&(q, _)) = pairs.iter().find(|p| p.0 > 8) {
+    if let Some(&(q, _)) = pairs.iter().find(|p| p.0 > crate::limits::MAX_MERIT_ORDER) {
         return Err(at(
             line,
-            format!("[merit]: order {q}: orders above 8 are not scored (their cost explodes)"),
+            format!(
+                "[merit]: order {q}: orders above {} are not scored (their cost explodes)",
+                crate::limits::MAX_MERIT_ORDER
+            ),
         ));
     }
     let from = mp.from.unwrap_or(1);

@@ -352,8 +352,8 @@ pub fn parse(text: &str, source: &str) -> Result<SpecParts> {
         }
         let sets: Vec<Vec<usize>> = match group {
             None => vec![listed.clone()],
-            Some("all-pairs") => pairs(&listed, 2),
-            Some("all-triples") => pairs(&listed, 3),
+            Some("all-pairs") => crate::combin::subsets(&listed, 2),
+            Some("all-triples") => crate::combin::subsets(&listed, 3),
             Some("consecutive") => listed.windows(2).map(|w| w.to_vec()).collect(),
             Some(other) => {
                 return Err(at(
@@ -594,24 +594,4 @@ pub fn parse(text: &str, source: &str) -> Result<SpecParts> {
         source: source.to_string(),
         hash: text_hash(text),
     })
-}
-
-/// Every `k`-subset of `items`, in order.
-fn pairs(items: &[usize], k: usize) -> Vec<Vec<usize>> {
-    let n = items.len();
-    if k > n {
-        return Vec::new();
-    }
-    let mut out = Vec::new();
-    let mut idx: Vec<usize> = (0..k).collect();
-    loop {
-        out.push(idx.iter().map(|&i| items[i]).collect());
-        let Some(i) = (0..k).rev().find(|&i| idx[i] < n - k + i) else {
-            return out;
-        };
-        idx[i] += 1;
-        for j in i + 1..k {
-            idx[j] = idx[j - 1] + 1;
-        }
-    }
 }

@@ -76,40 +76,7 @@ fn least_fair_t(lead: &Leading) -> usize {
         .unwrap_or(lead.depth)
 }
 
-/// Call `f` on every composition of `total` into `parts` non-negative parts
-/// until it returns false; returns false if it did.
-pub(crate) fn for_each_composition(
-    total: usize,
-    parts: usize,
-    f: &mut dyn FnMut(&[usize]) -> bool,
-) -> bool {
-    fn rec(
-        rest: usize,
-        cur: &mut Vec<usize>,
-        parts: usize,
-        f: &mut dyn FnMut(&[usize]) -> bool,
-    ) -> bool {
-        if cur.len() + 1 == parts {
-            cur.push(rest);
-            let ok = f(cur);
-            cur.pop();
-            return ok;
-        }
-        for d in 0..=rest {
-            cur.push(d);
-            let ok = rec(rest - d, cur, parts, f);
-            cur.pop();
-            if !ok {
-                return false;
-            }
-        }
-        true
-    }
-    if parts == 0 {
-        return total == 0 || f(&[]);
-    }
-    rec(total, &mut Vec::with_capacity(parts), parts, f)
-}
+pub(crate) use crate::combin::for_each_composition;
 
 /// The t-value of any point set of `b^m` points (not necessarily a digital
 /// net: scrambled or rotated points too), by counting. `leading[i * s + j]`

@@ -48,25 +48,7 @@ impl TProfile {
     }
 }
 
-/// Every `q`-subset of `dims` (ascending), in lexicographic order.
-pub fn subsets(dims: &[usize], q: usize) -> Vec<Vec<usize>> {
-    let n = dims.len();
-    let mut out = Vec::new();
-    if q == 0 || q > n {
-        return out;
-    }
-    let mut idx: Vec<usize> = (0..q).collect();
-    loop {
-        out.push(idx.iter().map(|&i| dims[i]).collect());
-        let Some(i) = (0..q).rev().find(|&i| idx[i] < n - q + i) else {
-            return out;
-        };
-        idx[i] += 1;
-        for j in i + 1..q {
-            idx[j] = idx[j - 1] + 1;
-        }
-    }
-}
+pub use crate::combin::subsets;
 
 /// The t-values of `projections` (by order) of `net` at every prefix size
 /// `from..=to`, by the rank method. A projection of order q uses the

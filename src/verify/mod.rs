@@ -218,19 +218,7 @@ const CHUNK: usize = 1 << 15;
 /// when there are at most this many.
 const MAX_KEPT_STRENGTHS: u128 = 1 << 28;
 
-/// The next sorted `k`-subset of `0..n` after `c` (lexicographic), false
-/// after the last.
-fn next_combination(c: &mut [usize], n: usize) -> bool {
-    let k = c.len();
-    let Some(i) = (0..k).rev().find(|&i| c[i] < n - k + i) else {
-        return false;
-    };
-    c[i] += 1;
-    for j in i + 1..k {
-        c[j] = c[j - 1] + 1;
-    }
-    true
-}
+use crate::combin::next_combination;
 
 /// C(n, k) without overflow (saturating at u128::MAX).
 fn binomial(n: usize, k: usize) -> u128 {

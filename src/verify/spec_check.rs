@@ -75,39 +75,7 @@ pub fn filter_keeps(filter: ShapeFilter, shape: &[usize]) -> bool {
     }
 }
 
-/// Every composition of `total` into `parts` non-negative parts, in
-/// lexicographic order (an odometer, no recursion).
-pub fn compositions(total: usize, parts: usize) -> Vec<Vec<usize>> {
-    match parts {
-        0 if total == 0 => return vec![Vec::new()],
-        0 => return Vec::new(),
-        1 => return vec![vec![total]],
-        _ => {}
-    }
-    let q = parts;
-    let mut out = Vec::new();
-    let mut d = vec![0usize; q];
-    d[q - 1] = total;
-    loop {
-        out.push(d.clone());
-        // The rightmost part that has something to its right grows by one,
-        // taking it from everything after it, which restarts at (0, .., rest).
-        let i = if d[q - 1] > 0 {
-            q - 2
-        } else {
-            match (0..q - 1).rev().find(|&j| d[j] > 0) {
-                Some(j) if j > 0 => j - 1,
-                _ => return out,
-            }
-        };
-        let tail: usize = d[i + 1..].iter().sum();
-        d[i] += 1;
-        for x in d[i + 1..].iter_mut() {
-            *x = 0;
-        }
-        d[q - 1] = tail - 1;
-    }
-}
+pub use crate::combin::compositions;
 
 /// True when the rows "first `shape[j]` rows of `C_{dims[j]}`" on the first
 /// `k` columns are linearly independent.
@@ -146,18 +114,20 @@ fn per_prefix(net: &DigitalNet, c: &Condition) -> Vec<(usize, usize, usize, usiz
     let q = c.dims.len();
     let mut out = Vec::new();
     for k in c.from..=c.to.min(net.n_cols()) {
-        let kept = |size: usize| -> Vec<Vec<usize>> {
-            compositions(size, q)
-                .into_iter()
-                .filter(|d| filter_keeps(c.shapes, d))
-                .collect()
+        // The kept shapes of `size` digits, streamed (none is stored):
+        // `visit` returns false to stop.
+        let each_kept = |size: usize, visit: &mut dyn FnMut(&[usize]) -> bool| {
+            crate::combin::for_each_composition(size, q, &mut |d| {
+                !filter_keeps(c.shapes, d) || visit(d)
+            });
         };
         let (mut met, mut total) = (0, 0);
         if k > c.t {
-            for d in kept(k - c.t) {
+            each_kept(k - c.t, &mut |d| {
                 total += 1;
-                met += shape_independent(net, &c.dims, &d, k) as usize;
-            }
+                met += shape_independent(net, &c.dims, d, k) as usize;
+                true
+            });
         }
         // The t reached: the least t' whose shapes all hold.
         let reached = (0..=k)
@@ -165,9 +135,12 @@ fn per_prefix(net: &DigitalNet, c: &Condition) -> Vec<(usize, usize, usize, usiz
                 if tp == c.t && k > c.t {
                     return met == total;
                 }
-                kept(k - tp)
-                    .iter()
-                    .all(|d| shape_independent(net, &c.dims, d, k))
+                let mut all = true;
+                each_kept(k - tp, &mut |d| {
+                    all = shape_independent(net, &c.dims, d, k);
+                    all
+                });
+                all
             })
             .unwrap_or(k);
         out.push((k, reached, met, total));
@@ -269,25 +242,6 @@ pub fn check_spec(
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn compositions_are_all_there_once() {
-        for (n, q) in [(0, 1), (3, 1), (4, 2), (5, 3), (6, 4), (0, 3)] {
-            let c = compositions(n, q);
-            // C(n + q - 1, q - 1)
-            let expected = (1..q).fold(1usize, |a, i| a * (n + i) / i);
-            assert_eq!(c.len(), expected, "n = {n}, q = {q}");
-            assert!(
-                c.iter()
-                    .all(|d| d.len() == q && d.iter().sum::<usize>() == n)
-            );
-            let mut sorted = c.clone();
-            sorted.sort();
-            sorted.dedup();
-            assert_eq!(sorted.len(), c.len());
-        }
-        assert!(compositions(2, 0).is_empty());
-    }
 
     #[test]
     fn filters_keep_what_their_definitions_say() {
