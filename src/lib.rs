@@ -51,6 +51,7 @@
 //! - [`spec`]: the TOML spec language and MatBuilder profiles, validated.
 //! - [`solve`]: the search under hard conditions with a figure of merit.
 //! - [`limits`]: the sizes every reader checks.
+//! - [`numeric`]: compensated summation.
 
 pub mod combin;
 pub mod dims;
@@ -61,6 +62,7 @@ pub mod formats;
 pub mod limits;
 pub mod linalg;
 pub mod net;
+pub mod numeric;
 mod par;
 pub mod points;
 pub mod solve;

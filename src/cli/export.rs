@@ -43,7 +43,7 @@ pub fn run(a: Args) -> Result<()> {
     let meta = JsonMetadata {
         source: Some(sel.source.clone()),
         t_summary: if source_code {
-            genmat::formats::t_summary(&sel.net)
+            genmat::verify::t_summary(&sel.net)
         } else {
             None
         },

@@ -156,7 +156,7 @@ pub fn run(a: Args) -> Result<()> {
         source: Some(format!("genmat solve {source}")),
         verified: Some(summary(&sol)),
         t_summary: if source_code {
-            genmat::formats::t_summary(&sol.net)
+            genmat::verify::t_summary(&sol.net)
         } else {
             None
         },

@@ -11,7 +11,7 @@ mod json;
 mod matbuilder;
 mod source;
 
-pub use json::{JsonMatrix, JsonMetadata, JsonNet, dim_names_in, t_summary};
+pub use json::{JsonMatrix, JsonMetadata, JsonNet, dim_names_in};
 pub use source::check_symbol;
 
 use std::fmt;
@@ -191,9 +191,7 @@ pub fn not_a_table(text: &str) -> Option<&'static str> {
             "this is a TOML spec (for genmat solve, or verify --spec), not a matrix table",
         );
     }
-    if crate::spec::looks_like_matbuilder(text)
-        && !text.lines().any(|l| l.trim().starts_with("# p="))
-    {
+    if looks_like_matbuilder(text) && !text.lines().any(|l| l.trim().starts_with("# p=")) {
         return Some(
             "this is a MatBuilder profile (a spec for genmat solve, or verify --spec), not a matrix table",
         );
@@ -328,4 +326,19 @@ fn relocate(e: Error, source: &str, line: usize) -> Error {
         }
         other => other,
     }
+}
+
+/// True when the text is a MatBuilder profile rather than TOML: a line
+/// (comments aside) whose first word is a MatBuilder keyword and that holds
+/// no `=` (TOML's `from = 3` is not one).
+pub fn looks_like_matbuilder(text: &str) -> bool {
+    text.lines().any(|l| {
+        let l = l.split('#').next().unwrap_or("");
+        let w = l.split_whitespace().next().unwrap_or("");
+        !l.contains('=')
+            && matches!(
+                w,
+                "net" | "stratified" | "propA" | "propAprime" | "propA'" | "from" | "to" | "weak"
+            )
+    })
 }

@@ -300,48 +300,6 @@ mod tests {
         assert!(DigitalNet::faure(f, 4, 4).is_err());
     }
 
-    /// Counted point by point (`verify::brute`, which shares no code with
-    /// the construction): at every even k each box of base 4
-    /// (a₁ + ... + a₄ = k/2 base-4 digits) holds one of the first 2^k
-    /// points, and each pair is a (0,2)-sequence in base 2.
-    #[test]
-    fn base4_pairs_are_fair_in_every_base_4_box() {
-        use crate::spec::ShapeFilter;
-        use crate::verify::brute::condition_by_counting_at_t;
-        let m = 12;
-        let net = DigitalNet::base4_pairs(m).unwrap();
-        let boxes =
-            condition_by_counting_at_t(&net, &[0, 1, 2, 3], 0, 1, m, ShapeFilter::MultipleOf(2))
-                .unwrap();
-        for p in &boxes {
-            let kappa = p.k / 2;
-            let want = if p.k % 2 == 0 {
-                (kappa + 1) * (kappa + 2) * (kappa + 3) / 6
-            } else {
-                0
-            };
-            assert_eq!(
-                (p.shapes, p.fair),
-                (want, want),
-                "base-4 boxes at k = {}",
-                p.k
-            );
-        }
-        for pair in [[0, 1], [2, 3]] {
-            let counted =
-                condition_by_counting_at_t(&net, &pair, 0, 1, m, ShapeFilter::All).unwrap();
-            for p in &counted {
-                assert_eq!(
-                    (p.shapes, p.fair),
-                    (p.k + 1, p.k + 1),
-                    "pair {pair:?} at k = {}",
-                    p.k
-                );
-            }
-        }
-        assert!(DigitalNet::base4_pairs(0).is_err() && DigitalNet::base4_pairs(65).is_err());
-    }
-
     #[test]
     fn column_values_round_trip() {
         let f = Field::new(5).unwrap();

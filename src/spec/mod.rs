@@ -949,20 +949,7 @@ pub fn text_hash(text: &str) -> String {
     format!("{h:016x}")
 }
 
-/// True when the text is a MatBuilder profile rather than TOML: a line
-/// (comments aside) whose first word is a MatBuilder keyword and that holds
-/// no `=` (TOML's `from = 3` is not one).
-pub fn looks_like_matbuilder(text: &str) -> bool {
-    text.lines().any(|l| {
-        let l = l.split('#').next().unwrap_or("");
-        let w = l.split_whitespace().next().unwrap_or("");
-        !l.contains('=')
-            && matches!(
-                w,
-                "net" | "stratified" | "propA" | "propAprime" | "propA'" | "from" | "to" | "weak"
-            )
-    })
-}
+pub use crate::formats::looks_like_matbuilder;
 
 /// Read a spec, TOML or MatBuilder profile (detected by content), and
 /// validate it.

@@ -403,6 +403,33 @@ fn run(
     })
 }
 
+/// A one-line summary of `net`'s t-values: the whole net (when its search
+/// is affordable) and the max and sum per order up to 3, for up to 64
+/// dimensions (empty past that).
+pub fn t_summary(net: &DigitalNet) -> Option<String> {
+    if net.n_dims() > 64 {
+        return None;
+    }
+    let opts = VerifyOptions {
+        max_order: 3.min(net.n_dims()),
+        keep_worst: Some(0),
+        max_shapes: 1e8,
+        ..Default::default()
+    };
+    let r = verify(net, &opts, &|_| {}).ok()?;
+    let mut parts = vec![match r.t {
+        Some(t) => format!("t = {t}"),
+        None => "t of the whole net not computed".to_string(),
+    }];
+    for (q, max) in &r.max_t_by_order {
+        parts.push(format!(
+            "order {q}: max t {max}, sum {}",
+            r.sum_t_by_order[q]
+        ));
+    }
+    Some(format!("verified: {}", parts.join("; ")))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -117,7 +117,7 @@ pub fn walsh_profile(
     let mut pos = vec![0usize; s];
     // e[q] = elementary symmetric polynomial of degree q of the ψ's.
     let mut e = vec![0.0f64; q_max + 1];
-    let mut sums = vec![crate::eval::Neumaier::default(); q_max + 1];
+    let mut sums = vec![crate::numeric::Neumaier::default(); q_max + 1];
     let mut values = vec![Vec::with_capacity(to - from + 1); q_max];
     let mut next_prefix = 1usize; // b^k for the next k to record
     let mut k = 0usize;
