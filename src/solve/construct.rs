@@ -5,7 +5,7 @@
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use super::budget::{Budget, stream};
+use super::budget::{Budget, Purpose, stream};
 use super::orientation::{identity_rows, random_triangular};
 use super::plan::{Block, Plan};
 use super::score::Rows;
@@ -339,7 +339,11 @@ pub(super) fn construct(
             }
             // Kept even when equal to an earlier one: equal solutions from
             // different streams tell that the hard conditions leave no choice.
-            match plan.internal(bi, stream(seed, 0, bi, i), &mut ist, own.cap(), &sp) {
+            let purpose = Purpose::Internal {
+                block: bi,
+                index: i,
+            };
+            match plan.internal(bi, stream(seed, purpose), &mut ist, own.cap(), &sp) {
                 Ok(Some(sol)) => own.sols.push(sol),
                 Ok(None) => break,
                 // An extra cut by the time limit: the block has a solution.

@@ -5,7 +5,7 @@
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use super::budget::{Budget, stream};
+use super::budget::{Budget, Purpose, stream};
 use super::construct::Internals;
 use super::lines::Lines;
 use super::orientation::{Orientation, greedy_orientation};
@@ -51,7 +51,7 @@ pub(super) fn explore(
         let rseed = if round == 0 {
             seed
         } else {
-            stream(seed, usize::MAX - round, 0, 0)
+            stream(seed, Purpose::Round(round))
         };
         let mut scorer = base.clone();
         let mut current = place_all(ctx, &mut scorer, internals, rseed, stats);
@@ -135,14 +135,21 @@ fn placements(
     for internal in 0..own.sols.len() {
         cands.push(Placement {
             internal,
-            orientation: plan.start_orientation(bi, stream(rseed, 0, bi, 1 << 20)),
+            orientation: plan.start_orientation(bi, stream(rseed, Purpose::Start { block: bi })),
         });
         if turns && internal == 0 {
             for commute in [true, false] {
                 if commute && block.dims.len() < 2 {
                     continue;
                 }
-                let g = stream(rseed, 0, bi, (1 << 22) + commute as usize);
+                let g = stream(
+                    rseed,
+                    Purpose::Greedy {
+                        pass: 0,
+                        block: bi,
+                        variant: commute as usize,
+                    },
+                );
                 if let Some(o) =
                     greedy_orientation(plan, scorer, bi, &own.sols[0], commute, g, budget.effort)
                 {
@@ -155,7 +162,13 @@ fn placements(
         }
         if turns {
             for j in 1..budget.n_orient_for(scorer, block) {
-                let mut rng = ChaCha8Rng::seed_from_u64(stream(rseed, 0, bi, (internal << 16) + j));
+                let purpose = Purpose::Orientation {
+                    pass: 0,
+                    block: bi,
+                    internal,
+                    index: j,
+                };
+                let mut rng = ChaCha8Rng::seed_from_u64(stream(rseed, purpose));
                 cands.push(Placement {
                     internal,
                     orientation: plan.fresh_orientation(bi, &mut rng),
@@ -265,7 +278,13 @@ fn redraws(
     let mut cands: Vec<Placement> = Vec::new();
     if !block.hard.is_empty() && own.searched() >= 2 && own.sols.len() < 16 {
         let mut ist = super::construct::InternalStats::default();
-        let extra = stream(rseed, pass + 1, bi, 1 << 24);
+        let extra = stream(
+            rseed,
+            Purpose::Extra {
+                pass: pass + 1,
+                block: bi,
+            },
+        );
         if let Ok(Some(sol)) = plan.internal(bi, extra, &mut ist, own.cap(), &|_| {}) {
             stats.restarts += ist.restarts;
             stats.backtracks += ist.backtracks;
@@ -282,7 +301,14 @@ fn redraws(
         return cands;
     }
     if block.dims.len() >= 2 {
-        let g = stream(rseed, pass + 1, bi, 1 << 22);
+        let g = stream(
+            rseed,
+            Purpose::Greedy {
+                pass: pass + 1,
+                block: bi,
+                variant: 0,
+            },
+        );
         let internal = &own.sols[cur.internal];
         if let Some(o) = greedy_orientation(
             plan,
@@ -300,7 +326,13 @@ fn redraws(
         }
     }
     for j in 0..ctx.budget.n_orient_for(scorer, block) {
-        let mut rng = ChaCha8Rng::seed_from_u64(stream(rseed, pass + 1, bi, j));
+        let purpose = Purpose::Orientation {
+            pass: pass + 1,
+            block: bi,
+            internal: 0,
+            index: j,
+        };
+        let mut rng = ChaCha8Rng::seed_from_u64(stream(rseed, purpose));
         let orientation = if j % 2 == 0 {
             plan.perturb(&cur.orientation, &mut rng)
         } else {

@@ -7,7 +7,7 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use super::SolveStats;
-use super::budget::stream;
+use super::budget::{Purpose, stream};
 use super::lines::Lines;
 use super::orient;
 use super::plan::Plan;
@@ -96,7 +96,7 @@ pub(super) fn polish(
     let c0 = plan.m.saturating_sub(POLISH_COLUMNS).max(1);
     let limit = screen_limit(plan, &own, c0, effort);
     'sweeps: for sweep in 0..POLISH_SWEEPS {
-        let seed = stream(seed, usize::MAX - 2, sweep, 0);
+        let seed = stream(seed, Purpose::Sweep(sweep));
         let mut improved = false;
         for (bi, block) in plan.blocks.iter().enumerate() {
             if !block.orientable || (plan.field.is_binary() && limit < 1024) {
@@ -261,7 +261,11 @@ fn column_draws(
             })
             .collect(),
         _ => {
-            let mut rng = ChaCha8Rng::seed_from_u64(stream(seed, usize::MAX, bi, c));
+            let purpose = Purpose::PolishColumn {
+                block: bi,
+                column: c,
+            };
+            let mut rng = ChaCha8Rng::seed_from_u64(stream(seed, purpose));
             (0..draws)
                 .map(|_| (0..c).map(|_| field.reduce(rng.next_u64())).collect())
                 .collect()
@@ -439,8 +443,14 @@ fn tail_candidates(tail: &Tail, step: &Step) -> Vec<u64> {
     if c < 63 && (1u64 << c) <= tail.limit {
         return (0..1u64 << c).collect();
     }
-    let mut rng =
-        ChaCha8Rng::seed_from_u64(stream(tail.seed, usize::MAX - 1 - step.pi, tail.bi, c));
+    let mut rng = ChaCha8Rng::seed_from_u64(stream(
+        tail.seed,
+        Purpose::PolishTail {
+            tail: step.pi,
+            block: tail.bi,
+            column: c,
+        },
+    ));
     let high = crate::field::bits::low_bits(c) & !63;
     (0..tail.limit.div_ceil(64))
         .flat_map(|r| {

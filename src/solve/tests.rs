@@ -345,3 +345,67 @@ fn where_sobol_meets_every_condition_the_net_is_no_worse_than_sobol() {
         "{mine:?} worse than Sobol' {theirs:?}"
     );
 }
+
+#[test]
+fn every_purpose_has_its_own_stream() {
+    use super::budget::{Purpose, stream};
+    let mut purposes = Vec::new();
+    for a in 0..4 {
+        purposes.push(Purpose::Round(a));
+        purposes.push(Purpose::Start { block: a });
+        purposes.push(Purpose::Sweep(a));
+        for b in 0..4 {
+            // Internal solutions come from the spec's seed (a level of
+            // their own), so they are checked apart below.
+            purposes.push(Purpose::Extra { pass: a, block: b });
+            purposes.push(Purpose::PolishColumn {
+                block: a,
+                column: b,
+            });
+            for c in 0..3 {
+                purposes.push(Purpose::Greedy {
+                    pass: a,
+                    block: b,
+                    variant: c,
+                });
+                let c = c + 1; // a tail's column is at least 1
+                purposes.push(Purpose::PolishTail {
+                    tail: a,
+                    block: b,
+                    column: c,
+                });
+                for d in 0..3 {
+                    // The placement's orientations name their internal
+                    // solution; the passes' do not.
+                    let c = if a == 0 { c } else { 0 };
+                    purposes.push(Purpose::Orientation {
+                        pass: a,
+                        block: b,
+                        internal: c,
+                        index: d,
+                    });
+                }
+            }
+        }
+    }
+    purposes.sort_by_key(|p| format!("{p:?}"));
+    purposes.dedup();
+    for seed in [0, 1, 28, u64::MAX] {
+        let mut streams: Vec<u64> = purposes.iter().map(|&p| stream(seed, p)).collect();
+        streams.sort_unstable();
+        streams.dedup();
+        assert_eq!(streams.len(), purposes.len(), "seed {seed}");
+    }
+    // Internal solutions: distinct among themselves and from every round.
+    let mut internal: Vec<u64> = (0..8)
+        .flat_map(|a| (0..8).map(move |b| stream(3, Purpose::Internal { block: a, index: b })))
+        .chain((0..8).map(|r| stream(3, Purpose::Round(r))))
+        .collect();
+    internal.sort_unstable();
+    internal.dedup();
+    assert_eq!(internal.len(), 72);
+    // The collision the old tags had: round 2's seed was the first polish
+    // sweep's.
+    assert_ne!(stream(5, Purpose::Round(2)), stream(5, Purpose::Sweep(0)));
+    assert_ne!(stream(5, Purpose::Round(1)), stream(6, Purpose::Round(1)));
+}
