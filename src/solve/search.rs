@@ -421,6 +421,15 @@ fn holds(f: Field, form: &LinForm, x: &[Digit]) -> bool {
     s != 0
 }
 
+/// How many candidates of a column a restart keeps.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Keep {
+    /// Every one: the search is exhaustive and can prove infeasibility.
+    All,
+    /// The best few (a sample of the solutions is scored).
+    Best(usize),
+}
+
 /// Candidates for one column, best first.
 struct Node {
     cands: Vec<Vec<Digit>>,
@@ -721,7 +730,7 @@ fn candidates(
     st: &mut State,
     c: usize,
     rng: &mut ChaCha8Rng,
-    limit: usize,
+    keep: Keep,
     merit: bool,
 ) -> std::result::Result<Node, Failure> {
     let m = p.m;
@@ -736,7 +745,7 @@ fn candidates(
     let (next_vars, next_index) = var_index(p, c + 1);
     let binary = p.field.is_binary();
     // A restart that keeps a few candidates scores a random sample of them.
-    if limit != usize::MAX {
+    if keep != Keep::All {
         pool.truncate(SCORED);
     }
     let mut scored: Vec<Scored> = Vec::with_capacity(pool.len());
@@ -762,7 +771,7 @@ fn candidates(
     }
     let mut scored = order_candidates(p, st, c, scored, merit, !soft.is_empty());
     // Only a search that keeps every candidate can prove anything.
-    let exhaustive = exhaustive && limit == usize::MAX;
+    let exhaustive = exhaustive && keep == Keep::All;
     if scored.is_empty() && c + 1 < m {
         ahead_blame.sort_unstable();
         ahead_blame.dedup();
@@ -772,7 +781,9 @@ fn candidates(
             proved: exhaustive,
         });
     }
-    scored.truncate(limit);
+    if let Keep::Best(n) = keep {
+        scored.truncate(n);
+    }
     Ok(Node {
         cands: scored.into_iter().map(|t| t.2).collect(),
         next: 0,
@@ -878,7 +889,7 @@ struct RunStats {
 fn one_restart(
     p: &Problem,
     rng: &mut ChaCha8Rng,
-    tries: usize,
+    tries: Keep,
     budget: u64,
     deadline: Option<Instant>,
     cancelled: &dyn Fn() -> bool,
@@ -1039,9 +1050,9 @@ fn restarts(
         // Every fourth restart (3, 7, ...) keeps every candidate (and can prove
         // infeasibility); the others try a few, best first.
         let tries = match (restart % 4 == 3, p.field.is_binary()) {
-            (true, _) => usize::MAX,
-            (false, true) => TRIES_BINARY,
-            (false, false) => TRIES,
+            (true, _) => Keep::All,
+            (false, true) => Keep::Best(TRIES_BINARY),
+            (false, false) => Keep::Best(TRIES),
         };
         let cancelled = || won.load(Ordering::Relaxed) < restart;
         let out = one_restart(
