@@ -22,6 +22,10 @@ pub const MAX_FILE_DIMS: usize = 1 << 20;
 /// Most worker threads.
 pub const MAX_THREADS: usize = 1024;
 
+/// Largest search effort (`--effort`): it scales candidates and passes
+/// linearly, so 1000 is about a thousand times the default's time.
+pub const MAX_EFFORT: f64 = 1000.0;
+
 /// Longest time limit, in seconds (one week).
 pub const MAX_TIME_LIMIT_SECS: f64 = 7.0 * 24.0 * 3600.0;
 

@@ -93,26 +93,25 @@ pub fn run(a: Args) -> Result<()> {
         genmat::formats::check_symbol(n)?;
     }
     let spec = parse_spec(&text, &source)?;
-    if let Some(t) = a.time_limit
-        && !(t.is_finite() && t > 0.0 && t <= genmat::limits::MAX_TIME_LIMIT_SECS)
-    {
-        return Err(Error::invalid(format!(
-            "--time-limit {t:?}: expected a number of seconds above 0 and at most {}",
-            genmat::limits::MAX_TIME_LIMIT_SECS
-        )));
-    }
-    if !(a.effort.is_finite() && (0.0..=1000.0).contains(&a.effort)) {
-        return Err(Error::invalid(format!(
-            "--effort {}: expected a number from 0 to 1000",
-            a.effort
-        )));
-    }
-    let options = SolveOptions {
-        seed: a.seed,
-        threads: a.threads,
-        time_limit: a.time_limit.map(Duration::from_secs_f64),
-        effort: a.effort,
-    };
+    // The library validates; the message names the flag.
+    let options = SolveOptions::from_values(a.seed, a.threads, a.time_limit, a.effort).map_err(
+        |e| match e {
+            Error::Input(i) => {
+                // "effort 5000: ..." reads "--effort 5000: ..." here.
+                let named = [
+                    ("time limit", "--time-limit"),
+                    ("effort", "--effort"),
+                    ("threads =", "--threads"),
+                ]
+                .iter()
+                .find(|(w, _)| i.message.starts_with(*w))
+                .map_or(i.message.clone(), |(w, f)| i.message.replacen(w, f, 1));
+                Error::invalid(named)
+            }
+            other => other,
+        },
+    )?;
+
     let bar = (!a.quiet && std::io::stderr().is_terminal()).then(|| {
         let b = ProgressBar::new_spinner();
         b.set_style(

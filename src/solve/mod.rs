@@ -78,9 +78,7 @@ use serde::Serialize;
 use budget::Budget;
 use score::{Rows, Scorer, Value};
 
-#[cfg(doc)]
-use crate::error::Error;
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::net::DigitalNet;
 use crate::spec::Spec;
 use crate::verify::spec_check::SpecReport;
@@ -102,6 +100,71 @@ pub struct SolveOptions {
     /// Scales the candidates and passes of the merit optimisation (1 =
     /// the default; 0 keeps only the first feasible net's construction).
     pub effort: f64,
+}
+
+impl SolveOptions {
+    /// Options from plain values as a command line or a binding has them
+    /// (the time limit in seconds), validated.
+    ///
+    /// # Errors
+    /// [`Error::Input`] naming the value, for a time limit that is not a
+    /// number of seconds above 0 and at most
+    /// [`MAX_TIME_LIMIT_SECS`](crate::limits::MAX_TIME_LIMIT_SECS), an
+    /// effort outside 0 to [`MAX_EFFORT`](crate::limits::MAX_EFFORT), or
+    /// threads outside 1 to [`MAX_THREADS`](crate::limits::MAX_THREADS).
+    pub fn from_values(
+        seed: Option<u64>,
+        threads: Option<usize>,
+        time_limit_secs: Option<f64>,
+        effort: f64,
+    ) -> Result<SolveOptions> {
+        use crate::limits::MAX_TIME_LIMIT_SECS;
+        if let Some(t) = time_limit_secs
+            && !(t.is_finite() && t > 0.0 && t <= MAX_TIME_LIMIT_SECS)
+        {
+            return Err(Error::invalid(format!(
+                "time limit {t:?}: expected a number of seconds above 0 and at most {MAX_TIME_LIMIT_SECS}"
+            )));
+        }
+        let options = SolveOptions {
+            seed,
+            threads,
+            time_limit: time_limit_secs.map(Duration::from_secs_f64),
+            effort,
+        };
+        options.validate()?;
+        Ok(options)
+    }
+
+    /// Check the options against [`crate::limits`]; [`solve`] does.
+    ///
+    /// # Errors
+    /// As [`SolveOptions::from_values`].
+    pub fn validate(&self) -> Result<()> {
+        use crate::limits::{MAX_EFFORT, MAX_THREADS, MAX_TIME_LIMIT_SECS};
+        if let Some(t) = self.time_limit
+            && (t.is_zero() || t.as_secs_f64() > MAX_TIME_LIMIT_SECS)
+        {
+            return Err(Error::invalid(format!(
+                "time limit {} s: expected above 0 and at most {MAX_TIME_LIMIT_SECS}",
+                t.as_secs_f64()
+            )));
+        }
+        if !(self.effort.is_finite() && (0.0..=MAX_EFFORT).contains(&self.effort)) {
+            return Err(Error::invalid(format!(
+                "effort {}: expected a number from 0 to {MAX_EFFORT}",
+                self.effort
+            )));
+        }
+        if let Some(n) = self.threads
+            && !(1..=MAX_THREADS).contains(&n)
+        {
+            return Err(Error::invalid(format!(
+                "threads = {n}: expected 1 to {MAX_THREADS}"
+            )));
+        }
+        Ok(())
+    }
 }
 
 impl Default for SolveOptions {
@@ -225,6 +288,7 @@ pub fn solve(
     options: &SolveOptions,
     progress: &(dyn Fn(&SolveProgress) + Sync),
 ) -> Result<Solution> {
+    options.validate()?;
     crate::par::with_threads(options.threads, || solve_in_pool(spec, options, progress))?
 }
 
