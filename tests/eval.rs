@@ -63,7 +63,7 @@ fn convergence_rates_match_theory() {
     let study = |sampler_name: &str, integrand_name: &str| {
         let s = vec![sampler(sampler_name).unwrap()];
         let st = Study {
-            integrands: vec![integrand_name.into()],
+            integrands: vec![integrand_name.parse().unwrap()],
             dims: vec![2],
             log2_n: 6..=14,
             replicates: 32,
@@ -100,7 +100,7 @@ fn convergence_rates_match_theory() {
         genmat::eval::samplers::NetSampler::owen("faure2", net),
     )];
     let st = Study {
-        integrands: vec!["gaussian".into()],
+        integrands: vec![genmat::eval::IntegrandKind::Gaussian],
         dims: vec![2],
         log2_n: 6..=14,
         replicates: 32,
@@ -701,7 +701,7 @@ fn the_scene_reads_the_dimensions_a_spec_gives_it_for_every_sampler() {
             Randomization::None,
         ))];
         let st = Study {
-            integrands: vec!["scene".into()],
+            integrands: vec![genmat::eval::IntegrandKind::Scene],
             dims: vec![2],
             log2_n: 4..=10,
             replicates: 1,

@@ -353,6 +353,63 @@ impl Integrand for Scene {
     }
 }
 
+/// A built-in integrand of the error study, by the name study files use
+/// ([`IntegrandKind::name`], [`INTEGRANDS`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum IntegrandKind {
+    /// `gaussian`: σ = 0.25, normalised.
+    Gaussian,
+    /// `narrow-gaussian`: normalised, its width growing with d.
+    NarrowGaussian,
+    /// `heaviside`.
+    Heaviside,
+    /// `genz-oscillatory`.
+    GenzOscillatory,
+    /// `genz-product-peak`.
+    GenzProductPeak,
+    /// `scene`: 7 dimensions only ([`Scene`]).
+    Scene,
+}
+
+impl IntegrandKind {
+    /// Every kind, in [`INTEGRANDS`] order.
+    pub const ALL: [IntegrandKind; 6] = [
+        IntegrandKind::Gaussian,
+        IntegrandKind::NarrowGaussian,
+        IntegrandKind::Heaviside,
+        IntegrandKind::GenzOscillatory,
+        IntegrandKind::GenzProductPeak,
+        IntegrandKind::Scene,
+    ];
+
+    /// The name study files and reports use.
+    pub fn name(self) -> &'static str {
+        INTEGRANDS[Self::ALL.iter().position(|&k| k == self).expect("listed")]
+    }
+
+    /// The integrand in `dims` dimensions (`None` for `scene` outside 7).
+    pub fn build(self, dims: usize, seed: u64) -> Option<Box<dyn Integrand>> {
+        integrand(self.name(), dims, seed)
+    }
+}
+
+impl std::str::FromStr for IntegrandKind {
+    type Err = crate::Error;
+
+    fn from_str(s: &str) -> crate::Result<Self> {
+        Self::ALL
+            .iter()
+            .copied()
+            .find(|k| k.name() == s)
+            .ok_or_else(|| {
+                crate::Error::invalid(format!(
+                    "unknown integrand `{s}`: expected one of {}",
+                    INTEGRANDS.join(", ")
+                ))
+            })
+    }
+}
+
 /// The integrands by name: `gaussian` (σ = 0.25, normalised), `narrow-gaussian`
 /// (normalised, its width growing with d: [`Gaussian::narrow`]),
 /// `heaviside`, `genz-oscillatory`, `genz-product-peak`, and `scene`

@@ -9,6 +9,7 @@ pub mod integrands;
 #[cfg(feature = "plot")]
 pub mod plot;
 pub mod samplers;
+mod study_file;
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
@@ -16,9 +17,11 @@ use std::time::Instant;
 use serde::Serialize;
 
 pub use integrands::{
-    INTEGRANDS, Integrand, Neumaier, SCENE_DIMS, Scene, SceneDims, dims_of, integrand,
+    INTEGRANDS, Integrand, IntegrandKind, Neumaier, SCENE_DIMS, Scene, SceneDims, dims_of,
+    integrand,
 };
-pub use samplers::{SAMPLERS, Sampler, sampler};
+pub use samplers::{SAMPLERS, Sampler, SamplerKind, sampler};
+pub use study_file::{MAX_REPLICATES, PlannedStudy, read_study};
 
 use crate::error::{Error, Result};
 
@@ -103,8 +106,8 @@ pub fn time_median(
 /// What to run.
 #[derive(Clone, Debug)]
 pub struct Study {
-    /// Integrand names (see [`INTEGRANDS`]).
-    pub integrands: Vec<String>,
+    /// The integrands.
+    pub integrands: Vec<IntegrandKind>,
     /// Dimensions.
     pub dims: Vec<usize>,
     /// N = 2^k for k in this range.
@@ -133,37 +136,31 @@ pub fn run_study(
     study: &Study,
     progress: &(dyn Fn(StudyProgress) + Sync),
 ) -> Result<Vec<Row>> {
-    for name in &study.integrands {
-        if integrand(name, dims_of(name, &[2])[0], 0).is_none() {
-            return Err(Error::invalid(format!(
-                "unknown integrand `{name}`: expected one of {}",
-                INTEGRANDS.join(", ")
-            )));
-        }
-    }
     if study.replicates == 0 {
         return Err(Error::invalid("replicates must be at least 1"));
     }
     Scene::reading(study.scene)?;
     let mut tasks = Vec::new();
     for s in 0..samplers.len() {
-        for name in &study.integrands {
-            let dims = match name.as_str() {
-                "scene" => vec![study.scene.of],
-                _ => dims_of(name, &study.dims),
+        for &kind in &study.integrands {
+            let dims = match kind {
+                IntegrandKind::Scene => vec![study.scene.of],
+                _ => study.dims.clone(),
             };
             for d in dims {
-                tasks.push((s, name.clone(), d));
+                tasks.push((s, kind, d));
             }
         }
     }
     let total = tasks.len();
     let done = AtomicUsize::new(0);
-    let results: Vec<Result<Vec<Row>>> = crate::par::map_in_order(tasks, |(s, name, d)| {
+    let results: Vec<Result<Vec<Row>>> = crate::par::map_in_order(tasks, |(s, kind, d)| {
         let sampler = &samplers[s];
-        let f: Box<dyn Integrand> = match name.as_str() {
-            "scene" => Box::new(Scene::reading(study.scene)?),
-            _ => integrand(&name, d, study.seed ^ (d as u64) << 32).expect("checked"),
+        let f: Box<dyn Integrand> = match kind {
+            IntegrandKind::Scene => Box::new(Scene::reading(study.scene)?),
+            _ => kind
+                .build(d, study.seed ^ (d as u64) << 32)
+                .ok_or_else(|| Error::Internal(format!("{} in {d} dimensions", kind.name())))?,
         };
         let exact = f.exact();
         let mut rows = Vec::new();
@@ -196,7 +193,7 @@ pub fn run_study(
             let rmse = (sq.value() / study.replicates as f64).sqrt();
             rows.push(Row {
                 sampler: sampler.name(),
-                integrand: name.clone(),
+                integrand: kind.name().to_string(),
                 dims: d,
                 n,
                 rmse,

@@ -359,6 +359,45 @@ pub fn sampler(name: &str) -> Option<Box<dyn Sampler>> {
     })
 }
 
+/// A built-in sampler of the error study, by the name study files use
+/// ([`SAMPLERS`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct SamplerKind(usize);
+
+impl SamplerKind {
+    /// The name study files and reports use.
+    pub fn name(self) -> &'static str {
+        SAMPLERS[self.0]
+    }
+
+    /// Every built-in sampler, in [`SAMPLERS`] order.
+    pub fn all() -> impl Iterator<Item = SamplerKind> {
+        (0..SAMPLERS.len()).map(SamplerKind)
+    }
+
+    /// A fresh sampler of this kind.
+    pub fn build(self) -> Box<dyn Sampler> {
+        sampler(self.name()).expect("every listed name builds")
+    }
+}
+
+impl std::str::FromStr for SamplerKind {
+    type Err = crate::Error;
+
+    fn from_str(s: &str) -> crate::Result<Self> {
+        SAMPLERS
+            .iter()
+            .position(|&n| n == s)
+            .map(SamplerKind)
+            .ok_or_else(|| {
+                crate::Error::invalid(format!(
+                    "unknown sampler `{s}`: expected one of {}",
+                    SAMPLERS.join(", ")
+                ))
+            })
+    }
+}
+
 /// Every built-in sampler name.
 pub const SAMPLERS: [&str; 9] = [
     "random",
