@@ -63,3 +63,26 @@ pub const MAX_SOFT_SHAPES: f64 = 1e8;
 /// exactly, when the upper bound (every composition) is over the memory
 /// budget: about a second of enumeration.
 pub const MAX_ENUMERATED_SHAPES: f64 = 1e8;
+
+/// Most points the brute-force counter visits
+/// ([`crate::verify::brute::t_value`]): it counts every point per shape.
+pub const MAX_BRUTE_POINTS: u128 = 1 << 24;
+
+/// The most points times dimensions one Walsh profile visits: above it
+/// [`crate::verify::walsh::walsh_profile`] returns `None` (2^16 points
+/// over 9 dimensions is about 2^19.2; the cap is about a second of work).
+pub const MAX_WALSH_WORK: u128 = 1 << 30;
+
+/// The most pairs outside the window the default merit scores at its last
+/// prefix ([`crate::spec::Merit::all_pairs_at`]): every pair of up to about
+/// 260 dimensions. Past that the search cannot afford enough candidates to
+/// lower them (m = 20: 200 dimensions, worst pair 19 -> 11 in 13 s instead
+/// of 7; 450 dimensions, 48 s instead of 17 and still 17).
+pub const MAX_FAR_PAIRS: usize = 30_000;
+
+/// The most replicates an error study takes: at 2^24 points each, 100,000
+/// of them are days of work, so more is taken for a typo.
+pub const MAX_REPLICATES: usize = 100_000;
+
+/// The largest N = 2^k an error study goes to.
+pub const MAX_STUDY_LOG2_N: u32 = 24;

@@ -98,14 +98,10 @@ pub fn run(a: Args) -> Result<()> {
         |e| match e {
             Error::Input(i) => {
                 // "effort 5000: ..." reads "--effort 5000: ..." here.
-                let named = [
-                    ("time limit", "--time-limit"),
-                    ("effort", "--effort"),
-                    ("threads =", "--threads"),
-                ]
-                .iter()
-                .find(|(w, _)| i.message.starts_with(*w))
-                .map_or(i.message.clone(), |(w, f)| i.message.replacen(w, f, 1));
+                let named = [("time limit", "--time-limit"), ("effort", "--effort")]
+                    .iter()
+                    .find(|(w, _)| i.message.starts_with(*w))
+                    .map_or(i.message.clone(), |(w, f)| i.message.replacen(w, f, 1));
                 Error::invalid(named)
             }
             other => other,

@@ -15,12 +15,8 @@ use crate::formats::{Loaded, ReadOptions, read_str};
 use crate::net::DigitalNet;
 use crate::points::Randomization;
 
-/// The most replicates a study takes: at 2^24 points each, 100,000 of
-/// them are days of work, so more is taken for a typo.
-pub const MAX_REPLICATES: usize = 100_000;
-
-/// The largest N = 2^k a study goes to.
-const MAX_LOG2_N: u32 = 24;
+pub use crate::limits::MAX_REPLICATES;
+use crate::limits::MAX_STUDY_LOG2_N as MAX_LOG2_N;
 
 /// The study file as written (serde), every value with its place.
 #[derive(Deserialize, Default)]

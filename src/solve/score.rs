@@ -107,7 +107,7 @@ pub(super) struct Screen<'a> {
 impl Screen<'_> {
     /// What [`Scorer::screen`] gives for strengths `new` of the ids.
     pub(super) fn key(&self, new: &[usize]) -> [f64; 4] {
-        const MAX_ORDERS: usize = 8;
+        const MAX_ORDERS: usize = crate::limits::MAX_MERIT_ORDER;
         let (sc, k) = (self.scorer, self.k);
         let n_orders = self.cells.len();
         if n_orders > MAX_ORDERS {

@@ -298,12 +298,7 @@ pub enum Baseline {
     Sobol,
 }
 
-/// The most pairs outside the window the default merit scores at its last
-/// prefix ([`Merit::all_pairs_at`]): every pair of up to about 260
-/// dimensions. Past that the search cannot afford enough candidates to
-/// lower them (m = 20: 200 dimensions, worst pair 19 -> 11 in 13 s instead
-/// of 7; 450 dimensions, 48 s instead of 17 and still 17).
-pub const MAX_FAR_PAIRS: usize = 30_000;
+pub use crate::limits::MAX_FAR_PAIRS;
 
 /// The default [`Merit::power`] of `sum-then-max` (`max-then-sum`'s is 1,
 /// its sums being the tie-break only): measured on

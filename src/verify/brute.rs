@@ -10,7 +10,7 @@ use crate::error::{Error, Result};
 use crate::net::DigitalNet;
 
 /// The largest point count [`t_value`] accepts.
-pub const MAX_POINTS: u128 = 1 << 24;
+pub use crate::limits::MAX_BRUTE_POINTS as MAX_POINTS;
 
 /// Per point and dimension, the integer of its first `depth` digits.
 struct Leading {

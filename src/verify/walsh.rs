@@ -35,10 +35,7 @@ use crate::error::{Error, Result};
 use crate::net::DigitalNet;
 use crate::points::{Order, PointStream};
 
-/// The most points times dimensions one profile visits: above it
-/// [`walsh_profile`] returns `None` (2^16 points over 9 dimensions is
-/// about 2^19.2; the cap is about a second of work).
-pub const MAX_WALSH_WORK: u128 = 1 << 30;
+pub use crate::limits::MAX_WALSH_WORK;
 
 /// `W_q` at each prefix size, for the orders 1..=max_order.
 #[derive(Clone, Debug, PartialEq)]
