@@ -2,9 +2,11 @@
 //! constructions (van der Corput, Hammersley, Faure, Sobol').
 
 mod matrix;
+mod row_matrix;
 pub mod sobol;
 
 pub use matrix::{GenMatrix, MAX_COLS, check_size};
+pub use row_matrix::{RowMatrix, RowSet};
 pub use sobol::{JoeKuoEntry, JoeKuoTable};
 
 use crate::error::{Error, Result};

@@ -2,16 +2,15 @@
 //! solutions — matrices that meet its hard conditions — from the column
 //! search, and the known constructions that join them.
 
-use rand::SeedableRng;
+use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 use super::budget::{Budget, Purpose, stream};
-use super::orientation::{identity_rows, random_triangular};
 use super::plan::{Block, Plan};
-use super::score::Rows;
 use super::search;
 use super::{Reporter, SolveStats};
 use crate::error::{Error, Result};
+use crate::net::RowMatrix;
 use crate::net::{DigitalNet, GenMatrix, JoeKuoTable};
 use crate::spec::{Condition, Spec, Structure};
 
@@ -64,7 +63,7 @@ impl Plan<'_> {
         stats: &mut InternalStats,
         max_restarts: Option<u64>,
         progress: &(dyn Fn(search::SearchProgress) + Sync),
-    ) -> Result<Option<Vec<Rows>>> {
+    ) -> Result<Option<Vec<RowMatrix>>> {
         let block = &self.blocks[b];
         let (field, m) = (self.field, self.m);
         if block.hard.is_empty() {
@@ -77,16 +76,16 @@ impl Plan<'_> {
                     .iter()
                     .map(|_| {
                         if block.orientable || block.anchored {
-                            identity_rows(field, m)
+                            RowMatrix::identity(field, m)
                         } else {
-                            random_triangular(field, m, &mut rng)
+                            RowMatrix::random_unit_upper(field, m, &mut || rng.next_u64())
                         }
                     })
                     .collect(),
             ));
         }
         let mut gfixed = self.fixed.clone();
-        let mut out: Vec<Option<Rows>> = vec![None; self.spec.n_dims()];
+        let mut out: Vec<Option<RowMatrix>> = vec![None; self.spec.n_dims()];
         let parts = self.parts(block, &mut gfixed, &mut out)?;
         for (pi, part) in parts.iter().enumerate() {
             let pm: Vec<(usize, Condition)> = block
@@ -103,7 +102,9 @@ impl Plan<'_> {
             if pm.is_empty() {
                 let mut rng = ChaCha8Rng::seed_from_u64(stream ^ (pi as u64) << 32);
                 for &d in part {
-                    out[d] = Some(random_triangular(field, m, &mut rng));
+                    out[d] = Some(RowMatrix::random_unit_upper(field, m, &mut || {
+                        rng.next_u64()
+                    }));
                     gfixed[d] = Some(out[d].as_ref().expect("set").to_matrix(field, m)?);
                 }
                 continue;
@@ -122,7 +123,7 @@ impl Plan<'_> {
             stats.restarts += got.restarts;
             stats.backtracks += got.backtracks;
             for (local, &d) in part.iter().enumerate() {
-                out[d] = Some(Rows::of(&got.matrices[local], m));
+                out[d] = Some(RowMatrix::of(&got.matrices[local], m));
                 gfixed[d] = Some(got.matrices[local].clone());
             }
         }
@@ -143,7 +144,7 @@ impl Plan<'_> {
         &self,
         block: &Block,
         gfixed: &mut [Option<GenMatrix>],
-        out: &mut [Option<Rows>],
+        out: &mut [Option<RowMatrix>],
     ) -> Result<Vec<Vec<usize>>> {
         if !(block.orientable || block.anchored) {
             return Ok(vec![block.dims.clone()]);
@@ -161,7 +162,7 @@ impl Plan<'_> {
             })
             .expect("a block has a dimension");
         gfixed[busiest] = Some(GenMatrix::identity(self.field, self.m, self.m)?);
-        out[busiest] = Some(identity_rows(self.field, self.m));
+        out[busiest] = Some(RowMatrix::identity(self.field, self.m));
         let rest: Vec<usize> = block
             .dims
             .iter()
@@ -188,7 +189,7 @@ pub(super) fn sobol_fits(spec: &Spec, n_dims: usize) -> bool {
 /// passes only keep what beats it. `None` where that does not apply
 /// (see [`sobol_fits`], or a reduced dimension) or the matrices break a
 /// condition, checked by the independent checker.
-fn sobol_start(spec: &Spec, block: &Block) -> Result<Option<Vec<Rows>>> {
+fn sobol_start(spec: &Spec, block: &Block) -> Result<Option<Vec<RowMatrix>>> {
     let largest = block.dims.iter().max().map_or(0, |&d| d + 1);
     // A condition that reaches outside the block involves a reduced
     // (fixed) dimension.
@@ -210,7 +211,7 @@ fn sobol_start(spec: &Spec, block: &Block) -> Result<Option<Vec<Rows>>> {
 /// taken in each of the three ways four dimensions split into two: two
 /// (0,2)-sequences that are one base-4 (0,4)-sequence, which the search
 /// alone finds only for small m.
-fn base4_start(spec: &Spec, block: &Block) -> Result<Option<Vec<Rows>>> {
+fn base4_start(spec: &Spec, block: &Block) -> Result<Option<Vec<RowMatrix>>> {
     let m = spec.m();
     let d = &block.dims;
     if block.hard.is_empty()
@@ -235,7 +236,11 @@ fn base4_start(spec: &Spec, block: &Block) -> Result<Option<Vec<Rows>>> {
         let local = DigitalNet::new(mats)?;
         if meets_all(&local, block) {
             return Ok(Some(
-                local.matrices().iter().map(|c| Rows::of(c, m)).collect(),
+                local
+                    .matrices()
+                    .iter()
+                    .map(|c| RowMatrix::of(c, m))
+                    .collect(),
             ));
         }
     }
@@ -259,9 +264,9 @@ fn meets_all(net: &DigitalNet, block: &Block) -> bool {
 /// Joe–Kuo Sobol' dimensions `dims` with m columns and rows, as the
 /// scorer's rows (Sobol' matrices are upper triangular: rows past m are
 /// zero).
-pub(super) fn sobol_rows(dims: &[usize], m: usize) -> Result<(DigitalNet, Vec<Rows>)> {
+pub(super) fn sobol_rows(dims: &[usize], m: usize) -> Result<(DigitalNet, Vec<RowMatrix>)> {
     let net = DigitalNet::sobol(JoeKuoTable::embedded(), dims, m, m)?;
-    let rows = net.matrices().iter().map(|c| Rows::of(c, m)).collect();
+    let rows = net.matrices().iter().map(|c| RowMatrix::of(c, m)).collect();
     Ok((net, rows))
 }
 
@@ -276,7 +281,7 @@ pub(super) const EXTRA_RESTARTS: u64 = 8;
 #[derive(Clone, Debug, Default)]
 pub(super) struct Internals {
     /// The solutions; a placement names one by index.
-    pub sols: Vec<Vec<Rows>>,
+    pub sols: Vec<Vec<RowMatrix>>,
     /// Which one is the block's own Joe–Kuo matrices, where they meet its
     /// conditions.
     pub sobol: Option<usize>,

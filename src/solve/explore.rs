@@ -11,8 +11,9 @@ use super::lines::Lines;
 use super::orientation::{Orientation, greedy_orientation};
 use super::plan::Plan;
 use super::polish::polish;
-use super::score::{BaselineCells, Rows, Scorer, Value};
+use super::score::{BaselineCells, Scorer, Value};
 use super::{Cut, Phase, Reporter, SolveStats};
+use crate::net::RowMatrix;
 
 /// What every part of the exploration reads.
 pub(super) struct Ctx<'a> {
@@ -367,12 +368,12 @@ fn best_of(
     scorer: &Scorer,
     lines: &Lines,
     b: usize,
-    internals: &[Vec<Rows>],
+    internals: &[Vec<RowMatrix>],
     cands: Vec<Placement>,
 ) -> Option<(Placement, (usize, Value))> {
     let values: Vec<(Placement, (usize, Value))> = crate::par::map_in_order(cands, |c| {
         let mats = ctx.plan.matrices(b, &internals[c.internal], &c.orientation);
-        let refs: Vec<(usize, &Rows)> = mats.iter().map(|(d, r)| (*d, r)).collect();
+        let refs: Vec<(usize, &RowMatrix)> = mats.iter().map(|(d, r)| (*d, r)).collect();
         let v = scorer.evaluate(&refs);
         (c, (lines.clashes(mats.iter().map(|(_, r)| r)), v))
     });

@@ -7,9 +7,10 @@ use std::time::Instant;
 use super::construct::{Internals, sobol_fits};
 use super::explore::{Explored, all_clashes, ranks_before};
 use super::plan::{Plan, describe};
-use super::score::{Rows, Scorer};
+use super::score::Scorer;
 use super::{Solution, SolveStats, Warning};
 use crate::error::{Error, Result};
+use crate::net::RowMatrix;
 use crate::net::{DigitalNet, GenMatrix};
 use crate::spec::Spec;
 use crate::verify::spec_check::check_spec;
@@ -21,7 +22,7 @@ pub(super) fn sobol_floor(
     plan: &Plan,
     base: &Scorer,
     internals: &[Internals],
-    own_sobol: Option<&[(usize, Rows)]>,
+    own_sobol: Option<&[(usize, RowMatrix)]>,
     found: Explored,
     optimise: bool,
 ) -> Explored {

@@ -16,8 +16,8 @@
 
 use std::collections::HashMap;
 
-use super::score::Rows;
 use crate::field::{Digit, Field};
+use crate::net::RowMatrix;
 
 /// The first row of a matrix on the first k0 columns, scaled so that its
 /// first nonzero digit is 1; `None` for a zero row (on a few lines with
@@ -38,7 +38,12 @@ pub(super) struct Lines {
 
 impl Lines {
     /// The leads of every placed dimension not in `block`.
-    pub(super) fn new(field: Field, m: usize, mats: &[Option<Rows>], block: &[usize]) -> Lines {
+    pub(super) fn new(
+        field: Field,
+        m: usize,
+        mats: &[Option<RowMatrix>],
+        block: &[usize],
+    ) -> Lines {
         let k0 = crate::verify::degenerate::min_prefix(m);
         let mut lines = Lines {
             field,
@@ -64,12 +69,12 @@ impl Lines {
     }
 
     /// The lead of one matrix.
-    fn lead(&self, r: &Rows) -> Lead {
+    fn lead(&self, r: &RowMatrix) -> Lead {
         let row: Vec<Digit> = match r {
-            Rows::Binary(rows) => (0..self.k0)
+            RowMatrix::Binary(rows) => (0..self.k0)
                 .map(|c| rows.first().map_or(0, |r0| ((r0 >> c) & 1) as Digit))
                 .collect(),
-            Rows::Digits(d) => d.iter().take(self.k0).copied().collect(),
+            RowMatrix::Digits(d) => d.iter().take(self.k0).copied().collect(),
         };
         let first = row.iter().copied().find(|&x| x != 0)?;
         let inv = self.field.inv(first).expect("nonzero");
@@ -78,7 +83,7 @@ impl Lines {
 
     /// Pairs (a dimension of `mats`, a placed dimension outside the block)
     /// on a few lines from k0 on.
-    pub(super) fn clashes<'a>(&self, mats: impl IntoIterator<Item = &'a Rows>) -> usize {
+    pub(super) fn clashes<'a>(&self, mats: impl IntoIterator<Item = &'a RowMatrix>) -> usize {
         if !self.on {
             return 0;
         }
@@ -116,15 +121,19 @@ mod tests {
         }
         b[7] = 1;
         c[5] = 0;
-        let (a, b, c) = (Rows::Digits(a), Rows::Digits(b), Rows::Digits(c));
+        let (a, b, c) = (
+            RowMatrix::Digits(a),
+            RowMatrix::Digits(b),
+            RowMatrix::Digits(c),
+        );
         let lines = Lines::new(f, m, &[Some(a.clone()), None], &[1]);
         assert_eq!(lines.clashes([&b]), 1);
         assert_eq!(lines.clashes([&c]), 0);
         assert_eq!(lines.clashes([&b, &b, &c]), 2);
         // A zero first row is on a few lines with every placed dimension.
-        assert_eq!(lines.clashes([&Rows::Digits(vec![0; m * m])]), 1);
+        assert_eq!(lines.clashes([&RowMatrix::Digits(vec![0; m * m])]), 1);
         // Below m = 6 no prefix is looked at.
-        let small = Lines::new(f, 5, &[Some(Rows::Digits(vec![0; 25]))], &[1]);
-        assert_eq!(small.clashes([&Rows::Digits(vec![0; 25])]), 0);
+        let small = Lines::new(f, 5, &[Some(RowMatrix::Digits(vec![0; 25]))], &[1]);
+        assert_eq!(small.clashes([&RowMatrix::Digits(vec![0; 25])]), 0);
     }
 }

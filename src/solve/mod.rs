@@ -75,8 +75,9 @@ use std::time::{Duration, Instant};
 
 use serde::Serialize;
 
+use crate::net::RowMatrix;
 use budget::Budget;
-use score::{Rows, Scorer, Value};
+use score::{Scorer, Value};
 
 use crate::error::{Error, Result};
 use crate::net::DigitalNet;
@@ -312,7 +313,7 @@ fn solve_in_pool(
     let plan = plan::Plan::new(spec, &scorer, budget.deadline, &mut warnings)?;
     for (d, f) in plan.fixed.iter().enumerate() {
         if let Some(f) = f {
-            scorer.commit(&[(d, Rows::of(f, plan.m))]);
+            scorer.commit(&[(d, RowMatrix::of(f, plan.m))]);
         }
     }
     let mut stats = SolveStats {
@@ -358,7 +359,7 @@ fn solve_in_pool(
 /// Every dimension's own Joe–Kuo matrix, for the baseline and the floor,
 /// where Sobol' fits the spec or the spec names it as its baseline (the
 /// spec's validation keeps a baseline to base 2 and Joe–Kuo's range).
-fn own_sobol(spec: &Spec) -> Result<Option<Vec<(usize, Rows)>>> {
+fn own_sobol(spec: &Spec) -> Result<Option<Vec<(usize, RowMatrix)>>> {
     let s = spec.n_dims();
     let baseline = spec.merit().and_then(|mr| mr.baseline());
     if !construct::sobol_fits(spec, s) && baseline.is_none() {

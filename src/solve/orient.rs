@@ -31,10 +31,10 @@
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 
-use super::score::Rows;
 use crate::field::bits::{combine, low_bits};
 use crate::field::{Digit, Field};
 use crate::linalg::solve_affine;
+use crate::net::RowMatrix;
 use crate::verify::tvalue::strength_digits;
 
 /// What the greedy needs to know.
@@ -42,11 +42,11 @@ pub(super) struct OrientProblem<'a> {
     pub field: Field,
     pub m: usize,
     /// The block's internal matrices S_j (one per block dimension).
-    pub internal: &'a [Rows],
+    pub internal: &'a [RowMatrix],
     /// Global dimension of each block dimension.
     pub block: &'a [usize],
     /// Every dimension's matrix where placed (block dimensions ignored).
-    pub mats: &'a [Option<Rows>],
+    pub mats: &'a [Option<RowMatrix>],
     /// Projections that touch the block and whose other dimensions are
     /// placed (global dimensions), with their order's weight.
     pub projs: Vec<(Vec<usize>, f64)>,
@@ -71,8 +71,8 @@ pub(super) struct Effort {
 struct Partial {
     /// T's entries `t[i][c]` for columns so far (row-major m x m).
     t: Vec<Digit>,
-    /// The block's matrices `S_j T` so far (columns < c), as Rows.
-    rows: Vec<Rows>,
+    /// The block's matrices `S_j T` so far (columns < c), as RowMatrix.
+    rows: Vec<RowMatrix>,
     /// Strength of each projection on the columns so far.
     strength: Vec<usize>,
     /// Cumulative (sum of weighted t, sum of weighted max).
@@ -113,15 +113,9 @@ impl OrientProblem<'_> {
 
     /// Base 2: the columns of each S_j as row bits.
     fn internal_columns(&self) -> Vec<Vec<u64>> {
-        let m = self.m;
         self.internal
             .iter()
-            .map(|s| match s {
-                Rows::Binary(r) => (0..m)
-                    .map(|l| (0..m).fold(0u64, |acc, i| acc | (((r[i] >> l) & 1) << i)))
-                    .collect(),
-                Rows::Digits(_) => unreachable!("one base"),
-            })
+            .map(|s| s.column_masks(self.m))
             .collect()
     }
 
@@ -149,7 +143,7 @@ impl OrientProblem<'_> {
     }
 
     /// The rows of dimension `d` under partial `p`.
-    fn rows_of<'a>(&'a self, p: &'a Partial, d: usize) -> &'a Rows {
+    fn rows_of<'a>(&'a self, p: &'a Partial, d: usize) -> &'a RowMatrix {
         match self.block_pos(d) {
             Some(j) => &p.rows[j],
             None => self.mats[d].as_ref().expect("placed"),
@@ -161,10 +155,10 @@ impl OrientProblem<'_> {
     fn column_bits(&self, d: usize, c: usize, tcol: u64, scol: &[Vec<u64>]) -> u64 {
         match self.block_pos(d) {
             Some(j) => combine(tcol, &scol[j]),
-            None => match self.mats[d].as_ref().expect("placed") {
-                Rows::Binary(r) => (0..self.m).fold(0u64, |acc, i| acc | (((r[i] >> c) & 1) << i)),
-                Rows::Digits(_) => unreachable!("binary"),
-            },
+            None => {
+                let r = self.mats[d].as_ref().expect("placed").masks(self.m);
+                (0..self.m).fold(0u64, |acc, i| acc | (((r[i] >> c) & 1) << i))
+            }
         }
     }
 
@@ -172,13 +166,9 @@ impl OrientProblem<'_> {
         let k = c + 1;
         let mask = low_bits(c);
         let q = dims.len();
-        let rows: Vec<&[u64]> = dims
-            .iter()
-            .map(|&d| match self.rows_of(p, d) {
-                Rows::Binary(r) => r.as_slice(),
-                Rows::Digits(_) => unreachable!("binary"),
-            })
-            .collect();
+        let held: Vec<_> = dims.iter().map(|&d| self.rows_of(p, d)).collect();
+        let set = RowMatrix::gather(self.field, self.m, &held);
+        let rows = set.masks();
         let mut levels = Vec::new();
         let mut sigma = start + 1;
         let mut shape_rows: Vec<u64> = Vec::with_capacity(64);
@@ -229,16 +219,16 @@ impl OrientProblem<'_> {
         commute: bool,
         effort: Effort,
         rng: &mut ChaCha8Rng,
-    ) -> Option<Rows> {
+    ) -> Option<RowMatrix> {
         let (field, m) = (self.field, self.m);
         if self.block.is_empty() {
             return None;
         }
-        let empty_rows = || -> Rows {
+        let empty_rows = || -> RowMatrix {
             if field.is_binary() {
-                Rows::Binary(vec![0; m])
+                RowMatrix::Binary(vec![0; m])
             } else {
-                Rows::Digits(vec![0; m * m])
+                RowMatrix::Digits(vec![0; m * m])
             }
         };
         let mut beam = vec![Partial {
@@ -299,12 +289,12 @@ impl OrientProblem<'_> {
         }
         let best = &beam[0];
         Some(match field.is_binary() {
-            true => Rows::Binary(
+            true => RowMatrix::Binary(
                 (0..m)
                     .map(|i| (0..m).fold(0u64, |acc, c| acc | ((best.t[i * m + c] as u64) << c)))
                     .collect(),
             ),
-            false => Rows::Digits(best.t.clone()),
+            false => RowMatrix::Digits(best.t.clone()),
         })
     }
 
@@ -367,14 +357,9 @@ impl OrientProblem<'_> {
                     .projs
                     .iter()
                     .map(|(dims, _)| {
-                        let rows: Vec<&[Digit]> = dims
-                            .iter()
-                            .map(|&d| match self.rows_of(&trial, d) {
-                                Rows::Digits(x) => x.as_slice(),
-                                Rows::Binary(_) => unreachable!("one base"),
-                            })
-                            .collect();
-                        strength_digits(self.field, &rows, self.m, k, k, false)
+                        let held: Vec<_> = dims.iter().map(|&d| self.rows_of(&trial, d)).collect();
+                        let set = RowMatrix::gather(self.field, self.m, &held);
+                        strength_digits(self.field, &set.digits(), self.m, k, k, false)
                     })
                     .collect();
                 let (a, b) = self.fold(&strengths, k);
@@ -431,8 +416,15 @@ impl OrientProblem<'_> {
         }
         // Column c of S_j T = S_j · T[:, c].
         for (j, s) in self.internal.iter().enumerate() {
+            // The partial's matrices are held as its internal ones are.
+            if std::mem::discriminant(s) != std::mem::discriminant(&p.rows[j]) {
+                p.rows[j] = match s {
+                    RowMatrix::Binary(_) => RowMatrix::Binary(p.rows[j].masks(m).into_owned()),
+                    RowMatrix::Digits(_) => RowMatrix::Digits(p.rows[j].digits(m).into_owned()),
+                };
+            }
             match (s, &mut p.rows[j]) {
-                (Rows::Binary(srows), Rows::Binary(out)) => {
+                (RowMatrix::Binary(srows), RowMatrix::Binary(out)) => {
                     for i in 0..m {
                         let mut bit = 0u64;
                         for l in 0..=c {
@@ -443,7 +435,7 @@ impl OrientProblem<'_> {
                         out[i] = (out[i] & !(1 << c)) | (bit << c);
                     }
                 }
-                (Rows::Digits(sd), Rows::Digits(out)) => {
+                (RowMatrix::Digits(sd), RowMatrix::Digits(out)) => {
                     for i in 0..m {
                         let mut v = 0;
                         for l in 0..=c {
@@ -452,7 +444,8 @@ impl OrientProblem<'_> {
                         out[i * m + c] = v;
                     }
                 }
-                _ => unreachable!("one base"),
+                // Made alike above.
+                _ => {}
             }
         }
     }
@@ -480,8 +473,8 @@ impl OrientProblem<'_> {
             for s in self.internal {
                 let sget = |i: usize, j: usize| -> Digit {
                     match s {
-                        Rows::Binary(r) => ((r[i] >> j) & 1) as Digit,
-                        Rows::Digits(d) => d[i * m + j],
+                        RowMatrix::Binary(r) => ((r[i] >> j) & 1) as Digit,
+                        RowMatrix::Digits(d) => d[i * m + j],
                     }
                 };
                 for r in 0..c {
@@ -777,9 +770,10 @@ mod tests {
                     .map(|i| (1u64 << i) | (rng.next_u64() & !low_bits(i + 1) & low_bits(m)))
                     .collect()
             };
-            let mats: Vec<Option<Rows>> =
-                (0..3).map(|_| Some(Rows::Binary(tri(&mut rng)))).collect();
-            let internal = [Rows::Binary((0..m).map(|i| 1u64 << i).collect())];
+            let mats: Vec<Option<RowMatrix>> = (0..3)
+                .map(|_| Some(RowMatrix::Binary(tri(&mut rng))))
+                .collect();
+            let internal = [RowMatrix::Binary((0..m).map(|i| 1u64 << i).collect())];
             let t_weight: Vec<f64> = (0..=m).map(|t| t as f64).collect();
             let p = OrientProblem {
                 field: Field::BINARY,
@@ -792,20 +786,18 @@ mod tests {
             };
             let part = Partial {
                 t: vec![0; m * m],
-                rows: vec![Rows::Binary(vec![0; m])],
+                rows: vec![RowMatrix::Binary(vec![0; m])],
                 strength: Vec::new(),
                 score: (0.0, 0.0),
                 commuting: false,
             };
             for c in 1..m {
                 let dims = [0usize, 1, 2];
-                let rows: Vec<&[u64]> = dims
+                let held: Vec<_> = dims
                     .iter()
-                    .map(|&d| match mats[d].as_ref().unwrap() {
-                        Rows::Binary(r) => r.as_slice(),
-                        _ => unreachable!(),
-                    })
+                    .map(|&d| mats[d].as_ref().unwrap().masks(m))
                     .collect();
+                let rows: Vec<&[u64]> = held.iter().map(|x| x.as_ref()).collect();
                 let start = direct_strength(&rows, c);
                 let f = p.forms(&part, &dims, c, start);
                 let cols: Vec<u64> = dims.iter().map(|&d| p.column_bits(d, c, 0, &[])).collect();
@@ -833,9 +825,14 @@ mod tests {
         for _ in 0..12 {
             let all: Vec<Vec<u64>> = (0..4).map(|_| tri(&mut rng)).collect();
             // Dimensions 1 and 3 are the block; 0 and 2 are placed.
-            let mats: Vec<Option<Rows>> =
-                all.iter().map(|r| Some(Rows::Binary(r.clone()))).collect();
-            let internal = [Rows::Binary(all[1].clone()), Rows::Binary(all[3].clone())];
+            let mats: Vec<Option<RowMatrix>> = all
+                .iter()
+                .map(|r| Some(RowMatrix::Binary(r.clone())))
+                .collect();
+            let internal = [
+                RowMatrix::Binary(all[1].clone()),
+                RowMatrix::Binary(all[3].clone()),
+            ];
             let t_weight: Vec<f64> = (0..=m).map(|t| t as f64).collect();
             let projs: Vec<(Vec<usize>, f64)> = [
                 vec![0, 1],

@@ -7,69 +7,10 @@ use rand_chacha::ChaCha8Rng;
 
 use super::orient;
 use super::plan::Plan;
-use super::score::{Rows, Scorer};
+use super::score::Scorer;
 use crate::field::Field;
-use crate::field::bits::combine;
+use crate::net::RowMatrix;
 use crate::net::{JoeKuoEntry, JoeKuoTable};
-
-/// A random unit upper-triangular m x m matrix.
-pub(super) fn random_triangular(field: Field, m: usize, rng: &mut ChaCha8Rng) -> Rows {
-    if field.is_binary() {
-        Rows::Binary(
-            (0..m)
-                .map(|i| {
-                    let above =
-                        !crate::field::bits::low_bits(i + 1) & crate::field::bits::low_bits(m);
-                    (1u64 << i) | (rng.next_u64() & above)
-                })
-                .collect(),
-        )
-    } else {
-        let mut d = vec![0; m * m];
-        for i in 0..m {
-            d[i * m + i] = 1;
-            for c in i + 1..m {
-                d[i * m + c] = field.reduce(rng.next_u64());
-            }
-        }
-        Rows::Digits(d)
-    }
-}
-
-/// The m x m identity.
-pub(super) fn identity_rows(field: Field, m: usize) -> Rows {
-    if field.is_binary() {
-        Rows::Binary((0..m).map(|i| 1u64 << i).collect())
-    } else {
-        let mut d = vec![0; m * m];
-        for i in 0..m {
-            d[i * m + i] = 1;
-        }
-        Rows::Digits(d)
-    }
-}
-
-/// `a · b` for m x m matrices.
-fn mul_rows(field: Field, m: usize, a: &Rows, b: &Rows) -> Rows {
-    match (a, b) {
-        (Rows::Binary(a), Rows::Binary(b)) => {
-            Rows::Binary(a.iter().map(|&row| combine(row, b)).collect())
-        }
-        (Rows::Digits(a), Rows::Digits(b)) => {
-            let mut out = vec![0; m * m];
-            for i in 0..m {
-                for l in 0..m {
-                    let x = a[i * m + l];
-                    if x != 0 {
-                        field.axpy(&mut out[i * m..(i + 1) * m], x, &b[l * m..(l + 1) * m]);
-                    }
-                }
-            }
-            Rows::Digits(out)
-        }
-        _ => unreachable!("one base"),
-    }
-}
 
 /// The right factor a block's internal solution is multiplied by.
 #[derive(Clone, Debug, PartialEq)]
@@ -80,13 +21,13 @@ pub(super) enum Orientation {
     /// dimension `poly`) with these initial direction numbers.
     Sobol { poly: usize, initial: Vec<u64> },
     /// Any unit upper-triangular matrix.
-    Free(Rows),
+    Free(RowMatrix),
 }
 
 impl Orientation {
-    fn rows(&self, field: Field, m: usize) -> Rows {
+    fn rows(&self, field: Field, m: usize) -> RowMatrix {
         match self {
-            Orientation::Identity => identity_rows(field, m),
+            Orientation::Identity => RowMatrix::identity(field, m),
             Orientation::Sobol { poly, initial } => {
                 let base = &JoeKuoTable::embedded().entries()[poly - 1];
                 let table = JoeKuoTable::from_entries(vec![JoeKuoEntry {
@@ -97,7 +38,7 @@ impl Orientation {
                 let c = table
                     .matrix(1, m, m)
                     .expect("Sobol' matrices of at most 64 columns");
-                Rows::of(&c, m)
+                RowMatrix::of(&c, m)
             }
             Orientation::Free(r) => r.clone(),
         }
@@ -114,7 +55,7 @@ pub(super) fn greedy_orientation(
     plan: &Plan,
     scorer: &Scorer,
     b: usize,
-    internal: &[Rows],
+    internal: &[RowMatrix],
     commute: bool,
     seed: u64,
     effort: f64,
@@ -153,9 +94,9 @@ impl Plan<'_> {
     pub(super) fn matrices(
         &self,
         b: usize,
-        internal: &[Rows],
+        internal: &[RowMatrix],
         o: &Orientation,
-    ) -> Vec<(usize, Rows)> {
+    ) -> Vec<(usize, RowMatrix)> {
         let block = &self.blocks[b];
         let t = match o {
             Orientation::Identity => None,
@@ -168,7 +109,7 @@ impl Plan<'_> {
             .map(|(&d, s)| {
                 let r = match &t {
                     None => s.clone(),
-                    Some(t) => mul_rows(self.field, self.m, s, t),
+                    Some(t) => s.product(self.field, self.m, t),
                 };
                 (d, r)
             })
@@ -195,7 +136,11 @@ impl Plan<'_> {
                 .collect();
             Orientation::Sobol { poly, initial }
         } else {
-            Orientation::Free(random_triangular(self.field, self.m, rng))
+            Orientation::Free(RowMatrix::random_unit_upper(
+                self.field,
+                self.m,
+                &mut || rng.next_u64(),
+            ))
         }
     }
 
@@ -227,8 +172,8 @@ impl Plan<'_> {
                     let c = 1 + (rng.next_u64() % (m as u64 - 1)) as usize;
                     let i = (rng.next_u64() % c as u64) as usize;
                     match &mut r {
-                        Rows::Binary(rows) => rows[i] ^= 1 << c,
-                        Rows::Digits(d) => {
+                        RowMatrix::Binary(rows) => rows[i] ^= 1 << c,
+                        RowMatrix::Digits(d) => {
                             let v = d[i * m + c];
                             d[i * m + c] = self.field.add(
                                 v,
@@ -262,11 +207,14 @@ impl Plan<'_> {
                 poly,
                 initial: e.initial.iter().copied().take(self.m).collect(),
             },
-            _ => Orientation::Free(random_triangular(
-                self.field,
-                self.m,
-                &mut ChaCha8Rng::seed_from_u64(seed),
-            )),
+            _ => {
+                let mut rng = ChaCha8Rng::seed_from_u64(seed);
+                Orientation::Free(RowMatrix::random_unit_upper(
+                    self.field,
+                    self.m,
+                    &mut || rng.next_u64(),
+                ))
+            }
         }
     }
 }

@@ -11,8 +11,9 @@ use super::budget::{Purpose, stream};
 use super::lines::Lines;
 use super::orient;
 use super::plan::Plan;
-use super::score::{self, Rows, Scorer, Value};
+use super::score::{self, Scorer, Value};
 use crate::field::Field;
+use crate::net::RowMatrix;
 
 /// Other bases: candidates the polish scores exactly per (block, column),
 /// at effort 1 (every one when a column has no more, else draws).
@@ -38,16 +39,22 @@ const POLISH_UNITS: f64 = 4e8;
 /// added to column `c`: `r` times a unit upper-triangular matrix that is
 /// the identity but in column `c`, which keeps the span of every leading
 /// set of columns, so every rank condition within a block.
-fn add_columns(field: Field, m: usize, r: &Rows, c: usize, u: &[crate::field::Digit]) -> Rows {
+fn add_columns(
+    field: Field,
+    m: usize,
+    r: &RowMatrix,
+    c: usize,
+    u: &[crate::field::Digit],
+) -> RowMatrix {
     match r {
-        Rows::Binary(rows) => {
+        RowMatrix::Binary(rows) => {
             let mask = u
                 .iter()
                 .enumerate()
                 .fold(0u64, |a, (j, &x)| a | (u64::from(x & 1) << j));
-            Rows::Binary(add_columns2(rows, c, mask))
+            RowMatrix::Binary(add_columns2(rows, c, mask))
         }
-        Rows::Digits(d) => {
+        RowMatrix::Digits(d) => {
             let mut d = d.clone();
             for i in 0..m {
                 let mut v = d[i * m + c];
@@ -56,7 +63,7 @@ fn add_columns(field: Field, m: usize, r: &Rows, c: usize, u: &[crate::field::Di
                 }
                 d[i * m + c] = v;
             }
-            Rows::Digits(d)
+            RowMatrix::Digits(d)
         }
     }
 }
@@ -120,7 +127,7 @@ pub(super) fn polish(
             break;
         }
     }
-    let changed: Vec<(usize, Rows)> = plan
+    let changed: Vec<(usize, RowMatrix)> = plan
         .blocks
         .iter()
         .filter(|bl| bl.orientable)
@@ -172,7 +179,7 @@ struct Tail {
 /// it is better).
 fn polish_block(plan: &Plan, own: &mut Scorer, tail: &Tail, stats: &mut SolveStats) -> bool {
     let block = &plan.blocks[tail.bi];
-    let cur: Vec<(usize, Rows)> = block
+    let cur: Vec<(usize, RowMatrix)> = block
         .dims
         .iter()
         .map(|&d| (d, own.matrix(d).expect("placed").clone()))
@@ -181,7 +188,7 @@ fn polish_block(plan: &Plan, own: &mut Scorer, tail: &Tail, stats: &mut SolveSta
     let before =
         |a: &(usize, Value), b: &(usize, Value)| a.0.cmp(&b.0).then(a.1.polish_cmp(&b.1)).is_lt();
     let mut now = (lines.clashes(cur.iter().map(|(_, r)| r)), own.value());
-    let tails: Vec<(usize, Vec<Vec<Rows>>)> = if plan.field.is_binary() {
+    let tails: Vec<(usize, Vec<Vec<RowMatrix>>)> = if plan.field.is_binary() {
         vec![(tail.c0, tail_beam(plan, own, &cur, tail, stats))]
     } else {
         // One column at a time, each scored exactly.
@@ -198,8 +205,8 @@ fn polish_block(plan: &Plan, own: &mut Scorer, tail: &Tail, stats: &mut SolveSta
     for (c, cands) in tails {
         stats.candidates += cands.len() as u64;
         let scored = crate::par::map_in_order(cands, |rows| {
-            let mats: Vec<(usize, Rows)> = block.dims.iter().copied().zip(rows).collect();
-            let refs: Vec<(usize, &Rows)> = mats.iter().map(|(d, r)| (*d, r)).collect();
+            let mats: Vec<(usize, RowMatrix)> = block.dims.iter().copied().zip(rows).collect();
+            let refs: Vec<(usize, &RowMatrix)> = mats.iter().map(|(d, r)| (*d, r)).collect();
             let v = own.evaluate_from(&refs, c + 1);
             let clashes = lines.clashes(mats.iter().map(|(_, r)| r));
             (mats, (clashes, v))
@@ -224,7 +231,7 @@ fn polish_block(plan: &Plan, own: &mut Scorer, tail: &Tail, stats: &mut SolveSta
 
 /// A block's matrices with the pairs they put on a few lines and their
 /// merit.
-type Scored = (Vec<(usize, Rows)>, (usize, Value));
+type Scored = (Vec<(usize, RowMatrix)>, (usize, Value));
 
 /// Other bases: block `bi`'s matrices with column `c` changed by
 /// [`add_columns`], for every combination when there are few, else
@@ -237,7 +244,7 @@ fn column_draws(
     c: usize,
     seed: u64,
     effort: f64,
-) -> Vec<Vec<Rows>> {
+) -> Vec<Vec<RowMatrix>> {
     let (field, m) = (plan.field, plan.m);
     let b = u64::from(field.base());
     // Within a work budget (estimated rank-search units, deterministic):
@@ -292,15 +299,17 @@ fn column_draws(
 fn tail_beam(
     plan: &Plan,
     scorer: &Scorer,
-    cur: &[(usize, Rows)],
+    cur: &[(usize, RowMatrix)],
     tail: &Tail,
     stats: &mut SolveStats,
-) -> Vec<Vec<Rows>> {
+) -> Vec<Vec<RowMatrix>> {
     let block = &plan.blocks[tail.bi];
     let width = ((TAIL_BEAM as f64 * tail.effort).round() as usize).max(1);
     // (the block's rows, summed screen).
     let mut beam: Vec<(Vec<Vec<u64>>, [f64; 4])> = vec![(
-        cur.iter().map(|(_, r)| binary(r).to_vec()).collect(),
+        cur.iter()
+            .map(|(_, r)| r.masks(plan.m).into_owned())
+            .collect(),
         [0.0; 4],
     )];
     for c in tail.c0..plan.m {
@@ -324,17 +333,8 @@ fn tail_beam(
         beam = children;
     }
     beam.into_iter()
-        .map(|(rows, _)| rows.into_iter().map(Rows::Binary).collect())
+        .map(|(rows, _)| rows.into_iter().map(RowMatrix::Binary).collect())
         .collect()
-}
-
-/// Base 2: the rows of a base-2 matrix (the polish's tail beam runs in
-/// base 2 only).
-fn binary(r: &Rows) -> &[u64] {
-    match r {
-        Rows::Binary(x) => x,
-        Rows::Digits(_) => unreachable!("binary"),
-    }
 }
 
 /// One column of the tail beam for one partial tail.
@@ -364,7 +364,7 @@ fn tail_children(
 ) -> Vec<(Vec<Vec<u64>>, [f64; 4])> {
     let (c, block) = (step.c, &plan.blocks[tail.bi]);
     let ids: Vec<usize> = step.scored.iter().map(|x| x.0).collect();
-    let internal: Vec<Rows> = rows.iter().map(|r| Rows::Binary(r.clone())).collect();
+    let internal: Vec<RowMatrix> = rows.iter().map(|r| RowMatrix::Binary(r.clone())).collect();
     let problem = orient::OrientProblem {
         field: plan.field,
         m: plan.m,
@@ -421,13 +421,16 @@ fn start_strengths(
         .map(|(id, dims, _)| match scorer.strength_of(*id, c) {
             Some(st) if unchanged => st,
             _ => {
-                let rs: Vec<&[u64]> = dims
+                // Every row list holds the m rows of one matrix.
+                let m = rows[0].len();
+                let held: Vec<std::borrow::Cow<[u64]>> = dims
                     .iter()
                     .map(|d| match block.iter().position(|x| x == d) {
-                        Some(j) => rows[j].as_slice(),
-                        None => binary(scorer.matrix(*d).expect("placed")),
+                        Some(j) => std::borrow::Cow::Borrowed(rows[j].as_slice()),
+                        None => scorer.matrix(*d).expect("placed").masks(m),
                     })
                     .collect();
+                let rs: Vec<&[u64]> = held.iter().map(|x| x.as_ref()).collect();
                 crate::verify::tvalue::strength_binary(&rs, c, c, false)
             }
         })

@@ -4,51 +4,11 @@
 //! It steers the search; what the solver reports is computed again by
 //! [`crate::verify`] from the finished net.
 
-use crate::field::{Digit, Field};
+use crate::field::Field;
 use crate::linalg::{Echelon, Echelon2};
-use crate::net::GenMatrix;
+use crate::net::{RowMatrix, RowSet};
 use crate::spec::{Aggregate, Condition, Spec};
 use crate::verify::tvalue::{strength_binary, strength_digits};
-
-/// The first `m` rows and columns of one matrix, as the evaluator reads
-/// them: base 2 as row masks (bit c = column c), other bases row-major.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub(super) enum Rows {
-    Binary(Vec<u64>),
-    Digits(Vec<Digit>),
-}
-
-impl Rows {
-    pub(super) fn of(c: &GenMatrix, m: usize) -> Rows {
-        if c.field().is_binary() {
-            Rows::Binary(
-                (0..m)
-                    .map(|i| c.row_mask(i) & crate::field::bits::low_bits(m))
-                    .collect(),
-            )
-        } else {
-            let mut d = Vec::with_capacity(m * m);
-            for i in 0..m {
-                d.extend((0..m).map(|col| c.get(i, col)));
-            }
-            Rows::Digits(d)
-        }
-    }
-
-    pub(super) fn to_matrix(&self, field: Field, m: usize) -> crate::Result<GenMatrix> {
-        let mut c = GenMatrix::zeros(field, m, m)?;
-        for i in 0..m {
-            for col in 0..m {
-                let v = match self {
-                    Rows::Binary(r) => ((r[i] >> col) & 1) as Digit,
-                    Rows::Digits(d) => d[i * m + col],
-                };
-                c.set(i, col, v);
-            }
-        }
-        Ok(c)
-    }
-}
 
 /// A merit value: the first term, then the tie-break. Smaller is better.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -234,7 +194,7 @@ pub(super) struct Scorer {
     by_dim: Vec<Vec<usize>>,
     soft: Vec<Soft>,
     soft_by_dim: Vec<Vec<usize>>,
-    mats: Vec<Option<Rows>>,
+    mats: Vec<Option<RowMatrix>>,
     /// Strength per projection and prefix `from..=to` (valid when placed).
     strength: Vec<Vec<u8>>,
     placed: Vec<bool>,
@@ -395,7 +355,7 @@ impl Scorer {
         }
     }
 
-    pub(super) fn matrix(&self, d: usize) -> Option<&Rows> {
+    pub(super) fn matrix(&self, d: usize) -> Option<&RowMatrix> {
         self.mats[d].as_ref()
     }
 
@@ -435,7 +395,7 @@ impl Scorer {
     }
 
     /// Every dimension's matrix where set.
-    pub(super) fn matrices(&self) -> &[Option<Rows>] {
+    pub(super) fn matrices(&self) -> &[Option<RowMatrix>] {
         &self.mats
     }
 
@@ -652,14 +612,14 @@ impl Scorer {
         self.baseline.is_some()
     }
 
-    pub(super) fn set_baseline(&mut self, base: &[(usize, Rows)]) {
+    pub(super) fn set_baseline(&mut self, base: &[(usize, RowMatrix)]) {
         self.baseline = Some(self.baseline_of(base).0);
     }
 
     /// The cells [`Scorer::set_baseline`] would set, to set later with
     /// [`Scorer::set_baseline_cells`] (computing them commits every
     /// matrix of `base`).
-    pub(super) fn baseline_of(&self, base: &[(usize, Rows)]) -> BaselineCells {
+    pub(super) fn baseline_of(&self, base: &[(usize, RowMatrix)]) -> BaselineCells {
         let mut s = self.clone();
         s.baseline = None;
         s.commit(base);
@@ -683,12 +643,12 @@ impl Scorer {
     fn strengths_of<'m, 'f>(
         &self,
         p: usize,
-        mats: &dyn Fn(usize) -> Option<&'m Rows>,
+        mats: &dyn Fn(usize) -> Option<&'m RowMatrix>,
         fresh: &dyn Fn(usize) -> Option<&'f [u8]>,
         unchanged_below: usize,
     ) -> Vec<u8> {
         let proj = &self.projs[p];
-        let rows: Vec<&Rows> = proj
+        let rows: Vec<&RowMatrix> = proj
             .dims
             .iter()
             .map(|&d| mats(d).expect("placed"))
@@ -725,31 +685,15 @@ impl Scorer {
         out
     }
 
-    fn one_d(&self, r: &Rows, k: usize) -> usize {
+    fn one_d(&self, r: &RowMatrix, k: usize) -> usize {
         self.strength_at(&[r], k, k, false)
     }
 
-    fn strength_at(&self, rows: &[&Rows], k: usize, upper: usize, positive: bool) -> usize {
-        match rows[0] {
-            Rows::Binary(_) => {
-                let v: Vec<&[u64]> = rows
-                    .iter()
-                    .map(|r| match r {
-                        Rows::Binary(x) => x.as_slice(),
-                        Rows::Digits(_) => unreachable!("one base"),
-                    })
-                    .collect();
-                strength_binary(&v, k, upper, positive)
-            }
-            Rows::Digits(_) => {
-                let v: Vec<&[Digit]> = rows
-                    .iter()
-                    .map(|r| match r {
-                        Rows::Digits(x) => x.as_slice(),
-                        Rows::Binary(_) => unreachable!("one base"),
-                    })
-                    .collect();
-                strength_digits(self.field, &v, self.m, k, upper, positive)
+    fn strength_at(&self, rows: &[&RowMatrix], k: usize, upper: usize, positive: bool) -> usize {
+        match RowMatrix::gather(self.field, self.m, rows) {
+            set @ RowSet::Binary(_) => strength_binary(&set.masks(), k, upper, positive),
+            set @ RowSet::Digits(_) => {
+                strength_digits(self.field, &set.digits(), self.m, k, upper, positive)
             }
         }
     }
@@ -760,12 +704,12 @@ impl Scorer {
     fn soft_penalty<'m>(
         &self,
         i: usize,
-        mats: &dyn Fn(usize) -> Option<&'m Rows>,
+        mats: &dyn Fn(usize) -> Option<&'m RowMatrix>,
         unchanged_below: usize,
     ) -> (f64, Vec<usize>) {
         let c = &self.soft[i].cond;
         let w = c.weight.unwrap_or(0.0);
-        let rows: Vec<&Rows> = c.dims.iter().map(|&d| mats(d).expect("placed")).collect();
+        let rows: Vec<&RowMatrix> = c.dims.iter().map(|&d| mats(d).expect("placed")).collect();
         let kept = self.soft_met[i].as_deref();
         // Weight − earned: the weight times the mean, over prefix sizes
         // with shapes, of the fraction of shapes unmet.
@@ -811,7 +755,7 @@ impl Scorer {
 
     /// The merit if `changes` (dimension, matrix) were set, nothing
     /// changed. Only the projections they touch are recomputed.
-    pub(super) fn evaluate(&self, changes: &[(usize, &Rows)]) -> Value {
+    pub(super) fn evaluate(&self, changes: &[(usize, &RowMatrix)]) -> Value {
         let (_, _, value) = self.recompute(changes, 0);
         value
     }
@@ -821,7 +765,7 @@ impl Scorer {
     /// prefixes below `unchanged_below` are not recomputed.
     pub(super) fn evaluate_from(
         &self,
-        changes: &[(usize, &Rows)],
+        changes: &[(usize, &RowMatrix)],
         unchanged_below: usize,
     ) -> Value {
         let (_, _, value) = self.recompute(changes, unchanged_below);
@@ -834,14 +778,14 @@ impl Scorer {
     #[allow(clippy::type_complexity)]
     fn recompute(
         &self,
-        changes: &[(usize, &Rows)],
+        changes: &[(usize, &RowMatrix)],
         unchanged_below: usize,
     ) -> (
         (Vec<(usize, Vec<u8>)>, Vec<(usize, (f64, Vec<usize>))>),
         Vec<Vec<Vec<u32>>>,
         Value,
     ) {
-        let lookup = |d: usize| -> Option<&Rows> {
+        let lookup = |d: usize| -> Option<&RowMatrix> {
             changes
                 .iter()
                 .find(|(x, _)| *x == d)
@@ -894,8 +838,8 @@ impl Scorer {
     }
 
     /// Set `changes` (dimension, matrix) and update the kept t-values.
-    pub(super) fn commit(&mut self, changes: &[(usize, Rows)]) {
-        let refs: Vec<(usize, &Rows)> = changes.iter().map(|(d, r)| (*d, r)).collect();
+    pub(super) fn commit(&mut self, changes: &[(usize, RowMatrix)]) {
+        let refs: Vec<(usize, &RowMatrix)> = changes.iter().map(|(d, r)| (*d, r)).collect();
         let ((fresh, pens), hist, _) = self.recompute(&refs, 0);
         for (d, r) in changes {
             self.mats[*d] = Some(r.clone());
@@ -919,7 +863,7 @@ impl Scorer {
 /// under it is dependent).
 fn count_independent(
     field: Field,
-    rows: &[&Rows],
+    rows: &[&RowMatrix],
     m: usize,
     k: usize,
     total: usize,
@@ -928,15 +872,9 @@ fn count_independent(
     let q = rows.len();
     let mut shape = vec![0usize; q];
     let mut out = 0usize;
-    match rows[0] {
-        Rows::Binary(_) => {
-            let v: Vec<&[u64]> = rows
-                .iter()
-                .map(|r| match r {
-                    Rows::Binary(x) => x.as_slice(),
-                    Rows::Digits(_) => unreachable!("one base"),
-                })
-                .collect();
+    match RowMatrix::gather(field, m, rows) {
+        set @ RowSet::Binary(_) => {
+            let v = set.masks();
             let mask = crate::field::bits::low_bits(k);
             let mut e = Echelon2::new();
             let mut push = |j: usize, i: usize, e: &mut Echelon2| i < m && e.push(v[j][i] & mask);
@@ -951,14 +889,8 @@ fn count_independent(
                 &mut out,
             );
         }
-        Rows::Digits(_) => {
-            let v: Vec<&[Digit]> = rows
-                .iter()
-                .map(|r| match r {
-                    Rows::Digits(x) => x.as_slice(),
-                    Rows::Binary(_) => unreachable!("one base"),
-                })
-                .collect();
+        set @ RowSet::Digits(_) => {
+            let v = set.digits();
             let mut e = Echelon::new(field, k);
             let mut push =
                 |j: usize, i: usize, e: &mut Echelon| i < m && e.push(&v[j][i * m..i * m + k]);
@@ -1036,8 +968,8 @@ mod tests {
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 
-    fn random_rows(m: usize, rng: &mut ChaCha8Rng) -> Rows {
-        Rows::Binary(
+    fn random_rows(m: usize, rng: &mut ChaCha8Rng) -> RowMatrix {
+        RowMatrix::Binary(
             (0..m)
                 .map(|i| {
                     (1u64 << i)
@@ -1062,9 +994,9 @@ mod tests {
         .unwrap();
         let mut rng = ChaCha8Rng::seed_from_u64(3);
         let mut scorer = Scorer::new(&spec);
-        let base: Vec<(usize, Rows)> = (0..5).map(|d| (d, random_rows(m, &mut rng))).collect();
+        let base: Vec<(usize, RowMatrix)> = (0..5).map(|d| (d, random_rows(m, &mut rng))).collect();
         let cells = scorer.baseline_of(&base);
-        let mats: Vec<(usize, Rows)> = (0..5).map(|d| (d, random_rows(m, &mut rng))).collect();
+        let mats: Vec<(usize, RowMatrix)> = (0..5).map(|d| (d, random_rows(m, &mut rng))).collect();
         scorer.commit(&mats);
         scorer.set_baseline_cells(&cells);
         for k in 1..=m {

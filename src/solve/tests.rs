@@ -9,10 +9,11 @@ use rand_chacha::ChaCha8Rng;
 use super::budget::Budget;
 use super::construct::{InternalStats, construct};
 use super::plan::Plan;
-use super::score::{Rows, Scorer};
+use super::score::Scorer;
 use super::*;
 use crate::Field;
 use crate::net::GenMatrix;
+use crate::net::RowMatrix;
 use crate::spec::parse_spec;
 use crate::verify::spec_check::{check_condition, check_spec};
 
@@ -79,14 +80,14 @@ fn evaluate(spec: &Spec, net: &DigitalNet) -> Scorer {
     if let Some(crate::spec::Baseline::Sobol) = spec.merit().and_then(|mr| mr.baseline()) {
         let dims: Vec<usize> = (0..spec.n_dims()).collect();
         let (_, rows) = construct::sobol_rows(&dims, m).expect("Sobol'");
-        let rows: Vec<(usize, Rows)> = rows.into_iter().enumerate().collect();
+        let rows: Vec<(usize, RowMatrix)> = rows.into_iter().enumerate().collect();
         scorer.set_baseline(&rows);
     }
-    let all: Vec<(usize, Rows)> = net
+    let all: Vec<(usize, RowMatrix)> = net
         .matrices()
         .iter()
         .enumerate()
-        .map(|(d, c)| (d, Rows::of(c, m)))
+        .map(|(d, c)| (d, RowMatrix::of(c, m)))
         .collect();
     scorer.commit(&all);
     scorer
