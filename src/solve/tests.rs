@@ -410,3 +410,67 @@ fn every_purpose_has_its_own_stream() {
     assert_ne!(stream(5, Purpose::Round(2)), stream(5, Purpose::Sweep(0)));
     assert_ne!(stream(5, Purpose::Round(1)), stream(6, Purpose::Round(1)));
 }
+
+/// Exploration and polish, each against the verifier: what they say they
+/// found (the evaluator's value) is what `verify::merit` measures on the
+/// matrices they leave, every hard condition still holds (the independent
+/// checker), and the polish never leaves the net worse by its own order.
+#[test]
+fn exploration_and_polish_leave_what_the_verifier_measures() {
+    use super::explore::{Ctx, explore};
+    for text in [
+        "m = 10\ndims = 5\n[[net]]\ndims = [0, 1]\n[[net]]\ndims = [2, 3, 4]\nt = 1\n",
+        "base = 3\nm = 6\ndims = 4\n[[net]]\ndims = [0, 1]\n[[net]]\ndims = [2, 3]\nweight = 1\n",
+    ] {
+        let spec = parse_spec(text, "test").expect("parses");
+        let scorer = Scorer::new(&spec);
+        let mut warnings = Vec::new();
+        let plan = Plan::new(&spec, &scorer, None, &mut warnings).expect("plan");
+        let budget = Budget::new(&SolveOptions::default(), std::time::Instant::now(), &scorer);
+        let mut stats = SolveStats::default();
+        let report = Reporter {
+            progress: &|_| {},
+            n_blocks: plan.blocks.len(),
+            n_cols: plan.m,
+        };
+        let mut internals = construct(&plan, &budget, 3, &mut stats, &report).expect("solvable");
+        let ctx = Ctx {
+            plan: &plan,
+            budget,
+            report: &report,
+        };
+        let found = explore(&ctx, &scorer, &mut internals, None, 3, &mut stats);
+        let net_of = |s: &Scorer| {
+            let mats = (0..spec.n_dims())
+                .map(|d| {
+                    s.matrix(d)
+                        .expect("every dimension placed")
+                        .to_matrix(spec.field(), spec.m())
+                        .unwrap()
+                })
+                .collect();
+            DigitalNet::new(mats).unwrap()
+        };
+        let net = net_of(&found.scorer);
+        assert!(check_spec(&net, &spec, None).unwrap().hard_ok(), "{text}");
+        assert_merit_agrees(text, &spec, &net);
+        let merit = check_spec(&net, &spec, None).unwrap().merit.unwrap();
+        assert!(
+            (found.value.1.primary - merit.primary).abs() < 1e-9,
+            "{text}"
+        );
+        // The polish again on the result: hard conditions hold and the
+        // merit, by the verifier, is no worse in the polish's order.
+        let mut again = found.scorer.clone();
+        let before = again.value();
+        super::polish::polish(&plan, &mut again, None, 11, 1.0, &mut stats);
+        let polished = net_of(&again);
+        assert!(
+            check_spec(&polished, &spec, None).unwrap().hard_ok(),
+            "{text}"
+        );
+        assert_merit_agrees(text, &spec, &polished);
+        assert!(again.value().polish_cmp(&before).is_le(), "{text}");
+        assert!(stats.candidates > 0 && stats.rounds == 1);
+    }
+}
