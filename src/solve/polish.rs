@@ -133,7 +133,7 @@ pub(super) fn polish(
         .filter(|bl| bl.orientable)
         .flat_map(|bl| bl.dims.iter())
         .filter_map(|&d| {
-            let r = own.matrix(d).expect("placed");
+            let r = own.matrix(d)?;
             (scorer.matrix(d) != Some(r)).then(|| (d, r.clone()))
         })
         .collect();
@@ -179,11 +179,15 @@ struct Tail {
 /// it is better).
 fn polish_block(plan: &Plan, own: &mut Scorer, tail: &Tail, stats: &mut SolveStats) -> bool {
     let block = &plan.blocks[tail.bi];
-    let cur: Vec<(usize, RowMatrix)> = block
+    // Every block is placed before the polish; one that is not is left.
+    let Some(cur) = block
         .dims
         .iter()
-        .map(|&d| (d, own.matrix(d).expect("placed").clone()))
-        .collect();
+        .map(|&d| own.matrix(d).map(|r| (d, r.clone())))
+        .collect::<Option<Vec<(usize, RowMatrix)>>>()
+    else {
+        return false;
+    };
     let lines = Lines::new(plan.field, plan.m, own.matrices(), &block.dims);
     let before =
         |a: &(usize, Value), b: &(usize, Value)| a.0.cmp(&b.0).then(a.1.polish_cmp(&b.1)).is_lt();

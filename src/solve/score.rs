@@ -640,19 +640,14 @@ impl Scorer {
     /// same changes (for the sub-projection bounds). Below prefix size
     /// `unchanged_below` the changes alter no column, so a placed
     /// projection keeps its strengths there.
-    fn strengths_of<'m, 'f>(
+    fn strengths_of<'f>(
         &self,
         p: usize,
-        mats: &dyn Fn(usize) -> Option<&'m RowMatrix>,
+        rows: &[&RowMatrix],
         fresh: &dyn Fn(usize) -> Option<&'f [u8]>,
         unchanged_below: usize,
     ) -> Vec<u8> {
         let proj = &self.projs[p];
-        let rows: Vec<&RowMatrix> = proj
-            .dims
-            .iter()
-            .map(|&d| mats(d).expect("placed"))
-            .collect();
         let mut out = Vec::with_capacity(proj.last + 1 - proj.first);
         for k in proj.first..=proj.last {
             let ki = k - self.from;
@@ -672,7 +667,7 @@ impl Scorer {
                     }
                     // 1-D bounds of a pair.
                     if proj.dims.len() == 2 {
-                        for r in &rows {
+                        for r in rows {
                             u = u.min(self.one_d(r, k));
                         }
                     }
@@ -680,7 +675,7 @@ impl Scorer {
                 }
                 None => (k, false),
             };
-            out.push(self.strength_at(&rows, k, upper, positive) as u8);
+            out.push(self.strength_at(rows, k, upper, positive) as u8);
         }
         out
     }
@@ -701,15 +696,14 @@ impl Scorer {
     /// The soft penalty of condition `i` with `mats` (all its dims set),
     /// and its shapes met per prefix k (index k). Below prefix size
     /// `unchanged_below` the kept counts stand, where there are any.
-    fn soft_penalty<'m>(
+    fn soft_penalty(
         &self,
         i: usize,
-        mats: &dyn Fn(usize) -> Option<&'m RowMatrix>,
+        rows: &[&RowMatrix],
         unchanged_below: usize,
     ) -> (f64, Vec<usize>) {
         let c = &self.soft[i].cond;
         let w = c.weight.unwrap_or(0.0);
-        let rows: Vec<&RowMatrix> = c.dims.iter().map(|&d| mats(d).expect("placed")).collect();
         let kept = self.soft_met[i].as_deref();
         // Weight − earned: the weight times the mean, over prefix sizes
         // with shapes, of the fraction of shapes unmet.
@@ -722,7 +716,7 @@ impl Scorer {
             let total = self.soft[i].totals[k];
             let met = match kept {
                 Some(kept) if k < unchanged_below => kept[k],
-                _ => count_independent(self.field, &rows, self.m, k, k - c.t, c),
+                _ => count_independent(self.field, rows, self.m, k, k - c.t, c),
             };
             mets[k] = met;
             if total > 0 {
@@ -794,8 +788,15 @@ impl Scorer {
         };
         let changed: Vec<usize> = changes.iter().map(|(d, _)| *d).collect();
         let (projs, softs) = self.affected(&changed, &|d| lookup(d).is_some());
+        // The matrices of `dims`, every one set (what `affected` keeps).
+        let all_of = |dims: &[usize]| -> Option<Vec<&RowMatrix>> {
+            dims.iter().map(|&d| lookup(d)).collect()
+        };
         let mut fresh: Vec<(usize, Vec<u8>)> = Vec::with_capacity(projs.len());
         for &p in &projs {
+            let Some(rows) = all_of(&self.projs[p].dims) else {
+                continue;
+            };
             let st = {
                 let fr = |sp: usize| -> Option<&[u8]> {
                     fresh
@@ -803,7 +804,7 @@ impl Scorer {
                         .ok()
                         .map(|i| fresh[i].1.as_slice())
                 };
-                self.strengths_of(p, &lookup, &fr, unchanged_below)
+                self.strengths_of(p, &rows, &fr, unchanged_below)
             };
             fresh.push((p, st));
         }
@@ -822,7 +823,9 @@ impl Scorer {
         }
         let mut pens: Vec<(usize, (f64, Vec<usize>))> = Vec::with_capacity(softs.len());
         for &i in &softs {
-            pens.push((i, self.soft_penalty(i, &lookup, unchanged_below)));
+            if let Some(rows) = all_of(&self.soft[i].cond.dims) {
+                pens.push((i, self.soft_penalty(i, &rows, unchanged_below)));
+            }
         }
         let pen: f64 = (0..self.soft.len())
             .map(|i| {
