@@ -1463,3 +1463,70 @@ fn two_pairs_that_are_one_base_4_sequence_solve_at_any_m() {
         }
     }
 }
+
+/// Conflicts are named as a set: three (0,2)-pairs over three dimensions
+/// cannot hold together in base 2 (any two can), wherever their lines
+/// stand; an unrelated pair is left out of the set; each member is needed
+/// (drop one and the rest solve, checked by counting points); a proof over
+/// upper-triangular matrices says when full ones solve.
+#[test]
+fn an_infeasible_spec_names_a_minimal_conflicting_set() {
+    let lines = [
+        "[[net]]\ndims = [\"a\", \"b\"]\n",
+        "[[net]]\ndims = [\"b\", \"c\"]\n",
+        "[[net]]\ndims = [\"a\", \"c\"]\n",
+        "[[net]]\ndims = [\"c\", \"d\"]\n",
+    ];
+    let head = "m = 8\ndims = [\"a\", \"b\", \"c\", \"d\"]\n";
+    let mut sets = Vec::new();
+    for order in [[0, 1, 2, 3], [3, 2, 1, 0], [2, 3, 0, 1], [1, 3, 2, 0]] {
+        let text: String = head.to_string() + &order.iter().map(|&i| lines[i]).collect::<String>();
+        let spec = parse_spec(&text, "conflict.toml").unwrap();
+        let Err(Error::Infeasible {
+            reason, conditions, ..
+        }) = solve(&spec, &SolveOptions::default(), &|_| {})
+        else {
+            panic!("{text}: not infeasible");
+        };
+        assert!(reason.contains("each is needed"), "{reason}");
+        let mut names: Vec<String> = conditions
+            .iter()
+            .map(|c| c.split(" (line").next().unwrap().to_string())
+            .collect();
+        names.sort();
+        sets.push(names);
+    }
+    assert!(sets.iter().all(|s| *s == sets[0]), "{sets:?}");
+    assert_eq!(sets[0], ["`net a b`", "`net a c`", "`net b c`"]);
+    // Every member is needed: without it the rest (and the unrelated pair)
+    // solve, checked by the counting oracle.
+    for drop in 0..3 {
+        let text: String = head.to_string()
+            + &(0..4)
+                .filter(|&i| i != drop)
+                .map(|i| lines[i])
+                .collect::<String>();
+        let spec = parse_spec(&text, "rest.toml").unwrap();
+        let sol = solve(&spec, &SolveOptions::default(), &|_| {})
+            .unwrap_or_else(|e| panic!("{text}: {e}"));
+        brute_check(&sol.net, &spec, &sol.report);
+    }
+    // Five dimensions, every pair t <= 1: no upper-triangular solution,
+    // and the message says full matrices solve; they do.
+    let text = "m = 10\ndims = 5\n[[net]]\ndims = \"all-pairs\"\nt = 1\n";
+    let spec = parse_spec(text, "five.toml").unwrap();
+    let Err(Error::Infeasible {
+        reason, conditions, ..
+    }) = solve(&spec, &SolveOptions::default(), &|_| {})
+    else {
+        panic!("five pairs: not infeasible");
+    };
+    assert_eq!(conditions.len(), 10, "{reason}");
+    assert!(
+        reason.contains("`structure = \"full\"` these conditions solve"),
+        "{reason}"
+    );
+    let full = parse_spec(&format!("structure = \"full\"\n{text}"), "full.toml").unwrap();
+    let sol = solve(&full, &SolveOptions::default(), &|_| {}).unwrap();
+    brute_check(&sol.net, &full, &sol.report);
+}

@@ -58,6 +58,7 @@
 //! search, before it is returned.
 
 mod budget;
+mod conflict;
 mod construct;
 mod explore;
 mod finish;
@@ -290,7 +291,15 @@ pub fn solve(
     progress: &(dyn Fn(&SolveProgress) + Sync),
 ) -> Result<Solution> {
     options.validate()?;
-    crate::par::with_threads(options.threads, || solve_in_pool(spec, options, progress))?
+    crate::par::with_threads(options.threads, || {
+        solve_in_pool(spec, options, progress).map_err(|e| match e {
+            // Named as a set: the minimal conflict among the hard conditions.
+            Error::Infeasible { reason, column, .. } => {
+                conflict::explain(spec, options.seed.unwrap_or(spec.seed()), reason, column)
+            }
+            other => other,
+        })
+    })?
 }
 
 fn solve_in_pool(

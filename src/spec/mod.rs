@@ -748,6 +748,22 @@ impl Spec {
         self.merit.as_ref()
     }
 
+    /// The same spec with only the hard conditions `keep` (indices into
+    /// [`Spec::conditions`]), no soft condition and no merit, searched with
+    /// `structure`: a question about feasibility alone.
+    pub fn hard_subset(&self, keep: &[usize], structure: Structure) -> Spec {
+        let mut sub = self.clone();
+        sub.conditions = keep
+            .iter()
+            .filter_map(|&i| self.conditions.get(i))
+            .filter(|c| c.is_hard())
+            .cloned()
+            .collect();
+        sub.merit = None;
+        sub.structure = structure;
+        sub
+    }
+
     /// The spec's source name.
     pub fn source(&self) -> &str {
         &self.source
