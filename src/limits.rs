@@ -26,6 +26,11 @@ pub const MAX_THREADS: usize = 1024;
 /// linearly, so 1000 is about a thousand times the default's time.
 pub const MAX_EFFORT: f64 = 1000.0;
 
+/// The wall-clock cap `genmat solve` puts on a run without
+/// `--time-limit`, in seconds (ten minutes): past it the run behaves as at
+/// a time limit (exit 0 with the best net so far, or exit 4).
+pub const DEFAULT_CAP_SECS: f64 = 600.0;
+
 /// Longest time limit, in seconds (one week).
 pub const MAX_TIME_LIMIT_SECS: f64 = 7.0 * 24.0 * 3600.0;
 

@@ -1530,3 +1530,53 @@ fn an_infeasible_spec_names_a_minimal_conflicting_set() {
     let sol = solve(&full, &SolveOptions::default(), &|_| {}).unwrap();
     brute_check(&sol.net, &full, &sol.report);
 }
+
+/// Bounded by default: a cap cuts a run without a time limit as a time
+/// limit would (the best net so far, its cut saying how far it got), but
+/// does not switch it to the anytime mode: with room to spare the same net
+/// as without a cap. Off a terminal `--quiet` says one line when it
+/// starts (the passes it plans and the cap) and one when it ends.
+#[test]
+fn a_run_without_a_time_limit_is_capped_and_says_so() {
+    let spec = parse_spec(
+        &std::fs::read_to_string(spec_path("pathtracer.toml")).unwrap(),
+        "pathtracer.toml",
+    )
+    .unwrap();
+    let capped = |secs: f64| SolveOptions {
+        cap: Some(std::time::Duration::from_secs_f64(secs)),
+        ..SolveOptions::default()
+    };
+    // pathtracer takes about 5 s here: a 1.5 s cap cuts its passes (on a
+    // machine slow enough to be still constructing, it is exit 4).
+    match solve(&spec, &capped(1.5), &|_| {}) {
+        Ok(sol) => {
+            let cut = sol.cut.as_ref().expect("cut by the cap");
+            assert_eq!(cut.passes_planned, Some(2), "{cut:?}");
+            brute_check(&sol.net, &spec, &sol.report);
+        }
+        Err(Error::TimeLimit { .. }) => {}
+        Err(e) => panic!("{e}"),
+    }
+    let spec = parse_spec("m = 10\ndims = 4\n[[net]]\ndims = [0, 1]\n", "small.toml").unwrap();
+    let free = solve(&spec, &SolveOptions::default(), &|_| {}).unwrap();
+    let roomy = solve(&spec, &capped(600.0), &|_| {}).unwrap();
+    assert_eq!(free.net, roomy.net);
+    assert!(roomy.cut.is_none());
+    let out = genmat(&[
+        "solve",
+        &spec_path("default.toml"),
+        "-o",
+        "/dev/null",
+        "--quiet",
+    ]);
+    assert_eq!(out.status.code(), Some(0));
+    let err = stderr(&out);
+    let lines: Vec<&str> = err.lines().collect();
+    assert_eq!(lines.len(), 2, "{err}");
+    assert!(
+        lines[0].contains("2 improvement passes") && lines[0].contains("capped at 600 s"),
+        "{err}"
+    );
+    assert!(lines[1].starts_with("genmat: solved"), "{err}");
+}

@@ -37,15 +37,17 @@ pub struct Args {
     threads: Option<usize>,
     /// Optimise the merit until this many seconds have passed, then write
     /// the best net found (exit 0); exit 4 if no net meets the hard
-    /// conditions by then. Without it, a fixed number of passes runs and
-    /// the result depends on the seed only.
+    /// conditions by then. Without it, a fixed number of passes runs (2 at
+    /// effort 1) and the result depends on the seed only, within a cap of
+    /// 600 s past which the run ends as at a time limit.
     #[arg(long = "time-limit", value_name = "SECS")]
     time_limit: Option<f64>,
     /// Scale the merit optimisation's candidates and passes (default 1;
     /// 0 stops at the first net that meets the hard conditions).
     #[arg(long, value_name = "X", default_value_t = 1.0)]
     effort: f64,
-    /// No progress bar and no summary.
+    /// No progress bar and no summary: one line when the run starts and
+    /// one when it ends (as off a terminal, where there is no bar).
     #[arg(long)]
     quiet: bool,
     /// Write time, statistics, every condition's result, the merit and the
@@ -108,7 +110,26 @@ pub fn run(a: Args) -> Result<()> {
         },
     )?;
 
-    let bar = (!a.quiet && std::io::stderr().is_terminal()).then(|| {
+    // Bounded by default: without a time limit, the planned passes within
+    // a cap.
+    let mut options = options;
+    if options.time_limit.is_none() {
+        options.cap = Some(Duration::from_secs_f64(genmat::limits::DEFAULT_CAP_SECS));
+    }
+    let bar_shown = !a.quiet && std::io::stderr().is_terminal();
+    if !bar_shown {
+        let plan = match options.time_limit {
+            Some(t) => format!("the merit optimised until {} s", t.as_secs_f64()),
+            None => format!(
+                "{} improvement passes at effort {} (capped at {} s)",
+                genmat::solve::planned_passes(options.effort),
+                options.effort,
+                genmat::limits::DEFAULT_CAP_SECS
+            ),
+        };
+        eprintln!("genmat: solving {source}: {plan}");
+    }
+    let bar = bar_shown.then(|| {
         let b = ProgressBar::new_spinner();
         b.set_style(
             ProgressStyle::with_template("{spinner} {prefix} {msg} [{elapsed}]")
@@ -178,6 +199,13 @@ pub fn run(a: Args) -> Result<()> {
             w.write_all(b"\n")
                 .map_err(|e| Error::io("writing the report", e))
         })?;
+    }
+    if a.quiet {
+        let cut = match &sol.cut {
+            Some(c) => format!(" (cut after {} passes)", c.passes_done),
+            None => String::new(),
+        };
+        eprintln!("genmat: solved {source} in {:.2} s{cut}", sol.stats.seconds);
     }
     if !a.quiet {
         for w in &sol.warnings {

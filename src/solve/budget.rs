@@ -11,8 +11,12 @@ use super::score::Scorer;
 /// How much work each pass may do.
 #[derive(Clone, Copy, Debug)]
 pub(super) struct Budget {
-    /// Where the time limit ends the search.
+    /// Where the time limit or the cap ends the search.
     pub deadline: Option<Instant>,
+    /// A time limit was given: the anytime mode (passes until no pass
+    /// improves, then fresh rounds while time remains). Without one the
+    /// passes are the planned ones, and only a cap may cut them.
+    pub anytime: bool,
     /// The options' effort, at least 0.
     pub effort: f64,
     /// Whether the merit is optimised at all (something is scored and the
@@ -28,7 +32,8 @@ impl Budget {
     pub(super) fn new(options: &SolveOptions, start: Instant, scorer: &Scorer) -> Budget {
         let effort = options.effort.max(0.0);
         Budget {
-            deadline: options.time_limit.map(|t| start + t),
+            deadline: options.time_limit.or(options.cap).map(|t| start + t),
+            anytime: options.time_limit.is_some(),
             effort,
             optimise: !scorer.is_empty() && effort > 0.0,
         }
@@ -55,7 +60,11 @@ impl Budget {
 
     /// Improvement passes without a time limit.
     pub(super) fn planned_passes(&self) -> usize {
-        if self.optimise { self.scale(2.0) } else { 0 }
+        if self.optimise {
+            super::planned_passes(self.effort)
+        } else {
+            0
+        }
     }
 
     /// Orientations per block and pass: as many as `ORIENT_UNITS` pays for

@@ -40,6 +40,7 @@ fn check(spec: &Spec, keep: &[usize], structure: Structure, seed: u64) -> Verdic
         threads: None,
         time_limit: Some(CHECK_TIME),
         effort: 0.0,
+        cap: None,
     };
     match solve_in_pool(&sub, &options, &|_| {}) {
         Ok(_) => Verdict::Solves,

@@ -71,7 +71,7 @@ pub(super) fn explore(
         if cut_now || !polished {
             cut = Some(Cut {
                 passes_done: total_passes,
-                passes_planned: None,
+                passes_planned: (!ctx.budget.anytime).then(|| ctx.budget.planned_passes()),
                 candidates: stats.candidates,
             });
         }
@@ -83,7 +83,7 @@ pub(super) fn explore(
             best = Some((scorer, this_round));
         }
         round += 1;
-        if !optimise || cut.is_some() || ctx.budget.deadline.is_none() || ctx.budget.expired() {
+        if !optimise || cut.is_some() || !ctx.budget.anytime || ctx.budget.expired() {
             break;
         }
     }
@@ -202,9 +202,10 @@ fn improve(
     let budget = &ctx.budget;
     let (mut pass, mut quiet) = (0, 0);
     while budget.optimise
-        && match budget.deadline {
-            None => pass < budget.planned_passes(),
-            Some(_) => quiet < QUIET_PASSES,
+        && if budget.anytime {
+            quiet < QUIET_PASSES
+        } else {
+            pass < budget.planned_passes()
         }
     {
         let mut improved = false;

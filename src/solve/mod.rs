@@ -102,6 +102,22 @@ pub struct SolveOptions {
     /// Scales the candidates and passes of the merit optimisation (1 =
     /// the default; 0 keeps only the first feasible net's construction).
     pub effort: f64,
+    /// A wall-clock cap for a run without a time limit: the passes are
+    /// planned as without one (the result depends on the seed alone), but
+    /// past the cap the search stops as at a time limit — the best net so
+    /// far with [`Solution::cut`] set, or [`Error::TimeLimit`] without one.
+    /// Ignored when `time_limit` is set. The CLI sets
+    /// [`DEFAULT_CAP_SECS`](crate::limits::DEFAULT_CAP_SECS).
+    pub cap: Option<Duration>,
+}
+
+/// Improvement passes a run without a time limit plans at `effort`.
+pub fn planned_passes(effort: f64) -> usize {
+    if effort > 0.0 {
+        ((2.0 * effort).round() as usize).max(1)
+    } else {
+        0
+    }
 }
 
 impl SolveOptions {
@@ -133,6 +149,7 @@ impl SolveOptions {
             threads,
             time_limit: time_limit_secs.map(Duration::from_secs_f64),
             effort,
+            cap: None,
         };
         options.validate()?;
         Ok(options)
@@ -144,7 +161,7 @@ impl SolveOptions {
     /// As [`SolveOptions::from_values`].
     pub fn validate(&self) -> Result<()> {
         use crate::limits::{MAX_EFFORT, MAX_THREADS, MAX_TIME_LIMIT_SECS};
-        if let Some(t) = self.time_limit
+        if let Some(t) = self.time_limit.or(self.cap)
             && (t.is_zero() || t.as_secs_f64() > MAX_TIME_LIMIT_SECS)
         {
             return Err(Error::invalid(format!(
@@ -176,6 +193,7 @@ impl Default for SolveOptions {
             threads: None,
             time_limit: None,
             effort: 1.0,
+            cap: None,
         }
     }
 }
