@@ -1580,3 +1580,75 @@ fn a_run_without_a_time_limit_is_capped_and_says_so() {
     );
     assert!(lines[1].starts_with("genmat: solved"), "{err}");
 }
+
+/// `explain`: each row's "without it" is what `solve` gives for the spec
+/// with that condition's line removed, measured by the verifier; Sobol's
+/// verdict is the independent checker's; the CLI prints a row per hard
+/// condition and valid JSON.
+#[test]
+fn explain_prices_every_ask_as_solve_and_verify_see_it() {
+    let lines = [
+        "[[net]]\ndims = [0, 1]\n",
+        "[[net]]\ndims = [2, 3]\n",
+        "[[net]]\ndims = [0, 1, 4]\nt = 1\n",
+        "[[net]]\ndims = [3, 4]\nweight = 0.5\n",
+    ];
+    let head = "m = 10\ndims = 5\n";
+    let text: String = head.to_string() + &lines.concat();
+    let spec = parse_spec(&text, "ex.toml").unwrap();
+    let ex = genmat::solve::explain(&spec, &SolveOptions::default()).unwrap();
+    assert_eq!(ex.asks.len(), 3, "one row per hard condition");
+    let sobol =
+        DigitalNet::sobol(genmat::JoeKuoTable::embedded(), &[0, 1, 2, 3, 4], 10, 10).unwrap();
+    for a in &ex.asks {
+        let rest: String = head.to_string()
+            + &lines
+                .iter()
+                .enumerate()
+                .filter(|&(i, _)| i != a.condition)
+                .map(|(_, l)| *l)
+                .collect::<String>();
+        let variant = parse_spec(&rest, "rest.toml").unwrap();
+        let sol = solve(&variant, &SolveOptions::default(), &|_| {}).unwrap();
+        let merit = genmat::verify::spec_check::check_spec(&sol.net, &variant, None)
+            .unwrap()
+            .merit
+            .unwrap();
+        for (q, o) in &merit.by_order {
+            assert_eq!(
+                a.dropped.final_size[q],
+                (*o.max.last().unwrap(), *o.sum.last().unwrap()),
+                "{}: order {q}",
+                a.name
+            );
+        }
+        let c = &spec.conditions()[a.condition];
+        assert_eq!(
+            a.sobol_meets,
+            Some(genmat::verify::spec_check::check_condition(&sobol, c).ok)
+        );
+    }
+    // Sorted by what dropping buys: the dropped variants' merits ascend.
+    assert!(
+        ex.asks
+            .windows(2)
+            .all(|w| w[0].dropped.primary <= w[1].dropped.primary)
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("ex.toml");
+    std::fs::write(&p, &text).unwrap();
+    let out = genmat(&["explain", p.to_str().unwrap(), "--threads", "2"]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let table = String::from_utf8(out.stdout).unwrap();
+    assert_eq!(
+        table
+            .lines()
+            .filter(|l| l.starts_with("| ") && !l.starts_with("| line"))
+            .count(),
+        3,
+        "{table}"
+    );
+    let out = genmat(&["explain", p.to_str().unwrap(), "--json"]);
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["asks"].as_array().unwrap().len(), 3);
+}

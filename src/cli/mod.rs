@@ -5,6 +5,7 @@
 
 mod common;
 mod compare;
+mod explain;
 mod export;
 mod plot;
 mod points;
@@ -59,6 +60,8 @@ enum Command {
     Plot(plot::Args),
     /// Compare a net with a baseline (Joe–Kuo Sobol'), per order and prefix.
     Compare(compare::Args),
+    /// The price of every hard condition: each dropped and loosened, solved and measured.
+    Explain(explain::Args),
     /// Print a shell completion script (bash, zsh, fish, elvish, powershell).
     Completions {
         /// The shell.
@@ -103,6 +106,7 @@ pub fn run() -> i32 {
         Command::Report(a) => report::run(a),
         Command::Plot(a) => plot::run(a),
         Command::Compare(a) => compare::run(a),
+        Command::Explain(a) => explain::run(a),
         Command::Completions { shell } => {
             let mut cmd = Cli::command();
             let mut out = std::io::stdout();

@@ -60,6 +60,7 @@
 mod budget;
 mod conflict;
 mod construct;
+mod explain;
 mod explore;
 mod finish;
 mod lines;
@@ -71,6 +72,8 @@ mod score;
 mod search;
 #[cfg(test)]
 mod tests;
+
+pub use explain::{Ask, Explanation, Outcome, VariantMerit, explain};
 
 use std::time::{Duration, Instant};
 

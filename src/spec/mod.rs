@@ -748,6 +748,14 @@ impl Spec {
         self.merit.as_ref()
     }
 
+    /// The same spec with `conditions` in place of its own (what
+    /// `explain` varies: one dropped, or one with a larger t).
+    pub fn with_conditions(&self, conditions: Vec<Condition>) -> Spec {
+        let mut other = self.clone();
+        other.conditions = conditions;
+        other
+    }
+
     /// The same spec with only the hard conditions `keep` (indices into
     /// [`Spec::conditions`]), no soft condition and no merit, searched with
     /// `structure`: a question about feasibility alone.
