@@ -1652,3 +1652,36 @@ fn explain_prices_every_ask_as_solve_and_verify_see_it() {
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["asks"].as_array().unwrap().len(), 3);
 }
+
+/// A projection of order <= 4 far above Joe–Kuo Sobol' is named: the
+/// spec asks only for (0,2) pixel and light pairs and leaves its pixel +
+/// lens + light projections to the default merit (pairs and triples), so
+/// order 4 goes to chance. Every reported t is the counting oracle's.
+#[test]
+fn projections_far_above_sobol_are_named() {
+    let text = "m = 16\ndims = [\"pixel_x\", \"pixel_y\", \"lens_u\", \"lens_v\", \"light_u\", \"light_v\"]\n\
+                [[net]]\ndims = [\"pixel_x\", \"pixel_y\"]\n[[net]]\ndims = [\"light_u\", \"light_v\"]\n";
+    let spec = parse_spec(text, "lp.toml").unwrap();
+    let sol = solve(&spec, &SolveOptions::default(), &|_| {}).unwrap();
+    let far = genmat::solve::far_above_sobol(&spec, &sol.net).unwrap();
+    assert!(!far.is_empty());
+    let sobol =
+        DigitalNet::sobol(genmat::JoeKuoTable::embedded(), &[0, 1, 2, 3, 4, 5], 16, 16).unwrap();
+    for r in far.iter().take(4) {
+        assert!(r.net_t > r.base_t + 2, "{r:?}");
+        assert_eq!(
+            brute::t_value(&sol.net.with_cols(r.k).unwrap(), &r.dims).unwrap(),
+            r.net_t,
+            "{r:?}"
+        );
+        assert_eq!(
+            brute::t_value(&sobol.with_cols(r.k).unwrap(), &r.dims).unwrap(),
+            r.base_t,
+            "{r:?}"
+        );
+    }
+    assert!(
+        far.windows(2)
+            .all(|w| w[0].net_t - w[0].base_t >= w[1].net_t - w[1].base_t)
+    );
+}

@@ -381,3 +381,35 @@ pub fn write_output(
     }
     result
 }
+
+/// Warn, on standard error, of the projections of order <= 4 that are
+/// more than 2 above the baseline's t at some prefix (at most five named,
+/// then the count), by dimension names where the net has them.
+pub fn warn_far_above(
+    far: &[genmat::verify::compare::Regression],
+    names: Option<&[String]>,
+    baseline: &str,
+) {
+    let name = |d: usize| {
+        names
+            .and_then(|n| n.get(d))
+            .cloned()
+            .unwrap_or_else(|| d.to_string())
+    };
+    for r in far.iter().take(5) {
+        let dims: Vec<String> = r.dims.iter().map(|&d| name(d)).collect();
+        eprintln!(
+            "genmat: warning: projection ({}) has t = {} at k = {} where {baseline} has {}: more than 2 above",
+            dims.join(", "),
+            r.net_t,
+            r.k,
+            r.base_t
+        );
+    }
+    if far.len() > 5 {
+        eprintln!(
+            "genmat: warning: and {} more projections of order <= 4 more than 2 above {baseline}",
+            far.len() - 5
+        );
+    }
+}

@@ -120,6 +120,8 @@ pub fn run(a: Args) -> Result<()> {
     let net_m = net.with_cols(m)?;
     let base_m = baseline.with_cols(m)?;
     let c = compare(&net_m, &base_m, &dims, &orders, from, to, a.threads)?;
+    let far = genmat::verify::compare::far_above(&net_m, &base_m, &dims, 4, 2, m, a.threads)?;
+    super::common::warn_far_above(&far, names.as_deref(), &a.baseline);
     let text = if a.json {
         let v = serde_json::json!({
             "net": a.net.display().to_string(),

@@ -211,6 +211,8 @@ pub fn run(a: Args) -> Result<()> {
         for w in &sol.warnings {
             eprintln!("genmat: warning: {}", w.message);
         }
+        let far = genmat::solve::far_above_sobol(&spec, &sol.net)?;
+        super::common::warn_far_above(&far, Some(spec.dim_names()), "Joe–Kuo Sobol'");
         let hard = sol.report.conditions.iter().filter(|c| c.hard).count();
         let soft: Vec<_> = sol.report.conditions.iter().filter(|c| !c.hard).collect();
         let mut line = match hard {

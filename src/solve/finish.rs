@@ -94,6 +94,39 @@ pub(super) fn finish(
     })
 }
 
+/// The projections of order 2 to 4 of `spec`'s scored dimensions whose t
+/// at some prefix is more than 2 above Joe–Kuo Sobol's with the same
+/// layout, by the verifier, worst first — what `genmat solve` warns of.
+/// Empty where Sobol' does not fit (another base, more dimensions or
+/// columns than the table) or past
+/// [`FAR_ABOVE_MAX_DIMS`](crate::verify::compare::FAR_ABOVE_MAX_DIMS)
+/// scored dimensions. It costs about as much as the t-values of every
+/// such projection of both nets at every prefix, so `solve` leaves it to
+/// the caller.
+///
+/// # Errors
+/// When `net` has fewer dimensions or columns than `spec`.
+pub fn far_above_sobol(
+    spec: &Spec,
+    net: &DigitalNet,
+) -> Result<Vec<crate::verify::compare::Regression>> {
+    let dims: Vec<usize> = match spec.merit() {
+        Some(mr) => mr.dims().to_vec(),
+        None => (0..spec.n_dims()).collect(),
+    };
+    if !spec.field().is_binary()
+        || spec.m() > 64
+        || spec.n_dims() > crate::JoeKuoTable::embedded().n_dims()
+        || dims.len() > crate::verify::compare::FAR_ABOVE_MAX_DIMS
+    {
+        return Ok(Vec::new());
+    }
+    let all: Vec<usize> = (0..spec.n_dims()).collect();
+    let sobol = DigitalNet::sobol(crate::JoeKuoTable::embedded(), &all, spec.m(), spec.m())?;
+    let mine = net.with_cols(spec.m())?;
+    crate::verify::compare::far_above(&mine, &sobol, &dims, 4, 2, spec.m(), None)
+}
+
 fn degeneracy_warnings(
     net: &DigitalNet,
     spec: &Spec,

@@ -74,6 +74,7 @@ mod search;
 mod tests;
 
 pub use explain::{Ask, Explanation, Outcome, VariantMerit, explain};
+pub use finish::far_above_sobol;
 
 use std::time::{Duration, Instant};
 

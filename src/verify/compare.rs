@@ -219,3 +219,61 @@ pub fn compare(
         walsh,
     })
 }
+
+/// Most dimensions [`far_above`] looks at: every projection of order 2 to
+/// 4 of 16 dimensions is 2,380 projections at each prefix.
+pub const FAR_ABOVE_MAX_DIMS: usize = 16;
+
+/// The projections of orders 2 to `max_order` over `dims` whose t-value at
+/// some prefix size `1..=to` is more than `margin` above the baseline's
+/// (what a renderer integrating them would feel), worst first: one entry
+/// per projection, at the prefix where it is furthest above (the smallest
+/// such k). Empty past [`FAR_ABOVE_MAX_DIMS`] dimensions.
+///
+/// # Errors
+/// As [`compare`].
+pub fn far_above(
+    net: &DigitalNet,
+    baseline: &DigitalNet,
+    dims: &[usize],
+    max_order: usize,
+    margin: usize,
+    to: usize,
+    threads: Option<usize>,
+) -> Result<Vec<Regression>> {
+    if dims.len() > FAR_ABOVE_MAX_DIMS || net.base() != baseline.base() {
+        return Ok(Vec::new());
+    }
+    let projections: BTreeMap<usize, Vec<Vec<usize>>> = (2..=max_order.min(dims.len()))
+        .map(|q| (q, subsets(dims, q)))
+        .collect();
+    if projections.is_empty() {
+        return Ok(Vec::new());
+    }
+    let a = t_profile(net, projections.clone(), 1, to, threads)?;
+    let b = t_profile(baseline, projections.clone(), 1, to, threads)?;
+    let mut out: Vec<Regression> = Vec::new();
+    for (&q, projs) in &projections {
+        for (i, p) in projs.iter().enumerate() {
+            let worst = (1..=to)
+                .map(|k| (a.at(q, k)[i], b.at(q, k)[i], k))
+                .filter(|&(x, y, _)| x > y + margin)
+                .max_by(|(x1, y1, k1), (x2, y2, k2)| (x1 - y1).cmp(&(x2 - y2)).then(k2.cmp(k1)));
+            if let Some((net_t, base_t, k)) = worst {
+                out.push(Regression {
+                    dims: p.clone(),
+                    k,
+                    net_t,
+                    base_t,
+                });
+            }
+        }
+    }
+    out.sort_by(|r, s| {
+        (s.net_t - s.base_t)
+            .cmp(&(r.net_t - r.base_t))
+            .then(r.dims.len().cmp(&s.dims.len()))
+            .then(r.dims.cmp(&s.dims))
+    });
+    Ok(out)
+}
