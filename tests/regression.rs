@@ -529,3 +529,90 @@ fn one_sobol_point_is_written() {
     // Owen-scrambled, the first point of any prefix is still one value.
     assert_eq!(String::from_utf8_lossy(&out.stdout).lines().count(), 1);
 }
+
+/// `completions` (every shell) and `man` into a closed pipe end as a
+/// closed pipe should (exit 0, no panic) and into a full disk as a failed
+/// write (exit 1, named): clap_complete used to panic (exit 101).
+#[test]
+fn completions_and_man_survive_a_closed_pipe_and_a_full_disk() {
+    use std::process::{Command, Stdio};
+    let cases: Vec<Vec<&str>> = ["bash", "zsh", "fish", "elvish", "powershell"]
+        .iter()
+        .map(|s| vec!["completions", *s])
+        .chain([vec!["man"]])
+        .collect();
+    for args in &cases {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_genmat"))
+            .args(args)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        drop(child.stdout.take());
+        let out = child.wait_with_output().unwrap();
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "{args:?} | closed: {}",
+            stderr(&out)
+        );
+        if std::path::Path::new("/dev/full").exists() {
+            let full = std::fs::OpenOptions::new()
+                .write(true)
+                .open("/dev/full")
+                .unwrap();
+            let out = Command::new(env!("CARGO_BIN_EXE_genmat"))
+                .args(args)
+                .stdout(full)
+                .output()
+                .unwrap();
+            let err = stderr(&out);
+            assert_eq!(out.status.code(), Some(1), "{args:?} > /dev/full: {err}");
+            assert!(
+                !err.contains("panicked") && err.contains("No space left"),
+                "{args:?}: {err}"
+            );
+        }
+    }
+}
+
+/// Nothing is left behind: a report path that cannot be written is
+/// refused before the net is written, and two outputs naming one file are
+/// refused (exit 2) before either is.
+#[test]
+fn solve_writes_no_output_when_another_output_is_bad() {
+    let dir = tempfile::tempdir().unwrap();
+    let net = dir.path().join("o.json");
+    let n = net.to_str().unwrap();
+    bad_input(
+        &[
+            "solve",
+            "-o",
+            n,
+            "--report-json",
+            "/nonexistent/r.json",
+            "--quiet",
+        ],
+        "does not exist",
+    );
+    assert!(!net.exists());
+    bad_input(
+        &["solve", "-o", n, "--report-json", n, "--quiet"],
+        "name one file",
+    );
+    assert!(!net.exists());
+    let link = dir.path().join("link.json");
+    std::os::unix::fs::symlink(&net, &link).unwrap();
+    bad_input(
+        &[
+            "solve",
+            "-o",
+            n,
+            "--report-json",
+            link.to_str().unwrap(),
+            "--quiet",
+        ],
+        "name one file",
+    );
+    assert!(!net.exists());
+}

@@ -305,6 +305,45 @@ pub fn label(d: usize, names: Option<&[String]>) -> String {
     }
 }
 
+/// Check a command's output paths before any work, so that a bad one
+/// fails (exit 2) before another is written: two flags naming one file,
+/// a directory, or a file in a directory that does not exist.
+pub fn check_outputs(outputs: &[(&str, Option<&Path>)]) -> Result<()> {
+    let given: Vec<(&str, &Path)> = outputs
+        .iter()
+        .filter_map(|(f, p)| p.map(|p| (*f, p)))
+        .collect();
+    for (i, (flag, path)) in given.iter().enumerate() {
+        let target = resolve(path);
+        let name = path.display().to_string();
+        if let Some((other, _)) = given[..i].iter().find(|(_, q)| {
+            resolve(q) == target && fs::metadata(&target).map_or(true, |m| m.is_file())
+        }) {
+            return Err(Error::input_at(
+                Location::source(&name),
+                format!("{other} and {flag} name one file: each output needs its own"),
+            ));
+        }
+        if fs::metadata(&target).is_ok_and(|m| m.is_dir()) {
+            return Err(Error::input_at(
+                Location::source(&name),
+                format!("{flag}: is a directory: expected a file to write"),
+            ));
+        }
+        let dir = target
+            .parent()
+            .filter(|p| !p.as_os_str().is_empty())
+            .unwrap_or(Path::new("."));
+        if !fs::metadata(dir).is_ok_and(|m| m.is_dir()) {
+            return Err(Error::input_at(
+                Location::source(&name),
+                format!("{flag}: the directory {} does not exist", dir.display()),
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// Run `write` into the output: standard output when `path` is `None`.
 /// A regular file (or a new one) gets a temporary file beside it, renamed
 /// over it only on success, so nothing is left at the path when anything

@@ -108,10 +108,15 @@ pub fn run() -> i32 {
         Command::Compare(a) => compare::run(a),
         Command::Explain(a) => explain::run(a),
         Command::Completions { shell } => {
+            // Into a buffer first: clap_complete panics when the pipe
+            // closes or the disk is full; writing the buffer is ours.
             let mut cmd = Cli::command();
-            let mut out = std::io::stdout();
-            clap_complete::generate(shell, &mut cmd, "genmat", &mut out);
-            Ok(())
+            let mut script = Vec::new();
+            clap_complete::generate(shell, &mut cmd, "genmat", &mut script);
+            common::write_output(None, |w| {
+                w.write_all(&script)
+                    .map_err(|e| Error::io("writing the completion script", e))
+            })
         }
         Command::Man => {
             let mut page = Vec::new();

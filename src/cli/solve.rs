@@ -95,6 +95,10 @@ pub fn run(a: Args) -> Result<()> {
         genmat::formats::check_symbol(n)?;
     }
     let spec = parse_spec(&text, &source)?;
+    super::common::check_outputs(&[
+        ("-o", a.out.as_deref()),
+        ("--report-json", a.report_json.as_deref()),
+    ])?;
     // The library validates; the message names the flag.
     let options = SolveOptions::from_values(a.seed, a.threads, a.time_limit, a.effort).map_err(
         |e| match e {
