@@ -616,3 +616,37 @@ fn solve_writes_no_output_when_another_output_is_bad() {
     );
     assert!(!net.exists());
 }
+
+/// `verify --spec` checks `[[fixed]]`: Joe–Kuo Sobol's dimension 0 is the
+/// identity, so a spec fixing it to the reversed identity fails (exit 5,
+/// naming the dimension and where it first differs) and one fixing it to
+/// the identity passes.
+#[test]
+fn verify_spec_checks_the_fixed_dimensions() {
+    let dir = tempfile::tempdir().unwrap();
+    for (matrix, code) in [("reversed-identity", 5), ("identity", 0)] {
+        let p = write(
+            &dir,
+            &format!("{matrix}.toml"),
+            &format!(
+                "m = 8\ndims = [\"x\", \"y\"]\n[[fixed]]\ndim = \"x\"\nmatrix = \"{matrix}\"\n"
+            ),
+        );
+        let out = genmat(&[
+            "verify", "--sobol", "--dims", "0-1", "--m", "8", "--spec", &p,
+        ]);
+        let err = stderr(&out);
+        assert_eq!(out.status.code(), Some(code), "{matrix}: {err}");
+        if code == 5 {
+            assert!(
+                err.contains("fixed dimension 0 (x)") && err.contains("row 0"),
+                "{err}"
+            );
+        }
+        let out = genmat(&[
+            "verify", "--sobol", "--dims", "0-1", "--m", "8", "--spec", &p, "--json",
+        ]);
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        let _ = v;
+    }
+}

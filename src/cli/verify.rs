@@ -175,14 +175,21 @@ pub fn run(a: Args) -> Result<()> {
     if let Some(r) = &checked
         && !r.hard_ok()
     {
-        let failed: Vec<&str> = r
+        let failed: Vec<String> = r
             .conditions
             .iter()
             .filter(|c| c.hard && !c.ok)
-            .map(|c| c.name.as_str())
+            .map(|c| c.name.clone())
+            .chain(r.fixed.iter().filter(|f| !f.ok).map(|f| {
+                let (i, c) = f.first_difference.unwrap_or((0, 0));
+                format!(
+                    "fixed dimension {} ({}) differs from the given matrix (first at row {i}, column {c})",
+                    f.dim, f.name
+                )
+            }))
             .collect();
         return Err(genmat::Error::CheckFailed(format!(
-            "{} hard condition{} of the spec fail{}: {}",
+            "{} hard check{} of the spec fail{}: {}",
             failed.len(),
             if failed.len() == 1 { "" } else { "s" },
             if failed.len() == 1 { "s" } else { "" },
@@ -196,6 +203,15 @@ pub fn run(a: Args) -> Result<()> {
 fn conditions_table(r: &genmat::verify::spec_check::SpecReport) -> String {
     use std::fmt::Write as _;
     let mut t = String::new();
+    for f in &r.fixed {
+        let status = if f.ok { "ok  " } else { "FAIL" };
+        line!(
+            t,
+            "{status} fixed dimension {} ({}) keeps the given matrix",
+            f.dim,
+            f.name
+        );
+    }
     line!(t, "\nconditions of the spec:");
     for c in &r.conditions {
         let kind = if c.hard { "hard" } else { "soft" };

@@ -77,6 +77,12 @@ pub(super) fn finish(
     }
     let net = DigitalNet::new(mats)?;
     let report = check_spec(&net, spec, None)?;
+    if let Some(f) = report.fixed.iter().find(|f| !f.ok) {
+        return Err(Error::Internal(format!(
+            "the solver changed the given matrix of dimension {} on the independent check; please report this spec",
+            f.dim
+        )));
+    }
     if let Some(bad) = report.conditions.iter().find(|c| c.hard && !c.ok) {
         return Err(Error::Internal(format!(
             "the solver's matrices fail `{}` at prefix sizes {:?} on the independent check; please report this spec",

@@ -194,12 +194,31 @@ pub struct SpecReport {
     /// soft condition).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub merit: Option<super::merit::MeritReport>,
+    /// Every `[[fixed]]` dimension of the spec: whether the net has its
+    /// matrix there.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub fixed: Vec<FixedResult>,
+}
+
+/// Whether a net keeps a spec's given matrix.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct FixedResult {
+    /// The dimension.
+    pub dim: usize,
+    /// Its name in the spec.
+    pub name: String,
+    /// The net's matrix equals the given one on the spec's first m columns
+    /// and on the rows both have.
+    pub ok: bool,
+    /// The first entry (row, column) where they differ.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub first_difference: Option<(usize, usize)>,
 }
 
 impl SpecReport {
-    /// True when every hard condition holds.
+    /// True when every hard condition holds and every given matrix is kept.
     pub fn hard_ok(&self) -> bool {
-        self.conditions.iter().all(|c| !c.hard || c.ok)
+        self.conditions.iter().all(|c| !c.hard || c.ok) && self.fixed.iter().all(|f| f.ok)
     }
 
     /// The soft conditions' total penalty.
@@ -236,7 +255,29 @@ pub fn check_spec(
         Some(m) => Some(super::merit::merit_report(&sub, m, penalty, threads)?),
         None => None,
     };
-    Ok(SpecReport { conditions, merit })
+    let fixed = spec
+        .fixed()
+        .iter()
+        .map(|(d, given)| {
+            let mine = net.matrix(*d);
+            let rows = mine.n_rows().min(given.n_rows());
+            let cols = spec.m().min(given.n_cols());
+            let first_difference = (0..rows)
+                .flat_map(|i| (0..cols).map(move |c| (i, c)))
+                .find(|&(i, c)| mine.get(i, c) != given.get(i, c));
+            FixedResult {
+                dim: *d,
+                name: spec.dim_names()[*d].clone(),
+                ok: first_difference.is_none(),
+                first_difference,
+            }
+        })
+        .collect();
+    Ok(SpecReport {
+        conditions,
+        merit,
+        fixed,
+    })
 }
 
 #[cfg(test)]
