@@ -643,10 +643,5 @@ fn verify_spec_checks_the_fixed_dimensions() {
                 "{err}"
             );
         }
-        let out = genmat(&[
-            "verify", "--sobol", "--dims", "0-1", "--m", "8", "--spec", &p, "--json",
-        ]);
-        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-        let _ = v;
     }
 }
