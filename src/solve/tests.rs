@@ -277,6 +277,43 @@ fn the_budget_scales_with_the_effort_and_stops_at_zero() {
     assert!(!Budget::new(&o, std::time::Instant::now(), &Scorer::new(&no_merit)).optimise);
 }
 
+/// A spec planned and constructed, for the parts after construction.
+struct Constructed<'a> {
+    spec: &'a Spec,
+    scorer: &'a Scorer,
+    plan: &'a Plan<'a>,
+    budget: Budget,
+    report: &'a Reporter<'a>,
+    internals: Vec<super::construct::Internals>,
+    stats: SolveStats,
+}
+
+/// Parse `text`, plan it, construct its internal solutions from `seed`
+/// with the default options, and hand all of it to `body`.
+fn with_construction(text: &str, seed: u64, body: impl FnOnce(Constructed<'_>)) {
+    let spec = parse_spec(text, "test").expect("parses");
+    let scorer = Scorer::new(&spec);
+    let mut warnings = Vec::new();
+    let plan = Plan::new(&spec, &scorer, None, &mut warnings).expect("plan");
+    let budget = Budget::new(&SolveOptions::default(), std::time::Instant::now(), &scorer);
+    let mut stats = SolveStats::default();
+    let report = Reporter {
+        progress: &|_| {},
+        n_blocks: plan.blocks.len(),
+        n_cols: plan.m,
+    };
+    let internals = construct(&plan, &budget, seed, &mut stats, &report).expect("solvable");
+    body(Constructed {
+        spec: &spec,
+        scorer: &scorer,
+        plan: &plan,
+        budget,
+        report: &report,
+        internals,
+        stats,
+    });
+}
+
 #[test]
 fn constructed_solutions_meet_their_blocks_hard_conditions() {
     let specs = [
@@ -285,44 +322,37 @@ fn constructed_solutions_meet_their_blocks_hard_conditions() {
         "m = 8\ndims = 4\nstructure = \"full\"\n[[net]]\ndims = \"all-pairs\"\nt = 1\nfrom = 8\n",
     ];
     for text in specs {
-        let spec = parse_spec(text, "test").expect("parses");
-        let scorer = Scorer::new(&spec);
-        let mut warnings = Vec::new();
-        let plan = Plan::new(&spec, &scorer, None, &mut warnings).expect("plan");
-        let budget = Budget::new(&SolveOptions::default(), std::time::Instant::now(), &scorer);
-        let mut stats = SolveStats::default();
-        let report = Reporter {
-            progress: &|_| {},
-            n_blocks: plan.blocks.len(),
-            n_cols: plan.m,
-        };
-        let internals = construct(&plan, &budget, 7, &mut stats, &report).expect("solvable");
-        for (block, own) in plan.blocks.iter().zip(&internals) {
-            assert!(!own.sols.is_empty());
-            for sol in &own.sols {
-                let mats: Vec<GenMatrix> = sol
-                    .iter()
-                    .map(|r| r.to_matrix(plan.field, plan.m).expect("matrix"))
-                    .collect();
-                let net = DigitalNet::new(mats).expect("net");
-                for (_, c) in &block.hard {
-                    let mut local = c.clone();
-                    local.dims = c
-                        .dims
+        with_construction(text, 7, |c| {
+            let Constructed {
+                plan, internals, ..
+            } = c;
+            for (block, own) in plan.blocks.iter().zip(&internals) {
+                assert!(!own.sols.is_empty());
+                for sol in &own.sols {
+                    let mats: Vec<GenMatrix> = sol
                         .iter()
-                        .map(|d| block.dims.iter().position(|x| x == d).expect("in block"))
+                        .map(|r| r.to_matrix(plan.field, plan.m).expect("matrix"))
                         .collect();
-                    let r = check_condition(&net, &local);
-                    assert!(r.ok, "{text}: `{}` fails at {:?}", c.name, r.failed_at);
+                    let net = DigitalNet::new(mats).expect("net");
+                    for (_, c) in &block.hard {
+                        let mut local = c.clone();
+                        local.dims = c
+                            .dims
+                            .iter()
+                            .map(|d| block.dims.iter().position(|x| x == d).expect("in block"))
+                            .collect();
+                        let r = check_condition(&net, &local);
+                        assert!(r.ok, "{text}: `{}` fails at {:?}", c.name, r.failed_at);
+                    }
                 }
             }
-        }
-        // A second search from another stream also meets them.
-        let mut ist = InternalStats::default();
-        let again = plan
-            .internal(0, 99, &mut ist, None, &|_| {})
-            .expect("search");
-        assert!(again.is_some());
+            // A second search from another stream also meets them.
+            let mut ist = InternalStats::default();
+            let again = plan
+                .internal(0, 99, &mut ist, None, &|_| {})
+                .expect("search");
+            assert!(again.is_some());
+        });
     }
 }
 
@@ -422,55 +452,54 @@ fn exploration_and_polish_leave_what_the_verifier_measures() {
         "m = 10\ndims = 5\n[[net]]\ndims = [0, 1]\n[[net]]\ndims = [2, 3, 4]\nt = 1\n",
         "base = 3\nm = 6\ndims = 4\n[[net]]\ndims = [0, 1]\n[[net]]\ndims = [2, 3]\nweight = 1\n",
     ] {
-        let spec = parse_spec(text, "test").expect("parses");
-        let scorer = Scorer::new(&spec);
-        let mut warnings = Vec::new();
-        let plan = Plan::new(&spec, &scorer, None, &mut warnings).expect("plan");
-        let budget = Budget::new(&SolveOptions::default(), std::time::Instant::now(), &scorer);
-        let mut stats = SolveStats::default();
-        let report = Reporter {
-            progress: &|_| {},
-            n_blocks: plan.blocks.len(),
-            n_cols: plan.m,
-        };
-        let mut internals = construct(&plan, &budget, 3, &mut stats, &report).expect("solvable");
-        let ctx = Ctx {
-            plan: &plan,
-            budget,
-            report: &report,
-        };
-        let found = explore(&ctx, &scorer, &mut internals, None, 3, &mut stats);
-        let net_of = |s: &Scorer| {
-            let mats = (0..spec.n_dims())
-                .map(|d| {
-                    s.matrix(d)
-                        .expect("every dimension placed")
-                        .to_matrix(spec.field(), spec.m())
-                        .unwrap()
-                })
-                .collect();
-            DigitalNet::new(mats).unwrap()
-        };
-        let net = net_of(&found.scorer);
-        assert!(check_spec(&net, &spec, None).unwrap().hard_ok(), "{text}");
-        assert_merit_agrees(text, &spec, &net);
-        let merit = check_spec(&net, &spec, None).unwrap().merit.unwrap();
-        assert!(
-            (found.value.1.primary - merit.primary).abs() < 1e-9,
-            "{text}"
-        );
-        // The polish again on the result: hard conditions hold and the
-        // merit, by the verifier, is no worse in the polish's order.
-        let mut again = found.scorer.clone();
-        let before = again.value();
-        super::polish::polish(&plan, &mut again, None, 11, 1.0, &mut stats);
-        let polished = net_of(&again);
-        assert!(
-            check_spec(&polished, &spec, None).unwrap().hard_ok(),
-            "{text}"
-        );
-        assert_merit_agrees(text, &spec, &polished);
-        assert!(again.value().polish_cmp(&before).is_le(), "{text}");
-        assert!(stats.candidates > 0 && stats.rounds == 1);
+        with_construction(text, 3, |c| {
+            let Constructed {
+                spec,
+                scorer,
+                plan,
+                budget,
+                report,
+                mut internals,
+                mut stats,
+            } = c;
+            let ctx = Ctx {
+                plan,
+                budget,
+                report,
+            };
+            let found = explore(&ctx, scorer, &mut internals, None, 3, &mut stats);
+            let net_of = |s: &Scorer| {
+                let mats = (0..spec.n_dims())
+                    .map(|d| {
+                        s.matrix(d)
+                            .expect("every dimension placed")
+                            .to_matrix(spec.field(), spec.m())
+                            .unwrap()
+                    })
+                    .collect();
+                DigitalNet::new(mats).unwrap()
+            };
+            let net = net_of(&found.scorer);
+            assert!(check_spec(&net, spec, None).unwrap().hard_ok(), "{text}");
+            assert_merit_agrees(text, spec, &net);
+            let merit = check_spec(&net, spec, None).unwrap().merit.unwrap();
+            assert!(
+                (found.value.1.primary - merit.primary).abs() < 1e-9,
+                "{text}"
+            );
+            // The polish again on the result: hard conditions hold and the
+            // merit, by the verifier, is no worse in the polish's order.
+            let mut again = found.scorer.clone();
+            let before = again.value();
+            super::polish::polish(plan, &mut again, None, 11, 1.0, &mut stats);
+            let polished = net_of(&again);
+            assert!(
+                check_spec(&polished, spec, None).unwrap().hard_ok(),
+                "{text}"
+            );
+            assert_merit_agrees(text, spec, &polished);
+            assert!(again.value().polish_cmp(&before).is_le(), "{text}");
+            assert!(stats.candidates > 0 && stats.rounds == 1);
+        });
     }
 }
