@@ -8,17 +8,22 @@
 //! camera lights the wall past a moving bar, which casts a soft shadow
 //! (motion-blurred: the bar moves during the shutter). Seven dimensions:
 //! `pixel_x, pixel_y, lens_u, lens_v` (the first group of four) and
-//! `time, light1_u, light1_v` (the second).
+//! `time, light_u, light_v` (the second).
 //!
 //!     cargo run --release --example render                  # Sobol'
 //!     cargo run --release --example render -- net.json      # a designed net
 //!     cargo run --release --example render -- net.json img.pgm
+//!     cargo run --release --example render -- net.json --seeds 16
+//!     cargo run --release --example render -- net.json --layout 0,1,2,3,4,5,6
 //!
 //! A net from `genmat solve constraints/pathtracer.toml -o net.json` names
-//! its dimensions, and the example finds them by name; other nets give
-//! their dimensions 0..7 in that order. It prints the RMSE over pixels
-//! against a reference of 4096 Owen-scrambled Sobol' samples per pixel, for
-//! the net and for Sobol' at 4 to 256 samples per pixel.
+//! its dimensions, and the example finds them by name (a name with digits,
+//! `light1_u`, stands for the scene's `light_u`); `--layout` gives them by
+//! index or name in the scene's order; other nets give their dimensions
+//! 0..7 in that order. It prints the RMSE over pixels against a reference
+//! of 4096 Owen-scrambled Sobol' samples per pixel, for the net and for
+//! Sobol' at 4 to 256 samples per pixel, each the mean over `--seeds`
+//! scrambles (8 by default), and the ratio's mean and range.
 
 use genmat::formats::{self, Loaded, ReadOptions, dim_names_in};
 use genmat::points::{Net32, Owen};
@@ -27,7 +32,7 @@ use genmat::{DigitalNet, JoeKuoTable};
 const W: u32 = 48;
 const H: u32 = 32;
 const LAYOUT: [&str; 7] = [
-    "pixel_x", "pixel_y", "lens_u", "lens_v", "time", "light1_u", "light1_v",
+    "pixel_x", "pixel_y", "lens_u", "lens_v", "time", "light_u", "light_v",
 ];
 
 /// Radiance along one camera path: `u` holds the seven coordinates.
@@ -101,56 +106,156 @@ fn sobol() -> Net32 {
     Net32::for_scrambler::<Owen>(&net, &[0, 1, 2, 3, 4, 5, 6]).expect("base 2")
 }
 
-/// The net of `path`, its dimensions in the scene's layout.
-fn load(path: &str) -> Result<(Net32, String), String> {
+/// The net's dimension the scene's `want` reads: the one of that name,
+/// else the one that is `want` with its digits left out (`light1_u` for
+/// `light_u`, the first bounce's light), else none.
+fn find(names: &[String], want: &str) -> Option<usize> {
+    let bare = |n: &str| {
+        n.chars()
+            .filter(|c| !c.is_ascii_digit())
+            .collect::<String>()
+    };
+    names
+        .iter()
+        .position(|n| n == want)
+        .or_else(|| names.iter().position(|n| bare(n) == want))
+}
+
+/// The net of `path`, its dimensions in the scene's layout: `layout` (the
+/// net's dimensions by index or name, in the scene's order), else the
+/// names the file gives, else 0..7.
+fn load(path: &str, layout: Option<&str>) -> Result<(Net32, String), String> {
     let text = std::fs::read_to_string(path).map_err(|e| format!("{path}: {e}"))?;
     let net = match formats::read_str(&text, path, None, ReadOptions::default())
         .map_err(|e| e.to_string())?
     {
         Loaded::Net(net) => net,
         Loaded::Sobol { table, n_cols, .. } => {
-            DigitalNet::sobol(&table, &[0, 1, 2, 3, 4, 5, 6], n_cols.unwrap_or(16), 32)
-                .map_err(|e| e.to_string())?
+            let dims: Vec<usize> = (0..table.n_dims().min(64)).collect();
+            DigitalNet::sobol(&table, &dims, n_cols.unwrap_or(16), 32).map_err(|e| e.to_string())?
         }
     };
-    let (dims, how) = match dim_names_in(&text) {
-        Some(names) => {
-            let find = |n: &str| names.iter().position(|x| x == n);
-            let dims: Option<Vec<usize>> = LAYOUT.iter().map(|n| find(n)).collect();
-            let dims: Vec<usize> = dims.ok_or(format!("{path} does not name all of {LAYOUT:?}"))?;
+    let names = dim_names_in(&text).unwrap_or_default();
+    let (dims, how): (Vec<usize>, &str) = match layout {
+        Some(l) => {
+            let dims: Result<Vec<usize>, String> = l
+                .split(',')
+                .map(|x| x.trim())
+                .map(|x| {
+                    x.parse::<usize>()
+                        .ok()
+                        .or_else(|| names.iter().position(|n| n == x))
+                        .ok_or(format!(
+                            "--layout: `{x}` is neither an index nor a name of {path}"
+                        ))
+                })
+                .collect();
+            (dims?, "--layout")
+        }
+        None if !names.is_empty() => {
+            let dims: Option<Vec<usize>> = LAYOUT.iter().map(|n| find(&names, n)).collect();
+            let dims = dims.ok_or(format!(
+                "{path} names {names:?}, not all of {LAYOUT:?} (give --layout)"
+            ))?;
             (dims, "by name")
         }
         None => ((0..7).collect(), "dimensions 0..7"),
     };
+    if dims.len() != LAYOUT.len() {
+        return Err(format!(
+            "--layout gives {} dimensions, the scene reads {}",
+            dims.len(),
+            LAYOUT.len()
+        ));
+    }
     let table = Net32::for_scrambler::<Owen>(&net, &dims).map_err(|e| e.to_string())?;
     Ok((table, format!("{path} ({how}: {dims:?})")))
 }
 
-fn main() {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    let sobol = sobol();
-    let (net, name) = match args.first() {
-        Some(path) => match load(path) {
-            Ok(x) => x,
-            Err(e) => {
-                eprintln!("error: {e}");
-                std::process::exit(2);
+/// The command line: `[NET] [IMAGE] [--layout L] [--seeds N]`.
+struct Args {
+    net: Option<String>,
+    image: Option<String>,
+    layout: Option<String>,
+    seeds: u64,
+}
+
+fn args() -> Result<Args, String> {
+    let mut a = Args {
+        net: None,
+        image: None,
+        layout: None,
+        seeds: 8,
+    };
+    let mut it = std::env::args().skip(1);
+    while let Some(x) = it.next() {
+        match x.as_str() {
+            "--layout" => a.layout = Some(it.next().ok_or("--layout needs a value")?),
+            "--seeds" => {
+                let v = it.next().ok_or("--seeds needs a value")?;
+                a.seeds = v
+                    .parse()
+                    .ok()
+                    .filter(|&n| (1..=1000).contains(&n))
+                    .ok_or(format!("--seeds: expected 1 to 1000, got `{v}`"))?;
             }
-        },
+            _ if x.starts_with("--") => return Err(format!("unknown option {x}")),
+            _ if a.net.is_none() => a.net = Some(x),
+            _ if a.image.is_none() => a.image = Some(x),
+            _ => return Err(format!("unexpected argument `{x}`")),
+        }
+    }
+    Ok(a)
+}
+
+/// Mean, min and max of `xs`.
+fn spread(xs: &[f64]) -> (f64, f64, f64) {
+    let mean = xs.iter().sum::<f64>() / xs.len() as f64;
+    let lo = xs.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = xs.iter().copied().fold(0.0, f64::max);
+    (mean, lo, hi)
+}
+
+fn main() {
+    let fail = |e: String| -> ! {
+        eprintln!("error: {e}");
+        std::process::exit(2);
+    };
+    let a = args().unwrap_or_else(|e| fail(e));
+    let sobol = sobol();
+    let (net, name) = match &a.net {
+        Some(path) => load(path, a.layout.as_deref()).unwrap_or_else(|e| fail(e)),
         None => (sobol.clone(), "Sobol' (Joe-Kuo dims 0..7)".to_string()),
     };
     let reference = render(&sobol, 4096, 1 << 40);
     println!("net: {name}");
-    println!("{:>5}  {:>12}  {:>12}", "spp", "net RMSE", "Sobol' RMSE");
+    println!(
+        "RMSE over pixels, Owen-scrambled per pixel, {} seeds: mean (min-max)",
+        a.seeds
+    );
+    println!(
+        "{:>5}  {:>12}  {:>12}  {:>22}",
+        "spp", "net RMSE", "Sobol' RMSE", "net / Sobol'"
+    );
     for spp in [4, 16, 64, 256] {
         if spp > 1u64 << net.n_cols() {
             break;
         }
-        let e_net = rmse(&render(&net, spp, 7), &reference);
-        let e_sobol = rmse(&render(&sobol, spp, 7), &reference);
-        println!("{spp:>5}  {e_net:>12.5}  {e_sobol:>12.5}");
+        let (mut e_net, mut e_sobol, mut ratio) = (Vec::new(), Vec::new(), Vec::new());
+        for seed in 0..a.seeds {
+            let salt = 7 + (seed << 20);
+            e_net.push(rmse(&render(&net, spp, salt), &reference));
+            e_sobol.push(rmse(&render(&sobol, spp, salt), &reference));
+            ratio.push(e_net[e_net.len() - 1] / e_sobol[e_sobol.len() - 1]);
+        }
+        let (r, lo, hi) = spread(&ratio);
+        println!(
+            "{spp:>5}  {:>12.5}  {:>12.5}  {r:>8.3} ({lo:.3}-{hi:.3})",
+            spread(&e_net).0,
+            spread(&e_sobol).0
+        );
     }
-    if let Some(out) = args.get(1) {
+    if let Some(out) = &a.image {
         let image = render(&net, 16, 7);
         let mut pgm = format!("P2\n{W} {H}\n255\n").into_bytes();
         for v in image {

@@ -499,10 +499,48 @@ fn a_time_limit_is_exit_4_naming_what_blocked() {
         "{err}"
     );
     assert!(
-        err.contains("blocked most") || err.contains("no condition blocked yet"),
+        err.contains("`net 0 1 2 (line 4)`, projection (0, 1, 2): t <= 1 at k = 2..24 (")
+            && err.contains(" dead ends) blocked"),
         "{err}"
     );
     assert!(!out_path.exists());
+}
+
+/// A group line's conditions share its line and name: exit 4 names the
+/// ones that blocked most by their projection (dimension names) too.
+#[test]
+fn a_time_limit_names_the_blocking_projection_of_a_group() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("triples.toml");
+    let names = ["a", "b", "c", "d", "e", "f", "g", "h"];
+    std::fs::write(
+        &p,
+        format!(
+            "m = 12\ndims = {names:?}\n[[net]]\nname = \"triples\"\ndims = \"all-triples\"\nt = 2\n"
+        ),
+    )
+    .unwrap();
+    let out = genmat(&[
+        "solve",
+        p.to_str().unwrap(),
+        "--time-limit",
+        "1",
+        "-o",
+        "/dev/null",
+        "--quiet",
+    ]);
+    assert_eq!(out.status.code(), Some(4), "{}", stderr(&out));
+    let err = stderr(&out);
+    let at = err.find("`triples [").unwrap_or_else(|| panic!("{err}"));
+    let key = "(line 3)`, projection (";
+    let rest = &err[at + err[at..].find(key).unwrap_or_else(|| panic!("{err}")) + key.len()..];
+    let dims: Vec<&str> = rest[..rest.find(')').unwrap()].split(", ").collect();
+    assert_eq!(dims.len(), 3, "{err}");
+    assert!(dims.iter().all(|d| names.contains(d)), "{err}");
+    assert!(
+        rest.contains("t <= 2 at k = 3..12") && err.contains("blocked most"),
+        "{err}"
+    );
 }
 
 #[test]

@@ -64,6 +64,9 @@ pub(super) struct Problem {
     reqs: Vec<Vec<Req>>,
     /// Names and lines of the group's conditions, for messages.
     names: Vec<(String, Option<usize>)>,
+    /// What each condition asks of which projection, by dimension name
+    /// (`(pixel_x, pixel_y, time): t <= 1 at k = 2..16`), for messages.
+    asks: Vec<String>,
     /// The merit's projections that lie in the local dimensions (local
     /// indices, order index), scored at each column to order candidates.
     scored: Vec<(Vec<usize>, usize)>,
@@ -196,6 +199,23 @@ impl Problem {
             names: conds
                 .iter()
                 .map(|(_, c)| (c.name.clone(), c.line))
+                .collect(),
+            asks: conds
+                .iter()
+                .map(|(_, c)| {
+                    let dims: Vec<&str> = c
+                        .dims
+                        .iter()
+                        .map(|&d| spec.dim_names()[d].as_str())
+                        .collect();
+                    format!(
+                        "({}): t <= {} at k = {}..{}",
+                        dims.join(", "),
+                        c.t,
+                        c.from.max(c.t + 1),
+                        c.to
+                    )
+                })
                 .collect(),
             scored,
             orders,
@@ -1115,16 +1135,36 @@ fn proof(p: &Problem, column: usize, blame: &[usize]) -> Error {
 }
 
 /// The error for a deadline reached after `restarts` restarts, naming the
-/// condition that blocked most.
+/// conditions that blocked most by line and projection (a group line's
+/// conditions share the line, so the projection says which one).
 fn out_of_time(p: &Problem, restarts: u64, blame_total: &[u64]) -> Error {
-    let worst = blame_total
+    let mut ranked: Vec<(usize, u64)> = blame_total
         .iter()
+        .copied()
         .enumerate()
-        .max_by_key(|&(_, &b)| b)
-        .filter(|&(_, &b)| b > 0);
-    let what = match worst {
-        Some((i, b)) => format!("`{}` blocked most ({b} dead ends)", describe(&p.names[i])),
-        None => "no condition blocked".to_string(),
+        .filter(|&(_, b)| b > 0)
+        .collect();
+    ranked.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(&b.0)));
+    let worst = ranked.first().copied();
+    let one = |&(i, b): &(usize, u64)| {
+        format!(
+            "`{}`, projection {} ({b} dead ends)",
+            describe(&p.names[i]),
+            p.asks[i]
+        )
+    };
+    let what = match ranked.len() {
+        0 => "no condition blocked".to_string(),
+        1 => format!("{} blocked", one(&ranked[0])),
+        _ => format!(
+            "{} blocked most; then {}",
+            one(&ranked[0]),
+            ranked[1..ranked.len().min(3)]
+                .iter()
+                .map(one)
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
     };
     Error::TimeLimit {
         reason: format!("no solution after {restarts} restarts; {what}"),
