@@ -31,6 +31,14 @@ pub const MAX_EFFORT: f64 = 1000.0;
 /// a time limit (exit 0 with the best net so far, or exit 4).
 pub const DEFAULT_CAP_SECS: f64 = 600.0;
 
+/// The cap `genmat explain` puts on each variant it solves without a time
+/// limit, in seconds: a variant is a new spec, and the search can take
+/// far longer on it than on the spec as written (MatBuilder's `rendering`
+/// without `net 4 0 1` finds no net in minutes, where the profile solves
+/// in 0.15 s; its own net meets that variant). Past it the variant is
+/// reported as ended by the time limit.
+pub const EXPLAIN_VARIANT_CAP_SECS: f64 = 30.0;
+
 /// Longest time limit, in seconds (one week).
 pub const MAX_TIME_LIMIT_SECS: f64 = 7.0 * 24.0 * 3600.0;
 

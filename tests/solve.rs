@@ -1691,6 +1691,188 @@ fn explain_prices_every_ask_as_solve_and_verify_see_it() {
     assert_eq!(v["asks"].as_array().unwrap().len(), 3);
 }
 
+/// `explain --study`: each variant's error ratio is what the report's
+/// study (`run_study`, the same cases and replicate seeds) measures for
+/// the net `solve` gives the variant spec, Owen-scrambled, over
+/// Owen-scrambled Sobol'; the CLI prints it and refuses a study the spec
+/// cannot carry.
+#[test]
+fn explain_with_a_study_prices_asks_in_the_error() {
+    use genmat::eval::samplers::NetSampler;
+    use genmat::eval::{IntegrandKind, Sampler, Study, run_study};
+    let lines = ["[[net]]\ndims = [0, 1]\n", "[[net]]\ndims = [2, 3]\n"];
+    let head = "m = 10\ndims = 4\n";
+    let text = head.to_string() + &lines.concat();
+    let spec = parse_spec(&text, "ex.toml").unwrap();
+    let study = Study {
+        integrands: vec![IntegrandKind::Gaussian, IntegrandKind::GenzProductPeak],
+        dims: vec![2, 4],
+        log2_n: 4..=12,
+        replicates: 4,
+        seed: 5,
+        scene: Default::default(),
+    };
+    let ex =
+        genmat::solve::explain_with_study(&spec, &SolveOptions::default(), Some(&study)).unwrap();
+    assert_eq!(ex.study_log2_n, Some((4, 10)), "N cut to the spec's 2^m");
+    let mut fitted = study.clone();
+    fitted.log2_n = 4..=10;
+    for a in &ex.asks {
+        let rest = head.to_string() + lines[1 - a.condition];
+        let variant = parse_spec(&rest, "rest.toml").unwrap();
+        let net = solve(&variant, &SolveOptions::default(), &|_| {})
+            .unwrap()
+            .net;
+        let samplers: Vec<Box<dyn Sampler>> = vec![
+            Box::new(NetSampler::owen("variant", net)),
+            Box::new(NetSampler::sobol(true)),
+        ];
+        let rows = run_study(&samplers, &fitted, &|_| {}).unwrap();
+        assert_eq!(a.dropped.errors.len(), 4, "2 integrands x 2 dims");
+        for e in &a.dropped.errors {
+            let of = |sampler: &str| -> Vec<f64> {
+                rows.iter()
+                    .filter(|r| {
+                        r.sampler == sampler && r.integrand == e.integrand && r.dims == e.dims
+                    })
+                    .map(|r| r.rmse)
+                    .collect()
+            };
+            let (v, b) = (of("variant"), of("sobol-owen"));
+            assert_eq!(v.len(), 7);
+            let logs: f64 = v.iter().zip(&b).map(|(x, y)| (x / y).ln()).sum();
+            let want = (logs / v.len() as f64).exp();
+            assert!(
+                (e.ratio - want).abs() < 1e-9 * want,
+                "{} {}D: {} against {want}",
+                e.integrand,
+                e.dims,
+                e.ratio
+            );
+        }
+        let all = a.dropped.errors.iter().map(|e| e.ratio.ln()).sum::<f64>() / 4.0;
+        assert!((a.dropped.error_ratio.unwrap() - all.exp()).abs() < 1e-12);
+    }
+    // Sorted by the error without each ask, lowest first.
+    assert!(
+        ex.asks
+            .windows(2)
+            .all(|w| w[0].dropped.error_ratio <= w[1].dropped.error_ratio)
+    );
+    assert!(
+        ex.summary.contains("In the study's error"),
+        "{}",
+        ex.summary
+    );
+
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("ex.toml");
+    std::fs::write(&p, &text).unwrap();
+    let st = dir.path().join("study.toml");
+    std::fs::write(
+        &st,
+        "integrands = [\"gaussian\"]\ndims = [2]\nmax_log2_n = 8\nreplicates = 2\n",
+    )
+    .unwrap();
+    let out = genmat(&[
+        "explain",
+        p.to_str().unwrap(),
+        "--study",
+        st.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let table = String::from_utf8(out.stdout).unwrap();
+    assert!(table.contains("N = 2^4..2^8 and gaussian 2D"), "{table}");
+    assert_eq!(table.matches("err ").count(), 1 + 2 * 2, "{table}");
+    // A case of more dimensions than the spec has, and --quick alone.
+    std::fs::write(&st, "integrands = [\"gaussian\"]\ndims = [8]\n").unwrap();
+    let out = genmat(&[
+        "explain",
+        p.to_str().unwrap(),
+        "--study",
+        st.to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("needs 8 dimensions; the spec has 4"),
+        "{}",
+        stderr(&out)
+    );
+    let out = genmat(&["explain", p.to_str().unwrap(), "--quick"]);
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+}
+
+/// `explain` on every bundled spec and every MatBuilder profile (at
+/// effort 0, each variant capped at 3 s, to keep the suite short): a row
+/// per hard condition, and each solved "without it" is what `solve` gives
+/// for the spec without that condition, measured by the verifier; the
+/// infeasible profile is exit 3's error with its conflicts named.
+#[test]
+fn explain_works_on_every_bundled_spec_and_profile() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("constraints");
+    let mut files: Vec<std::path::PathBuf> = std::fs::read_dir(&dir)
+        .unwrap()
+        .chain(std::fs::read_dir(dir.join("matbuilder")).unwrap())
+        .map(|e| e.unwrap().path())
+        .filter(|p| {
+            let name = p.file_name().unwrap().to_string_lossy().into_owned();
+            name.ends_with(".txt") || (name.ends_with(".toml") && p.parent().unwrap() == dir)
+        })
+        .collect();
+    files.sort();
+    assert_eq!(files.len(), 17, "4 specs and 13 profiles: {files:?}");
+    let options = SolveOptions {
+        effort: 0.0,
+        cap: Some(std::time::Duration::from_secs(3)),
+        threads: Some(2),
+        ..SolveOptions::default()
+    };
+    let mut checked = 0;
+    for f in &files {
+        let name = f.display().to_string();
+        let spec = parse_spec(&std::fs::read_to_string(f).unwrap(), &name).unwrap();
+        let hard: Vec<usize> = (0..spec.conditions().len())
+            .filter(|&i| spec.conditions()[i].is_hard())
+            .collect();
+        let ex = match genmat::solve::explain(&spec, &options) {
+            Ok(ex) => ex,
+            Err(Error::Infeasible { conditions, .. }) => {
+                assert!(name.ends_with("optimal_control.txt"), "{name}");
+                assert!(!conditions.is_empty(), "{name}");
+                continue;
+            }
+            Err(e) => panic!("{name}: {e}"),
+        };
+        assert_eq!(ex.asks.len(), hard.len(), "{name}");
+        let mut rows: Vec<usize> = ex.asks.iter().map(|a| a.condition).collect();
+        rows.sort();
+        assert_eq!(rows, hard, "{name}: one row per hard condition");
+        for a in &ex.asks {
+            if a.dropped.outcome != genmat::solve::Outcome::Solved {
+                continue;
+            }
+            let mut rest = spec.conditions().to_vec();
+            rest.remove(a.condition);
+            let variant = spec.with_conditions(rest);
+            let sol = solve(&variant, &options, &|_| {}).unwrap();
+            let report = genmat::verify::spec_check::check_spec(&sol.net, &variant, None).unwrap();
+            assert!(report.hard_ok(), "{name}: {}", a.name);
+            if let Some(merit) = report.merit {
+                for (q, o) in &merit.by_order {
+                    assert_eq!(
+                        a.dropped.final_size[q],
+                        (*o.max.last().unwrap(), *o.sum.last().unwrap()),
+                        "{name}: without {}, order {q}",
+                        a.name
+                    );
+                }
+            }
+            checked += 1;
+        }
+    }
+    assert!(checked > 50, "{checked} rows checked");
+}
+
 /// A projection of order <= 4 far above Joe–Kuo Sobol' is named: the
 /// spec asks only for (0,2) pixel and light pairs and leaves its pixel +
 /// lens + light projections to the default merit (pairs and triples), so

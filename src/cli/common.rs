@@ -452,3 +452,55 @@ pub fn warn_far_above(
         );
     }
 }
+
+/// The search flags `solve` and `explain` share.
+#[derive(clap::Args, Debug)]
+pub struct SearchArgs {
+    /// Search seed (default: the spec's).
+    #[arg(long, value_name = "N")]
+    seed: Option<u64>,
+    /// Worker threads (default: all cores). The result does not depend on it.
+    #[arg(long, value_name = "N")]
+    threads: Option<usize>,
+    /// Optimise the merit until this many seconds have passed, then take
+    /// the best net found; a spec no net meets by then is exit 4. Without
+    /// it, a fixed number of passes runs (2 at effort 1) and the result
+    /// depends on the seed only, within a cap of 600 s past which the run
+    /// ends as at a time limit.
+    #[arg(long = "time-limit", value_name = "SECS")]
+    time_limit: Option<f64>,
+    /// Scale the merit optimisation's candidates and passes (default 1;
+    /// 0 stops at the first net that meets the hard conditions).
+    #[arg(long, value_name = "X", default_value_t = 1.0)]
+    effort: f64,
+}
+
+impl SearchArgs {
+    /// The solver's options: validated by the library, the message naming
+    /// the flag; without a time limit, capped at the documented default.
+    pub fn options(&self) -> Result<genmat::solve::SolveOptions> {
+        let mut options = genmat::solve::SolveOptions::from_values(
+            self.seed,
+            self.threads,
+            self.time_limit,
+            self.effort,
+        )
+        .map_err(|e| match e {
+            Error::Input(i) => {
+                // "effort 5000: ..." reads "--effort 5000: ..." here.
+                let named = [("time limit", "--time-limit"), ("effort", "--effort")]
+                    .iter()
+                    .find(|(w, _)| i.message.starts_with(*w))
+                    .map_or(i.message.clone(), |(w, f)| i.message.replacen(w, f, 1));
+                Error::invalid(named)
+            }
+            other => other,
+        })?;
+        if options.time_limit.is_none() {
+            options.cap = Some(std::time::Duration::from_secs_f64(
+                genmat::limits::DEFAULT_CAP_SECS,
+            ));
+        }
+        Ok(options)
+    }
+}

@@ -3,11 +3,12 @@
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
-use genmat::solve::{Explanation, Outcome, SolveOptions, VariantMerit, explain};
+use genmat::eval::read_study;
+use genmat::solve::{Explanation, Outcome, VariantMerit, explain_with_study};
 use genmat::spec::parse_spec;
 use genmat::{Error, Result};
 
-use super::common::{read_text, write_output};
+use super::common::{SearchArgs, read_text, write_output};
 use super::solve::DEFAULT_SPEC;
 
 #[derive(clap::Args, Debug)]
@@ -17,22 +18,29 @@ use super::solve::DEFAULT_SPEC;
                   with the same layout already meets it; the merit at the final size (max / sum of t per order) \
                   and the worst ratio over the prefixes of the sum of t to Sobol's, for the spec without it and \
                   with its t raised by one. Rows are sorted by what dropping the condition buys. Every variant \
-                  is solved with the same seed, in parallel, and measured by the verifier."
+                  is solved with the same seed, in parallel, and measured by the verifier.\n\n\
+                  With --study (a `genmat report` study file; its integrands, dims, N range, replicates, seed \
+                  and scene_spec are used, its samplers and matrices are not), each variant's net is also \
+                  Owen-scrambled and its RMSE on every case of the study divided by Owen-scrambled Sobol's \
+                  (same replicate seeds), the geometric mean over N (cut to the spec's 2^m) and over the \
+                  cases is printed (`err 0.97x`), and rows are sorted by that error first. The scene integrand \
+                  reads the spec's own dimensions by name (pixel_x ... light_u, light1_u for light_u). \
+                  `--study default` is the built-in study (with --quick: N up to 2^13, 8 replicates, dims 2 \
+                  and 4)."
 )]
 pub struct Args {
     /// A TOML spec or MatBuilder profile (default: the bundled constraints/default.toml).
     #[arg(value_name = "SPEC")]
     spec: Option<PathBuf>,
-    /// Search seed (default: the spec's).
-    #[arg(long, value_name = "N")]
-    seed: Option<u64>,
-    /// Worker threads (default: all cores). The result does not depend on it.
-    #[arg(long, value_name = "N")]
-    threads: Option<usize>,
-    /// Each variant's time limit (see `solve --time-limit`); without it
-    /// every variant runs the planned passes.
-    #[arg(long = "time-limit", value_name = "SECS")]
-    time_limit: Option<f64>,
+    #[command(flatten)]
+    search: SearchArgs,
+    /// Also measure each variant's integration error against Owen-scrambled
+    /// Sobol' on this study file's integrands (`default`: the built-in study).
+    #[arg(long, value_name = "STUDY.toml")]
+    study: Option<PathBuf>,
+    /// The smaller default study sizes (as `report --quick`), for --study.
+    #[arg(long, requires = "study")]
+    quick: bool,
     /// Print the explanation as JSON.
     #[arg(long)]
     json: bool,
@@ -47,8 +55,13 @@ pub fn run(a: Args) -> Result<()> {
         ),
     };
     let spec = parse_spec(&text, &source)?;
-    let options = SolveOptions::from_values(a.seed, a.threads, a.time_limit, 1.0)?;
-    let ex = explain(&spec, &options)?;
+    let options = a.search.options()?;
+    let study = match &a.study {
+        None => None,
+        Some(p) if p.as_os_str() == "default" => Some(read_study(None, a.quick)?.study),
+        Some(p) => Some(read_study(Some(p), a.quick)?.study),
+    };
+    let ex = explain_with_study(&spec, &options, study.as_ref())?;
     let out = if a.json {
         serde_json::to_string_pretty(&ex).map_err(|e| Error::Internal(e.to_string()))? + "\n"
     } else {
@@ -74,6 +87,9 @@ fn cell(v: &VariantMerit) -> String {
             if let Some(r) = v.worst_prefix_ratio {
                 s.push(format!("worst {r:.2}x"));
             }
+            if let Some(r) = v.error_ratio {
+                s.push(format!("err {r:.3}x"));
+            }
             s.join(", ")
         }
     }
@@ -82,6 +98,23 @@ fn cell(v: &VariantMerit) -> String {
 fn table(ex: &Explanation, source: &str) -> String {
     let mut out = String::new();
     let _ = writeln!(out, "{source}: as written {}", cell(&ex.as_written));
+    if let (Some((lo, hi)), Some(first)) = (ex.study_log2_n, ex.asks.first()) {
+        let cases: Vec<String> = first
+            .dropped
+            .errors
+            .iter()
+            .map(|e| format!("{} {}D", e.integrand, e.dims))
+            .collect();
+        let _ = writeln!(
+            out,
+            "err: RMSE / Owen-scrambled Sobol's, geometric mean over N = 2^{lo}..2^{hi} and {}",
+            if cases.is_empty() {
+                "the study's cases".to_string()
+            } else {
+                cases.join(", ")
+            }
+        );
+    }
     let _ = writeln!(
         out,
         "| line | condition | asks | Sobol' meets it | without it | with t + 1 |\n|---|---|---|---|---|---|"

@@ -8,11 +8,11 @@ use std::time::Duration;
 use indicatif::{ProgressBar, ProgressStyle};
 
 use genmat::formats::{Format, JsonMetadata, write_net};
-use genmat::solve::{Phase, Solution, SolveOptions, solve};
+use genmat::solve::{Phase, Solution, solve};
 use genmat::spec::parse_spec;
 use genmat::{Error, Result};
 
-use super::common::{read_text, write_output};
+use super::common::{SearchArgs, read_text, write_output};
 
 /// The spec `genmat solve` solves when given none.
 pub const DEFAULT_SPEC: &str = include_str!("../../constraints/default.toml");
@@ -29,23 +29,8 @@ pub struct Args {
     /// Output format: json, dnet, matbuilder, latnet-explicit, c or rust.
     #[arg(long = "to", value_name = "FORMAT", default_value = "json", value_parser = parse_writable)]
     to: Format,
-    /// Search seed (default: the spec's).
-    #[arg(long, value_name = "N")]
-    seed: Option<u64>,
-    /// Worker threads (default: all cores). The result does not depend on it.
-    #[arg(long, value_name = "N")]
-    threads: Option<usize>,
-    /// Optimise the merit until this many seconds have passed, then write
-    /// the best net found (exit 0); exit 4 if no net meets the hard
-    /// conditions by then. Without it, a fixed number of passes runs (2 at
-    /// effort 1) and the result depends on the seed only, within a cap of
-    /// 600 s past which the run ends as at a time limit.
-    #[arg(long = "time-limit", value_name = "SECS")]
-    time_limit: Option<f64>,
-    /// Scale the merit optimisation's candidates and passes (default 1;
-    /// 0 stops at the first net that meets the hard conditions).
-    #[arg(long, value_name = "X", default_value_t = 1.0)]
-    effort: f64,
+    #[command(flatten)]
+    search: SearchArgs,
     /// No progress bar and no summary: one line when the run starts and
     /// one when it ends (as off a terminal, where there is no bar).
     #[arg(long)]
@@ -99,27 +84,9 @@ pub fn run(a: Args) -> Result<()> {
         ("-o", a.out.as_deref()),
         ("--report-json", a.report_json.as_deref()),
     ])?;
-    // The library validates; the message names the flag.
-    let options = SolveOptions::from_values(a.seed, a.threads, a.time_limit, a.effort).map_err(
-        |e| match e {
-            Error::Input(i) => {
-                // "effort 5000: ..." reads "--effort 5000: ..." here.
-                let named = [("time limit", "--time-limit"), ("effort", "--effort")]
-                    .iter()
-                    .find(|(w, _)| i.message.starts_with(*w))
-                    .map_or(i.message.clone(), |(w, f)| i.message.replacen(w, f, 1));
-                Error::invalid(named)
-            }
-            other => other,
-        },
-    )?;
-
     // Bounded by default: without a time limit, the planned passes within
     // a cap.
-    let mut options = options;
-    if options.time_limit.is_none() {
-        options.cap = Some(Duration::from_secs_f64(genmat::limits::DEFAULT_CAP_SECS));
-    }
+    let options = a.search.options()?;
     let bar_shown = !a.quiet && std::io::stderr().is_terminal();
     if !bar_shown {
         let plan = match options.time_limit {
@@ -171,7 +138,7 @@ pub fn run(a: Args) -> Result<()> {
     let sol = result?;
     let source_code = matches!(a.to, Format::C | Format::Rust);
     let meta = JsonMetadata {
-        seed: Some(a.seed.unwrap_or(spec.seed())),
+        seed: Some(options.seed.unwrap_or(spec.seed())),
         spec_hash: Some(spec.hash().to_string()),
         source: Some(format!("genmat solve {source}")),
         verified: Some(summary(&sol)),

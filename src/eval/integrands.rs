@@ -303,6 +303,34 @@ impl Default for SceneDims {
     }
 }
 
+impl SceneDims {
+    /// The scene's dimensions found by name among `names` (a spec's, the
+    /// renderer's layout): each of [`SCENE_DIMS`] by its own name, else the
+    /// first name with its stem and axis (`light1_u` for `light_u`, the
+    /// first of several lights).
+    ///
+    /// # Errors
+    /// The first scene dimension with no such name.
+    pub fn by_names(names: &[String]) -> std::result::Result<SceneDims, &'static str> {
+        let find = |want: &str| -> Option<usize> {
+            names.iter().position(|n| n == want).or_else(|| {
+                let (stem, axis) = want.rsplit_once('_')?;
+                names
+                    .iter()
+                    .position(|n| n.starts_with(stem) && n.ends_with(&format!("_{axis}")))
+            })
+        };
+        let mut scene = SceneDims {
+            at: [0; 7],
+            of: names.len(),
+        };
+        for (slot, want) in scene.at.iter_mut().zip(SCENE_DIMS) {
+            *slot = find(want).ok_or(want)?;
+        }
+        Ok(scene)
+    }
+}
+
 impl Default for Scene {
     fn default() -> Self {
         Scene {

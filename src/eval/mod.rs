@@ -142,43 +142,26 @@ pub fn run_study(
     Scene::reading(study.scene)?;
     let mut tasks = Vec::new();
     for s in 0..samplers.len() {
-        for &kind in &study.integrands {
-            let dims = match kind {
-                IntegrandKind::Scene => vec![study.scene.of],
-                _ => study.dims.clone(),
-            };
-            for d in dims {
-                tasks.push((s, kind, d));
-            }
+        for (kind, d) in cases(study) {
+            tasks.push((s, kind, d));
         }
     }
     let total = tasks.len();
     let done = AtomicUsize::new(0);
     let results: Vec<Result<Vec<Row>>> = crate::par::map_in_order(tasks, |(s, kind, d)| {
         let sampler = &samplers[s];
-        let f: Box<dyn Integrand> = match kind {
-            IntegrandKind::Scene => Box::new(Scene::reading(study.scene)?),
-            _ => kind
-                .build(d, study.seed ^ (d as u64) << 32)
-                .ok_or_else(|| Error::Internal(format!("{} in {d} dimensions", kind.name())))?,
-        };
+        let f = integrand_of(kind, d, study)?;
         let exact = f.exact();
+        let errors = rmse_by_n(sampler.as_ref(), f.as_ref(), study)?;
         let mut rows = Vec::new();
         let mut buf = Vec::new();
-        for k in study.log2_n.clone() {
+        for (k, rmse) in study.log2_n.clone().zip(errors) {
             let n = 1usize << k;
-            let mut sq = Neumaier::default();
-            let rep_seed = |rep: u64| study.seed.wrapping_mul(31).wrapping_add(rep);
-            for rep in 0..study.replicates as u64 {
-                sampler.fill(n, d, rep_seed(rep), &mut buf)?;
-                let e = estimate(f.as_ref(), &buf) - exact;
-                sq.add(e * e);
-            }
             // Timing apart from the error: generation and evaluation each
             // repeated until 20 ms have passed, the median per estimate.
             let mut failed = None;
             let (gen_seconds, _) = time_median(MIN_TIMED, 3, 1 << 16, |i| {
-                if let Err(e) = sampler.fill(n, d, rep_seed(i as u64), &mut buf) {
+                if let Err(e) = sampler.fill(n, d, rep_seed(study, i as u64), &mut buf) {
                     failed = Some(e);
                 }
             });
@@ -190,7 +173,6 @@ pub fn run_study(
                 sink += estimate(f.as_ref(), &buf);
             });
             std::hint::black_box(sink);
-            let rmse = (sq.value() / study.replicates as f64).sqrt();
             rows.push(Row {
                 sampler: sampler.name(),
                 integrand: kind.name().to_string(),
@@ -217,6 +199,68 @@ pub fn run_study(
         rows.extend(r?);
     }
     Ok(rows)
+}
+
+/// The study's cases: each integrand in each of its dimensions (the scene
+/// in its layout's).
+pub fn cases(study: &Study) -> Vec<(IntegrandKind, usize)> {
+    let mut out = Vec::new();
+    for &kind in &study.integrands {
+        match kind {
+            IntegrandKind::Scene => out.push((kind, study.scene.of)),
+            _ => out.extend(study.dims.iter().map(|&d| (kind, d))),
+        }
+    }
+    out
+}
+
+/// The integrand of a case, its parameters drawn from the study's seed.
+fn integrand_of(kind: IntegrandKind, d: usize, study: &Study) -> Result<Box<dyn Integrand>> {
+    Ok(match kind {
+        IntegrandKind::Scene => Box::new(Scene::reading(study.scene)?),
+        _ => kind
+            .build(d, study.seed ^ (d as u64) << 32)
+            .ok_or_else(|| Error::Internal(format!("{} in {d} dimensions", kind.name())))?,
+    })
+}
+
+/// The seed of replicate `rep`: the same for every sampler, so that
+/// samplers built on one randomization see the same draws.
+fn rep_seed(study: &Study, rep: u64) -> u64 {
+    study.seed.wrapping_mul(31).wrapping_add(rep)
+}
+
+/// The RMSE of `sampler` on one case over the study's replicates, for each
+/// N = 2^k of the study's range, without timing (what `genmat explain
+/// --study` compares).
+pub fn case_rmse(
+    sampler: &dyn Sampler,
+    kind: IntegrandKind,
+    d: usize,
+    study: &Study,
+) -> Result<Vec<f64>> {
+    if study.replicates == 0 {
+        return Err(Error::invalid("replicates must be at least 1"));
+    }
+    let f = integrand_of(kind, d, study)?;
+    rmse_by_n(sampler, f.as_ref(), study)
+}
+
+fn rmse_by_n(sampler: &dyn Sampler, f: &dyn Integrand, study: &Study) -> Result<Vec<f64>> {
+    let exact = f.exact();
+    let d = f.dims();
+    let mut buf = Vec::new();
+    let mut out = Vec::new();
+    for k in study.log2_n.clone() {
+        let mut sq = Neumaier::default();
+        for rep in 0..study.replicates as u64 {
+            sampler.fill(1usize << k, d, rep_seed(study, rep), &mut buf)?;
+            let e = estimate(f, &buf) - exact;
+            sq.add(e * e);
+        }
+        out.push((sq.value() / study.replicates as f64).sqrt());
+    }
+    Ok(out)
 }
 
 /// The relative RMSE below which a case counts as converging.

@@ -157,32 +157,16 @@ fn scene_dims(raw: &Raw, place: &Place, dir: &Path) -> Result<SceneDims> {
     };
     let path = dir.join(f.get_ref());
     let spec = crate::spec::parse_spec(&read_text(&path)?, &path.display().to_string())?;
-    let names = spec.dim_names();
-    let find = |want: &str| -> Option<usize> {
-        names.iter().position(|n| n == want).or_else(|| {
-            let (stem, axis) = want.rsplit_once('_')?;
-            names
-                .iter()
-                .position(|n| n.starts_with(stem) && n.ends_with(&format!("_{axis}")))
-        })
-    };
-    let mut scene = SceneDims {
-        at: [0; 7],
-        of: spec.n_dims(),
-    };
-    for (slot, want) in scene.at.iter_mut().zip(SCENE_DIMS) {
-        *slot = find(want).ok_or_else(|| {
-            place.error(
-                place.line(&raw.scene_spec),
-                format!(
-                    "scene_spec {}: no dimension named `{want}` (the scene reads {})",
-                    path.display(),
-                    SCENE_DIMS.join(", ")
-                ),
-            )
-        })?;
-    }
-    Ok(scene)
+    SceneDims::by_names(spec.dim_names()).map_err(|want| {
+        place.error(
+            place.line(&raw.scene_spec),
+            format!(
+                "scene_spec {}: no dimension named `{want}` (the scene reads {})",
+                path.display(),
+                SCENE_DIMS.join(", ")
+            ),
+        )
+    })
 }
 
 /// Each matrix file under each randomization, appended to `samplers`;

@@ -2,7 +2,8 @@
 //! a spec, the merit of the spec as written, with that condition dropped
 //! and with its t raised by one, each solved and measured by the verifier
 //! (`verify::merit`), beside whether Joe–Kuo Sobol' with the same layout
-//! already meets it.
+//! already meets it; with a study (`genmat report`'s cases), each variant's
+//! Owen-scrambled RMSE against Owen-scrambled Sobol' on its integrands.
 
 use std::collections::BTreeMap;
 
@@ -10,6 +11,8 @@ use serde::Serialize;
 
 use super::{SolveOptions, solve_in_pool};
 use crate::error::{Error, Result};
+use crate::eval::samplers::NetSampler;
+use crate::eval::{IntegrandKind, SceneDims, Study, case_rmse, cases};
 use crate::net::{DigitalNet, JoeKuoTable};
 use crate::spec::{Condition, Spec};
 use crate::verify::merit::MeritReport;
@@ -41,7 +44,30 @@ pub struct VariantMerit {
     pub primary: f64,
     /// The tie-break.
     pub secondary: f64,
+    /// With a study: per case, the Owen-scrambled RMSE against
+    /// Owen-scrambled Sobol's (empty without one).
+    pub errors: Vec<ErrorRatio>,
+    /// With a study: the geometric mean of `errors`' ratios.
+    pub error_ratio: Option<f64>,
 }
+
+/// One case of the study: the geometric mean over the study's N of the
+/// variant's RMSE over Owen-scrambled Sobol's, both Owen-scrambled with
+/// the same replicate seeds.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ErrorRatio {
+    /// The integrand's name.
+    pub integrand: String,
+    /// Its dimensions.
+    pub dims: usize,
+    /// The ratio (below 1: better than Sobol').
+    pub ratio: f64,
+}
+
+/// Differences of error ratios below this fraction are called noise in
+/// the summary: each variant is a new search, and 8 to 24 scrambles per N
+/// leave RMSE estimates a few percent apart.
+pub const ERROR_NOISE: f64 = 0.02;
 
 /// One hard condition and what it costs.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -77,6 +103,8 @@ pub struct Explanation {
     /// A sentence naming the asks that cost most and the ones that cost
     /// nothing.
     pub summary: String,
+    /// With a study: the N range measured (log2), cut to the spec's m.
+    pub study_log2_n: Option<(u32, u32)>,
 }
 
 /// The variants solved: the spec as written, then per hard condition the
@@ -98,11 +126,86 @@ fn variants(spec: &Spec) -> Vec<(Option<usize>, Spec)> {
     out
 }
 
-/// The verifier's merit of a solve's outcome, beside Sobol's per prefix.
+/// The study fitted to `spec`: N cut to its m (and Sobol's 32 columns),
+/// the scene read where the spec names its dimensions (else where the
+/// study says), every case within the spec's dimensions.
+///
+/// # Errors
+/// [`Error::Input`] for a case that needs more dimensions than the spec
+/// (or Sobol's 64) has, or an N range past the spec's m.
+pub fn fit_study(spec: &Spec, study: &Study) -> Result<Study> {
+    let mut s = study.clone();
+    let hi = (*study.log2_n.end()).min(spec.m().min(32) as u32);
+    if hi < *study.log2_n.start() {
+        return Err(Error::invalid(format!(
+            "the study's N starts at 2^{}, past the spec's 2^{} points",
+            study.log2_n.start(),
+            spec.m()
+        )));
+    }
+    s.log2_n = *study.log2_n.start()..=hi;
+    if study.integrands.contains(&IntegrandKind::Scene) {
+        s.scene = match SceneDims::by_names(spec.dim_names()) {
+            Ok(at) => at,
+            Err(_) => study.scene,
+        };
+    }
+    let limit = spec.n_dims().min(crate::eval::samplers::SOBOL_DIMS);
+    if let Some((kind, d)) = cases(&s).into_iter().find(|&(_, d)| d > limit) {
+        return Err(Error::invalid(format!(
+            "the study's {} integrand needs {d} dimensions; the spec has {}",
+            kind.name(),
+            spec.n_dims()
+        )));
+    }
+    Ok(s)
+}
+
+/// The RMSE of `net`, Owen-scrambled, on every case of `study`, per N.
+fn study_rmse(net: &DigitalNet, study: &Study) -> Result<Vec<Vec<f64>>> {
+    let sampler = NetSampler::owen("variant", net.clone());
+    cases(study)
+        .into_iter()
+        .map(|(kind, d)| case_rmse(&sampler, kind, d, study))
+        .collect()
+}
+
+/// Per case, the geometric mean over N of `rmse` over `base`, and the
+/// geometric mean of those.
+fn ratios(study: &Study, rmse: &[Vec<f64>], base: &[Vec<f64>]) -> (Vec<ErrorRatio>, f64) {
+    let per: Vec<ErrorRatio> = cases(study)
+        .into_iter()
+        .zip(rmse.iter().zip(base))
+        .map(|((kind, d), (r, b))| {
+            let logs: Vec<f64> = r
+                .iter()
+                .zip(b)
+                .filter(|(x, y)| **x > 0.0 && **y > 0.0)
+                .map(|(x, y)| (x / y).ln())
+                .collect();
+            let ratio = if logs.is_empty() {
+                1.0
+            } else {
+                (logs.iter().sum::<f64>() / logs.len() as f64).exp()
+            };
+            ErrorRatio {
+                integrand: kind.name().to_string(),
+                dims: d,
+                ratio,
+            }
+        })
+        .collect();
+    let overall = (per.iter().map(|e| e.ratio.ln()).sum::<f64>() / per.len().max(1) as f64).exp();
+    (per, overall)
+}
+
+/// The verifier's merit of a solve's outcome, beside Sobol's per prefix;
+/// with a study, its error beside Owen-Sobol's `base`.
 fn measured(
     spec: &Spec,
     result: Result<super::Solution>,
     sobol: Option<&MeritReport>,
+    study: Option<(&Study, &[Vec<f64>])>,
 ) -> Result<VariantMerit> {
     let sol = match result {
         Ok(s) => s,
@@ -111,6 +214,13 @@ fn measured(
         Err(e) => return Err(e),
     };
     let report = check_spec(&sol.net, spec, None)?;
+    let (errors, error_ratio) = match study {
+        Some((st, base)) => {
+            let (per, all) = ratios(st, &study_rmse(&sol.net, st)?, base);
+            (per, Some(all))
+        }
+        None => (Vec::new(), None),
+    };
     let Some(merit) = report.merit else {
         return Ok(VariantMerit {
             outcome: Outcome::Solved,
@@ -118,6 +228,8 @@ fn measured(
             worst_prefix_ratio: None,
             primary: 0.0,
             secondary: 0.0,
+            errors,
+            error_ratio,
         });
     };
     let final_size = merit
@@ -151,6 +263,8 @@ fn measured(
         worst_prefix_ratio,
         primary: merit.primary,
         secondary: merit.secondary,
+        errors,
+        error_ratio,
     })
 }
 
@@ -161,6 +275,8 @@ fn unsolved(outcome: Outcome) -> VariantMerit {
         worst_prefix_ratio: None,
         primary: f64::INFINITY,
         secondary: f64::INFINITY,
+        errors: Vec::new(),
+        error_ratio: None,
     }
 }
 
@@ -199,32 +315,92 @@ fn asks(c: &Condition) -> String {
 /// [`Error::TimeLimit`] when the spec as written does not solve (its
 /// conflicts are what `solve` names).
 pub fn explain(spec: &Spec, options: &SolveOptions) -> Result<Explanation> {
-    options.validate()?;
-    crate::par::with_threads(options.threads, || explain_in_pool(spec, options))?
+    explain_with_study(spec, options, None)
 }
 
-fn explain_in_pool(spec: &Spec, options: &SolveOptions) -> Result<Explanation> {
+/// [`explain`], and with `study` each variant's Owen-scrambled RMSE on the
+/// study's cases against Owen-scrambled Sobol's (the study fitted to the
+/// spec by [`fit_study`]); rows are then sorted by what dropping an ask
+/// buys in that error.
+///
+/// # Errors
+/// As [`explain`], and [`fit_study`]'s.
+pub fn explain_with_study(
+    spec: &Spec,
+    options: &SolveOptions,
+    study: Option<&Study>,
+) -> Result<Explanation> {
+    options.validate()?;
+    let study = study.map(|s| fit_study(spec, s)).transpose()?;
+    crate::par::with_threads(options.threads, || {
+        explain_in_pool(spec, options, study.as_ref())
+    })?
+}
+
+fn explain_in_pool(
+    spec: &Spec,
+    options: &SolveOptions,
+    study: Option<&Study>,
+) -> Result<Explanation> {
+    let base_rmse = match study {
+        Some(st) => {
+            let sobol = NetSampler::sobol(true);
+            Some(
+                crate::par::map_in_order(cases(st), |(kind, d)| case_rmse(&sobol, kind, d, st))
+                    .into_iter()
+                    .collect::<Result<Vec<_>>>()?,
+            )
+        }
+        None => None,
+    };
+    let with_base = study.zip(base_rmse.as_deref());
+    // The spec as written first, at effort 0 (the first net that meets its
+    // hard conditions): an infeasible spec is `solve`'s error, its
+    // conflicts named as a set, before any variant runs.
+    let probe = SolveOptions {
+        effort: 0.0,
+        ..options.clone()
+    };
+    if let Err(e) = solve_in_pool(spec, &probe, &|_| {}) {
+        return Err(match e {
+            Error::Infeasible { reason, column, .. } => {
+                super::conflict::explain(spec, options.seed.unwrap_or(spec.seed()), reason, column)
+            }
+            other => other,
+        });
+    }
     let sobol = sobol_of(spec);
     let sobol_merit = match (&sobol, spec.merit()) {
         (Some(net), Some(mr)) => Some(crate::verify::merit::merit_report(net, mr, 0.0, None)?),
         _ => None,
     };
     let jobs = variants(spec);
+    // Each variant within the explain cap (the spec as written too, so
+    // that all are measured alike).
+    let mut each = options.clone();
+    if each.time_limit.is_none() {
+        let cap = std::time::Duration::from_secs_f64(crate::limits::EXPLAIN_VARIANT_CAP_SECS);
+        each.cap = Some(each.cap.map_or(cap, |c| c.min(cap)));
+    }
     let results: Vec<(Option<usize>, Result<VariantMerit>)> =
         crate::par::map_in_order(jobs, |(i, variant)| {
-            let solved = solve_in_pool(&variant, options, &|_| {});
-            (i, measured(&variant, solved, sobol_merit.as_ref()))
+            let solved = solve_in_pool(&variant, &each, &|_| {});
+            (
+                i,
+                measured(&variant, solved, sobol_merit.as_ref(), with_base),
+            )
         });
     let mut results = results.into_iter();
     let (_, first) = results.next().expect("the spec as written");
     let as_written = first?;
     if as_written.outcome != Outcome::Solved {
-        // The spec itself: `solve` says why, naming its conflicts.
-        return Err(super::solve(spec, options, &|_| {})
-            .err()
-            .unwrap_or_else(|| {
-                Error::Internal("explain: the spec solved once and not again".into())
-            }));
+        // Solved at effort 0 above, so only a time limit or the cap ends
+        // it here.
+        return Err(Error::TimeLimit {
+            reason: "the spec as written met its hard conditions at effort 0 but not within the time limit at the full effort".into(),
+            restarts: 0,
+            blocking: None,
+        });
     }
     let conds = spec.conditions();
     let mut asks_out: Vec<Ask> = Vec::new();
@@ -248,20 +424,30 @@ fn explain_in_pool(spec: &Spec, options: &SolveOptions) -> Result<Explanation> {
             }
         }
     }
-    // Most bought by dropping it first (the dropped variant's merit, best
-    // first), then in the spec's order.
+    // Most bought by dropping it first: with a study by the error, then
+    // by the merit (the dropped variant's, best first), then in the spec's
+    // order.
+    let err = |v: &VariantMerit| v.error_ratio.unwrap_or(f64::INFINITY);
     asks_out.sort_by(|a, b| {
-        a.dropped
-            .primary
-            .total_cmp(&b.dropped.primary)
+        let by_error = if study.is_some() {
+            err(&a.dropped).total_cmp(&err(&b.dropped))
+        } else {
+            std::cmp::Ordering::Equal
+        };
+        by_error
+            .then(a.dropped.primary.total_cmp(&b.dropped.primary))
             .then(a.dropped.secondary.total_cmp(&b.dropped.secondary))
             .then(a.condition.cmp(&b.condition))
     });
-    let summary = summary(&as_written, &asks_out);
+    let mut summary = summary(&as_written, &asks_out);
+    if study.is_some() {
+        summary += &error_summary(&as_written, &asks_out);
+    }
     Ok(Explanation {
         as_written,
         asks: asks_out,
         summary,
+        study_log2_n: study.map(|s| (*s.log2_n.start(), *s.log2_n.end())),
     })
 }
 
@@ -279,7 +465,11 @@ fn summary(base: &VariantMerit, asks: &[Ask]) -> String {
         v.outcome == Outcome::Solved && (first || tie)
     };
     let costly: Vec<&Ask> = asks.iter().filter(|a| better(&a.dropped)).collect();
-    let mut out = match costly.first() {
+    let most = costly.iter().min_by(|a, b| {
+        (a.dropped.primary.total_cmp(&b.dropped.primary))
+            .then(a.dropped.secondary.total_cmp(&b.dropped.secondary))
+    });
+    let mut out = match most {
         Some(a) => {
             let changes: Vec<String> = base
                 .final_size
@@ -316,6 +506,51 @@ fn summary(base: &VariantMerit, asks: &[Ask]) -> String {
         out += &format!("; Joe–Kuo Sobol' meets {} as it is", met.join(", "));
     }
     out + "."
+}
+
+/// The study's sentence: the error as written against Owen-Sobol', the
+/// asks whose dropping lowers it by more than [`ERROR_NOISE`] (they cost
+/// in the error) and those whose dropping raises it (they pay).
+fn error_summary(base: &VariantMerit, asks: &[Ask]) -> String {
+    let Some(b) = base.error_ratio else {
+        return String::new();
+    };
+    let with = |a: &Ask| {
+        let r = a.dropped.error_ratio?;
+        Some(format!("{} {r:.3}x", name_of(a)))
+    };
+    let cost: Vec<String> = asks
+        .iter()
+        .filter(|a| {
+            a.dropped
+                .error_ratio
+                .is_some_and(|r| r < b * (1.0 - ERROR_NOISE))
+        })
+        .filter_map(with)
+        .collect();
+    let pay: Vec<String> = asks
+        .iter()
+        .filter(|a| {
+            a.dropped
+                .error_ratio
+                .is_some_and(|r| r > b * (1.0 + ERROR_NOISE))
+        })
+        .filter_map(with)
+        .collect();
+    let mut out = format!(
+        " In the study's error (RMSE over Owen-scrambled Sobol's, geometric mean over N and cases) the spec as written is {b:.3}x"
+    );
+    out += &if cost.is_empty() {
+        "; no ask costs more than the noise".to_string()
+    } else {
+        format!("; these cost (the error without them): {}", cost.join(", "))
+    };
+    out += &if pay.is_empty() {
+        "; none pays more than the noise.".to_string()
+    } else {
+        format!("; these pay (the error without them): {}.", pay.join(", "))
+    };
+    out
 }
 
 fn name_of(a: &Ask) -> String {

@@ -73,7 +73,10 @@ mod search;
 #[cfg(test)]
 mod tests;
 
-pub use explain::{Ask, Explanation, Outcome, VariantMerit, explain};
+pub use explain::{
+    Ask, ERROR_NOISE, ErrorRatio, Explanation, Outcome, VariantMerit, explain, explain_with_study,
+    fit_study,
+};
 pub use finish::far_above_sobol;
 
 use std::time::{Duration, Instant};
