@@ -23,8 +23,12 @@
 //! 0..7 in that order. It prints the RMSE over pixels against a reference
 //! of 4096 Owen-scrambled Sobol' samples per pixel, for the net and for
 //! Sobol' at 4 to 256 samples per pixel, each the mean over `--seeds`
-//! scrambles (8 by default), and the ratio's mean and range.
+//! scrambles (8 by default), and the ratio's mean and range, beside the
+//! same ratio for pbrt-v4's padded Sobol' (each 2D sample its own
+//! scrambled (0,2)-sequence; `genmat report`'s `padded-sobol-owen`).
 
+use genmat::eval::Sampler;
+use genmat::eval::samplers::PaddedSobolOwen;
 use genmat::formats::{self, Loaded, ReadOptions, dim_names_in};
 use genmat::points::{Net32, Owen};
 use genmat::{DigitalNet, JoeKuoTable};
@@ -83,6 +87,33 @@ fn render(table: &Net32, spp: u64, salt: u64) -> Vec<f32> {
                 let [a, b, c, d] = table.sample_4d_f32_keyed::<Owen>(i, 0, &first);
                 let [e, f, g, h] = table.sample_4d_f32_keyed::<Owen>(i, 1, &second);
                 sum += radiance(px, py, [a, b, c, d, e, f, g, h]);
+            }
+            image.push(sum / spp as f32);
+        }
+    }
+    image
+}
+
+/// The image with pbrt-v4's padded Sobol' (`genmat report`'s
+/// `padded-sobol-owen`): every 2D sample its own Owen-scrambled Sobol'
+/// (0,2)-sequence at its own permutation of the sample indices, per
+/// pixel. Filled in 8 dimensions so that time is a 1D sample of its own
+/// (dimension 4; 5 unused) and the light pair is dimensions 6 and 7, as
+/// pbrt consumes them.
+fn render_padded(spp: u64, salt: u64) -> Vec<f32> {
+    let padded = PaddedSobolOwen::new();
+    let mut image = Vec::with_capacity((W * H) as usize);
+    let mut pts = Vec::new();
+    for py in 0..H {
+        for px in 0..W {
+            let seed = ((py * W + px) as u64) << 8 ^ salt;
+            padded
+                .fill(spp as usize, 8, seed, &mut pts)
+                .expect("padded Sobol'");
+            let mut sum = 0.0;
+            for p in pts.chunks_exact(8) {
+                let u = [0, 1, 2, 3, 4, 6, 7, 5].map(|d| p[d] as f32);
+                sum += radiance(px, py, u);
             }
             image.push(sum / spp as f32);
         }
@@ -234,23 +265,27 @@ fn main() {
         a.seeds
     );
     println!(
-        "{:>5}  {:>12}  {:>12}  {:>22}",
-        "spp", "net RMSE", "Sobol' RMSE", "net / Sobol'"
+        "{:>5}  {:>12}  {:>12}  {:>22}  {:>22}",
+        "spp", "net RMSE", "Sobol' RMSE", "net / Sobol'", "padded / Sobol'"
     );
     for spp in [4, 16, 64, 256] {
         if spp > 1u64 << net.n_cols() {
             break;
         }
-        let (mut e_net, mut e_sobol, mut ratio) = (Vec::new(), Vec::new(), Vec::new());
+        let (mut e_net, mut e_sobol, mut ratio, mut padded) =
+            (Vec::new(), Vec::new(), Vec::new(), Vec::new());
         for seed in 0..a.seeds {
             let salt = 7 + (seed << 20);
+            let e = rmse(&render(&sobol, spp, salt), &reference);
             e_net.push(rmse(&render(&net, spp, salt), &reference));
-            e_sobol.push(rmse(&render(&sobol, spp, salt), &reference));
-            ratio.push(e_net[e_net.len() - 1] / e_sobol[e_sobol.len() - 1]);
+            ratio.push(e_net[e_net.len() - 1] / e);
+            padded.push(rmse(&render_padded(spp, salt), &reference) / e);
+            e_sobol.push(e);
         }
         let (r, lo, hi) = spread(&ratio);
+        let (p, plo, phi) = spread(&padded);
         println!(
-            "{spp:>5}  {:>12.5}  {:>12.5}  {r:>8.3} ({lo:.3}-{hi:.3})",
+            "{spp:>5}  {:>12.5}  {:>12.5}  {r:>8.3} ({lo:.3}-{hi:.3})  {p:>8.3} ({plo:.3}-{phi:.3})",
             spread(&e_net).0,
             spread(&e_sobol).0
         );
