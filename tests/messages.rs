@@ -165,6 +165,42 @@ fn a_soft_condition_says_what_it_reached_and_earned() {
     );
     // Names of the spec's dimensions beside the indices.
     assert!(text.contains("pixel_x"), "{text}");
+    // Short of a soft condition is not a failure (exit 0 above): it reads
+    // as short, and FAIL is kept for hard conditions.
+    assert!(soft.trim_start().starts_with("short soft"), "{soft}");
+    assert!(!text.contains("FAIL"), "{text}");
+}
+
+/// The summary line gives the net's shape, rows included, and says when
+/// `rows` took its default (m).
+#[test]
+fn the_solve_summary_names_the_rows() {
+    let o = genmat(&["solve", "-o", "/dev/null"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert!(err.contains("(base 2, m = 16, 32 rows)"), "{err}");
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("s.toml");
+    std::fs::write(&p, "m = 6\ndims = 2\n[[net]]\ndims = [0, 1]\n").unwrap();
+    let o = genmat(&["solve", p.to_str().unwrap(), "-o", "/dev/null"]);
+    let err = stderr(&o);
+    assert!(
+        err.contains("(base 2, m = 6, 6 rows: the default, m; set `rows` for more digits)"),
+        "{err}"
+    );
+}
+
+/// `report -o` names a directory: an existing file is bad input (exit 2)
+/// before the study runs, and is left as it was.
+#[test]
+fn report_into_an_existing_file_is_exit_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = dir.path().join("taken");
+    std::fs::write(&f, "keep").unwrap();
+    let o = genmat(&["report", "--quick", "-o", f.to_str().unwrap(), "--quiet"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("not a directory"), "{}", stderr(&o));
+    assert_eq!(std::fs::read_to_string(&f).unwrap(), "keep");
 }
 
 #[test]

@@ -41,6 +41,14 @@ pub struct Args {
 
 pub fn run(a: Args) -> Result<()> {
     let PlannedStudy { samplers, study } = read_study(a.config.as_deref(), a.quick)?;
+    // `-o` names a directory: an existing file there is bad input (exit
+    // 2) before any work, not a failure to create it (exit 1) after.
+    if a.out.exists() && !a.out.is_dir() {
+        return Err(Error::input_at(
+            genmat::error::Location::source(&a.out.display().to_string()),
+            "-o: exists and is not a directory (the report writes a directory of files)",
+        ));
+    }
     std::fs::create_dir_all(&a.out)
         .map_err(|e| Error::io(format!("creating {}", a.out.display()), e))?;
     let bar = (!a.quiet && std::io::stderr().is_terminal()).then(|| {

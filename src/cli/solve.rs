@@ -60,6 +60,16 @@ fn named(names: &[String]) -> Option<Vec<String>> {
 }
 
 /// The verified summary that goes into the output's metadata and the report.
+/// Whether a spec's text sets `rows` (a TOML key at the top level, or a
+/// MatBuilder profile, which has none).
+fn text_sets_rows(text: &str) -> bool {
+    text.lines().any(|l| {
+        let l = l.trim_start();
+        l.strip_prefix("rows")
+            .is_some_and(|rest| rest.trim_start().starts_with('='))
+    })
+}
+
 fn summary(sol: &Solution) -> serde_json::Value {
     serde_json::json!({
         "conditions": sol.report.conditions,
@@ -200,6 +210,19 @@ pub fn run(a: Args) -> Result<()> {
                 sol.stats.seconds
             ),
         };
+        // The net's shape, rows included: `rows` defaults to m, which a
+        // renderer loading 32-bit coordinates should know.
+        line += &format!(
+            " (base {}, m = {}, {} rows{})",
+            sol.net.field().base(),
+            sol.net.n_cols(),
+            sol.net.n_rows(),
+            if text_sets_rows(&text) {
+                ""
+            } else {
+                ": the default, m; set `rows` for more digits"
+            }
+        );
         if !soft.is_empty() {
             let earned: f64 = soft.iter().filter_map(|c| c.earned).sum();
             let weight: f64 = soft.iter().filter_map(|c| c.weight).sum();

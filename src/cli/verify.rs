@@ -215,13 +215,19 @@ fn conditions_table(r: &genmat::verify::spec_check::SpecReport) -> String {
     line!(t, "\nconditions of the spec:");
     for c in &r.conditions {
         let kind = if c.hard { "hard" } else { "soft" };
-        let status = if c.ok { "ok  " } else { "FAIL" };
+        // A soft condition is asked "as well as can be": short of it is
+        // not a failure (the exit code is 0), so it does not read as one.
+        let status = match (c.ok, c.hard) {
+            (true, _) => "ok",
+            (false, true) => "FAIL",
+            (false, false) => "short",
+        };
         let detail = match (c.weight, c.earned) {
             (Some(w), Some(e)) => format!("worst t {}, earned {e:.3} of weight {w:.3}", c.t),
             _ if c.ok => format!("worst t {}", c.t),
             _ => format!("worst t {}, fails at k = {:?}", c.t, c.failed_at),
         };
-        line!(t, "  {status} {kind}  {:<32} {detail}", c.name);
+        line!(t, "  {status:<5} {kind}  {:<32} {detail}", c.name);
     }
     if let Some(m) = &r.merit {
         line!(
