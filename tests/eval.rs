@@ -444,6 +444,48 @@ fn svg_texts(svg: &str) -> Vec<String> {
         .collect()
 }
 
+/// A projection plot draws at most 2^12 points unless --m asks for more,
+/// and its title says it is cut: the circles drawn are counted.
+#[test]
+fn a_projection_plot_draws_at_most_4096_points_by_default() {
+    let dir = tempfile::tempdir().unwrap();
+    let net = dir.path().join("n.json");
+    let out = genmat(&[
+        "export",
+        "--sobol",
+        "--dims",
+        "0-1",
+        "--m",
+        "14",
+        "--to",
+        "json",
+        "-o",
+        net.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    for (extra, points, title) in [
+        (
+            None,
+            4096,
+            "2^12 = 4096 points (the first of 2^14; --m for more)",
+        ),
+        (Some("14"), 16384, "2^14 = 16384 points, t = 0"),
+    ] {
+        let mut args = vec!["plot", net.to_str().unwrap(), "--dims", "0,1"];
+        if let Some(m) = extra {
+            args.extend(["--m", m]);
+        }
+        let out = genmat(&args);
+        assert!(out.status.success(), "{}", stderr(&out));
+        let svg = String::from_utf8(out.stdout).unwrap();
+        assert_eq!(svg.matches("<circle").count(), points, "{args:?}");
+        assert!(
+            svg_texts(&svg).iter().any(|t| t.contains(title)),
+            "{args:?}"
+        );
+    }
+}
+
 #[test]
 fn the_heatmap_names_the_real_dimensions_and_has_a_colour_scale() {
     let dir = tempfile::tempdir().unwrap();

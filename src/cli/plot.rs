@@ -25,9 +25,14 @@ pub struct Args {
     #[arg(long, value_name = "SPEC")]
     spec: Option<PathBuf>,
     /// Output SVG (default: standard output). Written only on success.
+    /// A projection draws at most 2^12 points (the first ones) unless
+    /// --m asks for more; the title says when it is cut.
     #[arg(short = 'o', value_name = "OUT.svg")]
     out: Option<PathBuf>,
 }
+
+/// The most points a projection plot draws unless `--m` asks for more.
+pub const PLOT_POINTS: u64 = 4096;
 
 pub fn run(a: Args) -> Result<()> {
     if let Some(p) = &a.out
@@ -72,7 +77,20 @@ pub fn run(a: Args) -> Result<()> {
                 net.n_dims()
             )));
         }
-        let m = net.n_cols();
+        // At most 2^12 points unless --m asks for more: all 2^18 of a
+        // net draw as a black square (and a 24 MB SVG).
+        let b = net.base() as u64;
+        let fits = (0..=net.n_cols())
+            .take_while(|&k| b.checked_pow(k as u32).is_some_and(|n| n <= PLOT_POINTS))
+            .last()
+            .unwrap_or(0);
+        let cut = a.source.n_cols.is_none() && fits < net.n_cols();
+        let shown = if cut {
+            net.with_cols(fits)?
+        } else {
+            net.clone()
+        };
+        let m = shown.n_cols();
         let shape = match &a.shape {
             None => (m / 2, m - m / 2),
             Some(s) => {
@@ -88,7 +106,7 @@ pub fn run(a: Args) -> Result<()> {
                 )
             }
         };
-        projection_svg(net, 0, 1, shape, &labels)?
+        projection_svg(&shown, 0, 1, shape, &labels, cut.then_some(net.n_cols()))?
     };
     write_output(a.out.as_deref(), |w| {
         w.write_all(svg.as_bytes())

@@ -207,14 +207,16 @@ pub fn heat_colour(t: usize, max: usize) -> RGBColor {
 /// The 2D projection of the net's b^m points on dimensions `i`, `j`, with
 /// the grid of elementary intervals of shape (`d1`, `d2`) drawn over it
 /// (b^d1 - 1 vertical and b^d2 - 1 horizontal lines in [`GRID_COLOUR`]).
-/// The title names the dimensions as `labels` give them; the caption gives
-/// the projection's t-value and what the grid is.
+/// The title names the dimensions as `labels` give them and, where the
+/// net is the first columns of a larger one (`of_m`: its m), says so; the
+/// caption gives the projection's t-value and what the grid is.
 pub fn projection_svg(
     net: &DigitalNet,
     i: usize,
     j: usize,
     shape: (usize, usize),
     labels: &DimLabels,
+    of_m: Option<usize>,
 ) -> Result<String> {
     let n = net.n_points();
     if n > 1 << 20 {
@@ -253,9 +255,13 @@ pub fn projection_svg(
         let (top, rest) = root.split_vertically(40);
         top.draw(&Text::new(
             format!(
-                "dims {} x {}: {b}^{m} = {n} points, t = {t}",
+                "dims {} x {}: {b}^{m} = {n} points{}, t = {t}",
                 labels.long(i),
-                labels.long(j)
+                labels.long(j),
+                match of_m {
+                    Some(full) if full > m => format!(" (the first of {b}^{full}; --m for more)"),
+                    _ => String::new(),
+                }
             ),
             (16, 10),
             ("sans-serif", 20).into_font(),
