@@ -844,6 +844,66 @@ fn box_counts(pts: &[f64], dims: usize, x: usize, y: usize, a: u32, b: u32) -> V
     c
 }
 
+/// With a scene spec, the padded sampler pairs the 2D samples by the
+/// spec's names: a 1D time between the lens and the light leaves the
+/// light pair at dimensions 5 and 6 one (0,m,2)-net, counted box by box,
+/// and the report says the pairing.
+#[test]
+fn padded_sobol_pairs_by_the_scene_specs_names() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("scene.toml"),
+        "m = 10\ndims = [\"pixel_x\", \"pixel_y\", \"lens_u\", \"lens_v\", \"time\", \"light1_u\", \"light1_v\"]\n",
+    )
+    .unwrap();
+    let study = dir.path().join("study.toml");
+    std::fs::write(
+        &study,
+        "samplers = [\"padded-sobol-owen\"]\nintegrands = [\"scene\"]\nscene_spec = \"scene.toml\"\n",
+    )
+    .unwrap();
+    let planned = genmat::eval::read_study(Some(&study), true).unwrap();
+    assert_eq!(
+        planned.notes,
+        vec![
+            "padded-sobol-owen samples by the scene spec's names: (pixel_x, pixel_y) (lens_u, lens_v) (time) (light1_u, light1_v)"
+                .to_string()
+        ]
+    );
+    let m = 9u32;
+    let mut pts = Vec::new();
+    planned.samplers[0].fill(1 << m, 7, 3, &mut pts).unwrap();
+    for (x, y) in [(0, 1), (2, 3), (5, 6)] {
+        for a in 0..=m {
+            let c = box_counts(&pts, 7, x, y, a, m - a);
+            assert!(
+                c.iter().all(|&n| n == 1),
+                "dims {x}, {y}, shape {a} x {}",
+                m - a
+            );
+        }
+    }
+    assert!(box_counts(&pts, 7, 4, 4, m, 0).iter().all(|&n| n == 1));
+    // Positionally, (4, 5) would be the pair and (5, 6) two samples.
+    let positional = sampler("padded-sobol-owen").unwrap();
+    positional.fill(1 << m, 7, 3, &mut pts).unwrap();
+    assert!(box_counts(&pts, 7, 5, 6, 4, 5).iter().any(|&n| n != 1));
+    let out = genmat(&[
+        "report",
+        study.to_str().unwrap(),
+        "--quick",
+        "-o",
+        dir.path().join("r").to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("(time) (light1_u, light1_v)"),
+        "{}",
+        stderr(&out)
+    );
+}
+
 #[test]
 fn padded_sobol_gives_every_pair_its_own_scrambled_0_2_net() {
     // 2^9 points in 5 dimensions: pairs (0, 1) and (2, 3) each a

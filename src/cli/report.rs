@@ -40,7 +40,14 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> Result<()> {
-    let PlannedStudy { samplers, study } = read_study(a.config.as_deref(), a.quick)?;
+    let PlannedStudy {
+        samplers,
+        study,
+        notes,
+    } = read_study(a.config.as_deref(), a.quick)?;
+    for n in &notes {
+        eprintln!("genmat: {n}");
+    }
     // `-o` names a directory: an existing file there is bad input (exit
     // 2) before any work, not a failure to create it (exit 1) after.
     if a.out.exists() && !a.out.is_dir() {

@@ -297,10 +297,14 @@ impl Sampler for NetSampler {
 /// cross-pair projections are meant to beat. The pairs are consecutive
 /// output dimensions, as pbrt pairs consecutive `Get2D` calls; a
 /// `scene_spec` whose 2D samples do not start at even dimensions (a 1D
-/// time between pairs) is not laid out that way.
+/// time between pairs) is paired by its names instead
+/// ([`PaddedSobolOwen::paired_by_names`]).
 pub struct PaddedSobolOwen {
     /// Sobol' dimensions 0 and 1, Owen-scrambled: one pair's net.
     pair: NetSampler,
+    /// The samples (one or two dimensions each), where they are not the
+    /// consecutive pairs.
+    groups: Option<Vec<Vec<usize>>>,
 }
 
 impl PaddedSobolOwen {
@@ -310,6 +314,72 @@ impl PaddedSobolOwen {
             DigitalNet::sobol(JoeKuoTable::embedded(), &[0, 1], 32, 32).expect("Sobol' table");
         PaddedSobolOwen {
             pair: NetSampler::owen("sobol-0-1", net),
+            groups: None,
+        }
+    }
+
+    /// Paired as a renderer's spec names its samples: two dimensions
+    /// whose names differ only in their last letter after `_` (`pixel_x`
+    /// and `pixel_y`, `light1_u` and `light1_v`) are one 2D sample; every
+    /// other dimension is a 1D sample of its own.
+    pub fn paired_by_names(names: &[String]) -> Self {
+        let stem = |n: &str| -> Option<String> {
+            let (head, tail) = n.rsplit_once('_')?;
+            (tail.len() == 1).then(|| head.to_string())
+        };
+        let mut groups: Vec<Vec<usize>> = Vec::new();
+        let mut taken = vec![false; names.len()];
+        for i in 0..names.len() {
+            if taken[i] {
+                continue;
+            }
+            taken[i] = true;
+            let partner = stem(&names[i]).and_then(|st| {
+                (i + 1..names.len())
+                    .find(|&j| !taken[j] && stem(&names[j]).as_deref() == Some(st.as_str()))
+            });
+            match partner {
+                Some(j) => {
+                    taken[j] = true;
+                    groups.push(vec![i, j]);
+                }
+                None => groups.push(vec![i]),
+            }
+        }
+        PaddedSobolOwen {
+            groups: Some(groups),
+            ..Self::new()
+        }
+    }
+
+    /// Its samples in `dims` dimensions: the named groups (cut to the
+    /// dimensions below `dims`), else consecutive pairs.
+    pub fn samples(&self, dims: usize) -> Vec<Vec<usize>> {
+        match &self.groups {
+            Some(g) => {
+                let mut out: Vec<Vec<usize>> = g
+                    .iter()
+                    .map(|grp| {
+                        grp.iter()
+                            .copied()
+                            .filter(|&d| d < dims)
+                            .collect::<Vec<_>>()
+                    })
+                    .filter(|grp| !grp.is_empty())
+                    .collect();
+                // Dimensions past the names' count, consecutive pairs.
+                let named = g.iter().flatten().count();
+                out.extend(
+                    (named..dims)
+                        .step_by(2)
+                        .map(|d| (d..(d + 2).min(dims)).collect()),
+                );
+                out
+            }
+            None => (0..dims)
+                .step_by(2)
+                .map(|d| (d..(d + 2).min(dims)).collect())
+                .collect(),
         }
     }
 }
@@ -328,15 +398,17 @@ impl Sampler for PaddedSobolOwen {
         out.clear();
         out.resize(n * dims, 0.0);
         let mut pair = Vec::with_capacity(2 * n);
-        for j in 0..dims.div_ceil(2) {
-            // Each pair its own replicate of the scrambled net.
+        for (j, group) in self.samples(dims).iter().enumerate() {
+            // Each sample its own replicate of the scrambled net.
             let seed = mix64(rep ^ 0x9add_ed50 ^ mix64(j as u64 + 1));
-            let width = (dims - 2 * j).min(2);
+            let width = group.len();
             self.pair.fill(n, width, seed, &mut pair)?;
             // Point i of the estimate is point perm[i] of the pair's net.
             let perm = permutation(n, &mut ChaCha8Rng::seed_from_u64(seed ^ 0x5eed));
             for (i, &from) in perm.iter().enumerate() {
-                out[i * dims + 2 * j..][..width].copy_from_slice(&pair[from * width..][..width]);
+                for (c, &d) in group.iter().enumerate() {
+                    out[i * dims + d] = pair[from * width + c];
+                }
             }
         }
         Ok(())

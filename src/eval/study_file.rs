@@ -8,7 +8,7 @@ use serde::Deserialize;
 use toml::Spanned;
 
 use super::integrands::{IntegrandKind, SCENE_DIMS, SceneDims};
-use super::samplers::{NetSampler, SamplerKind};
+use super::samplers::{NetSampler, PaddedSobolOwen, SamplerKind};
 use super::{Sampler, Study};
 use crate::error::{Error, Location, Result};
 use crate::formats::{Loaded, ReadOptions, read_str};
@@ -41,6 +41,9 @@ pub struct PlannedStudy {
     pub samplers: Vec<Box<dyn Sampler>>,
     /// The study.
     pub study: Study,
+    /// What the report should say of how it read the file (the padded
+    /// sampler's pairing by the scene spec's names).
+    pub notes: Vec<String>,
 }
 
 /// Where messages point: the file and the line of a key's value.
@@ -102,7 +105,30 @@ pub fn read_study(path: Option<&Path>, quick: bool) -> Result<PlannedStudy> {
         place.error(line, e.message().trim())
     })?;
     let mut samplers = builtin_samplers(&raw, &place)?;
-    let scene = scene_dims(&raw, &place, &dir)?;
+    let (scene, names) = scene_dims(&raw, &place, &dir)?;
+    let mut notes = Vec::new();
+    if let Some(names) = names {
+        // pbrt pairs its 2D samples as the renderer asks for them: by the
+        // spec's names, not by position (a 1D time between pairs).
+        for s in samplers.iter_mut() {
+            if s.name() == "padded-sobol-owen" {
+                let padded = PaddedSobolOwen::paired_by_names(&names);
+                let groups: Vec<String> = padded
+                    .samples(names.len())
+                    .iter()
+                    .map(|g| {
+                        let n: Vec<&str> = g.iter().map(|&d| names[d].as_str()).collect();
+                        format!("({})", n.join(", "))
+                    })
+                    .collect();
+                notes.push(format!(
+                    "padded-sobol-owen samples by the scene spec's names: {}",
+                    groups.join(" ")
+                ));
+                *s = Box::new(padded);
+            }
+        }
+    }
     let min_s = matrix_samplers(&raw, &place, &dir, &mut samplers)?;
     if samplers.is_empty() {
         return Err(place.error(
@@ -111,7 +137,11 @@ pub fn read_study(path: Option<&Path>, quick: bool) -> Result<PlannedStudy> {
         ));
     }
     let study = study_of(&raw, &place, quick, scene, min_s)?;
-    Ok(PlannedStudy { samplers, study })
+    Ok(PlannedStudy {
+        samplers,
+        study,
+        notes,
+    })
 }
 
 /// A file the study names, as text: a file that cannot be read or is not
@@ -151,13 +181,14 @@ fn message(e: &Error) -> String {
 /// The scene's dimensions by the scene spec's names (the same layout for
 /// every sampler, as in the renderer the spec describes); `light_u` also
 /// matches `light1_u`, the first of several lights.
-fn scene_dims(raw: &Raw, place: &Place, dir: &Path) -> Result<SceneDims> {
+fn scene_dims(raw: &Raw, place: &Place, dir: &Path) -> Result<(SceneDims, Option<Vec<String>>)> {
     let Some(f) = &raw.scene_spec else {
-        return Ok(SceneDims::default());
+        return Ok((SceneDims::default(), None));
     };
     let path = dir.join(f.get_ref());
     let spec = crate::spec::parse_spec(&read_text(&path)?, &path.display().to_string())?;
-    SceneDims::by_names(spec.dim_names()).map_err(|want| {
+    let names = spec.dim_names().to_vec();
+    let at = SceneDims::by_names(&names).map_err(|want| {
         place.error(
             place.line(&raw.scene_spec),
             format!(
@@ -166,7 +197,8 @@ fn scene_dims(raw: &Raw, place: &Place, dir: &Path) -> Result<SceneDims> {
                 SCENE_DIMS.join(", ")
             ),
         )
-    })
+    })?;
+    Ok((at, Some(names)))
 }
 
 /// Each matrix file under each randomization, appended to `samplers`;
