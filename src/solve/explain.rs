@@ -13,7 +13,7 @@ use super::{SolveOptions, solve_in_pool};
 use crate::error::{Error, Result};
 use crate::eval::samplers::NetSampler;
 use crate::eval::{IntegrandKind, SceneDims, Study, case_rmse, cases};
-use crate::net::{DigitalNet, JoeKuoTable};
+use crate::net::DigitalNet;
 use crate::spec::{Condition, Spec};
 use crate::verify::merit::MeritReport;
 use crate::verify::spec_check::{check_condition, check_spec};
@@ -280,23 +280,6 @@ fn unsolved(outcome: Outcome) -> VariantMerit {
     }
 }
 
-/// Joe–Kuo Sobol' with the spec's layout (spec dimension d = Sobol'
-/// dimension d), where it fits.
-fn sobol_of(spec: &Spec) -> Option<DigitalNet> {
-    let table = JoeKuoTable::embedded();
-    (spec.field().is_binary() && spec.n_dims() <= table.n_dims() && spec.m() <= 64)
-        .then(|| {
-            DigitalNet::sobol(
-                table,
-                &(0..spec.n_dims()).collect::<Vec<_>>(),
-                spec.m(),
-                spec.m(),
-            )
-            .ok()
-        })
-        .flatten()
-}
-
 /// What a condition asks, in a few words.
 fn asks(c: &Condition) -> String {
     let shapes = match c.shapes {
@@ -369,7 +352,7 @@ fn explain_in_pool(
             other => other,
         });
     }
-    let sobol = sobol_of(spec);
+    let sobol = super::finish::sobol_counterpart(spec)?;
     let sobol_merit = match (&sobol, spec.merit()) {
         (Some(net), Some(mr)) => Some(crate::verify::merit::merit_report(net, mr, 0.0, None)?),
         _ => None,

@@ -100,6 +100,20 @@ pub(super) fn finish(
     })
 }
 
+/// Joe–Kuo Sobol' in the spec's layout (spec dimension d = Sobol'
+/// dimension d, m columns and rows), the net a spec's results are judged
+/// beside, where it has one: base 2, m <= 64, at most the table's
+/// dimensions. (Whether the solver may start from it asks more:
+/// `construct::sobol_fits`.)
+pub(super) fn sobol_counterpart(spec: &Spec) -> Result<Option<DigitalNet>> {
+    let table = crate::JoeKuoTable::embedded();
+    if !spec.field().is_binary() || spec.m() > 64 || spec.n_dims() > table.n_dims() {
+        return Ok(None);
+    }
+    let all: Vec<usize> = (0..spec.n_dims()).collect();
+    DigitalNet::sobol(table, &all, spec.m(), spec.m()).map(Some)
+}
+
 /// The projections of order 2 to 4 of `spec`'s scored dimensions whose t
 /// at some prefix is more than 2 above Joe–Kuo Sobol's with the same
 /// layout, by the verifier, worst first — what `genmat solve` warns of.
@@ -120,15 +134,12 @@ pub fn far_above_sobol(
         Some(mr) => mr.dims().to_vec(),
         None => (0..spec.n_dims()).collect(),
     };
-    if !spec.field().is_binary()
-        || spec.m() > 64
-        || spec.n_dims() > crate::JoeKuoTable::embedded().n_dims()
-        || dims.len() > crate::verify::compare::FAR_ABOVE_MAX_DIMS
-    {
+    if dims.len() > crate::verify::compare::FAR_ABOVE_MAX_DIMS {
         return Ok(Vec::new());
     }
-    let all: Vec<usize> = (0..spec.n_dims()).collect();
-    let sobol = DigitalNet::sobol(crate::JoeKuoTable::embedded(), &all, spec.m(), spec.m())?;
+    let Some(sobol) = sobol_counterpart(spec)? else {
+        return Ok(Vec::new());
+    };
     let mine = net.with_cols(spec.m())?;
     crate::verify::compare::far_above(&mine, &sobol, &dims, 4, 2, spec.m(), None)
 }
