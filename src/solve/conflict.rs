@@ -56,11 +56,6 @@ fn content(c: &Condition) -> (Vec<usize>, usize, usize, usize, String) {
     (dims, c.t, c.from, c.to, format!("{:?}", c.shapes))
 }
 
-/// A condition as messages name it.
-fn named(c: &Condition) -> String {
-    super::plan::describe(c)
-}
-
 /// The error for an infeasible `spec`, with the solver's `reason`: the
 /// minimal set of hard conditions that conflict, each by name and line,
 /// whether each is shown necessary, and, for a proof over upper-triangular
@@ -75,7 +70,10 @@ pub(super) fn explain(spec: &Spec, seed: u64, reason: String, column: Option<usi
                 order.len()
             ),
             column,
-            conditions: order.iter().map(|&i| named(&conds[i])).collect(),
+            conditions: order
+                .iter()
+                .map(|&i| super::plan::describe(&conds[i]))
+                .collect(),
         };
     }
     order.sort_by_key(|&i| content(&conds[i]));
@@ -96,7 +94,10 @@ pub(super) fn explain(spec: &Spec, seed: u64, reason: String, column: Option<usi
         }
     }
     set.sort_unstable();
-    let names: Vec<String> = set.iter().map(|&i| named(&conds[i])).collect();
+    let names: Vec<String> = set
+        .iter()
+        .map(|&i| super::plan::describe(&conds[i]))
+        .collect();
     let mut text = reason;
     text += &match (set.len(), all_shown) {
         (1, true) => format!("; {} cannot hold on its own", names[0]),

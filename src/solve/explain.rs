@@ -537,8 +537,5 @@ fn error_summary(base: &VariantMerit, asks: &[Ask]) -> String {
 }
 
 fn name_of(a: &Ask) -> String {
-    match a.line {
-        Some(l) => format!("`{}` (line {l})", a.name),
-        None => format!("`{}`", a.name),
-    }
+    super::plan::describe_named(&a.name, a.line)
 }

@@ -83,9 +83,14 @@ pub(super) struct Plan<'a> {
 
 /// A condition as messages name it: its name and line.
 pub(super) fn describe(c: &Condition) -> String {
-    match c.line {
-        Some(l) => format!("`{}` (line {l})", c.name),
-        None => format!("`{}`", c.name),
+    describe_named(&c.name, c.line)
+}
+
+/// A condition's name and line as messages give them.
+pub(super) fn describe_named(name: &str, line: Option<usize>) -> String {
+    match line {
+        Some(l) => format!("`{name}` (line {l})"),
+        None => format!("`{name}`"),
     }
 }
 
