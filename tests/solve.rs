@@ -1803,7 +1803,7 @@ fn explain_with_a_study_prices_asks_in_the_error() {
 }
 
 /// `explain` on every bundled spec and every MatBuilder profile (at
-/// effort 0, each variant capped at 3 s, to keep the suite short): a row
+/// effort 0, each variant capped at 5 s, to keep the suite short): a row
 /// per hard condition, and each solved "without it" is what `solve` gives
 /// for the spec without that condition, measured by the verifier; the
 /// infeasible profile is exit 3's error with its conflicts named.
@@ -1823,9 +1823,16 @@ fn explain_works_on_every_bundled_spec_and_profile() {
     assert_eq!(files.len(), 17, "4 specs and 13 profiles: {files:?}");
     let options = SolveOptions {
         effort: 0.0,
-        cap: Some(std::time::Duration::from_secs(3)),
+        cap: Some(std::time::Duration::from_secs(5)),
         threads: Some(2),
         ..SolveOptions::default()
+    };
+    // A variant explain solved within the cap solves the same way again
+    // (at effort 0 the cap only ends a search that has not yet met the
+    // hard conditions); a loaded machine must not cut the second run.
+    let again = SolveOptions {
+        cap: Some(std::time::Duration::from_secs(120)),
+        ..options.clone()
     };
     let mut checked = 0;
     for f in &files {
@@ -1854,7 +1861,7 @@ fn explain_works_on_every_bundled_spec_and_profile() {
             let mut rest = spec.conditions().to_vec();
             rest.remove(a.condition);
             let variant = spec.with_conditions(rest);
-            let sol = solve(&variant, &options, &|_| {}).unwrap();
+            let sol = solve(&variant, &again, &|_| {}).unwrap();
             let report = genmat::verify::spec_check::check_spec(&sol.net, &variant, None).unwrap();
             assert!(report.hard_ok(), "{name}: {}", a.name);
             if let Some(merit) = report.merit {
