@@ -1774,24 +1774,22 @@ fn explain_with_a_study_prices_asks_in_the_error() {
         "integrands = [\"gaussian\"]\ndims = [2]\nmax_log2_n = 8\nreplicates = 2\n",
     )
     .unwrap();
-    let out = genmat(&[
-        "explain",
-        p.to_str().unwrap(),
-        "--study",
-        st.to_str().unwrap(),
-    ]);
+    let explain_study = || {
+        genmat(&[
+            "explain",
+            p.to_str().unwrap(),
+            "--study",
+            st.to_str().unwrap(),
+        ])
+    };
+    let out = explain_study();
     assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
     let table = String::from_utf8(out.stdout).unwrap();
     assert!(table.contains("N = 2^4..2^8 and gaussian 2D"), "{table}");
     assert_eq!(table.matches("err ").count(), 1 + 2 * 2, "{table}");
     // A case of more dimensions than the spec has, and --quick alone.
     std::fs::write(&st, "integrands = [\"gaussian\"]\ndims = [8]\n").unwrap();
-    let out = genmat(&[
-        "explain",
-        p.to_str().unwrap(),
-        "--study",
-        st.to_str().unwrap(),
-    ]);
+    let out = explain_study();
     assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
     assert!(
         stderr(&out).contains("needs 8 dimensions; the spec has 4"),
