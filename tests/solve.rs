@@ -1051,6 +1051,45 @@ fn the_merit_search_gives_the_same_net_on_any_thread_count() {
     }
 }
 
+/// Threads past the machine's add nothing: `--threads 1024` on a spec
+/// that solves at once met a 0.05 s limit with exit 4 "no solution after
+/// 1024 restarts" (one batch of restarts per thread, on 2 cores); the pool
+/// now stops at the machine's parallelism (at least 4), and the net is the
+/// one any thread count gives.
+#[test]
+fn a_thousand_threads_do_not_multiply_the_restarts() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("fast.toml");
+    let text = "m = 12\ndims = 4\n[[net]]\ndims = [0, 1]\n[[net]]\ndims = [2, 3]\n[[net]]\ndims = [0, 1, 2]\nt = 1\n";
+    std::fs::write(&p, text).unwrap();
+    let out = genmat(&[
+        "solve",
+        p.to_str().unwrap(),
+        "--threads",
+        "1024",
+        "--time-limit",
+        "0.1",
+        "-o",
+        "/dev/null",
+        "--quiet",
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    let spec = parse_spec(text, "fast.toml").unwrap();
+    let net = |t| {
+        solve(
+            &spec,
+            &SolveOptions {
+                threads: Some(t),
+                ..Default::default()
+            },
+            &|_| {},
+        )
+        .unwrap()
+        .net
+    };
+    assert_eq!(net(1024), net(2));
+}
+
 #[test]
 fn a_time_limit_ends_the_optimisation_with_the_best_net_so_far() {
     let dir = tempfile::tempdir().unwrap();

@@ -459,7 +459,8 @@ pub struct SearchArgs {
     /// Search seed (default: the spec's).
     #[arg(long, value_name = "N")]
     seed: Option<u64>,
-    /// Worker threads (default: all cores). The result does not depend on it.
+    /// Worker threads (default: all cores; more than the cores, or 4, are
+    /// not started: they add no speed). The result does not depend on it.
     #[arg(long, value_name = "N")]
     threads: Option<usize>,
     /// Optimise the merit until this many seconds have passed, then take
