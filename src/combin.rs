@@ -95,6 +95,16 @@ pub fn subsets(dims: &[usize], q: usize) -> Vec<Vec<usize>> {
     }
 }
 
+/// C(n, k) as a float (it may pass any integer type: C(21201, 4) is
+/// 8.4e15), by the product formula.
+pub fn binomial_f64(n: usize, k: usize) -> f64 {
+    if k > n {
+        return 0.0;
+    }
+    let k = k.min(n - k);
+    (0..k).fold(1.0, |acc, i| acc * (n - i) as f64 / (i + 1) as f64)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -110,6 +120,19 @@ mod tests {
             row = next;
         }
         row.get(k).copied().unwrap_or(0)
+    }
+
+    #[test]
+    fn the_float_binomial_is_pascals() {
+        for n in 0..40 {
+            for k in 0..=n + 1 {
+                let want = binomial(n, k) as f64;
+                assert!(
+                    (binomial_f64(n, k) - want).abs() <= 1e-9 * want.max(1.0),
+                    "C({n}, {k})"
+                );
+            }
+        }
     }
 
     #[test]

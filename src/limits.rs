@@ -51,6 +51,13 @@ pub const MAX_CONDITIONS: usize = 100_000;
 /// C(s, q).
 pub const MAX_MERIT_ORDER: usize = 8;
 
+/// Most projections a merit scores (`[merit]` orders over its dims, the
+/// window and the far pairs counted): the evaluator keeps each one's
+/// t-values at every scored prefix, about 200 bytes a projection, so
+/// this is about 400 MB. `orders = [2, 3, 4]` over 200 dimensions asks for
+/// 66 million and ran past 12 GB before the check.
+pub const MAX_MERIT_PROJECTIONS: f64 = 2e6;
+
 /// Memory the column search may hold for the rank conditions that hard
 /// conditions are lowered to, in bytes (2 GiB of the 24 a machine here
 /// has): each kept shape of each prefix is one rank condition of k − t

@@ -551,6 +551,13 @@ fn malformed_specs_are_exit_2_with_a_line() {
             4,
             "unknown field",
         ),
+        // The merit's size is checked before it is built: 66 million
+        // projections ran past 12 GB.
+        (
+            "m = 16\ndims = 200\n[merit]\norders = [2, 3, 4]\n",
+            3,
+            "score 6.602e7 projections (about 13.2 GB); at most 2e6 are scored",
+        ),
         (
             "base = 2\nm = 8\ndims = [\"x\", \"y\"]\n[[net]]\ndims = [\"x\", \"z\"]\n",
             4,

@@ -944,6 +944,32 @@ fn validate_merit(
         }
         (None, _) => None,
     };
+    // The merit's size, before anything is built: projections per order
+    // (within the window where there is one), and the far pairs.
+    let window = |q: usize| -> f64 {
+        match neighbours {
+            None => crate::combin::binomial_f64(n, q),
+            Some(w) => (0..n)
+                .map(|i| crate::combin::binomial_f64((w - 1).min(n - 1 - i), q - 1))
+                .sum(),
+        }
+    };
+    let count: f64 = pairs.iter().map(|&(q, _)| window(q)).sum::<f64>()
+        + all_pairs_at
+            .zip(neighbours)
+            .map_or(0.0, |(_, w)| far(w) as f64);
+    if count > crate::limits::MAX_MERIT_PROJECTIONS {
+        let orders: Vec<String> = pairs.iter().map(|p| p.0.to_string()).collect();
+        return Err(at(
+            line,
+            format!(
+                "[merit]: orders [{}] over {n} dimensions score {count:.3e} projections (about {:.1} GB); at most {:.0e} are scored: score fewer `dims`, lower `orders`, or set `neighbours`",
+                orders.join(", "),
+                count * 200.0 / 1e9,
+                crate::limits::MAX_MERIT_PROJECTIONS
+            ),
+        ));
+    }
     Ok(Merit {
         orders: pairs.iter().map(|p| p.0).collect(),
         order_weights: pairs.iter().map(|p| p.1).collect(),
