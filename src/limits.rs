@@ -58,6 +58,13 @@ pub const MAX_MERIT_ORDER: usize = 8;
 /// 66 million and ran past 12 GB before the check.
 pub const MAX_MERIT_PROJECTIONS: f64 = 2e6;
 
+/// Most projections `compare` measures (every order up to `--max-order`
+/// over the compared dimensions): it keeps about 285 bytes a projection
+/// for both nets until it reports, so this is about 4 GB. (8.4 million
+/// pairs of 4,096 dimensions take 2.4 GB; `--max-order 40` over 40
+/// dimensions, 1.1e12, aborted on allocation.)
+pub const MAX_COMPARE_PROJECTIONS: f64 = 1.5e7;
+
 /// Memory the column search may hold for the rank conditions that hard
 /// conditions are lowered to, in bytes (2 GiB of the 24 a machine here
 /// has): each kept shape of each prefix is one rank condition of k − t

@@ -224,3 +224,27 @@ fn verify_whole_computes_what_the_default_skips() {
     let v: serde_json::Value = serde_json::from_str(&stdout(&o)).unwrap();
     assert!(v["t"].is_u64());
 }
+
+/// `compare` counts its projections before it lists them (it keeps them
+/// all): every order up to 40 over 40 dimensions, 1.1e12 projections,
+/// aborted on allocation; it is now exit 2 with the count, while a
+/// feasible order still compares.
+#[test]
+fn compare_refuses_an_order_it_cannot_hold() {
+    let dir = tempfile::tempdir().unwrap();
+    let net = dir.path().join("s40.json");
+    let net = net.to_str().unwrap();
+    let o = genmat(&[
+        "export", "--sobol", "--dims", "0-39", "--m", "6", "--to", "json", "-o", net,
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = genmat(&["compare", net, "sobol", "--max-order", "40"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("orders up to 40 over 40 dimensions are 1.100e12 projections"),
+        "{}",
+        stderr(&o)
+    );
+    let o = genmat(&["compare", net, "sobol", "--max-order", "3"]);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+}

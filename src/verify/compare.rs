@@ -123,6 +123,21 @@ pub fn compare(
             baseline.base()
         )));
     }
+    // Counted before any is listed: the projections are kept in memory.
+    let count: f64 = orders
+        .iter()
+        .filter(|&&q| q >= 1 && q <= dims.len())
+        .map(|&q| crate::combin::binomial_f64(dims.len(), q))
+        .sum();
+    if count > crate::limits::MAX_COMPARE_PROJECTIONS {
+        return Err(Error::invalid(format!(
+            "orders up to {} over {} dimensions are {count:.3e} projections (about {:.0} GB to compare); at most {:.1e}: lower --max-order or compare fewer --dims",
+            orders.iter().max().copied().unwrap_or(0),
+            dims.len(),
+            count * 285.0 / 1e9,
+            crate::limits::MAX_COMPARE_PROJECTIONS
+        )));
+    }
     let projections: BTreeMap<usize, Vec<Vec<usize>>> = orders
         .iter()
         .filter(|&&q| q >= 1 && q <= dims.len())
