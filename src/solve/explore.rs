@@ -105,6 +105,21 @@ fn place_all(
     let plan = ctx.plan;
     let mut current = Vec::with_capacity(plan.blocks.len());
     for (bi, own) in internals.iter().enumerate() {
+        // Past the deadline every block left takes its start orientation
+        // unscored: the first net is then complete at once (placing 300
+        // one-dimension blocks on their merit took 6.5 s past a 2 s
+        // limit). Without a deadline nothing changes.
+        if ctx.budget.expired() {
+            let start = Placement {
+                internal: 0,
+                orientation: plan
+                    .start_orientation(bi, stream(rseed, Purpose::Start { block: bi })),
+            };
+            scorer.commit(&plan.matrices(bi, &own.sols[0], &start.orientation));
+            stats.candidates += 1;
+            current.push(start);
+            continue;
+        }
         let cands = placements(ctx, scorer, bi, own, rseed);
         let n = cands.len() as u64;
         let lines = Lines::new(plan.field, plan.m, scorer.matrices(), &plan.blocks[bi].dims);
@@ -392,13 +407,12 @@ fn best_of(
 /// [`lines`]) between a block's dimension and one outside the block,
 /// counted from each block's side (for comparing placements).
 pub(super) fn all_clashes(plan: &Plan, scorer: &Scorer) -> usize {
-    plan.blocks
-        .iter()
-        .map(|bl| {
-            Lines::new(plan.field, plan.m, scorer.matrices(), &bl.dims)
-                .clashes(bl.dims.iter().filter_map(|&d| scorer.matrix(d)))
-        })
-        .sum()
+    super::lines::total_clashes(
+        plan.field,
+        plan.m,
+        scorer.matrices(),
+        plan.blocks.iter().map(|bl| bl.dims.as_slice()),
+    )
 }
 
 /// Whether `(pairs on a few lines, merit)` `a` ranks before `b`: fewer

@@ -96,9 +96,110 @@ impl Lines {
     }
 }
 
+/// Every block's [`Lines::clashes`] with the placed dimensions outside
+/// it, summed over `blocks`, in one pass over the dimensions: the leads
+/// are counted once over every placed dimension and once per block, and
+/// a block's clashes are the dimensions outside it with its leads. The
+/// same count as a [`Lines`] per block, in O(s) rather than O(s · blocks)
+/// (4,000 one-dimension blocks took 2.5 s).
+pub(super) fn total_clashes<'a>(
+    field: Field,
+    m: usize,
+    mats: &[Option<RowMatrix>],
+    blocks: impl IntoIterator<Item = &'a [usize]>,
+) -> usize {
+    let probe = Lines {
+        field,
+        k0: crate::verify::degenerate::min_prefix(m),
+        placed: HashMap::new(),
+        n_placed: 0,
+        on: crate::verify::degenerate::min_prefix(m) <= m,
+    };
+    if !probe.on {
+        return 0;
+    }
+    let leads: Vec<Option<Lead>> = mats
+        .iter()
+        .map(|r| r.as_ref().map(|r| probe.lead(r)))
+        .collect();
+    let mut all: HashMap<&Vec<Digit>, usize> = HashMap::new();
+    let n_all = leads.iter().flatten().count();
+    for l in leads.iter().flatten().flatten() {
+        *all.entry(l).or_insert(0) += 1;
+    }
+    let mut total = 0;
+    for block in blocks {
+        let mut inside: HashMap<&Vec<Digit>, usize> = HashMap::new();
+        let mut n_in = 0;
+        for &d in block {
+            if let Some(l) = &leads[d] {
+                n_in += 1;
+                if let Some(l) = l {
+                    *inside.entry(l).or_insert(0) += 1;
+                }
+            }
+        }
+        for &d in block {
+            total += match &leads[d] {
+                None => 0,
+                Some(None) => n_all - n_in,
+                Some(Some(l)) => all[l] - inside[l],
+            };
+        }
+    }
+    total
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The one-pass count is the per-block [`Lines`] count, on random
+    /// matrices with many repeated leads (few columns drawn), some
+    /// dimensions unplaced, blocks of several sizes, in base 2 and 3.
+    #[test]
+    fn the_one_pass_count_is_the_per_block_count() {
+        use rand::{RngExt, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+        for (base, m) in [(2u64, 12usize), (3, 12), (2, 4)] {
+            let field = Field::new(base).unwrap();
+            for _ in 0..20 {
+                let s = rng.random_range(2..40);
+                let mats: Vec<Option<RowMatrix>> = (0..s)
+                    .map(|_| {
+                        if rng.random_range(0..5) == 0 {
+                            return None;
+                        }
+                        Some(if base == 2 {
+                            RowMatrix::Binary((0..m).map(|_| rng.random_range(0..4u64)).collect())
+                        } else {
+                            RowMatrix::Digits(
+                                (0..m * m)
+                                    .map(|_| rng.random_range(0..base) as Digit)
+                                    .collect(),
+                            )
+                        })
+                    })
+                    .collect();
+                let mut blocks: Vec<Vec<usize>> = Vec::new();
+                let mut d = 0;
+                while d < s {
+                    let w = rng.random_range(1..4).min(s - d);
+                    blocks.push((d..d + w).collect());
+                    d += w;
+                }
+                let want: usize = blocks
+                    .iter()
+                    .map(|bl| {
+                        Lines::new(field, m, &mats, bl)
+                            .clashes(bl.iter().filter_map(|&d| mats[d].as_ref()))
+                    })
+                    .sum();
+                let got = total_clashes(field, m, &mats, blocks.iter().map(Vec::as_slice));
+                assert_eq!(got, want, "base {base}, s = {s}");
+            }
+        }
+    }
 
     #[test]
     fn leads_agree_up_to_a_factor_and_on_the_first_columns_only() {
