@@ -12,6 +12,15 @@ use genmat::verify::brute;
 use genmat::{DigitalNet, Error};
 use util::*;
 
+/// The net `solve` gives `spec` on `threads` threads (default options).
+fn net_on_threads(spec: &genmat::spec::Spec, threads: usize) -> DigitalNet {
+    let options = SolveOptions {
+        threads: Some(threads),
+        ..Default::default()
+    };
+    solve(spec, &options, &|_| {}).unwrap().net
+}
+
 fn spec_path(rel: &str) -> String {
     Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("constraints")
@@ -1040,18 +1049,7 @@ fn the_merit_search_gives_the_same_net_on_any_thread_count() {
         let spec = parse_spec(&std::fs::read_to_string(&path).unwrap(), &path).unwrap();
         let nets: Vec<DigitalNet> = [1, 2, 3]
             .iter()
-            .map(|&t| {
-                solve(
-                    &spec,
-                    &SolveOptions {
-                        threads: Some(t),
-                        ..Default::default()
-                    },
-                    &|_| {},
-                )
-                .unwrap()
-                .net
-            })
+            .map(|&t| net_on_threads(&spec, t))
             .collect();
         assert_eq!(nets[0], nets[1], "{f}");
         assert_eq!(nets[0], nets[2], "{f}");
@@ -1082,19 +1080,7 @@ fn a_thousand_threads_do_not_multiply_the_restarts() {
     ]);
     assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
     let spec = parse_spec(text, "fast.toml").unwrap();
-    let net = |t| {
-        solve(
-            &spec,
-            &SolveOptions {
-                threads: Some(t),
-                ..Default::default()
-            },
-            &|_| {},
-        )
-        .unwrap()
-        .net
-    };
-    assert_eq!(net(1024), net(2));
+    assert_eq!(net_on_threads(&spec, 1024), net_on_threads(&spec, 2));
 }
 
 #[test]
