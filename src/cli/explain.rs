@@ -8,8 +8,8 @@ use genmat::solve::{Explanation, Outcome, VariantMerit, explain_with_study};
 use genmat::spec::parse_spec;
 use genmat::{Error, Result};
 
-use super::common::{SearchArgs, read_text, write_output};
-use super::solve::DEFAULT_SPEC;
+use super::common::{SearchArgs, write_output};
+use super::solve::read_spec_arg;
 
 #[derive(clap::Args, Debug)]
 #[command(
@@ -47,13 +47,7 @@ pub struct Args {
 }
 
 pub fn run(a: Args) -> Result<()> {
-    let (text, source) = match &a.spec {
-        Some(p) => (read_text(p)?, p.display().to_string()),
-        None => (
-            DEFAULT_SPEC.to_string(),
-            "constraints/default.toml (bundled)".to_string(),
-        ),
-    };
+    let (text, source) = read_spec_arg(a.spec.as_deref())?;
     let spec = parse_spec(&text, &source)?;
     let options = a.search.options()?;
     let study = match &a.study {

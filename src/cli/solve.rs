@@ -78,14 +78,20 @@ fn summary(sol: &Solution) -> serde_json::Value {
     })
 }
 
-pub fn run(a: Args) -> Result<()> {
-    let (text, source) = match &a.spec {
+/// The text of a `SPEC` argument and the name messages give it: the file,
+/// or the bundled default when none is given.
+pub fn read_spec_arg(spec: Option<&std::path::Path>) -> Result<(String, String)> {
+    Ok(match spec {
         Some(p) => (read_text(p)?, p.display().to_string()),
         None => (
             DEFAULT_SPEC.to_string(),
             "constraints/default.toml (bundled)".to_string(),
         ),
-    };
+    })
+}
+
+pub fn run(a: Args) -> Result<()> {
+    let (text, source) = read_spec_arg(a.spec.as_deref())?;
     if let Some(n) = &a.name {
         genmat::formats::check_symbol(n)?;
     }

@@ -344,14 +344,7 @@ fn explain_in_pool(
         effort: 0.0,
         ..options.clone()
     };
-    if let Err(e) = solve_in_pool(spec, &probe, &|_| {}) {
-        return Err(match e {
-            Error::Infeasible { reason, column, .. } => {
-                super::conflict::explain(spec, options.seed.unwrap_or(spec.seed()), reason, column)
-            }
-            other => other,
-        });
-    }
+    super::solve_named(spec, &probe, &|_| {})?;
     let sobol = super::finish::sobol_counterpart(spec)?;
     let sobol_merit = match (&sobol, spec.merit()) {
         (Some(net), Some(mr)) => Some(crate::verify::merit::merit_report(net, mr, 0.0, None)?),

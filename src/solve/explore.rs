@@ -110,11 +110,7 @@ fn place_all(
         // one-dimension blocks on their merit took 6.5 s past a 2 s
         // limit). Without a deadline nothing changes.
         if ctx.budget.expired() {
-            let start = Placement {
-                internal: 0,
-                orientation: plan
-                    .start_orientation(bi, stream(rseed, Purpose::Start { block: bi })),
-            };
+            let start = start_placement(plan, bi, 0, rseed);
             scorer.commit(&plan.matrices(bi, &own.sols[0], &start.orientation));
             stats.candidates += 1;
             current.push(start);
@@ -134,6 +130,14 @@ fn place_all(
     current
 }
 
+/// Internal solution `internal` of block `bi` at its start orientation.
+fn start_placement(plan: &Plan, bi: usize, internal: usize, rseed: u64) -> Placement {
+    Placement {
+        internal,
+        orientation: plan.start_orientation(bi, stream(rseed, Purpose::Start { block: bi })),
+    }
+}
+
 /// The first candidates for block `bi`: for each internal solution its
 /// start orientation, the greedy's (for solution 0) and fresh ones; the
 /// block's own Joe–Kuo matrices as they are.
@@ -149,10 +153,7 @@ fn placements(
     let turns = block.orientable && !block.anchored && budget.optimise;
     let mut cands: Vec<Placement> = Vec::new();
     for internal in 0..own.sols.len() {
-        cands.push(Placement {
-            internal,
-            orientation: plan.start_orientation(bi, stream(rseed, Purpose::Start { block: bi })),
-        });
+        cands.push(start_placement(plan, bi, internal, rseed));
         if turns && internal == 0 {
             for commute in [true, false] {
                 if commute && block.dims.len() < 2 {

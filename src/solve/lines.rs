@@ -70,15 +70,7 @@ impl Lines {
 
     /// The lead of one matrix.
     fn lead(&self, r: &RowMatrix) -> Lead {
-        let row: Vec<Digit> = match r {
-            RowMatrix::Binary(rows) => (0..self.k0)
-                .map(|c| rows.first().map_or(0, |r0| ((r0 >> c) & 1) as Digit))
-                .collect(),
-            RowMatrix::Digits(d) => d.iter().take(self.k0).copied().collect(),
-        };
-        let first = row.iter().copied().find(|&x| x != 0)?;
-        let inv = self.field.inv(first).expect("nonzero");
-        Some(row.iter().map(|&x| self.field.mul(x, inv)).collect())
+        lead(self.field, self.k0, r)
     }
 
     /// Pairs (a dimension of `mats`, a placed dimension outside the block)
@@ -96,6 +88,20 @@ impl Lines {
     }
 }
 
+/// The first row of `r` on the first `k0` columns, scaled so that its
+/// first nonzero digit is 1.
+fn lead(field: Field, k0: usize, r: &RowMatrix) -> Lead {
+    let row: Vec<Digit> = match r {
+        RowMatrix::Binary(rows) => (0..k0)
+            .map(|c| rows.first().map_or(0, |r0| ((r0 >> c) & 1) as Digit))
+            .collect(),
+        RowMatrix::Digits(d) => d.iter().take(k0).copied().collect(),
+    };
+    let first = row.iter().copied().find(|&x| x != 0)?;
+    let inv = field.inv(first).expect("nonzero");
+    Some(row.iter().map(|&x| field.mul(x, inv)).collect())
+}
+
 /// Every block's [`Lines::clashes`] with the placed dimensions outside
 /// it, summed over `blocks`, in one pass over the dimensions: the leads
 /// are counted once over every placed dimension and once per block, and
@@ -108,19 +114,13 @@ pub(super) fn total_clashes<'a>(
     mats: &[Option<RowMatrix>],
     blocks: impl IntoIterator<Item = &'a [usize]>,
 ) -> usize {
-    let probe = Lines {
-        field,
-        k0: crate::verify::degenerate::min_prefix(m),
-        placed: HashMap::new(),
-        n_placed: 0,
-        on: crate::verify::degenerate::min_prefix(m) <= m,
-    };
-    if !probe.on {
+    let k0 = crate::verify::degenerate::min_prefix(m);
+    if k0 > m {
         return 0;
     }
     let leads: Vec<Option<Lead>> = mats
         .iter()
-        .map(|r| r.as_ref().map(|r| probe.lead(r)))
+        .map(|r| r.as_ref().map(|r| lead(field, k0, r)))
         .collect();
     let mut all: HashMap<&Vec<Digit>, usize> = HashMap::new();
     let n_all = leads.iter().flatten().count();

@@ -316,15 +316,22 @@ pub fn solve(
     progress: &(dyn Fn(&SolveProgress) + Sync),
 ) -> Result<Solution> {
     options.validate()?;
-    crate::par::with_threads(options.threads, || {
-        solve_in_pool(spec, options, progress).map_err(|e| match e {
-            // Named as a set: the minimal conflict among the hard conditions.
-            Error::Infeasible { reason, column, .. } => {
-                conflict::explain(spec, options.seed.unwrap_or(spec.seed()), reason, column)
-            }
-            other => other,
-        })
-    })?
+    crate::par::with_threads(options.threads, || solve_named(spec, options, progress))?
+}
+
+/// [`solve_in_pool`], an infeasible spec's error naming its conflicts as a
+/// set (the minimal conflict among the hard conditions).
+fn solve_named(
+    spec: &Spec,
+    options: &SolveOptions,
+    progress: &(dyn Fn(&SolveProgress) + Sync),
+) -> Result<Solution> {
+    solve_in_pool(spec, options, progress).map_err(|e| match e {
+        Error::Infeasible { reason, column, .. } => {
+            conflict::explain(spec, options.seed.unwrap_or(spec.seed()), reason, column)
+        }
+        other => other,
+    })
 }
 
 fn solve_in_pool(
