@@ -572,6 +572,34 @@ fn malformed_specs_are_exit_2_with_a_line() {
             4,
             "unknown dimension `z`",
         ),
+        // The merit's groups of four.
+        (
+            "m = 8\ndims = 5\n[merit]\ngroups = [[0, 1, 2]]\n",
+            3,
+            "a group has 3 distinct dimensions: expected 4",
+        ),
+        (
+            "m = 8\ndims = 5\n[merit]\norders = [2, 4]\ngroups = [[0, 1, 2, 3]]\n",
+            3,
+            "with 4 among the orders every 4-D projection is scored already",
+        ),
+        (
+            "m = 8\ndims = 5\n[merit]\ngroups = false\ngroup_weight = 2\n",
+            3,
+            "group_weight weighs the groups, and this merit scores none",
+        ),
+        (
+            "m = 8\ndims = 5\n[merit]\ngroups = [[0, 1, 2, 7]]\n",
+            3,
+            "dimension 7 does not exist",
+        ),
+        // A value of the wrong kind inside [merit] is named at the table
+        // (serde's untagged `merit` hides the key).
+        (
+            "m = 8\ndims = 5\n[merit]\ngroups = 3\n",
+            3,
+            "`merit`: expected true, false or a [merit] table",
+        ),
         (
             "base = 2\nm = 8\ndims = 2\n[[net]]\ndims = [0, 1]\nt = 8\n",
             4,
@@ -1026,8 +1054,13 @@ fn the_scene_specs_stay_near_joe_kuo_sobol_at_every_prefix() {
     // (their own seeds) reach it: for pairs and triples at every prefix
     // size, the max of t at most Joe–Kuo Sobol's + 1 and the sum at most
     // 1.1 x Sobol's. Counted by `compare` (the verifier's t-values), not
-    // by the search. A regression gate: other seeds may miss it.
-    for f in ["default.toml", "pathtracer.toml"] {
+    // by the search. A regression gate: other seeds may miss it. Since
+    // the default merit scores order 4 over the scene's groups,
+    // `default.toml` keeps it for pairs only: its triples are up to
+    // Sobol's + 2 and 1.13x at k = 11..15 (seed 1; 1 of 60 seeds keeps
+    // the rule, and that one renders worst: BENCHMARKS.md, "Order 4 in
+    // the default merit"), so its triples are held to + 2 and 1.15x.
+    for (f, triple_max, triple_sum) in [("default.toml", 2, 115), ("pathtracer.toml", 1, 110)] {
         let sol = solve_file(f).unwrap();
         let dims: Vec<usize> = (0..sol.net.n_dims()).collect();
         let m = sol.net.n_cols();
@@ -1036,8 +1069,13 @@ fn the_scene_specs_stay_near_joe_kuo_sobol_at_every_prefix() {
             genmat::verify::compare::compare(&sol.net, &sobol, &dims, &[2, 3], 1, m, None).unwrap();
         assert_eq!(c.rows.len(), 2 * m, "{f}: every order and prefix compared");
         for r in &c.rows {
-            assert!(r.net_max <= r.base_max + 1, "{f}: {r:?}");
-            assert!(10 * r.net_sum <= 11 * r.base_sum, "{f}: {r:?}");
+            let (plus, percent) = if r.order == 3 {
+                (triple_max, triple_sum)
+            } else {
+                (1, 110)
+            };
+            assert!(r.net_max <= r.base_max + plus, "{f}: {r:?}");
+            assert!(100 * r.net_sum <= percent * r.base_sum, "{f}: {r:?}");
         }
     }
 }
@@ -1941,4 +1979,70 @@ fn projections_far_above_sobol_are_named() {
         far.windows(2)
             .all(|w| w[0].net_t - w[0].base_t >= w[1].net_t - w[1].base_t)
     );
+}
+
+/// The default merit scores order 4 over the groups the conditions name
+/// together and every four consecutive dimensions (written out here by
+/// hand for `default.toml`), at `DEFAULT_GROUP_WEIGHT`; `groups = false`,
+/// explicit orders and a listed group change that as documented.
+#[test]
+fn the_default_merit_scores_the_scene_s_groups_of_four() {
+    let path = spec_path("default.toml");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let spec = parse_spec(&text, &path).unwrap();
+    let mr = spec.merit().unwrap();
+    assert_eq!(mr.orders(), &[2, 3, 4]);
+    assert_eq!(mr.weight_of(4), genmat::spec::DEFAULT_GROUP_WEIGHT);
+    // Pairs (0 1) (2 3) (5 6) (7 8), the time triple (0 1 4), the 4-D
+    // (0 1 2 3): unions of two pairs, and the windows 0123 .. 5678.
+    let want: Vec<Vec<usize>> = vec![
+        vec![0, 1, 2, 3],
+        vec![0, 1, 5, 6],
+        vec![0, 1, 7, 8],
+        vec![1, 2, 3, 4],
+        vec![2, 3, 4, 5],
+        vec![2, 3, 5, 6],
+        vec![2, 3, 7, 8],
+        vec![3, 4, 5, 6],
+        vec![4, 5, 6, 7],
+        vec![5, 6, 7, 8],
+    ];
+    assert_eq!(mr.projections(4), want);
+    let off = parse_spec(&format!("{text}\n[merit]\ngroups = false\n"), "off").unwrap();
+    assert_eq!(off.merit().unwrap().orders(), &[2, 3]);
+    let explicit = parse_spec(&format!("{text}\n[merit]\norders = [2, 3]\n"), "o").unwrap();
+    assert_eq!(explicit.merit().unwrap().orders(), &[2, 3]);
+    let listed = parse_spec(
+        &format!(
+            "{text}\n[merit]\ngroups = [[\"time\", \"light_u\", \"light_v\", \"pixel_x\"]]\ngroup_weight = 3\n"
+        ),
+        "listed",
+    )
+    .unwrap();
+    let mr = listed.merit().unwrap();
+    assert_eq!(mr.projections(4), vec![vec![0, 4, 5, 6]]);
+    assert_eq!(mr.weight_of(4), 3.0);
+}
+
+/// Two (0,2)-pairs oriented to commute with their internal solution
+/// have first rows dependent on many columns: pixel + lens had t_k =
+/// k - 3 at k = 4..9 on `default.toml` (seed 1) and `pathtracer.toml`.
+/// The solver counts a group of four with dependent first rows as a clash
+/// (src/solve/lines.rs); checked here by counting points per elementary
+/// interval, at every prefix from 6 to 9.
+#[test]
+fn pixel_and_lens_do_not_share_a_first_digit_parity() {
+    let path = spec_path("default.toml");
+    let spec = parse_spec(&std::fs::read_to_string(&path).unwrap(), &path).unwrap();
+    for seed in [1, 2] {
+        let opts = SolveOptions {
+            seed: Some(seed),
+            ..SolveOptions::default()
+        };
+        let net = solve(&spec, &opts, &|_| {}).unwrap().net;
+        for k in 6..=9 {
+            let t = brute::t_value(&net.with_cols(k).unwrap(), &[0, 1, 2, 3]).unwrap();
+            assert!(t < k - 3, "seed {seed}: pixel + lens t = {t} at k = {k}");
+        }
+    }
 }

@@ -455,9 +455,15 @@ fn summary(base: &VariantMerit, asks: &[Ask]) -> String {
                     Some(format!("order {q} max {max} -> {m2}, sum {sum} -> {s2}"))
                 })
                 .collect();
+            // The merit is over every prefix: the final size alone may not
+            // show what was bought.
             format!(
-                "Dropping {} buys most on the merit ({} at the final size); {} of {} asks cost something",
+                "Dropping {} buys most on the merit ({:.1} / {:.1} -> {:.1} / {:.1} over every prefix; {} at the final size); {} of {} asks cost something",
                 name_of(a),
+                base.primary,
+                base.secondary,
+                a.dropped.primary,
+                a.dropped.secondary,
                 changes.join("; "),
                 costly.len(),
                 asks.len()

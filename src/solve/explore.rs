@@ -118,7 +118,7 @@ fn place_all(
         }
         let cands = placements(ctx, scorer, bi, own, rseed);
         let n = cands.len() as u64;
-        let lines = Lines::new(plan.field, plan.m, scorer.matrices(), &plan.blocks[bi].dims);
+        let lines = plan.lines(scorer.matrices(), bi);
         let best = best_of(ctx, scorer, &lines, bi, &own.sols, cands);
         stats.candidates += n;
         let (best, _) = best.expect("every block has a candidate");
@@ -256,8 +256,13 @@ fn improve_block(
         return false;
     }
     let now = scorer.value();
-    let lines = Lines::new(plan.field, plan.m, scorer.matrices(), &block.dims);
-    let now_clashes = lines.clashes(block.dims.iter().filter_map(|&d| scorer.matrix(d)));
+    let lines = plan.lines(scorer.matrices(), bi);
+    let placed: Vec<(usize, &RowMatrix)> = block
+        .dims
+        .iter()
+        .filter_map(|&d| scorer.matrix(d).map(|r| (d, r)))
+        .collect();
+    let now_clashes = lines.clashes(&placed);
     stats.candidates += cands.len() as u64;
     let best = best_of(ctx, scorer, &lines, bi, &own.sols, cands);
     let mut improved = false;
@@ -392,7 +397,7 @@ fn best_of(
         let mats = ctx.plan.matrices(b, &internals[c.internal], &c.orientation);
         let refs: Vec<(usize, &RowMatrix)> = mats.iter().map(|(d, r)| (*d, r)).collect();
         let v = scorer.evaluate(&refs);
-        (c, (lines.clashes(mats.iter().map(|(_, r)| r)), v))
+        (c, (lines.clashes(&refs), v))
     });
     let mut best: Option<(Placement, (usize, Value))> = None;
     for (c, v) in values {
@@ -413,6 +418,7 @@ pub(super) fn all_clashes(plan: &Plan, scorer: &Scorer) -> usize {
         plan.m,
         scorer.matrices(),
         plan.blocks.iter().map(|bl| bl.dims.as_slice()),
+        plan.groups(),
     )
 }
 

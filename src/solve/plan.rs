@@ -94,6 +94,32 @@ pub(super) fn describe_named(name: &str, line: Option<usize>) -> String {
     }
 }
 
+impl Plan<'_> {
+    /// The merit's groups of four ([`crate::spec::Merit::groups`]), for
+    /// the clash count of [`super::lines`]; empty without.
+    pub(super) fn groups(&self) -> &[Vec<usize>] {
+        self.spec
+            .merit()
+            .and_then(crate::spec::Merit::groups)
+            .unwrap_or(&[])
+    }
+
+    /// The clash counter of block `b` against what `mats` has placed.
+    pub(super) fn lines(
+        &self,
+        mats: &[Option<crate::net::RowMatrix>],
+        b: usize,
+    ) -> super::lines::Lines {
+        super::lines::Lines::new(
+            self.field,
+            self.m,
+            mats,
+            &self.blocks[b].dims,
+            self.groups(),
+        )
+    }
+}
+
 impl<'a> Plan<'a> {
     /// The plan of `spec`: its given matrices, the final-size reduction
     /// (with its warnings) and its blocks, most constrained first.

@@ -8,7 +8,6 @@ use rand_chacha::ChaCha8Rng;
 
 use super::SolveStats;
 use super::budget::{Purpose, stream};
-use super::lines::Lines;
 use super::orient;
 use super::plan::Plan;
 use super::score::{self, Scorer, Value};
@@ -188,10 +187,11 @@ fn polish_block(plan: &Plan, own: &mut Scorer, tail: &Tail, stats: &mut SolveSta
     else {
         return false;
     };
-    let lines = Lines::new(plan.field, plan.m, own.matrices(), &block.dims);
+    let lines = plan.lines(own.matrices(), tail.bi);
     let before =
         |a: &(usize, Value), b: &(usize, Value)| a.0.cmp(&b.0).then(a.1.polish_cmp(&b.1)).is_lt();
-    let mut now = (lines.clashes(cur.iter().map(|(_, r)| r)), own.value());
+    let cur_refs: Vec<(usize, &RowMatrix)> = cur.iter().map(|(d, r)| (*d, r)).collect();
+    let mut now = (lines.clashes(&cur_refs), own.value());
     let tails: Vec<(usize, Vec<Vec<RowMatrix>>)> = if plan.field.is_binary() {
         vec![(tail.c0, tail_beam(plan, own, &cur, tail, stats))]
     } else {
@@ -212,7 +212,7 @@ fn polish_block(plan: &Plan, own: &mut Scorer, tail: &Tail, stats: &mut SolveSta
             let mats: Vec<(usize, RowMatrix)> = block.dims.iter().copied().zip(rows).collect();
             let refs: Vec<(usize, &RowMatrix)> = mats.iter().map(|(d, r)| (*d, r)).collect();
             let v = own.evaluate_from(&refs, c + 1);
-            let clashes = lines.clashes(mats.iter().map(|(_, r)| r));
+            let clashes = lines.clashes(&refs);
             (mats, (clashes, v))
         });
         let mut best: Option<Scored> = None;

@@ -287,6 +287,79 @@ pub struct Merit {
     neighbours: Option<usize>,
     all_pairs_at: Option<usize>,
     baseline: Option<Baseline>,
+    /// `Some`: order 4 scores these projections only (its groups).
+    groups: Option<Vec<Vec<usize>>>,
+}
+
+/// Which 4-D projections a merit scores where its `orders` leave 4 out
+/// ([`MeritParts::groups`]).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub enum GroupAsk {
+    /// With the default orders, up to [`DEFAULT_TRIPLES_UP_TO`] scored
+    /// dimensions: the groups the conditions name together and every four
+    /// consecutive scored dimensions ([`default_groups`]); none otherwise.
+    #[default]
+    Default,
+    /// No 4-D projection beyond what `orders` asks.
+    Off,
+    /// These projections (4 distinct scored dimensions each).
+    These(Vec<Vec<usize>>),
+}
+
+/// The weight of order 4 when it scores groups only
+/// ([`MeritParts::group_weight`]): measured on `default.toml` and
+/// `pathtracer.toml` over seeds (BENCHMARKS.md, "Order 4 in the default
+/// merit"), it protects the pixel + lens and neighbouring 4-D projections
+/// without raising the pairs' and triples' maxima.
+pub const DEFAULT_GROUP_WEIGHT: f64 = 0.5;
+
+/// At most this many groups are derived from the conditions; past it (a
+/// group such as `all-pairs` names every 4-subset) only the conditions of
+/// order 4 and the consecutive windows are scored.
+pub const MAX_DEFAULT_GROUPS: usize = 64;
+
+/// The default groups of a merit over `dims` (ascending): every
+/// condition's dimensions that are exactly four scored ones, every union
+/// of two conditions' dimensions that is, and every four consecutive
+/// scored dimensions; sorted, without repeats. Past
+/// [`MAX_DEFAULT_GROUPS`] unions, the unions are left out.
+pub fn default_groups(conditions: &[Condition], dims: &[usize]) -> Vec<Vec<usize>> {
+    let scored = |g: &[usize]| g.len() == 4 && g.iter().all(|d| dims.binary_search(d).is_ok());
+    let mut own: Vec<Vec<usize>> = conditions
+        .iter()
+        .map(|c| c.dims.clone())
+        .filter(|g| scored(g))
+        .collect();
+    own.extend(dims.windows(4).map(<[usize]>::to_vec));
+    let sets: Vec<&[usize]> = {
+        let mut v: Vec<&[usize]> = conditions
+            .iter()
+            .map(|c| c.dims.as_slice())
+            .filter(|d| (2..4).contains(&d.len()))
+            .collect();
+        v.sort_unstable();
+        v.dedup();
+        v
+    };
+    let mut unions: Vec<Vec<usize>> = Vec::new();
+    'outer: for (i, a) in sets.iter().enumerate() {
+        for b in &sets[i + 1..] {
+            let mut u: Vec<usize> = a.iter().chain(b.iter()).copied().collect();
+            u.sort_unstable();
+            u.dedup();
+            if scored(&u) {
+                unions.push(u);
+                if unions.len() > MAX_DEFAULT_GROUPS {
+                    unions.clear();
+                    break 'outer;
+                }
+            }
+        }
+    }
+    own.extend(unions);
+    own.sort_unstable();
+    own.dedup();
+    own
 }
 
 /// A net the merit judges complete candidates against first
@@ -392,6 +465,12 @@ impl Merit {
         self.baseline
     }
 
+    /// `Some`: order 4 scores these projections only, not every 4-subset
+    /// ([`GroupAsk`]).
+    pub fn groups(&self) -> Option<&[Vec<usize>]> {
+        self.groups.as_deref()
+    }
+
     /// The pairs of [`dims`](Self::dims) outside the window, scored at
     /// [`all_pairs_at`](Self::all_pairs_at) (empty without it).
     pub fn far_pairs(&self) -> Vec<Vec<usize>> {
@@ -408,6 +487,9 @@ impl Merit {
     /// Every scored projection of order `q` (dimension indices of the
     /// net, ascending), in lexicographic order.
     pub fn projections(&self, q: usize) -> Vec<Vec<usize>> {
+        if let (4, Some(g)) = (q, &self.groups) {
+            return g.clone();
+        }
         let n = self.dims.len();
         if q == 0 || q > n {
             return Vec::new();
@@ -473,6 +555,12 @@ pub struct MeritParts {
     /// The net complete candidates are judged against first (default
     /// none).
     pub baseline: Option<Baseline>,
+    /// The 4-D projections scored where `orders` leave 4 out (default
+    /// [`GroupAsk::Default`]).
+    pub groups: GroupAsk,
+    /// The weight of order 4 over its groups (default
+    /// [`DEFAULT_GROUP_WEIGHT`]).
+    pub group_weight: Option<f64>,
     /// Where the `[merit]` table was written (a line), for messages.
     pub line: Option<usize>,
 }
@@ -681,7 +769,7 @@ impl Spec {
         }
         let merit = match merit {
             None => None,
-            Some(mp) => Some(validate_merit(mp, s, m, field, &at)?),
+            Some(mp) => Some(validate_merit(mp, s, m, field, &conditions, &at)?),
         };
         Ok(Spec {
             field,
@@ -788,6 +876,7 @@ fn validate_merit(
     s: usize,
     m: usize,
     field: Field,
+    conditions: &[Condition],
     at: &dyn Fn(Option<usize>, String) -> Error,
 ) -> Result<Merit> {
     let line = mp.line;
@@ -917,6 +1006,72 @@ fn validate_merit(
         (Aggregate::MaxThenSum, None) => 1.0,
         (Aggregate::SumThenMax, None) => DEFAULT_POWER,
     };
+    let groups = match mp.groups {
+        GroupAsk::Off => Vec::new(),
+        GroupAsk::Default if explicit_orders || !(4..=DEFAULT_TRIPLES_UP_TO).contains(&n) => {
+            Vec::new()
+        }
+        GroupAsk::Default => default_groups(conditions, &dims),
+        GroupAsk::These(list) => {
+            if pairs.iter().any(|p| p.0 == 4) {
+                return Err(at(
+                    line,
+                    "[merit]: groups choose 4-D projections where `orders` leave 4 out; with 4 among the orders every 4-D projection is scored already".into(),
+                ));
+            }
+            let mut out = Vec::with_capacity(list.len());
+            for mut g in list {
+                g.sort_unstable();
+                g.dedup();
+                if g.len() != 4 {
+                    return Err(at(
+                        line,
+                        format!(
+                            "[merit]: a group has {} distinct dimensions: expected 4",
+                            g.len()
+                        ),
+                    ));
+                }
+                if let Some(d) = g.iter().find(|d| dims.binary_search(d).is_err()) {
+                    return Err(at(
+                        line,
+                        format!(
+                            "[merit]: a group names dimension {d}, which the merit does not score"
+                        ),
+                    ));
+                }
+                out.push(g);
+            }
+            out.sort_unstable();
+            out.dedup();
+            out
+        }
+    };
+    let group_weight = match mp.group_weight {
+        Some(w) if !(w.is_finite() && w >= 0.0) => {
+            return Err(at(
+                line,
+                format!("[merit]: group_weight {} must be a number >= 0", shown(w)),
+            ));
+        }
+        Some(_) if groups.is_empty() && !pairs.iter().any(|p| p.0 == 4) => {
+            return Err(at(
+                line,
+                "[merit]: group_weight weighs the groups, and this merit scores none (groups = false, `orders` given, or fewer than 4 or more than 16 scored dimensions)".into(),
+            ));
+        }
+        Some(_) if pairs.iter().any(|p| p.0 == 4) => {
+            return Err(at(
+                line,
+                "[merit]: group_weight weighs order 4 over its groups; with 4 among the orders its weight is in `weights`".into(),
+            ));
+        }
+        w => w.unwrap_or(DEFAULT_GROUP_WEIGHT),
+    };
+    if !groups.is_empty() {
+        pairs.push((4, group_weight));
+        pairs.sort_by_key(|p| p.0);
+    }
     let has_pairs = pairs.iter().any(|p| p.0 == 2);
     let far = |w: usize| (0..n).map(|i| n.saturating_sub(i + w)).sum::<usize>();
     let all_pairs_at = match (mp.all_pairs_at, neighbours) {
@@ -947,6 +1102,9 @@ fn validate_merit(
     // The merit's size, before anything is built: projections per order
     // (within the window where there is one), and the far pairs.
     let window = |q: usize| -> f64 {
+        if q == 4 && !groups.is_empty() {
+            return groups.len() as f64;
+        }
         match neighbours {
             None => crate::combin::binomial_f64(n, q),
             Some(w) => (0..n)
@@ -981,6 +1139,7 @@ fn validate_merit(
         neighbours,
         all_pairs_at,
         baseline: mp.baseline,
+        groups: (!groups.is_empty()).then_some(groups),
     })
 }
 

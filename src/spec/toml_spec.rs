@@ -32,6 +32,9 @@
 //! neighbours = 8             # only projections within 8 consecutive merit dims
 //! all_pairs_at = 16          # ... and every other pair at k = 16 (with neighbours)
 //! baseline = "sobol"         # first: nowhere worse than Joe–Kuo Sobol' (base 2)
+//! groups = [["px", "py", "lu", "lv"]]   # 4-D projections scored (default: the
+//!                            # conditions' groups and consecutive fours); false: none
+//! group_weight = 0.5         # order 4's weight over its groups
 //! ```
 
 use serde::Deserialize;
@@ -87,6 +90,18 @@ struct RawMeritTable {
     neighbours: Option<u64>,
     all_pairs_at: Option<u64>,
     baseline: Option<String>,
+    groups: Option<RawGroups>,
+    group_weight: Option<f64>,
+}
+
+#[derive(Deserialize)]
+#[serde(
+    untagged,
+    expecting = "`groups`: expected true, false or a list of groups of 4 dimensions (indices or names)"
+)]
+enum RawGroups {
+    Switch(bool),
+    Lists(Vec<Vec<RawDimRef>>),
 }
 
 fn default_seed() -> u64 {
@@ -558,6 +573,19 @@ pub fn parse(text: &str, source: &str) -> Result<SpecParts> {
                         other => Ok(other.map(|x| x as usize)),
                     }
                 };
+                let groups = match &t.groups {
+                    None | Some(RawGroups::Switch(true)) => super::GroupAsk::Default,
+                    Some(RawGroups::Switch(false)) => super::GroupAsk::Off,
+                    Some(RawGroups::Lists(v)) => super::GroupAsk::These(
+                        v.iter()
+                            .map(|g| {
+                                g.iter()
+                                    .map(|r| resolve(r, span.clone()))
+                                    .collect::<Result<Vec<_>>>()
+                            })
+                            .collect::<Result<Vec<_>>>()?,
+                    ),
+                };
                 Some(MeritParts {
                     orders: match &t.orders {
                         None => None,
@@ -576,6 +604,8 @@ pub fn parse(text: &str, source: &str) -> Result<SpecParts> {
                     neighbours: small(t.neighbours, "neighbours")?,
                     all_pairs_at: small(t.all_pairs_at, "all_pairs_at")?,
                     baseline,
+                    groups,
+                    group_weight: t.group_weight,
                     line: Some(line),
                 })
             }
