@@ -81,6 +81,14 @@ fn spec_files() -> Vec<String> {
     ] {
         v.push(std::fs::read_to_string(dir.join("matbuilder").join(f)).unwrap());
     }
+    // Every key of a [merit] table, so mutations reach each of them.
+    v.push(
+        "m = 10\ndims = [\"a\", \"b\", \"c\", \"d\", \"e\"]\n[[net]]\ndims = [\"a\", \"b\"]\n\
+         [merit]\norders = [2, 3]\nweights = [1.0, 0.5]\ndims = [\"a\", \"b\", \"c\", \"d\", \"e\"]\n\
+         from = 2\nto = 10\naggregate = \"sum-then-max\"\npower = 1.5\nneighbours = 4\n\
+         all_pairs_at = 10\ngroups = [[\"a\", \"b\", \"c\", \"d\"]]\ngroup_weight = 0.5\n"
+            .to_string(),
+    );
     v
 }
 

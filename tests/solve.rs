@@ -593,12 +593,38 @@ fn malformed_specs_are_exit_2_with_a_line() {
             3,
             "dimension 7 does not exist",
         ),
-        // A value of the wrong kind inside [merit] is named at the table
-        // (serde's untagged `merit` hides the key).
+        // Inside [merit] an error is at its key, with what the key takes
+        // (it was at the table's header for all of them: "`merit`:
+        // expected true, false or a [merit] table").
         (
             "m = 8\ndims = 5\n[merit]\ngroups = 3\n",
+            4,
+            "`groups`: expected true, false or a list of groups of 4 dimensions",
+        ),
+        (
+            "m = 8\ndims = 5\n[merit]\nfoo = 1\n",
+            4,
+            "unknown field `foo`, expected one of `orders`",
+        ),
+        (
+            "m = 8\ndims = 5\n[merit]\norders = [2]\npower = \"x\"\n",
+            5,
+            "`power`: invalid type: string \"x\", expected f64",
+        ),
+        (
+            "m = 8\ndims = 5\n[merit]\norders = [2, 2.5]\n",
+            4,
+            "`orders`: invalid type: floating point `2.5`, expected u64",
+        ),
+        (
+            "m = 8\ndims = 5\n[merit]\nfrom = -1\n",
+            4,
+            "`from`: invalid value: integer `-1`, expected u64",
+        ),
+        (
+            "m = 8\ndims = 5\nmerit = 3\n",
             3,
-            "`merit`: expected true, false or a [merit] table",
+            "`merit`: invalid type: integer `3`, expected true, false or a [merit] table",
         ),
         (
             "base = 2\nm = 8\ndims = 2\n[[net]]\ndims = [0, 1]\nt = 8\n",
@@ -640,7 +666,7 @@ fn malformed_specs_are_exit_2_with_a_line() {
         (
             "base = 2\nm = 8\ndims = 2\nmerit = 3\n",
             4,
-            "`merit`: expected",
+            "`merit`: invalid type: integer `3`, expected true, false",
         ),
         (
             "base = 2\nm = 8\ndims = 2\n[[fixed]]\ndim = 0\nmatrix = 7\n",

@@ -67,14 +67,36 @@ struct RawSpec {
     merit: Option<Spanned<RawMerit>>,
 }
 
-#[derive(Deserialize)]
-#[serde(
-    untagged,
-    expecting = "`merit`: expected true, false or a [merit] table"
-)]
+/// `merit = true | false` or a `[merit]` table. Not serde's `untagged`:
+/// that buffers the table and, on any error inside it, says only that no
+/// variant matched — at the table's header, naming no key. Dispatching on
+/// what the parser gives keeps its errors at the key.
 enum RawMerit {
     Switch(bool),
     Table(Box<RawMeritTable>),
+}
+
+impl<'de> Deserialize<'de> for RawMerit {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        struct Visit;
+        impl<'de> serde::de::Visitor<'de> for Visit {
+            type Value = RawMerit;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("true, false or a [merit] table")
+            }
+            fn visit_bool<E: serde::de::Error>(self, v: bool) -> std::result::Result<RawMerit, E> {
+                Ok(RawMerit::Switch(v))
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(
+                self,
+                map: A,
+            ) -> std::result::Result<RawMerit, A::Error> {
+                RawMeritTable::deserialize(serde::de::value::MapAccessDeserializer::new(map))
+                    .map(|t| RawMerit::Table(Box::new(t)))
+            }
+        }
+        d.deserialize_any(Visit)
+    }
 }
 
 #[derive(Deserialize)]
@@ -198,17 +220,44 @@ struct RawFixed {
     matrix: RawMatrix,
 }
 
+/// The key whose value holds byte `start`: the last `key =` on its line
+/// before it (`orders = [2, 2.5]`, `shapes = { max_unbalance = -1 }`);
+/// `None` for a header or a key, or past a string.
+fn key_before(text: &str, start: usize) -> Option<&str> {
+    let head = text.get(..start)?;
+    let line = &head[head.rfind('\n').map_or(0, |i| i + 1)..];
+    let eq = line.rfind('=')?;
+    if line[eq..].contains(['"', '\'']) {
+        return None;
+    }
+    let key = line[..eq]
+        .trim_end()
+        .rsplit(|c: char| c.is_whitespace() || c == '{' || c == ',')
+        .next()?;
+    (!key.is_empty()
+        && key
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-'))
+    .then_some(key)
+}
+
 /// Parse a TOML spec into the parts [`super::Spec::new`] validates.
 pub fn parse(text: &str, source: &str) -> Result<SpecParts> {
     let raw: RawSpec = toml::from_str(text).map_err(|e| {
         let (line, column) = e.span().map(|s| line_col(text, s.start)).unwrap_or((1, 1));
+        let message = e.message().trim();
+        // A wrong value: name its key, which serde's message leaves out.
+        let message = match e.span().and_then(|s| key_before(text, s.start)) {
+            Some(key) if !message.contains(&format!("`{key}`")) => format!("`{key}`: {message}"),
+            _ => message.to_string(),
+        };
         Error::input_at(
             Location {
                 source: Some(source.to_string()),
                 line: Some(line),
                 column: Some(column),
             },
-            e.message().trim().to_string(),
+            message,
         )
     })?;
     let at = |span: std::ops::Range<usize>, msg: String| {
