@@ -343,6 +343,70 @@ fn unknown_keys_inside_a_json_matrix_entry_are_rejected() {
     bad_input(&["verify", &p], "unknown key `colour`");
 }
 
+/// A column that is no 64-bit unsigned integer is named by its place
+/// and value, at its line (it was serde's "did not match any variant of
+/// untagged enum JsonMatrix", with no line); base-3 digits the same.
+#[test]
+fn a_bad_json_column_is_named_at_its_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let good = dir.path().join("g.json");
+    let o = genmat(&[
+        "export",
+        "--sobol",
+        "--dims",
+        "0-1",
+        "--m",
+        "4",
+        "--to",
+        "json",
+        "-o",
+        good.to_str().unwrap(),
+    ]);
+    assert!(o.status.success());
+    let text = std::fs::read_to_string(&good).unwrap();
+    // Dimension 1's second column, on its own line.
+    let second = text.match_indices("3221225472").next().unwrap().0;
+    let line = text[..second].matches('\n').count() + 1;
+    for (value, shown) in [
+        ("-3221225472", "columns[1] = -3221225472"),
+        ("3221225472.5", "columns[1] = 3221225472.5"),
+        (
+            "18446744073709551616",
+            "columns[1] = 1.8446744073709552e+19",
+        ),
+    ] {
+        let bad = text.replacen("3221225472", value, 1);
+        let p = write(&dir, "b.json", &bad);
+        let (out, _) = bounded(&["verify", &p], 1500, 20);
+        let err = stderr(&out);
+        assert_eq!(out.status.code(), Some(2), "{err}");
+        assert!(err.contains(&format!("line {line}, column")), "{err}");
+        assert!(
+            err.contains(&format!(
+                "matrices[1]: {shown}: expected an integer from 0 to"
+            )),
+            "{err}"
+        );
+    }
+    // Base 3: a digit, at its line.
+    let base3 = |d: &str| {
+        format!(
+            "{{\"format\": \"genmat-net\", \"version\": \"0.1.0\", \"base\": 3, \"m\": 2,\n\"rows\": 2, \"s\": 1, \"matrices\": [\n{{\"rows\": [[1, 0],\n[0, {d}]]}}]}}\n"
+        )
+    };
+    let p = write(&dir, "ok3.json", &base3("2"));
+    assert!(genmat(&["verify", &p]).status.success());
+    let p = write(&dir, "bad3.json", &base3("-2"));
+    let (out, _) = bounded(&["verify", &p], 1500, 20);
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("line 4, column 5"), "{err}");
+    assert!(
+        err.contains("matrices[0]: rows[1][1] = -2: expected an integer from 0 to"),
+        "{err}"
+    );
+}
+
 #[test]
 fn a_condition_named_with_json_punctuation_round_trips() {
     // The JSON writer once pretty-printed by replacing `},{` in the text.

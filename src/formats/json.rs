@@ -200,19 +200,152 @@ pub(super) fn write<W: Write + ?Sized>(
         .map_err(|e| Error::io("writing json", e))
 }
 
+/// Why a `matrices` entry is refused: the message, and the index of the
+/// offending number among the entry's numbers (for its line) when one is.
+type EntryError = (String, Option<usize>);
+
 /// One `matrices` entry: an object with exactly one key, `columns` (base 2)
-/// or `rows`.
-fn matrix_entry(v: &serde_json::Value) -> std::result::Result<JsonMatrix, String> {
+/// or `rows`, each value checked on its own (serde's untagged enum said
+/// only that no variant matched).
+fn matrix_entry(v: &serde_json::Value) -> std::result::Result<JsonMatrix, EntryError> {
     let obj = v.as_object().ok_or_else(|| {
-        "expected an object {\"columns\": [...]} or {\"rows\": [[...]]}".to_string()
+        (
+            "expected an object {\"columns\": [...]} or {\"rows\": [[...]]}".to_string(),
+            None,
+        )
     })?;
     if let Some(k) = obj.keys().find(|k| *k != "columns" && *k != "rows") {
-        return Err(format!("unknown key `{k}`: expected `columns` or `rows`"));
+        return Err((
+            format!("unknown key `{}`: expected `columns` or `rows`", short(k)),
+            None,
+        ));
     }
     if obj.len() != 1 {
-        return Err("expected exactly one of `columns` and `rows`".to_string());
+        return Err((
+            "expected exactly one of `columns` and `rows`".to_string(),
+            None,
+        ));
     }
-    serde_json::from_value(v.clone()).map_err(|e| format!("{e}"))
+    let list = |v: &serde_json::Value,
+                what: &str|
+     -> std::result::Result<Vec<serde_json::Value>, EntryError> {
+        v.as_array()
+            .cloned()
+            .ok_or_else(|| (format!("`{what}` must be a list"), None))
+    };
+    // The n-th number of the entry, as an integer of at most `max`.
+    let number = |x: &serde_json::Value, n: usize, what: String, max: u64| {
+        x.as_u64().filter(|&u| u <= max).ok_or_else(|| {
+            (
+                format!(
+                    "{what} = {}: expected an integer from 0 to {max}",
+                    short(&x.to_string())
+                ),
+                x.is_number().then_some(n),
+            )
+        })
+    };
+    if let Some(cols) = obj.get("columns") {
+        let columns = list(cols, "columns")?
+            .iter()
+            .enumerate()
+            .map(|(i, x)| number(x, i, format!("columns[{i}]"), u64::MAX))
+            .collect::<std::result::Result<Vec<u64>, _>>()?;
+        return Ok(JsonMatrix::Columns { columns });
+    }
+    let mut n = 0;
+    let mut rows = Vec::new();
+    for (k, row) in list(&obj["rows"], "rows")?.iter().enumerate() {
+        let mut digits = Vec::new();
+        for (c, x) in list(row, &format!("rows[{k}]"))?.iter().enumerate() {
+            digits.push(number(x, n, format!("rows[{k}][{c}]"), u64::from(Digit::MAX))? as Digit);
+            n += 1;
+        }
+        rows.push(digits);
+    }
+    Ok(JsonMatrix::Rows { rows })
+}
+
+/// A token as a message shows it: whole up to 60 characters, else its
+/// first 60 and its length.
+fn short(t: &str) -> String {
+    if t.chars().count() <= 60 {
+        t.to_string()
+    } else {
+        let head: String = t.chars().take(60).collect();
+        format!("{head}... ({} characters)", t.chars().count())
+    }
+}
+
+/// The byte ranges of the `matrices` entries in `text`, in order; `None`
+/// when they cannot be found (the document parsed, so rarely).
+fn entry_spans(text: &str) -> Option<Vec<std::ops::Range<usize>>> {
+    let key = text.find("\"matrices\"")?;
+    let open = key + text[key..].find('[')?;
+    let (mut depth, mut in_str, mut esc) = (0usize, false, false);
+    let mut spans = Vec::new();
+    let mut start: Option<usize> = None;
+    for (i, ch) in text[open + 1..].char_indices() {
+        let i = i + open + 1;
+        if in_str {
+            match (esc, ch) {
+                (true, _) => esc = false,
+                (false, '\\') => esc = true,
+                (false, '"') => in_str = false,
+                _ => {}
+            }
+            continue;
+        }
+        match ch {
+            '"' => in_str = true,
+            '[' | '{' => depth += 1,
+            ']' | '}' if depth == 0 => {
+                spans.extend(start.map(|s| s..i));
+                return Some(spans);
+            }
+            ']' | '}' => depth -= 1,
+            ',' if depth == 0 => {
+                spans.extend(start.take().map(|s| s..i));
+                continue;
+            }
+            _ => {}
+        }
+        if start.is_none() && !ch.is_whitespace() {
+            start = Some(i);
+        }
+    }
+    None
+}
+
+/// The byte offset of the `n`-th number in `text[span]` (outside strings).
+fn nth_number(text: &str, span: std::ops::Range<usize>, n: usize) -> Option<usize> {
+    let bytes = text.as_bytes();
+    let (mut in_str, mut esc, mut seen) = (false, false, 0);
+    let mut i = span.start;
+    while i < span.end {
+        let b = bytes[i];
+        if in_str {
+            match (esc, b) {
+                (true, _) => esc = false,
+                (false, b'\\') => esc = true,
+                (false, b'"') => in_str = false,
+                _ => {}
+            }
+        } else if b == b'"' {
+            in_str = true;
+        } else if b == b'-' || b.is_ascii_digit() {
+            if seen == n {
+                return Some(i);
+            }
+            seen += 1;
+            while i < span.end && (bytes[i].is_ascii_alphanumeric() || b"+-.".contains(&bytes[i])) {
+                i += 1;
+            }
+            continue;
+        }
+        i += 1;
+    }
+    None
 }
 
 pub(super) fn read(text: &str, source: &str) -> Result<DigitalNet> {
@@ -265,7 +398,29 @@ pub(super) fn read(text: &str, source: &str) -> Result<DigitalNet> {
             Error::Input(ie) => here(format!("matrices[{j}]: {}", ie.message)),
             other => other,
         };
-        let m = matrix_entry(raw).map_err(|msg| here(format!("matrices[{j}]: {msg}")))?;
+        let m = matrix_entry(raw).map_err(|(msg, n)| {
+            let msg = format!("matrices[{j}]: {msg}");
+            let span = entry_spans(text).and_then(|v| v.into_iter().nth(j));
+            let offset = match (span, n) {
+                (Some(sp), Some(n)) => nth_number(text, sp, n),
+                (Some(sp), None) => Some(sp.start),
+                (None, _) => None,
+            };
+            match offset {
+                Some(o) => {
+                    let (line, column) = crate::spec::line_col(text, o);
+                    Error::input_at(
+                        Location {
+                            source: Some(source.to_string()),
+                            line: Some(line),
+                            column: Some(column),
+                        },
+                        msg,
+                    )
+                }
+                None => here(msg),
+            }
+        })?;
         let c = match &m {
             JsonMatrix::Columns { columns } => {
                 if columns.len() != doc.m {
