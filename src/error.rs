@@ -65,12 +65,58 @@ pub struct InputError {
 impl fmt::Display for InputError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let loc = self.location.to_string();
+        let message = shown_message(&self.message);
         if loc.is_empty() {
-            write!(f, "{}", self.message)
+            write!(f, "{message}")
         } else {
-            write!(f, "{loc}: {}", self.message)
+            write!(f, "{loc}: {message}")
         }
     }
+}
+
+/// Longest token a message shows whole ([`shown_message`]).
+pub const MAX_SHOWN_TOKEN: usize = 60;
+
+/// A message as it is shown: control characters other than newline and
+/// tab escaped (`\u{0}`), and every token (a run without spaces) of more
+/// than [`MAX_SHOWN_TOKEN`] characters cut to its first ones and its
+/// length, unless it is a path (has a `/`): an input may echo a 1 MB name
+/// or a 309-digit number into its message.
+pub fn shown_message(message: &str) -> String {
+    let mut out = String::with_capacity(message.len().min(4096));
+    let mut rest = message;
+    while !rest.is_empty() {
+        let end = rest.find([' ', '\n', '\t']).unwrap_or(rest.len());
+        let (token, tail) = rest.split_at(end);
+        let n = token.chars().count();
+        let cut = n > MAX_SHOWN_TOKEN && !token.contains('/');
+        for c in token.chars().take(if cut { MAX_SHOWN_TOKEN } else { n }) {
+            if c.is_control() {
+                out.extend(c.escape_unicode());
+            } else {
+                out.push(c);
+            }
+        }
+        if cut {
+            // Its closing punctuation stays (a quote, a colon).
+            let close: String = token
+                .chars()
+                .rev()
+                .take_while(|c| c.is_ascii_punctuation())
+                .take(3)
+                .collect::<Vec<_>>()
+                .into_iter()
+                .rev()
+                .collect();
+            out.push_str(&format!("... ({n} characters){close}"));
+        }
+        let mut sep = tail.chars();
+        if let Some(c) = sep.next() {
+            out.push(c);
+        }
+        rest = sep.as_str();
+    }
+    out
 }
 
 /// Every error the library returns.
@@ -174,3 +220,11 @@ impl Error {
 
 /// The library's result type.
 pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+/// The 1-based line and column (in characters) of byte `offset` of `text`.
+pub(crate) fn line_col(text: &str, offset: usize) -> (usize, usize) {
+    let before = &text[..offset.min(text.len())];
+    let line = before.matches('\n').count() + 1;
+    let col = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+    (line, col)
+}

@@ -248,3 +248,45 @@ fn compare_refuses_an_order_it_cannot_hold() {
     let o = genmat(&["compare", net, "sobol", "--max-order", "3"]);
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
 }
+
+/// A message echoes no long token whole and no raw control character:
+/// a 100,000-character dimension name is cut to its first 60 characters
+/// and its length, and a name holding U+0001 shows it escaped.
+#[test]
+fn messages_cut_long_tokens_and_escape_control_characters() {
+    let dir = tempfile::tempdir().unwrap();
+    let long = dir.path().join("long.toml");
+    let name = "x".repeat(100_000);
+    std::fs::write(
+        &long,
+        format!("m = 8\ndims = [\"a\", \"b\"]\n[[net]]\ndims = [\"a\", \"{name}\"]\n"),
+    )
+    .unwrap();
+    let o = genmat(&["solve", long.to_str().unwrap(), "-o", "/dev/null"]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.len() < 400,
+        "{} bytes: {}",
+        err.len(),
+        &err[..400.min(err.len())]
+    );
+    assert!(
+        err.contains(&format!(
+            "unknown dimension `{}... (100003 characters)`:",
+            "x".repeat(59)
+        )),
+        "{err}"
+    );
+    let ctl = dir.path().join("ctl.toml");
+    std::fs::write(
+        &ctl,
+        "m = 8\ndims = [\"a\", \"b\\u0001\"]\n[[net]]\ndims = [\"a\", \"c\"]\n",
+    )
+    .unwrap();
+    let o = genmat(&["solve", ctl.to_str().unwrap(), "-o", "/dev/null"]);
+    let err = stderr(&o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(!err.contains('\u{1}'), "{err:?}");
+    assert!(err.contains("b\\u{1}"), "{err}");
+}

@@ -408,7 +408,7 @@ pub(super) fn read(text: &str, source: &str) -> Result<DigitalNet> {
             };
             match offset {
                 Some(o) => {
-                    let (line, column) = crate::spec::line_col(text, o);
+                    let (line, column) = crate::error::line_col(text, o);
                     Error::input_at(
                         Location {
                             source: Some(source.to_string()),

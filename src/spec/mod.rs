@@ -1183,12 +1183,7 @@ pub fn parse_spec(text: &str, source: &str) -> Result<Spec> {
 }
 
 /// 1-based line and column of a byte offset.
-pub(crate) fn line_col(text: &str, offset: usize) -> (usize, usize) {
-    let before = &text[..offset.min(text.len())];
-    let line = before.matches('\n').count() + 1;
-    let col = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
-    (line, col)
-}
+pub(crate) use crate::error::line_col;
 
 /// A number of the spec as an error message shows it: as written (`5`,
 /// `0.5`, `inf`), or with an exponent where that would run past a dozen
