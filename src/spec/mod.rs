@@ -1182,7 +1182,6 @@ pub fn parse_spec(text: &str, source: &str) -> Result<Spec> {
     Spec::new(parts)
 }
 
-/// 1-based line and column of a byte offset.
 pub(crate) use crate::error::line_col;
 
 /// A number of the spec as an error message shows it: as written (`5`,
