@@ -243,6 +243,7 @@ fn a_case_no_sampler_converges_on_is_flagged_and_has_no_slope() {
         gen_seconds: n as f64 * 5e-7,
         eval_seconds: n as f64 * 5e-7,
         replicates: 4,
+        deterministic: false,
     };
     let mut rows = Vec::new();
     for n in [16, 64, 256, 1024] {
@@ -937,4 +938,56 @@ fn padded_sobol_gives_every_pair_its_own_scrambled_0_2_net() {
     let mut other = Vec::new();
     s.fill(1 << m, dims, 8, &mut other).unwrap();
     assert_ne!(pts, other);
+}
+
+/// A sampler that says it is deterministic gives the same points on every
+/// replicate and every other built-in one does not (each filled twice and
+/// compared, so the flag is checked against what the sampler does); the
+/// study's plots mark the deterministic curves.
+#[test]
+fn deterministic_samplers_are_the_ones_that_repeat_and_plots_mark_them() {
+    use genmat::eval::{Row, SAMPLERS, plot::report_plots, sampler};
+    let mut marked = 0;
+    for name in SAMPLERS {
+        let s = sampler(name).unwrap();
+        let (mut a, mut b) = (Vec::new(), Vec::new());
+        s.fill(64, 4, 1, &mut a).unwrap();
+        s.fill(64, 4, 2, &mut b).unwrap();
+        assert_eq!(s.deterministic(), a == b, "{name}");
+        marked += usize::from(s.deterministic());
+    }
+    assert_eq!(marked, 1, "only unscrambled Sobol' repeats");
+    let row = |sampler: &str, n: usize, deterministic: bool| Row {
+        sampler: sampler.into(),
+        integrand: "gaussian".into(),
+        dims: 4,
+        n,
+        rmse: 1.0 / n as f64,
+        rel_rmse: 1.0 / n as f64,
+        seconds: n as f64 * 1e-6,
+        gen_seconds: n as f64 * 5e-7,
+        eval_seconds: n as f64 * 5e-7,
+        replicates: 4,
+        deterministic,
+    };
+    let rows: Vec<Row> = [16, 64, 256]
+        .into_iter()
+        .flat_map(|n| [row("sobol", n, true), row("sobol-owen", n, false)])
+        .collect();
+    let dir = tempfile::tempdir().unwrap();
+    let written = report_plots(&rows, dir.path()).unwrap();
+    assert_eq!(written.len(), 2);
+    for p in written {
+        let svg = std::fs::read_to_string(&p).unwrap();
+        assert!(
+            svg.contains("sobol (deterministic: one estimate"),
+            "{}",
+            p.display()
+        );
+        assert!(
+            !svg.contains("sobol-owen (deterministic"),
+            "{}",
+            p.display()
+        );
+    }
 }

@@ -60,6 +60,10 @@ pub struct Row {
     pub eval_seconds: f64,
     /// Replicates.
     pub replicates: usize,
+    /// The sampler gives the same points on every replicate
+    /// ([`samplers::Sampler::deterministic`]): the RMSE is one estimate's
+    /// error.
+    pub deterministic: bool,
 }
 
 /// Runs of a timed step: at least this long in all, so that one run's
@@ -188,6 +192,7 @@ pub fn run_study(
                 gen_seconds,
                 eval_seconds,
                 replicates: study.replicates,
+                deterministic: sampler.deterministic(),
             });
         }
         let dn = done.fetch_add(1, Ordering::Relaxed) + 1;

@@ -141,9 +141,17 @@ pub fn report_plots(rows: &[Row], dir: &Path) -> Result<Vec<PathBuf>> {
                 |r: &Row| r.seconds,
             ),
         ] {
+            // A deterministic sampler's curve is one estimate's error.
             let series: Vec<(String, Vec<(f64, f64)>)> = by_sampler
                 .iter()
-                .map(|(s, rs)| (s.clone(), rs.iter().map(|r| (x_of(r), r.rmse)).collect()))
+                .map(|(s, rs)| {
+                    let name = if rs.iter().any(|r| r.deterministic) {
+                        format!("{s} (deterministic: one estimate)")
+                    } else {
+                        s.clone()
+                    };
+                    (name, rs.iter().map(|r| (x_of(r), r.rmse)).collect())
+                })
                 .collect();
             let what = if suffix == "n" { "N" } else { "run time" };
             let title = if degenerate {

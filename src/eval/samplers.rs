@@ -18,6 +18,12 @@ pub trait Sampler: Sync + Send {
     /// `n` points of `dims` coordinates, point after point, into `out`,
     /// for replicate `rep` (a seed).
     fn fill(&self, n: usize, dims: usize, rep: u64, out: &mut Vec<f64>) -> Result<()>;
+    /// True when every replicate gives the same points (no
+    /// randomization): its RMSE is then one estimate's error, not a mean
+    /// over random estimates, and the study's plots say so.
+    fn deterministic(&self) -> bool {
+        false
+    }
 }
 
 fn unit(rng: &mut ChaCha8Rng) -> f64 {
@@ -260,6 +266,9 @@ pub const SOBOL_DIMS: usize = 64;
 impl Sampler for NetSampler {
     fn name(&self) -> String {
         self.name.clone()
+    }
+    fn deterministic(&self) -> bool {
+        self.kind == Randomization::None
     }
     fn fill(&self, n: usize, dims: usize, rep: u64, out: &mut Vec<f64>) -> Result<()> {
         if dims > self.net.n_dims() {
