@@ -991,3 +991,69 @@ fn deterministic_samplers_are_the_ones_that_repeat_and_plots_mark_them() {
         );
     }
 }
+
+/// The projection plot marks the boxes that hold the wrong number of
+/// points, red for fewer and blue for more, and says how many: checked
+/// against a count of `genmat points`' output per box. Sobol' dims 3 and 9
+/// at 2^6 points have t = 1: shape (1, 5) puts 0 or 2 points in every box,
+/// shape (3, 3) one in each.
+#[test]
+fn the_projection_plot_marks_the_boxes_with_the_wrong_count() {
+    let out = genmat(&["points", "--sobol", "--dims", "3,9", "-n", "64"]);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let pts: Vec<(f64, f64)> = stdout(&out)
+        .lines()
+        .map(|l| {
+            let v: Vec<f64> = l.split_whitespace().map(|x| x.parse().unwrap()).collect();
+            (v[0], v[1])
+        })
+        .collect();
+    let dir = tempfile::tempdir().unwrap();
+    for (d1, d2) in [(1u32, 5u32), (3, 3)] {
+        let (nx, ny) = (1usize << d1, 1usize << d2);
+        let mut count = vec![0; nx * ny];
+        for &(x, y) in &pts {
+            count[(y * ny as f64) as usize * nx + (x * nx as f64) as usize] += 1;
+        }
+        let fewer = count.iter().filter(|&&c| c < 1).count();
+        let more = count.iter().filter(|&&c| c > 1).count();
+        let p = dir.path().join(format!("p{d1}.svg"));
+        let shape = format!("{d1},{d2}");
+        let o = genmat(&[
+            "plot",
+            "--sobol",
+            "--dims",
+            "3,9",
+            "--m",
+            "6",
+            "--shape",
+            &shape,
+            "-o",
+            p.to_str().unwrap(),
+        ]);
+        assert!(o.status.success(), "{}", stderr(&o));
+        let svg = std::fs::read_to_string(&p).unwrap();
+        // plotters writes a fill as #RRGGBB with an opacity.
+        let red = svg.matches("fill=\"#FF0000\"").count();
+        let blue = svg.matches("fill=\"#0000FF\"").count();
+        assert_eq!((red, blue), (fewer, more), "shape ({d1}, {d2})");
+        let caption = svg_texts(&svg)
+            .into_iter()
+            .find(|t| t.starts_with("grid:"))
+            .unwrap();
+        if fewer + more == 0 {
+            assert!(
+                caption.contains("every box holds exactly that"),
+                "{caption}"
+            );
+        } else {
+            assert!(
+                caption.contains(&format!(
+                    "{} boxes do not (red: fewer, blue: more)",
+                    fewer + more
+                )),
+                "{caption}"
+            );
+        }
+    }
+}

@@ -212,6 +212,9 @@ pub fn heat_colour(t: usize, max: usize) -> RGBColor {
     )
 }
 
+/// Most boxes [`projection_svg`] marks as holding the wrong count.
+pub const MAX_MARKED: usize = 4096;
+
 /// The 2D projection of the net's b^m points on dimensions `i`, `j`, with
 /// the grid of elementary intervals of shape (`d1`, `d2`) drawn over it
 /// (b^d1 - 1 vertical and b^d2 - 1 horizontal lines in [`GRID_COLOUR`]).
@@ -247,6 +250,42 @@ pub fn projection_svg(
         pts.push((fraction_to_f64(p[0]), fraction_to_f64(p[1])));
     }
     let m = net.n_cols();
+    let (nx, ny) = (b.pow(d1 as u32), b.pow(d2 as u32));
+    // Where every box should hold b^(m - d1 - d2) points: the boxes that
+    // hold fewer (red) or more (blue), drawn up to MAX_MARKED of them.
+    let mut off: Vec<(u64, u64, bool)> = Vec::new();
+    let mut n_off = 0usize;
+    if d1 + d2 <= m {
+        let want = b.pow((m - d1 - d2) as u32);
+        let mut count = vec![0u64; (nx * ny) as usize];
+        // Coordinates are multiples of b^-rows; half of that keeps a point
+        // on a box's edge in the box above it where b^-d is not exact in
+        // binary floating point (base 2 is exact).
+        let eps = if b == 2 {
+            0.0
+        } else {
+            0.5 / (b as f64).powi(net.n_rows() as i32)
+        };
+        for &(x, y) in &pts {
+            let cx = (((x + eps) * nx as f64) as u64).min(nx - 1);
+            let cy = (((y + eps) * ny as f64) as u64).min(ny - 1);
+            count[(cy * nx + cx) as usize] += 1;
+        }
+        for (k, &c) in count.iter().enumerate() {
+            if c != want {
+                n_off += 1;
+                if off.len() < MAX_MARKED {
+                    off.push((k as u64 % nx, k as u64 / nx, c < want));
+                }
+            }
+        }
+    }
+    let marks = match n_off {
+        _ if d1 + d2 > m => String::new(),
+        0 => "; every box holds exactly that".to_string(),
+        k if k <= MAX_MARKED => format!("; {k} boxes do not (red: fewer, blue: more)"),
+        k => format!("; {k} boxes do not (the first {MAX_MARKED} marked: red fewer, blue more)"),
+    };
     let per_box = if d1 + d2 <= m {
         format!(
             "{} point{} per box",
@@ -289,7 +328,14 @@ pub fn projection_svg(
             .y_desc(format!("dimension {}", labels.long(j)))
             .draw()
             .map_err(plot_err)?;
-        let (nx, ny) = (b.pow(d1 as u32), b.pow(d2 as u32));
+        let (fx, fy) = (1.0 / nx as f64, 1.0 / ny as f64);
+        chart
+            .draw_series(off.iter().map(|&(cx, cy, fewer)| {
+                let colour = if fewer { RED.mix(0.25) } else { BLUE.mix(0.25) };
+                let (x, y) = (cx as f64 * fx, cy as f64 * fy);
+                Rectangle::new([(x, y), (x + fx, y + fy)], colour.filled())
+            }))
+            .map_err(plot_err)?;
         let grid = GRID_COLOUR.stroke_width(1);
         chart
             .draw_series((1..nx).map(|k| {
@@ -309,7 +355,7 @@ pub fn projection_svg(
             .map_err(plot_err)?;
         foot.draw(&Text::new(
             format!(
-                "grid: elementary intervals of shape ({d1}, {d2}), {b}^{d1} x {b}^{d2} boxes, {per_box} in a (0, m, 2)-net; the pair has t = {t}"
+                "grid: elementary intervals of shape ({d1}, {d2}), {b}^{d1} x {b}^{d2} boxes, {per_box} in a (0, m, 2)-net{marks}; the pair has t = {t}"
             ),
             (16, 12),
             ("sans-serif", 14).into_font(),
