@@ -216,7 +216,7 @@ fn matrix_entry(v: &serde_json::Value) -> std::result::Result<JsonMatrix, EntryE
     })?;
     if let Some(k) = obj.keys().find(|k| *k != "columns" && *k != "rows") {
         return Err((
-            format!("unknown key `{}`: expected `columns` or `rows`", short(k)),
+            format!("unknown key `{k}`: expected `columns` or `rows`"),
             None,
         ));
     }
@@ -237,10 +237,7 @@ fn matrix_entry(v: &serde_json::Value) -> std::result::Result<JsonMatrix, EntryE
     let number = |x: &serde_json::Value, n: usize, what: String, max: u64| {
         x.as_u64().filter(|&u| u <= max).ok_or_else(|| {
             (
-                format!(
-                    "{what} = {}: expected an integer from 0 to {max}",
-                    short(&x.to_string())
-                ),
+                format!("{what} = {x}: expected an integer from 0 to {max}"),
                 x.is_number().then_some(n),
             )
         })
@@ -264,17 +261,6 @@ fn matrix_entry(v: &serde_json::Value) -> std::result::Result<JsonMatrix, EntryE
         rows.push(digits);
     }
     Ok(JsonMatrix::Rows { rows })
-}
-
-/// A token as a message shows it: whole up to 60 characters, else its
-/// first 60 and its length.
-fn short(t: &str) -> String {
-    if t.chars().count() <= 60 {
-        t.to_string()
-    } else {
-        let head: String = t.chars().take(60).collect();
-        format!("{head}... ({} characters)", t.chars().count())
-    }
 }
 
 /// The byte ranges of the `matrices` entries in `text`, in order; `None`

@@ -161,28 +161,8 @@ fn first_row(k0: usize, r: &RowMatrix) -> Vec<Digit> {
 }
 
 /// Whether `rows` (equal lengths) are linearly dependent over `field`.
-pub(super) fn dependent(field: Field, mut rows: Vec<Vec<Digit>>) -> bool {
-    let n = rows.first().map_or(0, Vec::len);
-    let mut rank = 0;
-    for c in 0..n {
-        let Some(p) = (rank..rows.len()).find(|&i| rows[i][c] != 0) else {
-            continue;
-        };
-        rows.swap(rank, p);
-        let inv = field.inv(rows[rank][c]).expect("nonzero");
-        let (done, below) = rows.split_at_mut(rank + 1);
-        let pivot = &done[rank];
-        for row in below {
-            let f = field.mul(row[c], inv);
-            if f != 0 {
-                for (x, &p) in row[c..].iter_mut().zip(&pivot[c..]) {
-                    *x = field.sub(*x, field.mul(f, p));
-                }
-            }
-        }
-        rank += 1;
-    }
-    rank < rows.len()
+pub(super) fn dependent(field: Field, rows: Vec<Vec<Digit>>) -> bool {
+    crate::linalg::rank(field, &rows) < rows.len()
 }
 
 /// The first row of `r` on the first `k0` columns, scaled so that its

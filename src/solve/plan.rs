@@ -94,7 +94,7 @@ pub(super) fn describe_named(name: &str, line: Option<usize>) -> String {
     }
 }
 
-impl Plan<'_> {
+impl<'a> Plan<'a> {
     /// The merit's groups of four ([`crate::spec::Merit::groups`]), for
     /// the clash count of [`super::lines`]; empty without.
     pub(super) fn groups(&self) -> &[Vec<usize>] {
@@ -118,9 +118,7 @@ impl Plan<'_> {
             self.groups(),
         )
     }
-}
 
-impl<'a> Plan<'a> {
     /// The plan of `spec`: its given matrices, the final-size reduction
     /// (with its warnings) and its blocks, most constrained first.
     ///
