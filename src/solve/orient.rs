@@ -163,53 +163,15 @@ impl OrientProblem<'_> {
     }
 
     fn forms(&self, p: &Partial, dims: &[usize], c: usize, start: usize) -> Forms {
-        let k = c + 1;
         let mask = low_bits(c);
-        let q = dims.len();
         let held: Vec<_> = dims.iter().map(|&d| self.rows_of(p, d)).collect();
         let set = RowMatrix::gather(self.field, self.m, &held);
-        let rows = set.masks();
-        let mut levels = Vec::new();
-        let mut sigma = start + 1;
-        let mut shape_rows: Vec<u64> = Vec::with_capacity(64);
-        let mut shape = vec![0usize; q];
-        while sigma <= k && sigma <= 64 {
-            let mut forms = Vec::new();
-            let mut dead = false;
-            // Every composition of sigma into q parts, in place.
-            shape.iter_mut().for_each(|x| *x = 0);
-            shape[q - 1] = sigma;
-            loop {
-                shape_rows.clear();
-                for (j, &dj) in shape.iter().enumerate() {
-                    shape_rows.extend((0..dj).map(|i| rows[j].get(i).map_or(0, |r| r & mask)));
-                }
-                match crate::linalg::null_space2_summary(&shape_rows) {
-                    (0, _) => {}
-                    (1, Some(y)) => {
-                        let mut off = 0;
-                        for &dj in &shape {
-                            forms.push((y >> off) & low_bits(dj));
-                            off += dj;
-                        }
-                    }
-                    _ => {
-                        dead = true;
-                        break;
-                    }
-                }
-                if !crate::combin::next_composition(&mut shape) {
-                    break;
-                }
-            }
-            if dead {
-                levels.push(None);
-                break;
-            }
-            levels.push(Some(forms));
-            sigma += 1;
-        }
-        Forms { start, q, levels }
+        let rows: Vec<Vec<u64>> = set
+            .masks()
+            .iter()
+            .map(|r| r.iter().map(|&x| x & mask).collect())
+            .collect();
+        forms_of(&rows, c + 1, start)
     }
 
     /// Greedy over T's columns with a beam; the best complete T by its
@@ -583,6 +545,7 @@ impl OrientProblem<'_> {
             let mut strengths = vec![0usize; forms.len()];
             let mut out: Vec<K> = Vec::with_capacity(chunk.len());
             let mut levels_ok: Vec<Vec<u64>> = affine.iter().map(|l| vec![0; l.len()]).collect();
+            let mut block = vec![0usize; 64 * forms.len()];
             for group in chunk.chunks(64) {
                 let base = group[0] & low_bits(c);
                 // 64 candidates that differ in their six low bits only,
@@ -602,11 +565,27 @@ impl OrientProblem<'_> {
                     continue;
                 }
                 sliced_levels(&affine, base, &slice, &mut levels_ok);
-                for j in 0..64 {
-                    for ((st, f), ok) in strengths.iter_mut().zip(&forms).zip(&levels_ok) {
-                        *st = f.start + ok.iter().take_while(|w| (*w >> j) & 1 == 1).count();
+                // Candidate j's strengths at block[j * P..][..P]: each
+                // projection's start, plus one per level whose word has
+                // bit j (the words are nested: a level's passes pass
+                // every level below it).
+                let n = forms.len();
+                for row in block.chunks_exact_mut(n.max(1)) {
+                    for (st, f) in row.iter_mut().zip(&forms) {
+                        *st = f.start;
                     }
-                    out.push(key(&strengths));
+                }
+                for (p, ok) in levels_ok.iter().enumerate() {
+                    for &word in ok.iter().take_while(|&&w| w != 0) {
+                        let mut w = word;
+                        while w != 0 {
+                            block[w.trailing_zeros() as usize * n + p] += 1;
+                            w &= w - 1;
+                        }
+                    }
+                }
+                for j in 0..64 {
+                    out.push(key(&block[j * n..(j + 1) * n]));
                 }
             }
             out
@@ -653,6 +632,150 @@ fn eval_forms(f: &Forms, col: impl Fn(usize) -> u64) -> usize {
         }
     }
     rho
+}
+
+/// The forms of a projection whose dimensions' rows (masked to the first
+/// `k - 1` columns) are `rows`, from strength `start + 1` up to `k`: per
+/// level sigma, every composition of sigma into the projection's parts,
+/// in lexicographic order, and the null vector of its rows where there is
+/// exactly one.
+fn forms_of(rows: &[Vec<u64>], k: usize, start: usize) -> Forms {
+    let q = rows.len();
+    let width = 128usize.checked_div(q).unwrap_or(0);
+    let mut levels = Vec::new();
+    let mut sigma = start + 1;
+    while sigma <= k && sigma <= 64 {
+        let level = if sigma <= width {
+            let mut walk = Walk {
+                rows,
+                width,
+                elim: Elim::new(),
+                forms: Vec::new(),
+            };
+            walk.level(0, sigma, None).then_some(walk.forms)
+        } else {
+            level_direct(rows, sigma)
+        };
+        let dead = level.is_none();
+        levels.push(level);
+        if dead {
+            break;
+        }
+        sigma += 1;
+    }
+    Forms { start, q, levels }
+}
+
+/// An echelon basis of rows over GF(2) with each row's combination of the
+/// rows pushed (bit `j * width + i`: row i of part j); pushes are undone
+/// by restoring `present`.
+struct Elim {
+    present: u64,
+    slot: [(u64, u128); 64],
+}
+
+impl Elim {
+    fn new() -> Self {
+        Elim {
+            present: 0,
+            slot: [(0, 0); 64],
+        }
+    }
+
+    /// Push `row` (combination `comb`); the combination of the pushed rows
+    /// that sums to zero when it is dependent on them.
+    #[inline]
+    fn push(&mut self, mut row: u64, mut comb: u128) -> Option<u128> {
+        while row != 0 {
+            let p = row.trailing_zeros();
+            if self.present >> p & 1 == 0 {
+                self.present |= 1 << p;
+                self.slot[p as usize] = (row, comb);
+                return None;
+            }
+            let (r, c) = self.slot[p as usize];
+            row ^= r;
+            comb ^= c;
+        }
+        Some(comb)
+    }
+}
+
+/// One level's walk over the compositions, the elimination shared by
+/// every composition with the same leading parts.
+struct Walk<'a> {
+    rows: &'a [Vec<u64>],
+    width: usize,
+    elim: Elim,
+    forms: Vec<u64>,
+}
+
+impl Walk<'_> {
+    /// Part `j` onwards share `left` rows, the parts before it pushed with
+    /// null vector `null` (at most one); `false` when some composition
+    /// has two or more (the level is dead).
+    fn level(&mut self, j: usize, left: usize, null: Option<u128>) -> bool {
+        let q = self.rows.len();
+        let saved = self.elim.present;
+        let mut null = null;
+        let last = j + 1 == q;
+        // The last part takes every row left; an earlier one takes
+        // 0..=left, each count's compositions walked before its next row.
+        for i in 0..=left {
+            if !last && !self.level(j + 1, left - i, null) {
+                self.elim.present = saved;
+                return false;
+            }
+            if i == left {
+                break;
+            }
+            let row = self.rows[j].get(i).copied().unwrap_or(0);
+            if let Some(y) = self.elim.push(row, 1u128 << (j * self.width + i)) {
+                if null.is_some() {
+                    self.elim.present = saved;
+                    return false;
+                }
+                null = Some(y);
+            }
+        }
+        if last && let Some(y) = null {
+            let part = low_bits(self.width.min(64));
+            self.forms
+                .extend((0..q).map(|jj| (y >> (jj * self.width)) as u64 & part));
+        }
+        self.elim.present = saved;
+        true
+    }
+}
+
+/// One level by a separate elimination per composition (orders too
+/// large for [`Walk`]'s combinations): `None` when the level is dead.
+fn level_direct(rows: &[Vec<u64>], sigma: usize) -> Option<Vec<u64>> {
+    let q = rows.len();
+    let mut forms = Vec::new();
+    let mut shape = vec![0usize; q];
+    shape[q - 1] = sigma;
+    let mut shape_rows: Vec<u64> = Vec::with_capacity(64);
+    loop {
+        shape_rows.clear();
+        for (j, &dj) in shape.iter().enumerate() {
+            shape_rows.extend((0..dj).map(|i| rows[j].get(i).copied().unwrap_or(0)));
+        }
+        match crate::linalg::null_space2_summary(&shape_rows) {
+            (0, _) => {}
+            (1, Some(y)) => {
+                let mut off = 0;
+                for &dj in &shape {
+                    forms.push((y >> off) & low_bits(dj));
+                    off += dj;
+                }
+            }
+            _ => return None,
+        }
+        if !crate::combin::next_composition(&mut shape) {
+            return Some(forms);
+        }
+    }
 }
 
 /// The same strengths by a direct rank search (the slow twin of
@@ -808,6 +931,53 @@ mod tests {
                 );
             }
         }
+    }
+
+    /// The shared-elimination walk gives every level what a separate
+    /// elimination per composition gives, dead levels included, on rows
+    /// of low rank (many dependent shapes) and of full rank.
+    #[test]
+    fn the_walk_finds_what_each_composition_s_elimination_finds() {
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let mut dead = 0;
+        for trial in 0..400 {
+            let q = 1 + trial % 4;
+            let c = 3 + (rng.next_u64() % 14) as usize;
+            // A few rows drawn from a small span, the rest anything.
+            let span: Vec<u64> = (0..2 + trial % 5)
+                .map(|_| rng.next_u64() & low_bits(c))
+                .collect();
+            let rows: Vec<Vec<u64>> = (0..q)
+                .map(|_| {
+                    (0..c + 1)
+                        .map(|_| match rng.next_u64() % 3 {
+                            0 => rng.next_u64() & low_bits(c),
+                            _ => span
+                                .iter()
+                                .filter(|_| rng.next_u64() & 1 == 1)
+                                .fold(0, |a, &x| a ^ x),
+                        })
+                        .collect()
+                })
+                .collect();
+            let start = (rng.next_u64() % (c as u64 + 1)) as usize;
+            let f = forms_of(&rows, c + 1, start);
+            let mut want = Vec::new();
+            for sigma in start + 1..=c + 1 {
+                let level = level_direct(&rows, sigma);
+                let end = level.is_none();
+                want.push(level);
+                if end {
+                    break;
+                }
+            }
+            dead += usize::from(matches!(want.last(), Some(None)));
+            assert_eq!(
+                f.levels, want,
+                "trial {trial}, q = {q}, c = {c}, start {start}"
+            );
+        }
+        assert!(dead > 100, "only {dead} trials reached a dead level");
     }
 
     /// `score_column` gives, for every candidate change of column c of a

@@ -59,6 +59,8 @@ pub(super) struct Screen<'a> {
     k: usize,
     ids: Vec<usize>,
     order_of: Vec<usize>,
+    /// The ids in runs of one order: (the order's index, end of the run).
+    runs: Vec<(usize, usize)>,
     old_t: Vec<usize>,
     /// Per order, the cell as placed.
     cells: Vec<Cell>,
@@ -79,14 +81,22 @@ impl Screen<'_> {
         // Change of the count at the placed max.
         let mut at_max = [0i64; MAX_ORDERS];
         let mut touched = [false; MAX_ORDERS];
-        for ((&o, &t_old), &st) in self.order_of.iter().zip(&self.old_t).zip(new) {
-            let t_new = k - st.min(k);
-            dt[o] += t_new as i64 - t_old as i64;
-            dw[o] += sc.t_weight[t_new] - sc.t_weight[t_old];
-            top[o] = top[o].max(t_new);
+        // Per run of ids of one order, in registers (the same sums in the
+        // same sequence as one id at a time).
+        let mut from = 0;
+        for &(o, end) in &self.runs {
             let m = self.cells[o].max;
-            at_max[o] += i64::from(t_new == m) - i64::from(t_old == m);
+            let (mut d_t, mut d_w, mut tp, mut am) = (dt[o], dw[o], top[o], at_max[o]);
+            for (&t_old, &st) in self.old_t[from..end].iter().zip(&new[from..end]) {
+                let t_new = k - st.min(k);
+                d_t += t_new as i64 - t_old as i64;
+                d_w += sc.t_weight[t_new] - sc.t_weight[t_old];
+                tp = tp.max(t_new);
+                am += i64::from(t_new == m) - i64::from(t_old == m);
+            }
+            (dt[o], dw[o], top[o], at_max[o]) = (d_t, d_w, tp, am);
             touched[o] = true;
+            from = end;
         }
         let ki = k - sc.from;
         let mut out = [0.0; 4];
@@ -507,11 +517,20 @@ impl Scorer {
     /// projections `ids` at prefix `k`.
     pub(super) fn screen_at(&self, k: usize, ids: &[usize]) -> Screen<'_> {
         let ki = k - self.from;
+        let order_of: Vec<usize> = ids.iter().map(|&p| self.projs[p].order).collect();
+        let mut runs: Vec<(usize, usize)> = Vec::new();
+        for (i, &o) in order_of.iter().enumerate() {
+            match runs.last_mut() {
+                Some((last, end)) if *last == o => *end = i + 1,
+                _ => runs.push((o, i + 1)),
+            }
+        }
         Screen {
             scorer: self,
             k,
             ids: ids.to_vec(),
-            order_of: ids.iter().map(|&p| self.projs[p].order).collect(),
+            order_of,
+            runs,
             old_t: ids
                 .iter()
                 .map(|&p| k - self.strength[p][k - self.projs[p].first] as usize)
