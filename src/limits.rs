@@ -113,3 +113,7 @@ pub const MAX_REPLICATES: usize = 100_000;
 
 /// The largest N = 2^k an error study goes to.
 pub const MAX_STUDY_LOG2_N: u32 = 24;
+
+/// A solve evaluates its merit in full about this many times whatever
+/// the time limit (the first net, the Joe–Kuo floor, the final check).
+pub const FULL_EVALUATIONS: f64 = 3.0;

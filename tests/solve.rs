@@ -1368,6 +1368,46 @@ fn compare_reports_the_walsh_figure() {
     );
 }
 
+/// A window's projections are every combination of the scored dimensions
+/// whose first and last are less than `neighbours` apart, in
+/// lexicographic order: the filter over all combinations, written here.
+#[test]
+fn a_window_scores_the_combinations_it_spans() {
+    // (dims, window, orders, scored dims: every one, or every other)
+    for (n, w, orders, every_other) in [
+        (9, 3, "[2, 3]", false),
+        (12, 2, "[2]", false),
+        (10, 4, "[2, 3, 4]", true),
+        (7, 20, "[3]", false),
+        (15, 3, "[2, 3]", true),
+    ] {
+        let scored: Vec<usize> = (0..n).filter(|d| !every_other || d % 2 == 0).collect();
+        let names: Vec<String> = (0..n).map(|d| format!("\"d{d}\"")).collect();
+        let picked: Vec<String> = scored.iter().map(|&d| names[d].clone()).collect();
+        let text = format!(
+            "base = 2\nm = 8\ndims = [{}]\n[merit]\norders = {orders}\nneighbours = {w}\ndims = [{}]\n",
+            names.join(", "),
+            picked.join(", ")
+        );
+        let spec = parse_spec(&text, "window").unwrap();
+        let merit = spec.merit().unwrap();
+        for &q in merit.orders() {
+            let mut want: Vec<Vec<usize>> = Vec::new();
+            let mut idx: Vec<usize> = (0..q).collect();
+            while q <= scored.len() {
+                if idx[q - 1] - idx[0] < w {
+                    want.push(idx.iter().map(|&i| scored[i]).collect());
+                }
+                if !genmat::combin::next_combination(&mut idx, scored.len()) {
+                    break;
+                }
+            }
+            assert!(!want.is_empty());
+            assert_eq!(merit.projections(q), want, "n = {n}, w = {w}, q = {q}");
+        }
+    }
+}
+
 #[test]
 fn all_pairs_at_scores_what_the_window_leaves_out() {
     // Past 64 dimensions the default window comes with every other pair
@@ -2071,4 +2111,68 @@ fn pixel_and_lens_do_not_share_a_first_digit_parity() {
             assert!(t < k - 3, "seed {seed}: pixel + lens t = {t} at k = {k}");
         }
     }
+}
+
+/// A time limit shorter than the merit's evaluations is not overrun by
+/// them: `dims = 21201`, m = 2, `--time-limit 1` took 19.5 s (quadratic
+/// look-ups and three full evaluations of 340,000 pairs). The solve now
+/// leaves the merit out, says so, and the net still meets the spec.
+#[test]
+fn a_merit_slower_than_the_time_limit_is_left_out_and_said() {
+    let spec = parse_spec("base = 2\nm = 2\ndims = 21201\n", "wide.toml").unwrap();
+    let options = SolveOptions {
+        time_limit: Some(std::time::Duration::from_secs_f64(0.2)),
+        threads: Some(2),
+        ..SolveOptions::default()
+    };
+    let sol = solve(&spec, &options, &|_| {}).unwrap();
+    assert!(
+        sol.warnings[0]
+            .message
+            .contains("the merit was neither optimised nor measured"),
+        "{:?}",
+        sol.warnings
+    );
+    assert!(sol.report.merit.is_none());
+    assert_eq!(sol.net.n_dims(), 21201);
+    // A small spec under the same limit keeps its merit.
+    let small = parse_spec("base = 2\nm = 8\ndims = 6\n", "small.toml").unwrap();
+    let sol = solve(&small, &options, &|_| {}).unwrap();
+    assert!(sol.report.merit.is_some());
+    assert!(
+        sol.warnings
+            .iter()
+            .all(|w| !w.message.contains("neither optimised"))
+    );
+}
+
+/// The degenerate-pair check stops at a deadline after its first 8192
+/// pairs, and what it found is what the whole check finds among them
+/// (pairs less than 32 apart, in order, as `pairs` lists them).
+#[test]
+fn the_degenerate_pair_check_stops_at_its_deadline() {
+    use genmat::verify::degenerate::{pairs, pairs_until};
+    let n = 400;
+    let dims: Vec<usize> = (0..n).collect();
+    let net = DigitalNet::sobol(genmat::JoeKuoTable::embedded(), &dims, 8, 8).unwrap();
+    let all = pairs(&net, &dims);
+    let cut = pairs_until(&net, &dims, Some(std::time::Instant::now()));
+    let listed: usize = (0..n).map(|i| (n - 1 - i).min(31)).sum();
+    assert_eq!((cut.checked, cut.total), (8192, listed));
+    // Position of (a, b) in the list: pairs by first dimension, then by
+    // the second, less than 32 apart.
+    let at = |a: usize, b: usize| (0..a).map(|i| (n - 1 - i).min(31)).sum::<usize>() + b - a - 1;
+    let want: Vec<_> = all
+        .iter()
+        .filter(|d| at(d.dims[0], d.dims[1]) < 8192)
+        .cloned()
+        .collect();
+    assert!(
+        !want.is_empty() && want.len() < all.len(),
+        "{} of {}",
+        want.len(),
+        all.len()
+    );
+    assert_eq!(cut.found, want);
+    assert_eq!(pairs_until(&net, &dims, None).found, all);
 }

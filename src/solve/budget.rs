@@ -29,10 +29,21 @@ pub(super) struct Budget {
 const ORIENT_UNITS: f64 = 1.5e7;
 
 impl Budget {
-    pub(super) fn new(options: &SolveOptions, start: Instant, scorer: &Scorer) -> Budget {
+    /// The deadline `reserve` before the time limit (the work the solve
+    /// does after its search), or at the cap.
+    pub(super) fn new(
+        options: &SolveOptions,
+        start: Instant,
+        scorer: &Scorer,
+        reserve: std::time::Duration,
+    ) -> Budget {
         let effort = options.effort.max(0.0);
+        let deadline = match options.time_limit {
+            Some(t) => Some(start + t.saturating_sub(reserve)),
+            None => options.cap.map(|t| start + t),
+        };
         Budget {
-            deadline: options.time_limit.or(options.cap).map(|t| start + t),
+            deadline,
             anytime: options.time_limit.is_some(),
             effort,
             optimise: !scorer.is_empty() && effort > 0.0,

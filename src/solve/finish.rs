@@ -60,6 +60,7 @@ pub(super) fn finish(
     mut warnings: Vec<Warning>,
     mut stats: SolveStats,
     start: Instant,
+    deadline: Option<Instant>,
 ) -> Result<Solution> {
     let spec = plan.spec;
     let mut mats: Vec<GenMatrix> = Vec::with_capacity(spec.n_dims());
@@ -89,7 +90,7 @@ pub(super) fn finish(
             bad.name, bad.failed_at
         )));
     }
-    warnings.extend(degeneracy_warnings(&net, spec, plan, internals));
+    warnings.extend(degeneracy_warnings(&net, spec, plan, internals, deadline));
     stats.seconds = start.elapsed().as_secs_f64();
     Ok(Solution {
         net,
@@ -149,9 +150,21 @@ fn degeneracy_warnings(
     spec: &Spec,
     plan: &Plan,
     internals: &[Internals],
+    deadline: Option<Instant>,
 ) -> Vec<Warning> {
     let dims: Vec<usize> = (0..net.n_dims()).collect();
-    crate::verify::degenerate::pairs(net, &dims)
+    let checked = crate::verify::degenerate::pairs_until(net, &dims, deadline);
+    let cut = (checked.checked < checked.total).then(|| Warning {
+        dims: Vec::new(),
+        prefixes: Vec::new(),
+        forced_by: None,
+        message: format!(
+            "the time limit ended the check for degenerate pairs after {} of its {} pairs; `genmat verify` checks them all",
+            checked.checked, checked.total
+        ),
+    });
+    checked
+        .found
         .into_iter()
         .map(|d| {
             let p = d.dims;
@@ -188,5 +201,6 @@ fn degeneracy_warnings(
                 message,
             }
         })
+        .chain(cut)
         .collect()
 }

@@ -334,6 +334,95 @@ fn solve_named(
     })
 }
 
+/// Under a time limit shorter than the merit's full evaluations take
+/// (about [`limits::FULL_EVALUATIONS`](crate::limits::FULL_EVALUATIONS)
+/// of them, whatever the limit), the spec without its merit and the
+/// warning that says so; `None` otherwise.
+fn too_slow_to_score(
+    spec: &Spec,
+    options: &SolveOptions,
+    once: Option<f64>,
+) -> Option<(Spec, Warning)> {
+    let (limit, once) = (options.time_limit?, once?);
+    if crate::limits::FULL_EVALUATIONS * once <= limit.as_secs_f64() {
+        return None;
+    }
+    let message = format!(
+        "the merit was neither optimised nor measured: one evaluation of it takes about {once:.1} s here and a solve makes {} of them, past the time limit of {} s; give more time, or score fewer dimensions or prefixes ([merit] dims, neighbours, from); `genmat verify --spec` measures it",
+        crate::limits::FULL_EVALUATIONS,
+        limit.as_secs_f64()
+    );
+    Some((
+        spec.without_merit(),
+        Warning {
+            dims: Vec::new(),
+            prefixes: Vec::new(),
+            forced_by: None,
+            message,
+        },
+    ))
+}
+
+/// Projections timed per order to estimate a merit's evaluation.
+const TIMED_PER_ORDER: usize = 256;
+
+/// About how long one evaluation of `merit` takes on the pool: the
+/// t-values of [`TIMED_PER_ORDER`] projections of each order at every
+/// scored prefix, timed on random matrices, scaled to the merit's
+/// projection counts. `None` for a merit too small to be worth timing.
+fn evaluation_seconds(spec: &Spec, merit: &crate::spec::Merit) -> Option<f64> {
+    let total: f64 = merit
+        .orders()
+        .iter()
+        .map(|&q| merit.projection_count(q))
+        .sum::<f64>()
+        + merit.far_pair_count();
+    if total <= (4 * TIMED_PER_ORDER) as f64 {
+        return None;
+    }
+    let (field, m) = (spec.field(), spec.m());
+    let mut rng = <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(1);
+    let mut next = || rand::Rng::next_u64(&mut rng);
+    let width = merit.orders().iter().max().copied().unwrap_or(2).max(2) * 4;
+    let mats: Vec<crate::net::GenMatrix> = (0..width)
+        .map(|_| RowMatrix::random_unit_upper(field, m, &mut next).to_matrix(field, m))
+        .collect::<Result<_>>()
+        .ok()?;
+    let net = DigitalNet::new(mats).ok()?;
+    let mut seconds = 0.0;
+    let mut time = |q: usize, from: usize, to: usize, count: f64| -> Option<()> {
+        if count == 0.0 || q > width {
+            return Some(());
+        }
+        let sample: Vec<Vec<usize>> = (0..TIMED_PER_ORDER)
+            .map(|i| {
+                (0..q)
+                    .map(|j| (i + j * (1 + i % 3)) % width)
+                    .collect::<Vec<_>>()
+            })
+            .map(|mut p| {
+                p.sort_unstable();
+                p.dedup();
+                p
+            })
+            .filter(|p| p.len() == q)
+            .collect();
+        let n = sample.len();
+        let clock = Instant::now();
+        crate::verify::merit::t_profile(&net, [(q, sample)].into_iter().collect(), from, to, None)
+            .ok()?;
+        seconds += clock.elapsed().as_secs_f64() * count / n.max(1) as f64;
+        Some(())
+    };
+    for &q in merit.orders() {
+        time(q, merit.from(), merit.to(), merit.projection_count(q))?;
+    }
+    if let Some(k) = merit.all_pairs_at() {
+        time(2, k, k, merit.far_pair_count())?;
+    }
+    Some(seconds)
+}
+
 fn solve_in_pool(
     spec: &Spec,
     options: &SolveOptions,
@@ -341,6 +430,16 @@ fn solve_in_pool(
 ) -> Result<Solution> {
     let start = Instant::now();
     plan::check_bounds(spec)?;
+    // One evaluation of the merit, timed where a time limit must hold.
+    let once = match (options.time_limit, spec.merit()) {
+        (Some(_), Some(mr)) => evaluation_seconds(spec, mr),
+        _ => None,
+    };
+    if let Some(lean) = too_slow_to_score(spec, options, once) {
+        let mut sol = solve_in_pool(&lean.0, options, progress)?;
+        sol.warnings.insert(0, lean.1);
+        return Ok(sol);
+    }
     let seed = options.seed.unwrap_or(spec.seed());
     let mut scorer = Scorer::new(spec);
     let own_sobol = own_sobol(spec)?;
@@ -349,7 +448,11 @@ fn solve_in_pool(
     {
         scorer.set_baseline(rows);
     }
-    let budget = Budget::new(options, start, &scorer);
+    // The evaluations after the search (the Joe–Kuo floor, the final
+    // check) come out of the time limit.
+    let reserve = once.map_or(0.0, |s| s * (crate::limits::FULL_EVALUATIONS - 1.0));
+    let budget = Budget::new(options, start, &scorer, Duration::from_secs_f64(reserve));
+    let deadline = budget.deadline;
     let mut warnings: Vec<Warning> = Vec::new();
     let plan = plan::Plan::new(spec, &scorer, budget.deadline, &mut warnings)?;
     for (d, f) in plan.fixed.iter().enumerate() {
@@ -394,7 +497,7 @@ fn solve_in_pool(
         found,
         budget.optimise,
     );
-    finish::finish(&plan, found, &internals, warnings, stats, start)
+    finish::finish(&plan, found, &internals, warnings, stats, start, deadline)
 }
 
 /// Every dimension's own Joe–Kuo matrix, for the baseline and the floor,

@@ -798,12 +798,16 @@ impl Scorer {
         Vec<Vec<Vec<u32>>>,
         Value,
     ) {
+        // The changes by dimension (the first of a dimension wins), so that
+        // a first placement of every dimension at once is not quadratic.
+        let mut by_dim: Vec<(usize, &RowMatrix)> = changes.to_vec();
+        by_dim.sort_by_key(|e| e.0);
         let lookup = |d: usize| -> Option<&RowMatrix> {
-            changes
-                .iter()
-                .find(|(x, _)| *x == d)
-                .map(|(_, r)| *r)
-                .or(self.mats[d].as_ref())
+            let i = by_dim.partition_point(|e| e.0 < d);
+            match by_dim.get(i) {
+                Some(&(x, r)) if x == d => Some(r),
+                _ => self.mats[d].as_ref(),
+            }
         };
         let changed: Vec<usize> = changes.iter().map(|(d, _)| *d).collect();
         let (projs, softs) = self.affected(&changed, &|d| lookup(d).is_some());

@@ -257,7 +257,7 @@ fn the_budget_scales_with_the_effort_and_stops_at_zero() {
             effort,
             ..SolveOptions::default()
         };
-        Budget::new(&o, std::time::Instant::now(), &scorer)
+        Budget::new(&o, std::time::Instant::now(), &scorer, Duration::ZERO)
     };
     assert!(!at(0.0).optimise);
     assert_eq!(at(0.0).planned_passes(), 0);
@@ -274,7 +274,15 @@ fn the_budget_scales_with_the_effort_and_stops_at_zero() {
     assert_eq!(at(0.0).n_orient_for(&scorer, &plan.blocks[0]), 1);
     let no_merit = parse_spec("m = 8\ndims = 4\nmerit = false\n", "test").expect("parses");
     let o = SolveOptions::default();
-    assert!(!Budget::new(&o, std::time::Instant::now(), &Scorer::new(&no_merit)).optimise);
+    assert!(
+        !Budget::new(
+            &o,
+            std::time::Instant::now(),
+            &Scorer::new(&no_merit),
+            Duration::ZERO
+        )
+        .optimise
+    );
 }
 
 /// A spec planned and constructed, for the parts after construction.
@@ -295,7 +303,12 @@ fn with_construction(text: &str, seed: u64, body: impl FnOnce(Constructed<'_>)) 
     let scorer = Scorer::new(&spec);
     let mut warnings = Vec::new();
     let plan = Plan::new(&spec, &scorer, None, &mut warnings).expect("plan");
-    let budget = Budget::new(&SolveOptions::default(), std::time::Instant::now(), &scorer);
+    let budget = Budget::new(
+        &SolveOptions::default(),
+        std::time::Instant::now(),
+        &scorer,
+        Duration::ZERO,
+    );
     let mut stats = SolveStats::default();
     let report = Reporter {
         progress: &|_| {},

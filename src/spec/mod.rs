@@ -471,6 +471,33 @@ impl Merit {
         self.groups.as_deref()
     }
 
+    /// How many projections of order `q` are scored (what
+    /// [`projections`](Self::projections) lists, counted without listing
+    /// them).
+    pub fn projection_count(&self, q: usize) -> f64 {
+        use crate::combin::binomial_f64;
+        let n = self.dims.len();
+        match (&self.groups, self.neighbours) {
+            _ if q == 0 || !self.orders.contains(&q) => 0.0,
+            (Some(g), _) if q == 4 => g.len() as f64,
+            (_, Some(w)) => (0..n)
+                .map(|i| binomial_f64((n - i - 1).min(w.saturating_sub(1)), q - 1))
+                .sum(),
+            (_, None) => binomial_f64(n, q),
+        }
+    }
+
+    /// How many pairs [`far_pairs`](Self::far_pairs) lists.
+    pub fn far_pair_count(&self) -> f64 {
+        match (self.all_pairs_at, self.neighbours) {
+            (Some(_), Some(w)) => {
+                let n = self.dims.len();
+                (0..n).map(|i| n.saturating_sub(i + w) as f64).sum()
+            }
+            _ => 0.0,
+        }
+    }
+
     /// The pairs of [`dims`](Self::dims) outside the window, scored at
     /// [`all_pairs_at`](Self::all_pairs_at) (empty without it).
     pub fn far_pairs(&self) -> Vec<Vec<usize>> {
@@ -495,15 +522,36 @@ impl Merit {
             return Vec::new();
         }
         let mut out = Vec::new();
-        let mut idx: Vec<usize> = (0..q).collect();
-        loop {
-            if self.neighbours.is_none_or(|w| idx[q - 1] - idx[0] < w) {
+        let Some(w) = self.neighbours else {
+            let mut idx: Vec<usize> = (0..q).collect();
+            loop {
                 out.push(idx.iter().map(|&i| self.dims[i]).collect());
+                if !crate::combin::next_combination(&mut idx, n) {
+                    return out;
+                }
             }
-            if !crate::combin::next_combination(&mut idx, n) {
-                return out;
+        };
+        // Within a window: per first index i, the rest drawn from the w - 1
+        // after it (the same lexicographic order, without walking every
+        // combination of n).
+        for i in 0..n {
+            let after = (n - i - 1).min(w.saturating_sub(1));
+            if after < q - 1 {
+                continue;
+            }
+            let mut idx: Vec<usize> = (0..q - 1).collect();
+            loop {
+                out.push(
+                    std::iter::once(self.dims[i])
+                        .chain(idx.iter().map(|&j| self.dims[i + 1 + j]))
+                        .collect(),
+                );
+                if !crate::combin::next_combination(&mut idx, after) {
+                    break;
+                }
             }
         }
+        out
     }
 
     /// The weight of order `q` (0 when it is not scored).
@@ -841,6 +889,13 @@ impl Spec {
     pub fn with_conditions(&self, conditions: Vec<Condition>) -> Spec {
         let mut other = self.clone();
         other.conditions = conditions;
+        other
+    }
+
+    /// The same spec without its merit (`merit = false`).
+    pub fn without_merit(&self) -> Spec {
+        let mut other = self.clone();
+        other.merit = None;
         other
     }
 

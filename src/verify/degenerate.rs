@@ -32,10 +32,39 @@ pub fn min_prefix(m: usize) -> usize {
 /// [`min_prefix`] to m. Pairs of every dimension up to 64 of them; past
 /// that, pairs less than 32 apart in `dims` (the cost stays linear).
 pub fn pairs(net: &DigitalNet, dims: &[usize]) -> Vec<Degenerate> {
+    pairs_until(net, dims, None).found
+}
+
+/// What [`pairs_until`] found and how far it got.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Checked {
+    /// The degenerate pairs among those checked, in [`pairs`]' order.
+    pub found: Vec<Degenerate>,
+    /// Pairs checked.
+    pub checked: usize,
+    /// Pairs [`pairs`] checks.
+    pub total: usize,
+}
+
+/// Pairs checked between two looks at the deadline.
+const PAIRS_PER_LOOK: usize = 8192;
+
+/// [`pairs`], stopped at `deadline` (looked at after every
+/// [`PAIRS_PER_LOOK`] pairs, the first of them checked whatever the
+/// time): the pairs found among the first `checked`.
+pub fn pairs_until(
+    net: &DigitalNet,
+    dims: &[usize],
+    deadline: Option<std::time::Instant>,
+) -> Checked {
     let m = net.n_cols();
     let from = min_prefix(m);
     if from > m || dims.len() < 2 {
-        return Vec::new();
+        return Checked {
+            found: Vec::new(),
+            checked: 0,
+            total: 0,
+        };
     }
     let list: Vec<Vec<usize>> = if dims.len() <= 64 {
         subsets(dims, 2)
@@ -45,27 +74,38 @@ pub fn pairs(net: &DigitalNet, dims: &[usize]) -> Vec<Degenerate> {
             .map(|(i, j)| vec![dims[i], dims[j]])
             .collect()
     };
-    let projections = [(2, list.clone())].into_iter().collect();
-    let Ok(profile) = t_profile(net, projections, from, m, None) else {
-        return Vec::new();
+    let mut out = Checked {
+        found: Vec::new(),
+        checked: 0,
+        total: list.len(),
     };
-    let mut out = Vec::new();
-    for (i, p) in list.iter().enumerate() {
-        let bad: Vec<usize> = (from..=m)
-            .filter(|&k| profile.at(2, k)[i] + 1 >= k)
-            .collect();
-        if bad.is_empty() {
-            continue;
+    for (ci, chunk) in list.chunks(PAIRS_PER_LOOK).enumerate() {
+        // The first chunk always (a few hundredths of a second).
+        if ci > 0 && deadline.is_some_and(|d| std::time::Instant::now() >= d) {
+            break;
         }
-        let (a, b) = (net.matrix(p[0]), net.matrix(p[1]));
-        let shared = (0..m)
-            .take_while(|&c| a.column_digits(c) == b.column_digits(c))
-            .count();
-        out.push(Degenerate {
-            dims: [p[0], p[1]],
-            prefixes: bad,
-            shared_columns: shared,
-        });
+        let projections = [(2, chunk.to_vec())].into_iter().collect();
+        let Ok(profile) = t_profile(net, projections, from, m, None) else {
+            break;
+        };
+        for (i, p) in chunk.iter().enumerate() {
+            let bad: Vec<usize> = (from..=m)
+                .filter(|&k| profile.at(2, k)[i] + 1 >= k)
+                .collect();
+            if bad.is_empty() {
+                continue;
+            }
+            let (a, b) = (net.matrix(p[0]), net.matrix(p[1]));
+            let shared = (0..m)
+                .take_while(|&c| a.column_digits(c) == b.column_digits(c))
+                .count();
+            out.found.push(Degenerate {
+                dims: [p[0], p[1]],
+                prefixes: bad,
+                shared_columns: shared,
+            });
+        }
+        out.checked += chunk.len();
     }
     out
 }
