@@ -59,10 +59,10 @@ pub const MAX_MERIT_ORDER: usize = 8;
 pub const MAX_MERIT_PROJECTIONS: f64 = 2e6;
 
 /// Most projections `compare` measures (every order up to `--max-order`
-/// over the compared dimensions): it keeps about 285 bytes a projection
-/// for both nets until it reports, so this is about 4 GB. (8.4 million
-/// pairs of 4,096 dimensions take 2.4 GB; `--max-order 40` over 40
-/// dimensions, 1.1e12, aborted on allocation.)
+/// over the compared dimensions). They stream through in chunks of
+/// 16,384, so memory stays small. This bounds the time: the t-values of
+/// both nets at every prefix. (`--max-order 40` over 40 dimensions, 1.1e12
+/// projections, aborted on allocation when they were all held.)
 pub const MAX_COMPARE_PROJECTIONS: f64 = 1.5e7;
 
 /// Memory the column search may hold for the rank conditions that hard

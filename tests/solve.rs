@@ -2176,3 +2176,102 @@ fn the_degenerate_pair_check_stops_at_its_deadline() {
     assert_eq!(cut.found, want);
     assert_eq!(pairs_until(&net, &dims, None).found, all);
 }
+
+/// `compare` streams its projections in chunks of 16,384 and folds them:
+/// over 44,850 pairs and 4,960 triples (several chunks) its rows and its
+/// ten worst regressions are what the t-values of every projection at
+/// once give, folded here. (It held them all before: 2.4 GB for 4,096
+/// dimensions.)
+#[test]
+fn compare_folds_its_chunks_into_what_all_projections_give() {
+    use genmat::verify::merit::t_profile;
+    use std::collections::BTreeMap;
+    let m = 10;
+    let table = genmat::JoeKuoTable::embedded();
+    let base_dims: Vec<usize> = (0..300).collect();
+    let baseline = DigitalNet::sobol(table, &base_dims, m, m).unwrap();
+    // The net: its first 150 dimensions other Sobol' ones (many pairs
+    // better, many worse than the baseline's), 0 and 1 alike; the rest the
+    // baseline's own. So the largest t at the larger prefixes is in the
+    // first chunks, not in the last (pairs of the last 155 dimensions).
+    let mut shuffled: Vec<usize> = (0..300)
+        .map(|d| if d < 150 { (d * 7 + 3) % 301 + 300 } else { d })
+        .collect();
+    shuffled[1] = shuffled[0];
+    let net = DigitalNet::sobol(table, &shuffled, m, m).unwrap();
+    let dims: Vec<usize> = (0..300).collect();
+    let cmp =
+        genmat::verify::compare::compare(&net, &baseline, &dims, &[2], 1, m, Some(2)).unwrap();
+    let small: Vec<usize> = (0..32).collect();
+    let cmp3 =
+        genmat::verify::compare::compare(&net, &baseline, &small, &[3, 2], 4, m, Some(2)).unwrap();
+    for (cmp, dims, orders, from) in [(&cmp, &dims, vec![2], 1), (&cmp3, &small, vec![2, 3], 4)] {
+        let all: BTreeMap<usize, Vec<Vec<usize>>> = orders
+            .iter()
+            .map(|&q| {
+                let mut out = Vec::new();
+                let mut idx: Vec<usize> = (0..q).collect();
+                loop {
+                    out.push(idx.iter().map(|&i| dims[i]).collect());
+                    if !genmat::combin::next_combination(&mut idx, dims.len()) {
+                        break (q, out);
+                    }
+                }
+            })
+            .collect();
+        let a = t_profile(&net, all.clone(), from, m, Some(2)).unwrap();
+        let b = t_profile(&baseline, all.clone(), from, m, Some(2)).unwrap();
+        let mut want_rows = Vec::new();
+        for &q in &orders {
+            for k in from..=m {
+                let (ta, tb) = (a.at(q, k), b.at(q, k));
+                let by = |f: fn(&usize, &usize) -> bool| {
+                    ta.iter().zip(tb).filter(|(x, y)| f(x, y)).count()
+                };
+                want_rows.push((
+                    q,
+                    k,
+                    ta.len(),
+                    *ta.iter().max().unwrap(),
+                    ta.iter().sum::<usize>(),
+                    *tb.iter().max().unwrap(),
+                    tb.iter().sum::<usize>(),
+                    by(|x, y| x < y),
+                    by(|x, y| x == y),
+                    by(|x, y| x > y),
+                ));
+            }
+        }
+        let got_rows: Vec<_> = cmp
+            .rows
+            .iter()
+            .map(|r| {
+                (
+                    r.order, r.k, r.count, r.net_max, r.net_sum, r.base_max, r.base_sum, r.better,
+                    r.equal, r.worse,
+                )
+            })
+            .collect();
+        assert_eq!(got_rows, want_rows);
+        assert!(want_rows.iter().any(|r| r.7 > 0) && want_rows.iter().any(|r| r.9 > 0));
+        // The ten worst at the last prefix: largest excess, lower order,
+        // then dimensions.
+        let mut worst: Vec<(usize, usize, Vec<usize>)> = Vec::new();
+        for &q in &orders {
+            for ((p, &x), &y) in all[&q].iter().zip(a.at(q, m)).zip(b.at(q, m)) {
+                if x > y {
+                    worst.push((x - y, q, p.clone()));
+                }
+            }
+        }
+        worst.sort_by(|r, s| s.0.cmp(&r.0).then(r.1.cmp(&s.1)).then(r.2.cmp(&s.2)));
+        worst.truncate(10);
+        let got: Vec<_> = cmp
+            .regressions
+            .iter()
+            .map(|r| (r.net_t - r.base_t, r.dims.len(), r.dims.clone()))
+            .collect();
+        assert_eq!(got, worst);
+        assert_eq!(worst.len(), 10);
+    }
+}

@@ -101,6 +101,22 @@ pub struct Comparison {
     pub walsh: Option<WalshComparison>,
 }
 
+/// Projections measured at a time by [`compare`]: the t-values of both
+/// nets at up to 64 prefixes, about 16 MB.
+const COMPARE_CHUNK: usize = 16_384;
+
+/// Sort regressions worst first (the largest excess, then the lower
+/// order, then the dimensions) and keep the first 10.
+fn worst_first(regressions: &mut Vec<Regression>) {
+    regressions.sort_by(|r, s| {
+        (s.net_t - s.base_t)
+            .cmp(&(r.net_t - r.base_t))
+            .then(r.dims.len().cmp(&s.dims.len()))
+            .then(r.dims.cmp(&s.dims))
+    });
+    regressions.truncate(10);
+}
+
 /// Compare the projections of orders `orders` over `dims` of `net` and
 /// `baseline` at the prefix sizes `from..=to`.
 ///
@@ -123,77 +139,93 @@ pub fn compare(
             baseline.base()
         )));
     }
-    // Counted before any is listed: the projections are kept in memory.
+    // Counted before any is measured; they stream through in chunks, so
+    // the bound is on the time, not the memory.
+    let orders: Vec<usize> = {
+        let mut o: Vec<usize> = orders
+            .iter()
+            .copied()
+            .filter(|&q| q >= 1 && q <= dims.len())
+            .collect();
+        o.sort_unstable();
+        o.dedup();
+        o
+    };
     let count: f64 = orders
         .iter()
-        .filter(|&&q| q >= 1 && q <= dims.len())
         .map(|&q| crate::combin::binomial_f64(dims.len(), q))
         .sum();
     if count > crate::limits::MAX_COMPARE_PROJECTIONS {
         return Err(Error::invalid(format!(
-            "orders up to {} over {} dimensions are {count:.3e} projections (about {:.0} GB to compare); at most {:.1e}: lower --max-order or compare fewer --dims",
+            "orders up to {} over {} dimensions are {count:.3e} projections; at most {:.1e} are compared (the t-values of both nets at every prefix): lower --max-order or compare fewer --dims",
             orders.iter().max().copied().unwrap_or(0),
             dims.len(),
-            count * 285.0 / 1e9,
             crate::limits::MAX_COMPARE_PROJECTIONS
         )));
     }
-    let projections: BTreeMap<usize, Vec<Vec<usize>>> = orders
-        .iter()
-        .filter(|&&q| q >= 1 && q <= dims.len())
-        .map(|&q| (q, subsets(dims, q)))
-        .collect();
-    let a = t_profile(net, projections.clone(), from, to, threads)?;
-    let b = t_profile(baseline, projections.clone(), from, to, threads)?;
-    let mut rows = Vec::new();
-    for &q in projections.keys() {
-        for k in from..=to {
-            let (ta, tb) = (a.at(q, k), b.at(q, k));
-            let mut row = CompareRow {
-                order: q,
-                k,
-                count: ta.len(),
-                net_max: a.max(q, k),
-                net_sum: a.sum(q, k),
-                base_max: b.max(q, k),
-                base_sum: b.sum(q, k),
-                better: 0,
-                equal: 0,
-                worse: 0,
-            };
-            for (x, y) in ta.iter().zip(tb) {
-                match x.cmp(y) {
-                    std::cmp::Ordering::Less => row.better += 1,
-                    std::cmp::Ordering::Equal => row.equal += 1,
-                    std::cmp::Ordering::Greater => row.worse += 1,
+    let mut rows: Vec<CompareRow> = Vec::new();
+    let mut regressions: Vec<Regression> = Vec::new();
+    for &q in &orders {
+        let first = rows.len();
+        rows.extend((from..=to).map(|k| CompareRow {
+            order: q,
+            k,
+            count: 0,
+            net_max: 0,
+            net_sum: 0,
+            base_max: 0,
+            base_sum: 0,
+            better: 0,
+            equal: 0,
+            worse: 0,
+        }));
+        let mut idx: Vec<usize> = (0..q).collect();
+        let mut more = true;
+        while more {
+            let mut chunk: Vec<Vec<usize>> = Vec::with_capacity(COMPARE_CHUNK);
+            while more && chunk.len() < COMPARE_CHUNK {
+                chunk.push(idx.iter().map(|&i| dims[i]).collect());
+                more = crate::combin::next_combination(&mut idx, dims.len());
+            }
+            let projections: BTreeMap<usize, Vec<Vec<usize>>> = [(q, chunk)].into_iter().collect();
+            let a = t_profile(net, projections.clone(), from, to, threads)?;
+            let b = t_profile(baseline, projections.clone(), from, to, threads)?;
+            for (row, k) in rows[first..].iter_mut().zip(from..=to) {
+                let (ta, tb) = (a.at(q, k), b.at(q, k));
+                row.count += ta.len();
+                row.net_max = row.net_max.max(a.max(q, k));
+                row.net_sum += a.sum(q, k);
+                row.base_max = row.base_max.max(b.max(q, k));
+                row.base_sum += b.sum(q, k);
+                for (x, y) in ta.iter().zip(tb) {
+                    match x.cmp(y) {
+                        std::cmp::Ordering::Less => row.better += 1,
+                        std::cmp::Ordering::Equal => row.equal += 1,
+                        std::cmp::Ordering::Greater => row.worse += 1,
+                    }
                 }
             }
-            rows.push(row);
+            for ((p, &x), &y) in projections[&q].iter().zip(a.at(q, to)).zip(b.at(q, to)) {
+                if x > y {
+                    regressions.push(Regression {
+                        dims: p.clone(),
+                        k: to,
+                        net_t: x,
+                        base_t: y,
+                    });
+                }
+            }
+            worst_first(&mut regressions);
         }
+    }
+    if orders.is_empty() {
+        // Nothing to measure, but the prefix range is checked as ever.
+        t_profile(net, BTreeMap::new(), from, to, threads)?;
+        t_profile(baseline, BTreeMap::new(), from, to, threads)?;
     }
     let net_is_worse = rows.iter().any(|r| r.net_is_worse());
-    let mut regressions: Vec<Regression> = Vec::new();
-    for (&q, projs) in &projections {
-        for ((p, &x), &y) in projs.iter().zip(a.at(q, to)).zip(b.at(q, to)) {
-            if x > y {
-                regressions.push(Regression {
-                    dims: p.clone(),
-                    k: to,
-                    net_t: x,
-                    base_t: y,
-                });
-            }
-        }
-    }
-    regressions.sort_by(|r, s| {
-        (s.net_t - s.base_t)
-            .cmp(&(r.net_t - r.base_t))
-            .then(r.dims.len().cmp(&s.dims.len()))
-            .then(r.dims.cmp(&s.dims))
-    });
-    regressions.truncate(10);
-    let max_order = projections.keys().copied().max().unwrap_or(0);
-    let profiles = if projections.is_empty() {
+    let max_order = orders.last().copied().unwrap_or(0);
+    let profiles = if orders.is_empty() {
         (None, None)
     } else {
         (
@@ -205,7 +237,7 @@ pub fn compare(
         (Some(wa), Some(wb)) => {
             let mut rows = Vec::new();
             let mut geomean = Vec::new();
-            for &q in projections.keys() {
+            for &q in &orders {
                 for k in from..=to {
                     rows.push(WalshRow {
                         order: q,

@@ -49,9 +49,9 @@ pub struct Checked {
 /// Pairs checked between two looks at the deadline.
 const PAIRS_PER_LOOK: usize = 8192;
 
-/// [`pairs`], stopped at `deadline` (looked at after every
-/// [`PAIRS_PER_LOOK`] pairs, the first of them checked whatever the
-/// time): the pairs found among the first `checked`.
+/// [`pairs`], stopped at `deadline` (looked at after every 8192 pairs,
+/// the first 8192 checked whatever the time): the pairs found among the
+/// first `checked`.
 pub fn pairs_until(
     net: &DigitalNet,
     dims: &[usize],
