@@ -80,14 +80,24 @@ pub const MAX_SHOWN_TOKEN: usize = 60;
 /// A message as it is shown: control characters other than newline and
 /// tab escaped (`\u{0}`), and every token (a run without spaces) of more
 /// than [`MAX_SHOWN_TOKEN`] characters cut to its first ones and its
-/// length, unless it is a path (has a `/`): an input may echo a 1 MB name
-/// or a 309-digit number into its message.
+/// length, unless it is a path (has a `/`), and a number of more than
+/// [`MAX_SHOWN_DIGITS`] digits shown with an exponent: an input may echo a
+/// 1 MB name or a 309-digit number into its message.
 pub fn shown_message(message: &str) -> String {
     let mut out = String::with_capacity(message.len().min(4096));
     let mut rest = message;
     while !rest.is_empty() {
         let end = rest.find([' ', '\n', '\t']).unwrap_or(rest.len());
         let (token, tail) = rest.split_at(end);
+        if let Some(short) = in_exponent_form(token) {
+            out.push_str(&short);
+            let mut sep = tail.chars();
+            if let Some(c) = sep.next() {
+                out.push(c);
+            }
+            rest = sep.as_str();
+            continue;
+        }
         let n = token.chars().count();
         let cut = n > MAX_SHOWN_TOKEN && !token.contains('/');
         for c in token.chars().take(if cut { MAX_SHOWN_TOKEN } else { n }) {
@@ -117,6 +127,57 @@ pub fn shown_message(message: &str) -> String {
         rest = sep.as_str();
     }
     out
+}
+
+/// Most digits a number keeps in a message; a longer one is shown with
+/// an exponent (`9.99e308 (309 digits)`).
+pub const MAX_SHOWN_DIGITS: usize = 20;
+
+/// `token` with its number in exponent form, where it is one number of
+/// more than [`MAX_SHOWN_DIGITS`] digits (a sign, a fraction and the
+/// punctuation around it kept: quotes, brackets, a colon).
+fn in_exponent_form(token: &str) -> Option<String> {
+    let start = token.find(|c: char| !(c.is_ascii_punctuation() && c != '-' && c != '+'))?;
+    let end = token
+        .rfind(|c: char| !c.is_ascii_punctuation() || c.is_ascii_digit())
+        .map_or(token.len(), |i| i + 1);
+    if start >= end {
+        return None;
+    }
+    let (open, number, close) = (&token[..start], &token[start..end], &token[end..]);
+    let (sign, unsigned) = match number.strip_prefix(['-', '+']) {
+        Some(u) => (&number[..1], u),
+        None => ("", number),
+    };
+    let (whole, fraction) = unsigned.split_once('.').unwrap_or((unsigned, ""));
+    let digits = whole.len() + fraction.len();
+    let numeric = !whole.is_empty()
+        && whole.bytes().all(|b| b.is_ascii_digit())
+        && fraction.bytes().all(|b| b.is_ascii_digit());
+    if !numeric || digits <= MAX_SHOWN_DIGITS {
+        return None;
+    }
+    let lead = whole.trim_start_matches('0');
+    let (mantissa, exponent) = if lead.is_empty() {
+        // 0.000...0123: the exponent counts the zeros after the point.
+        let zeros = fraction.len() - fraction.trim_start_matches('0').len();
+        let rest = &fraction[zeros..];
+        if rest.is_empty() {
+            return Some(format!("{open}{sign}0 ({digits} digits){close}"));
+        }
+        (rest.to_string(), -(zeros as i64) - 1)
+    } else {
+        (format!("{lead}{fraction}"), lead.len() as i64 - 1)
+    };
+    let tail: String = mantissa.chars().skip(1).take(2).collect();
+    let shown = if tail.is_empty() {
+        mantissa[..1].to_string()
+    } else {
+        format!("{}.{tail}", &mantissa[..1])
+    };
+    Some(format!(
+        "{open}{sign}{shown}e{exponent} ({digits} digits){close}"
+    ))
 }
 
 /// Every error the library returns.
@@ -227,4 +288,50 @@ pub(crate) fn line_col(text: &str, offset: usize) -> (usize, usize) {
     let line = before.matches('\n').count() + 1;
     let col = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
     (line, col)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Numbers past 20 digits are shown with an exponent, the
+    /// punctuation around them kept; shorter ones and other tokens as
+    /// they are.
+    #[test]
+    fn huge_numbers_are_shown_with_an_exponent() {
+        let nines = "9".repeat(309);
+        for (input, want) in [
+            (
+                format!("value '{nines}' for"),
+                "value '9.99e308 (309 digits)' for".to_string(),
+            ),
+            (
+                format!("m = -{nines}:"),
+                "m = -9.99e308 (309 digits):".to_string(),
+            ),
+            (
+                format!("{}1.5", "0".repeat(30)),
+                "1.5e0 (32 digits)".to_string(),
+            ),
+            (
+                format!("0.{}42", "0".repeat(25)),
+                "4.2e-26 (28 digits)".to_string(),
+            ),
+            ("(10)".to_string(), "(10)".to_string()),
+            (
+                "12345678901234567890".to_string(),
+                "12345678901234567890".to_string(),
+            ),
+            (
+                format!("1{}", "0".repeat(20)),
+                "1.00e20 (21 digits)".to_string(),
+            ),
+            (
+                format!("x{nines}"),
+                format!("x{}... (310 characters)", &nines[..59]),
+            ),
+        ] {
+            assert_eq!(shown_message(&input), want, "{input:.40}");
+        }
+    }
 }

@@ -290,3 +290,29 @@ fn messages_cut_long_tokens_and_escape_control_characters() {
     assert!(!err.contains('\u{1}'), "{err:?}");
     assert!(err.contains("b\\u{1}"), "{err}");
 }
+
+/// A 309-digit number on the command line is shown with an exponent,
+/// in clap's messages as in ours, and is exit 2.
+#[test]
+fn a_huge_number_is_shown_with_an_exponent() {
+    let nines = "9".repeat(309);
+    for args in [
+        vec!["points", "--sobol", "--dims", "0-1", "-n", nines.as_str()],
+        vec!["verify", "--sobol", "--dims", "0-1", "--m", nines.as_str()],
+    ] {
+        let o = genmat(&args);
+        assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+        let e = stderr(&o);
+        assert!(e.contains("'9.99e308 (309 digits)'"), "{e}");
+        assert!(!e.contains(&nines[..30]), "{e}");
+    }
+    // A spec's huge value is named by its key, not echoed.
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("huge.toml");
+    std::fs::write(&p, format!("base = 2\nm = {nines}\ndims = 3\n")).unwrap();
+    let o = genmat(&["solve", p.to_str().unwrap(), "-o", "/dev/null"]);
+    assert_eq!(o.status.code(), Some(2));
+    let e = stderr(&o);
+    assert!(e.contains("line 2, column 5: `m`"), "{e}");
+    assert!(!e.contains(&nines[..30]), "{e}");
+}

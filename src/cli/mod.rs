@@ -88,13 +88,17 @@ pub fn exit_code(e: &Error) -> i32 {
 pub fn run() -> i32 {
     let cli = match Cli::try_parse() {
         Ok(c) => c,
+        Err(e) if e.use_stderr() => {
+            // clap's message echoes the value whole: shown as ours are
+            // (long tokens cut, control characters escaped, huge numbers
+            // with an exponent).
+            let text = genmat::error::shown_message(&e.render().to_string());
+            let _ = std::io::Write::write_all(&mut std::io::stderr().lock(), text.as_bytes());
+            return EXIT_BAD_INPUT;
+        }
         Err(e) => {
             let _ = e.print();
-            return if e.use_stderr() {
-                EXIT_BAD_INPUT
-            } else {
-                EXIT_OK
-            };
+            return EXIT_OK;
         }
     };
     common::install_signal_cleanup();
