@@ -180,6 +180,29 @@ fn in_exponent_form(token: &str) -> Option<String> {
     ))
 }
 
+/// `bytes` as text, or bad input naming `source` and the line and column
+/// of the first byte that is not UTF-8.
+///
+/// # Errors
+/// [`Error::Input`] when `bytes` is not UTF-8.
+pub fn text_of(source: &str, bytes: Vec<u8>) -> Result<String> {
+    String::from_utf8(bytes).map_err(|e| {
+        let at = e.utf8_error().valid_up_to();
+        let good = &e.as_bytes()[..at];
+        let line = good.iter().filter(|&&b| b == b'\n').count() + 1;
+        let line_start = good.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
+        let column = String::from_utf8_lossy(&good[line_start..]).chars().count() + 1;
+        Error::input_at(
+            Location {
+                source: Some(source.to_string()),
+                line: Some(line),
+                column: Some(column),
+            },
+            format!("not a text file (invalid UTF-8: byte {at})"),
+        )
+    })
+}
+
 /// Every error the library returns.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]

@@ -316,3 +316,77 @@ fn a_huge_number_is_shown_with_an_exponent() {
     assert!(e.contains("line 2, column 5: `m`"), "{e}");
     assert!(!e.contains(&nines[..30]), "{e}");
 }
+
+/// A matrix file's whole-document errors name a line too: the first
+/// byte that is not UTF-8, the entry past `s` (or `s` itself), the entry
+/// with the wrong number of columns, the `format` and `base` keys.
+#[test]
+fn matrix_file_errors_name_the_line_of_what_is_wrong() {
+    let dir = tempfile::tempdir().unwrap();
+    let good = dir.path().join("good.json");
+    let o = genmat(&[
+        "export",
+        "--sobol",
+        "--dims",
+        "0-2",
+        "--m",
+        "3",
+        "--to",
+        "json",
+        "-o",
+        good.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&good).unwrap();
+    let line_of = |needle: &str, nth: usize| {
+        let at = text.match_indices(needle).nth(nth).unwrap().0;
+        text[..at].matches('\n').count() + 1
+    };
+    let third_entry = line_of("{\n      \"columns\"", 2);
+    let mut bytes = text.clone().into_bytes();
+    let bad_byte = text.find("1073741824").unwrap();
+    bytes[bad_byte] = 0xff;
+    let cases: Vec<(Vec<u8>, usize, &str)> = vec![
+        (
+            bytes,
+            line_of("1073741824", 0),
+            "not a text file (invalid UTF-8",
+        ),
+        (
+            text.replacen("\"s\": 3", "\"s\": 2", 1).into_bytes(),
+            third_entry,
+            "`s` is 2 but `matrices` has 3 entries",
+        ),
+        (
+            text.replacen("\"s\": 3", "\"s\": 4", 1).into_bytes(),
+            line_of("\"s\"", 0),
+            "`s` is 4 but `matrices` has 3 entries",
+        ),
+        (
+            text.replacen("\"m\": 3", "\"m\": 2", 1).into_bytes(),
+            line_of("{\n      \"columns\"", 0),
+            "matrices[0] has 3 columns, `m` is 2",
+        ),
+        (
+            text.replacen("genmat-net", "other-net", 1).into_bytes(),
+            line_of("\"format\"", 0),
+            "`format` is `other-net`",
+        ),
+        (
+            text.replacen("\"base\": 2", "\"base\": 6", 1).into_bytes(),
+            line_of("\"base\"", 0),
+            "",
+        ),
+    ];
+    for (i, (data, line, says)) in cases.into_iter().enumerate() {
+        let p = dir.path().join(format!("bad{i}.json"));
+        std::fs::write(&p, data).unwrap();
+        let o = genmat(&["verify", p.to_str().unwrap()]);
+        assert_eq!(o.status.code(), Some(2), "case {i}: {}", stderr(&o));
+        let e = stderr(&o);
+        assert!(
+            e.contains(&format!("bad{i}.json, line {line}, column ")) && e.contains(says),
+            "case {i}: want line {line} and {says:?}: {e}"
+        );
+    }
+}

@@ -2275,3 +2275,38 @@ fn compare_folds_its_chunks_into_what_all_projections_give() {
         assert_eq!(worst.len(), 10);
     }
 }
+
+/// A large effort under a short time limit does not score every
+/// candidate of the first placement: `--effort 1000 --time-limit 0.3` on
+/// the default spec took 110 s (32,000 orientations a block, each
+/// scored); now the candidates past the deadline are left unscored and
+/// the net still meets the spec.
+#[test]
+fn a_large_effort_does_not_outlast_the_time_limit() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("e.json");
+    let start = std::time::Instant::now();
+    let o = genmat(&[
+        "solve",
+        &spec_path("default.toml"),
+        "-o",
+        out.to_str().unwrap(),
+        "--quiet",
+        "--time-limit",
+        "0.3",
+        "--effort",
+        "1000",
+        "--threads",
+        "2",
+    ]);
+    let secs = start.elapsed().as_secs_f64();
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(secs < 10.0, "{secs:.1} s");
+    let v = genmat(&[
+        "verify",
+        out.to_str().unwrap(),
+        "--spec",
+        &spec_path("default.toml"),
+    ]);
+    assert_eq!(v.status.code(), Some(0), "{}", stderr(&v));
+}

@@ -78,8 +78,7 @@ pub fn read_text(path: &Path) -> Result<String> {
         fs::File::open(path).and_then(|mut f| f.read_to_end(&mut bytes).map(|_| ()))
     };
     res.map_err(|e| Error::input_at(Location::source(&name), format!("cannot read: {e}")))?;
-    String::from_utf8(bytes)
-        .map_err(|_| Error::input_at(Location::source(&name), "not a text file (invalid UTF-8)"))
+    genmat::error::text_of(&name, bytes)
 }
 
 /// A net with the selected dimensions (in the order asked) and columns,

@@ -150,8 +150,7 @@ fn read_text(p: &Path) -> Result<String> {
     let name = p.display().to_string();
     let bytes = std::fs::read(p)
         .map_err(|e| Error::input_at(Location::source(&name), format!("cannot read: {e}")))?;
-    String::from_utf8(bytes)
-        .map_err(|_| Error::input_at(Location::source(&name), "not a text file (invalid UTF-8)"))
+    crate::error::text_of(&name, bytes)
 }
 
 /// The built-in samplers the file names (every one by default).

@@ -263,6 +263,22 @@ fn matrix_entry(v: &serde_json::Value) -> std::result::Result<JsonMatrix, EntryE
     Ok(JsonMatrix::Rows { rows })
 }
 
+/// The byte offset of the top-level key `key` (`"key"` then a colon) in
+/// `text`; `None` when it is not found.
+fn key_at(text: &str, key: &str) -> Option<usize> {
+    let quoted = format!("\"{key}\"");
+    let mut from = 0;
+    while let Some(i) = text[from..].find(&quoted) {
+        let at = from + i;
+        let after = text[at + quoted.len()..].trim_start();
+        if after.starts_with(':') {
+            return Some(at);
+        }
+        from = at + quoted.len();
+    }
+    None
+}
+
 /// The byte ranges of the `matrices` entries in `text`, in order; `None`
 /// when they cannot be found (the document parsed, so rarely).
 fn entry_spans(text: &str) -> Option<Vec<std::ops::Range<usize>>> {
@@ -355,75 +371,102 @@ pub(super) fn read(text: &str, source: &str) -> Result<DigitalNet> {
         )
     })?;
     let here = |msg: String| Error::input_at(Location::source(source), msg);
+    // An error at byte `offset` of the text (its line and column), or at
+    // the file where there is none.
+    let at_offset = |offset: Option<usize>, msg: String| match offset {
+        Some(o) => {
+            let (line, column) = crate::error::line_col(text, o);
+            Error::input_at(
+                Location {
+                    source: Some(source.to_string()),
+                    line: Some(line),
+                    column: Some(column),
+                },
+                msg,
+            )
+        }
+        None => here(msg),
+    };
+    // The text of entry j of `matrices`, found only when an error needs it.
+    let spans = std::cell::OnceCell::new();
+    let entry_span = |j: usize| -> Option<std::ops::Range<usize>> {
+        spans
+            .get_or_init(|| entry_spans(text))
+            .as_ref()
+            .and_then(|v: &Vec<std::ops::Range<usize>>| v.get(j).cloned())
+    };
+    let entry_start = |j: usize| entry_span(j).map(|sp| sp.start);
     if doc.format != FORMAT_TAG {
-        return Err(here(format!(
-            "`format` is `{}`, expected `{FORMAT_TAG}`",
-            doc.format
-        )));
+        return Err(at_offset(
+            key_at(text, "format"),
+            format!("`format` is `{}`, expected `{FORMAT_TAG}`", doc.format),
+        ));
     }
-    let field = Field::new(doc.base as u64).map_err(|e| e.in_source(source))?;
+    let field = Field::new(doc.base as u64).map_err(|e| match e {
+        Error::Input(ie) => at_offset(key_at(text, "base"), ie.message),
+        other => other,
+    })?;
     if let Some(n) = &doc.dim_names
         && n.len() != doc.s
     {
-        return Err(here(format!(
-            "`s` is {} but `dim_names` has {} entries",
-            doc.s,
-            n.len()
-        )));
+        return Err(at_offset(
+            key_at(text, "dim_names"),
+            format!("`s` is {} but `dim_names` has {} entries", doc.s, n.len()),
+        ));
     }
     if doc.matrices.len() != doc.s {
-        return Err(here(format!(
-            "`s` is {} but `matrices` has {} entries",
-            doc.s,
-            doc.matrices.len()
-        )));
+        // At the first entry past `s`, or at `s` when there are fewer.
+        let offset = if doc.matrices.len() > doc.s {
+            entry_start(doc.s)
+        } else {
+            key_at(text, "s")
+        };
+        return Err(at_offset(
+            offset,
+            format!(
+                "`s` is {} but `matrices` has {} entries",
+                doc.s,
+                doc.matrices.len()
+            ),
+        ));
     }
     let mut matrices = Vec::with_capacity(doc.s);
     for (j, raw) in doc.matrices.iter().enumerate() {
         let at = |e: Error| match e {
-            Error::Input(ie) => here(format!("matrices[{j}]: {}", ie.message)),
+            Error::Input(ie) => at_offset(entry_start(j), format!("matrices[{j}]: {}", ie.message)),
             other => other,
         };
         let m = matrix_entry(raw).map_err(|(msg, n)| {
             let msg = format!("matrices[{j}]: {msg}");
-            let span = entry_spans(text).and_then(|v| v.into_iter().nth(j));
-            let offset = match (span, n) {
+            let offset = match (entry_span(j), n) {
                 (Some(sp), Some(n)) => nth_number(text, sp, n),
-                (Some(sp), None) => Some(sp.start),
-                (None, _) => None,
+                (sp, _) => sp.map(|sp| sp.start),
             };
-            match offset {
-                Some(o) => {
-                    let (line, column) = crate::error::line_col(text, o);
-                    Error::input_at(
-                        Location {
-                            source: Some(source.to_string()),
-                            line: Some(line),
-                            column: Some(column),
-                        },
-                        msg,
-                    )
-                }
-                None => here(msg),
-            }
+            at_offset(offset, msg)
         })?;
         let c = match &m {
             JsonMatrix::Columns { columns } => {
                 if columns.len() != doc.m {
-                    return Err(here(format!(
-                        "matrices[{j}] has {} columns, `m` is {}",
-                        columns.len(),
-                        doc.m
-                    )));
+                    return Err(at_offset(
+                        entry_start(j),
+                        format!(
+                            "matrices[{j}] has {} columns, `m` is {}",
+                            columns.len(),
+                            doc.m
+                        ),
+                    ));
                 }
                 GenMatrix::from_column_values(field, doc.rows, columns).map_err(at)?
             }
             JsonMatrix::Rows { rows } => {
                 if rows.len() != doc.rows || rows.iter().any(|r| r.len() != doc.m) {
-                    return Err(here(format!(
-                        "matrices[{j}] must have `rows` = {} rows of `m` = {} digits",
-                        doc.rows, doc.m
-                    )));
+                    return Err(at_offset(
+                        entry_start(j),
+                        format!(
+                            "matrices[{j}] must have `rows` = {} rows of `m` = {} digits",
+                            doc.rows, doc.m
+                        ),
+                    ));
                 }
                 GenMatrix::from_rows(field, rows).map_err(at)?
             }

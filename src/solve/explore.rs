@@ -393,14 +393,21 @@ fn best_of(
     internals: &[Vec<RowMatrix>],
     cands: Vec<Placement>,
 ) -> Option<(Placement, (usize, Value))> {
-    let values: Vec<(Placement, (usize, Value))> = crate::par::map_in_order(cands, |c| {
-        let mats = ctx.plan.matrices(b, &internals[c.internal], &c.orientation);
-        let refs: Vec<(usize, &RowMatrix)> = mats.iter().map(|(d, r)| (*d, r)).collect();
-        let v = scorer.evaluate(&refs);
-        (c, (lines.clashes(&refs), v))
-    });
+    // Past the deadline the candidates left are not scored (the first
+    // always is): at a large effort they are thousands.
+    let indexed: Vec<(usize, Placement)> = cands.into_iter().enumerate().collect();
+    let values: Vec<Option<(Placement, (usize, Value))>> =
+        crate::par::map_in_order(indexed, |(i, c)| {
+            if i > 0 && ctx.budget.expired() {
+                return None;
+            }
+            let mats = ctx.plan.matrices(b, &internals[c.internal], &c.orientation);
+            let refs: Vec<(usize, &RowMatrix)> = mats.iter().map(|(d, r)| (*d, r)).collect();
+            let v = scorer.evaluate(&refs);
+            Some((c, (lines.clashes(&refs), v)))
+        });
     let mut best: Option<(Placement, (usize, Value))> = None;
-    for (c, v) in values {
+    for (c, v) in values.into_iter().flatten() {
         if best.as_ref().is_none_or(|(_, bv)| ranks_before(&v, bv)) {
             best = Some((c, v));
         }
