@@ -168,7 +168,7 @@ fn placements(
                     },
                 );
                 if let Some(o) =
-                    greedy_orientation(plan, scorer, bi, &own.sols[0], commute, g, budget.effort)
+                    greedy_orientation(plan, scorer, bi, &own.sols[0], commute, g, budget)
                 {
                     cands.push(Placement {
                         internal,
@@ -340,7 +340,7 @@ fn redraws(
             internal,
             pass.is_multiple_of(2),
             g,
-            ctx.budget.effort,
+            &ctx.budget,
         ) {
             cands.push(Placement {
                 internal: cur.internal,

@@ -181,6 +181,7 @@ impl OrientProblem<'_> {
         commute: bool,
         effort: Effort,
         rng: &mut ChaCha8Rng,
+        deadline: Option<std::time::Instant>,
     ) -> Option<RowMatrix> {
         let (field, m) = (self.field, self.m);
         if self.block.is_empty() {
@@ -208,7 +209,18 @@ impl OrientProblem<'_> {
             },
             slots: self.slots(),
         };
+        let mut effort = effort;
         for c in 0..m {
+            // Past the deadline the columns left are chosen by a beam of
+            // one from a few candidates (a large effort's beam took most
+            // of a second past a short time limit).
+            if deadline.is_some_and(|d| std::time::Instant::now() >= d) {
+                effort = Effort {
+                    beam: 1,
+                    per_column: effort.per_column.min(16),
+                };
+                beam.truncate(1);
+            }
             // Candidates per partial drawn in order (reproducible), scored
             // in parallel.
             let drawn: Vec<(usize, Vec<Vec<Digit>>, bool)> = beam

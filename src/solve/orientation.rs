@@ -50,7 +50,9 @@ impl Orientation {
 const SOBOL_POLYS: usize = 64;
 
 /// An orientation for block `b` chosen column by column against what the
-/// scorer has placed (see [`orient`]); `None` when nothing scores it.
+/// scorer has placed (see [`orient`]), at the budget's effort (past its
+/// deadline the columns left by a beam of one); `None` when nothing
+/// scores it.
 pub(super) fn greedy_orientation(
     plan: &Plan,
     scorer: &Scorer,
@@ -58,8 +60,9 @@ pub(super) fn greedy_orientation(
     internal: &[RowMatrix],
     commute: bool,
     seed: u64,
-    effort: f64,
+    budget: &super::budget::Budget,
 ) -> Option<Orientation> {
+    let (effort, deadline) = (budget.effort, budget.deadline);
     let block = &plan.blocks[b];
     let problem = orient::OrientProblem {
         field: plan.field,
@@ -86,7 +89,9 @@ pub(super) fn greedy_orientation(
         }
     };
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    problem.greedy(commute, e, &mut rng).map(Orientation::Free)
+    problem
+        .greedy(commute, e, &mut rng, deadline)
+        .map(Orientation::Free)
 }
 
 impl Plan<'_> {
