@@ -390,3 +390,28 @@ fn matrix_file_errors_name_the_line_of_what_is_wrong() {
         );
     }
 }
+
+/// A MatBuilder table whose largest digit fits no base names the line
+/// that holds it; `compare` of nets in two bases names the net's file.
+#[test]
+fn a_digit_past_every_base_names_its_line_and_a_base_mismatch_its_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("big.txt");
+    std::fs::write(&p, "1 0\n0 1\n\n1 0\n1 99999999\n").unwrap();
+    let o = genmat(&["verify", p.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("big.txt, line 5: digit 99999999 is too large for any base"),
+        "{}",
+        stderr(&o)
+    );
+    let p = dir.path().join("five.txt");
+    std::fs::write(&p, "1 0\n0 1\n\n1 0\n1 4\n").unwrap();
+    let o = genmat(&["compare", p.to_str().unwrap(), "sobol"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(
+        stderr(&o).contains("five.txt is base 5 and Joe–Kuo Sobol' is base 2"),
+        "{}",
+        stderr(&o)
+    );
+}

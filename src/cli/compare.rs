@@ -96,6 +96,19 @@ pub fn run(a: Args) -> Result<()> {
     } else {
         load(std::path::Path::new(&a.baseline))?
     };
+    if net.base() != baseline.base() {
+        return Err(Error::invalid(format!(
+            "{} is base {} and {} base {}: t-values compare only in one base",
+            a.net.display(),
+            net.base(),
+            if a.baseline == "sobol" {
+                "Joe–Kuo Sobol' is"
+            } else {
+                a.baseline.as_str()
+            },
+            baseline.base()
+        )));
+    }
     if m > baseline.n_cols() {
         return Err(Error::invalid(format!(
             "{}: the baseline has {} columns, fewer than the m = {m} compared",

@@ -80,13 +80,19 @@ pub(super) fn read(text: &str, source: &str, base: Option<u32>) -> Result<Digita
         (None, None) => (max_digit + 1..=Field::MAX_BASE as u64)
             .find(|&p| is_prime(p))
             .ok_or_else(|| {
-                Error::input_at(
-                    Location::source(source),
-                    format!(
-                        "digit {max_digit} is too large for any base genmat supports (primes up to {})",
-                        Field::MAX_BASE
-                    ),
-                )
+                let msg = format!(
+                    "digit {max_digit} is too large for any base genmat supports (primes up to {})",
+                    Field::MAX_BASE
+                );
+                // At the first line that holds it.
+                match blocks
+                    .iter()
+                    .flatten()
+                    .find(|(_, d)| d.contains(&max_digit))
+                {
+                    Some(&(line, _)) => Error::at_line(source, line, msg),
+                    None => Error::input_at(Location::source(source), msg),
+                }
             })?,
     };
     if let Some((s, line)) = header_s
