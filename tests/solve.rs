@@ -2310,3 +2310,43 @@ fn a_large_effort_does_not_outlast_the_time_limit() {
     ]);
     assert_eq!(v.status.code(), Some(0), "{}", stderr(&v));
 }
+
+/// Two more of issue 30's reproducers under a short time limit, by what
+/// the solve says: 24 dimensions with `orders = [2, 3, 4]` (12,926
+/// projections, about 0.6 s an evaluation on 2 cores; 27–39 s at
+/// `--time-limit 1` once) leave the merit out, and 4,000 dimensions with
+/// `merit = false` (the degenerate-pair check of 123,504 pairs took
+/// 1.6 s past the limit) cut that check at the deadline.
+#[test]
+fn extreme_specs_say_what_the_time_limit_left_out() {
+    let dir = tempfile::tempdir().unwrap();
+    for (text, limit, says) in [
+        (
+            "base = 2\nm = 16\ndims = 24\n[merit]\norders = [2, 3, 4]\n",
+            "0.1",
+            "the merit was neither optimised nor measured",
+        ),
+        (
+            "base = 2\nm = 20\ndims = 4000\nmerit = false\n",
+            "0.05",
+            "the time limit ended the check for degenerate pairs after 8192 of its 123504 pairs",
+        ),
+    ] {
+        let p = dir.path().join("x.toml");
+        std::fs::write(&p, text).unwrap();
+        let out = dir.path().join("x.json");
+        let o = genmat(&[
+            "solve",
+            p.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+            "--time-limit",
+            limit,
+            "--threads",
+            "2",
+        ]);
+        assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+        assert!(stderr(&o).contains(says), "{text}: {}", stderr(&o));
+        assert!(out.exists());
+    }
+}
