@@ -87,16 +87,33 @@ impl Screen<'_> {
         for &(o, end) in &self.runs {
             let m = self.cells[o].max;
             let (mut d_t, mut d_w, mut tp, mut am) = (dt[o], dw[o], top[o], at_max[o]);
-            for (&t_old, &st) in self.old_t[from..end].iter().zip(&new[from..end]) {
-                let t_new = k - st.min(k);
-                d_t += t_new as i64 - t_old as i64;
-                d_w += sc.t_weight[t_new] - sc.t_weight[t_old];
-                tp = tp.max(t_new);
-                am += i64::from(t_new == m) - i64::from(t_old == m);
+            let pairs = self.old_t[from..end].iter().zip(&new[from..end]);
+            if sc.plain_weights {
+                // Each t weighs t: the weighted sum is the plain one
+                // (exact in f64), set below.
+                for (&t_old, &st) in pairs {
+                    let t_new = k - st.min(k);
+                    d_t += t_new as i64 - t_old as i64;
+                    tp = tp.max(t_new);
+                    am += i64::from(t_new == m) - i64::from(t_old == m);
+                }
+            } else {
+                for (&t_old, &st) in pairs {
+                    let t_new = k - st.min(k);
+                    d_t += t_new as i64 - t_old as i64;
+                    d_w += sc.t_weight[t_new] - sc.t_weight[t_old];
+                    tp = tp.max(t_new);
+                    am += i64::from(t_new == m) - i64::from(t_old == m);
+                }
             }
             (dt[o], dw[o], top[o], at_max[o]) = (d_t, d_w, tp, am);
             touched[o] = true;
             from = end;
+        }
+        if sc.plain_weights {
+            for (w, &t) in dw.iter_mut().zip(&dt) {
+                *w = t as f64;
+            }
         }
         let ki = k - sc.from;
         let mut out = [0.0; 4];
@@ -198,6 +215,8 @@ pub(super) struct Scorer {
     aggregate: Aggregate,
     /// What a t-value adds to the sums, per t (the merit's power).
     t_weight: Vec<f64>,
+    /// Every t weighs t (power 1): weighted sums are plain sums.
+    plain_weights: bool,
     /// (order, weight).
     orders: Vec<(usize, f64)>,
     projs: Vec<Proj>,
@@ -326,6 +345,7 @@ impl Scorer {
             t_weight: (0..=m)
                 .map(|t| crate::spec::power_weight(power, t))
                 .collect(),
+            plain_weights: power == 1.0,
             field: spec.field(),
             m,
             from,
@@ -1012,9 +1032,16 @@ mod tests {
     /// with a baseline for the rule and excess terms.
     #[test]
     fn the_incremental_screen_equals_the_recount() {
+        // Power 1 (weighted sums are plain sums) and power 1.2.
+        for extra in ["", "aggregate = \"sum-then-max\"\n"] {
+            incremental_screen_equals_the_recount(extra);
+        }
+    }
+
+    fn incremental_screen_equals_the_recount(extra: &str) {
         let m = 10;
         let spec = crate::spec::parse_spec(
-            &format!("base = 2\nm = {m}\ndims = 5\n[merit]\norders = [2, 3]\n"),
+            &format!("base = 2\nm = {m}\ndims = 5\n[merit]\norders = [2, 3]\n{extra}"),
             "screen.toml",
         )
         .unwrap();
