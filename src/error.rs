@@ -27,6 +27,21 @@ impl Location {
         }
     }
 
+    /// A location in `source` at `line` and `column` (1-based).
+    pub fn at(source: &str, line: usize, column: usize) -> Self {
+        Location {
+            source: Some(source.to_string()),
+            line: Some(line),
+            column: Some(column),
+        }
+    }
+
+    /// The location of byte `offset` of `text`, the contents of `source`.
+    pub fn at_offset(source: &str, text: &str, offset: usize) -> Self {
+        let (line, column) = line_col(text, offset);
+        Self::at(source, line, column)
+    }
+
     /// A whole input with no line.
     pub fn source(source: &str) -> Self {
         Location {
@@ -188,16 +203,10 @@ fn in_exponent_form(token: &str) -> Option<String> {
 pub fn text_of(source: &str, bytes: Vec<u8>) -> Result<String> {
     String::from_utf8(bytes).map_err(|e| {
         let at = e.utf8_error().valid_up_to();
-        let good = &e.as_bytes()[..at];
-        let line = good.iter().filter(|&&b| b == b'\n').count() + 1;
-        let line_start = good.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
-        let column = String::from_utf8_lossy(&good[line_start..]).chars().count() + 1;
+        // Everything before `at` is UTF-8.
+        let good = std::str::from_utf8(&e.as_bytes()[..at]).unwrap_or_default();
         Error::input_at(
-            Location {
-                source: Some(source.to_string()),
-                line: Some(line),
-                column: Some(column),
-            },
+            Location::at_offset(source, good, at),
             format!("not a text file (invalid UTF-8: byte {at})"),
         )
     })

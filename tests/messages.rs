@@ -232,12 +232,9 @@ fn verify_whole_computes_what_the_default_skips() {
 #[test]
 fn compare_refuses_an_order_it_cannot_hold() {
     let dir = tempfile::tempdir().unwrap();
-    let net = dir.path().join("s40.json");
-    let net = net.to_str().unwrap();
-    let o = genmat(&[
-        "export", "--sobol", "--dims", "0-39", "--m", "6", "--to", "json", "-o", net,
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    let path = dir.path().join("s40.json");
+    export_sobol_json(&path, "0-39", "6");
+    let net = path.to_str().unwrap();
     let o = genmat(&["compare", net, "sobol", "--max-order", "40"]);
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(
@@ -324,19 +321,7 @@ fn a_huge_number_is_shown_with_an_exponent() {
 fn matrix_file_errors_name_the_line_of_what_is_wrong() {
     let dir = tempfile::tempdir().unwrap();
     let good = dir.path().join("good.json");
-    let o = genmat(&[
-        "export",
-        "--sobol",
-        "--dims",
-        "0-2",
-        "--m",
-        "3",
-        "--to",
-        "json",
-        "-o",
-        good.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
+    export_sobol_json(&good, "0-2", "3");
     let text = std::fs::read_to_string(&good).unwrap();
     let line_of = |needle: &str, nth: usize| {
         let at = text.match_indices(needle).nth(nth).unwrap().0;

@@ -350,19 +350,7 @@ fn unknown_keys_inside_a_json_matrix_entry_are_rejected() {
 fn a_bad_json_column_is_named_at_its_line() {
     let dir = tempfile::tempdir().unwrap();
     let good = dir.path().join("g.json");
-    let o = genmat(&[
-        "export",
-        "--sobol",
-        "--dims",
-        "0-1",
-        "--m",
-        "4",
-        "--to",
-        "json",
-        "-o",
-        good.to_str().unwrap(),
-    ]);
-    assert!(o.status.success());
+    export_sobol_json(&good, "0-1", "4");
     let text = std::fs::read_to_string(&good).unwrap();
     // Dimension 1's second column, on its own line.
     let second = text.match_indices("3221225472").next().unwrap().0;

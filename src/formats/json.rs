@@ -353,11 +353,7 @@ fn nth_number(text: &str, span: std::ops::Range<usize>, n: usize) -> Option<usiz
 pub(super) fn read(text: &str, source: &str) -> Result<DigitalNet> {
     let doc: JsonNet = serde_json::from_str(text).map_err(|e| {
         Error::input_at(
-            Location {
-                source: Some(source.to_string()),
-                line: Some(e.line()),
-                column: Some(e.column()),
-            },
+            Location::at(source, e.line(), e.column()),
             // serde_json's message ends with the place, which the
             // location already gives.
             format!(
@@ -374,17 +370,7 @@ pub(super) fn read(text: &str, source: &str) -> Result<DigitalNet> {
     // An error at byte `offset` of the text (its line and column), or at
     // the file where there is none.
     let at_offset = |offset: Option<usize>, msg: String| match offset {
-        Some(o) => {
-            let (line, column) = crate::error::line_col(text, o);
-            Error::input_at(
-                Location {
-                    source: Some(source.to_string()),
-                    line: Some(line),
-                    column: Some(column),
-                },
-                msg,
-            )
-        }
+        Some(o) => Error::input_at(Location::at_offset(source, text, o), msg),
         None => here(msg),
     };
     // The text of entry j of `matrices`, found only when an error needs it.

@@ -154,14 +154,11 @@ fn degeneracy_warnings(
 ) -> Vec<Warning> {
     let dims: Vec<usize> = (0..net.n_dims()).collect();
     let checked = crate::verify::degenerate::pairs_until(net, &dims, deadline);
-    let cut = (checked.checked < checked.total).then(|| Warning {
-        dims: Vec::new(),
-        prefixes: Vec::new(),
-        forced_by: None,
-        message: format!(
+    let cut = (checked.checked < checked.total).then(|| {
+        Warning::of_the_solve(format!(
             "the time limit ended the check for degenerate pairs after {} of its {} pairs; `genmat verify` checks them all",
             checked.checked, checked.total
-        ),
+        ))
     });
     checked
         .found

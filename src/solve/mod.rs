@@ -285,6 +285,19 @@ pub struct Warning {
     pub message: String,
 }
 
+impl Warning {
+    /// A warning about the whole solve, no dimension or prefix in
+    /// particular.
+    pub fn of_the_solve(message: String) -> Self {
+        Warning {
+            dims: Vec::new(),
+            prefixes: Vec::new(),
+            forced_by: None,
+            message,
+        }
+    }
+}
+
 /// A solved spec.
 #[derive(Clone, Debug)]
 pub struct Solution {
@@ -352,15 +365,7 @@ fn too_slow_to_score(
         crate::limits::FULL_EVALUATIONS,
         limit.as_secs_f64()
     );
-    Some((
-        spec.without_merit(),
-        Warning {
-            dims: Vec::new(),
-            prefixes: Vec::new(),
-            forced_by: None,
-            message,
-        },
-    ))
+    Some((spec.without_merit(), Warning::of_the_solve(message)))
 }
 
 /// Projections timed per order to estimate a merit's evaluation.

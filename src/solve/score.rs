@@ -87,24 +87,16 @@ impl Screen<'_> {
         for &(o, end) in &self.runs {
             let m = self.cells[o].max;
             let (mut d_t, mut d_w, mut tp, mut am) = (dt[o], dw[o], top[o], at_max[o]);
-            let pairs = self.old_t[from..end].iter().zip(&new[from..end]);
-            if sc.plain_weights {
-                // Each t weighs t: the weighted sum is the plain one
+            for (&t_old, &st) in self.old_t[from..end].iter().zip(&new[from..end]) {
+                let t_new = k - st.min(k);
+                d_t += t_new as i64 - t_old as i64;
+                // Where each t weighs t the weighted sum is the plain one
                 // (exact in f64), set below.
-                for (&t_old, &st) in pairs {
-                    let t_new = k - st.min(k);
-                    d_t += t_new as i64 - t_old as i64;
-                    tp = tp.max(t_new);
-                    am += i64::from(t_new == m) - i64::from(t_old == m);
-                }
-            } else {
-                for (&t_old, &st) in pairs {
-                    let t_new = k - st.min(k);
-                    d_t += t_new as i64 - t_old as i64;
+                if !sc.plain_weights {
                     d_w += sc.t_weight[t_new] - sc.t_weight[t_old];
-                    tp = tp.max(t_new);
-                    am += i64::from(t_new == m) - i64::from(t_old == m);
                 }
+                tp = tp.max(t_new);
+                am += i64::from(t_new == m) - i64::from(t_old == m);
             }
             (dt[o], dw[o], top[o], at_max[o]) = (d_t, d_w, tp, am);
             touched[o] = true;

@@ -251,14 +251,7 @@ pub fn parse(text: &str, source: &str) -> Result<SpecParts> {
             Some(key) if !message.contains(&format!("`{key}`")) => format!("`{key}`: {message}"),
             _ => message.to_string(),
         };
-        Error::input_at(
-            Location {
-                source: Some(source.to_string()),
-                line: Some(line),
-                column: Some(column),
-            },
-            message,
-        )
+        Error::input_at(Location::at(source, line, column), message)
     })?;
     let at = |span: std::ops::Range<usize>, msg: String| {
         Error::at_line(source, line_col(text, span.start).0, msg)

@@ -105,15 +105,18 @@ pub struct Comparison {
 /// nets at up to 64 prefixes, about 16 MB.
 const COMPARE_CHUNK: usize = 16_384;
 
-/// Sort regressions worst first (the largest excess, then the lower
-/// order, then the dimensions) and keep the first 10.
+/// Regressions worst first: the largest excess, then the lower order,
+/// then the dimensions.
+fn by_excess(r: &Regression, s: &Regression) -> std::cmp::Ordering {
+    (s.net_t - s.base_t)
+        .cmp(&(r.net_t - r.base_t))
+        .then(r.dims.len().cmp(&s.dims.len()))
+        .then(r.dims.cmp(&s.dims))
+}
+
+/// Sort regressions worst first ([`by_excess`]) and keep the first 10.
 fn worst_first(regressions: &mut Vec<Regression>) {
-    regressions.sort_by(|r, s| {
-        (s.net_t - s.base_t)
-            .cmp(&(r.net_t - r.base_t))
-            .then(r.dims.len().cmp(&s.dims.len()))
-            .then(r.dims.cmp(&s.dims))
-    });
+    regressions.sort_by(by_excess);
     regressions.truncate(10);
 }
 
@@ -316,11 +319,6 @@ pub fn far_above(
             }
         }
     }
-    out.sort_by(|r, s| {
-        (s.net_t - s.base_t)
-            .cmp(&(r.net_t - r.base_t))
-            .then(r.dims.len().cmp(&s.dims.len()))
-            .then(r.dims.cmp(&s.dims))
-    });
+    out.sort_by(by_excess);
     Ok(out)
 }
