@@ -671,3 +671,133 @@ fn fills_of_many_megabytes_equal_the_stream() {
         kind.with(Big { net: &net, want });
     }
 }
+
+/// What `write_points` writes in `format`, as values of `T`.
+fn written<T: genmat::points::PointValue + std::str::FromStr>(
+    req: &genmat::points::PointsRequest,
+    from_le: fn(&[u8]) -> T,
+) -> Vec<T>
+where
+    T::Err: std::fmt::Debug,
+{
+    use genmat::points::{PointFormat, PointsRequest, write_points};
+    let req = PointsRequest {
+        format: T::FORMAT,
+        ..*req
+    };
+    let mut bytes = Vec::new();
+    write_points(&req, &mut bytes).unwrap();
+    match T::FORMAT {
+        PointFormat::F64Le => bytes.chunks_exact(8).map(from_le).collect(),
+        PointFormat::F32Le => bytes.chunks_exact(4).map(from_le).collect(),
+        _ => std::str::from_utf8(&bytes)
+            .unwrap()
+            .split_ascii_whitespace()
+            .map(|w| w.parse().unwrap())
+            .collect(),
+    }
+}
+
+/// `fill_points` (the Python package's `Net.points`) holds the values
+/// `write_points` writes (`genmat points`), bit for bit, for every
+/// randomization, order and value type, on the fast path and off it, in
+/// bases 2, 3 and 5, started anywhere: its points from `first` are the
+/// written stream's from `first`, across the parts it fills in parallel.
+#[test]
+fn a_fill_from_any_start_holds_the_written_points() {
+    use genmat::points::{PointFormat, PointValue, PointsRequest, fill_points};
+    fn check<T: PointValue + std::str::FromStr + PartialEq + std::fmt::Debug>(
+        req: &PointsRequest,
+        from_le: fn(&[u8]) -> T,
+        firsts: &[u64],
+    ) where
+        T::Err: std::fmt::Debug,
+    {
+        let all = written::<T>(req, from_le);
+        let s = req.dims.len();
+        for &first in firsts {
+            let mut got = vec![T::default(); all.len() - first as usize * s];
+            fill_points(req, first, &mut got).unwrap();
+            let want = &all[first as usize * s..];
+            let bad = got.iter().zip(want).position(|(a, b)| a != b);
+            assert!(
+                bad.is_none(),
+                "{:?} {:?} {:?} from {first}: first difference at value {bad:?}, fast {}",
+                req.randomization,
+                req.order,
+                T::FORMAT,
+                PointsRequest {
+                    format: T::FORMAT,
+                    ..*req
+                }
+                .fast()
+            );
+        }
+    }
+    let sobol =
+        |rows| DigitalNet::sobol(JoeKuoTable::embedded(), &[0, 1, 3, 6, 9], 12, rows).unwrap();
+    let nets = [
+        sobol(32),
+        sobol(64),
+        DigitalNet::faure(Field::new(3).unwrap(), 3, 7).unwrap(),
+        util::random_net(5, 3, 5, 6, 3, true),
+    ];
+    for net in &nets {
+        // Keyed as dimensions 2, 4 and 7 of a larger net.
+        let dims = [0usize, 2, 1];
+        let keys = [2usize, 4, 7];
+        let n = (net.n_points() as u64).min(3000);
+        for kind in KINDS {
+            for order in [Order::Natural, Order::Gray] {
+                let req = PointsRequest {
+                    net,
+                    dims: &dims,
+                    key_dims: Some(&keys),
+                    n,
+                    order,
+                    randomization: kind,
+                    seed: 5,
+                    format: PointFormat::Text,
+                };
+                let firsts = [0, 1, 26, n / 2 + 3];
+                check::<f64>(&req, |b| f64::from_le_bytes(b.try_into().unwrap()), &firsts);
+                check::<f32>(&req, |b| f32::from_le_bytes(b.try_into().unwrap()), &firsts);
+                check::<u32>(&req, |_| unreachable!(), &firsts);
+                check::<u64>(&req, |_| unreachable!(), &firsts);
+            }
+        }
+    }
+    // Off the fast path (64 rows), over three parts of 2^14 points.
+    let net = DigitalNet::sobol(JoeKuoTable::embedded(), &[0, 1], 16, 64).unwrap();
+    for order in [Order::Natural, Order::Gray] {
+        let req = PointsRequest {
+            net: &net,
+            dims: &[1, 0],
+            key_dims: None,
+            n: 40_000,
+            order,
+            randomization: Randomization::Owen,
+            seed: 9,
+            format: PointFormat::Text,
+        };
+        check::<f64>(
+            &req,
+            |b| f64::from_le_bytes(b.try_into().unwrap()),
+            &[0, 1234],
+        );
+    }
+    // Bad buffers and ranges are errors, not panics.
+    let req = PointsRequest {
+        net: &nets[0],
+        dims: &[0, 1],
+        key_dims: None,
+        n: 1,
+        order: Order::Natural,
+        randomization: Randomization::None,
+        seed: 0,
+        format: PointFormat::Text,
+    };
+    assert!(fill_points(&req, 0, &mut [0f64; 3]).is_err());
+    assert!(fill_points(&req, 4095, &mut [0f64; 4]).is_err());
+    assert!(fill_points(&req, 4094, &mut [0f64; 4]).is_ok());
+}

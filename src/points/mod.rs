@@ -182,17 +182,7 @@ impl PointStream {
                 }
                 out.copy_from_slice(state);
             }
-            (StreamKind::Binary { cols, .. }, Order::Natural) => {
-                out.iter_mut().for_each(|x| *x = 0);
-                let mut i = pos;
-                while i != 0 {
-                    let j = i.trailing_zeros() as usize;
-                    for (x, c) in out.iter_mut().zip(&cols[j * s..(j + 1) * s]) {
-                        *x ^= c;
-                    }
-                    i &= i - 1;
-                }
-            }
+            (StreamKind::Binary { cols, .. }, Order::Natural) => binary_point(cols, pos, out),
             (
                 StreamKind::Digits {
                     cols,
@@ -222,23 +212,7 @@ impl PointStream {
                             }
                         }
                     }
-                    Order::Natural => {
-                        state.iter_mut().for_each(|y| *y = 0);
-                        let mut i = pos;
-                        for j in 0..*n_cols {
-                            let a = (i % b) as Digit;
-                            i /= b;
-                            if a != 0 {
-                                let col = &cols[j * s * r..(j + 1) * s * r];
-                                for (y, &c) in state.iter_mut().zip(col) {
-                                    *y = f.mul_add(a, c, *y);
-                                }
-                            }
-                            if i == 0 {
-                                break;
-                            }
-                        }
-                    }
+                    Order::Natural => digit_point(f, cols, *n_cols, pos, state),
                 }
                 for (d, x) in out.iter_mut().enumerate() {
                     *x = digits_to_fraction(b, *scale, &state[d * r..(d + 1) * r]);
@@ -246,6 +220,74 @@ impl PointStream {
             }
         }
         Some(pos)
+    }
+}
+
+/// Base 2: the fractions of the point of index `i` into `out`, from the
+/// MSB columns `cols[c * s + d]`.
+fn binary_point(cols: &[u64], i: u64, out: &mut [u64]) {
+    let s = out.len();
+    out.iter_mut().for_each(|x| *x = 0);
+    let mut i = i;
+    while i != 0 {
+        let j = i.trailing_zeros() as usize;
+        for (x, c) in out.iter_mut().zip(&cols[j * s..(j + 1) * s]) {
+            *x ^= c;
+        }
+        i &= i - 1;
+    }
+}
+
+/// Base b: the digits of the point of index `i` into `state`
+/// (`state[d * r + k]`), from the digit columns `cols[(c * s + d) * r + k]`.
+fn digit_point(f: Field, cols: &[Digit], n_cols: usize, i: u64, state: &mut [Digit]) {
+    let b = f.base() as u64;
+    let sr = state.len();
+    state.iter_mut().for_each(|y| *y = 0);
+    let mut i = i;
+    for j in 0..n_cols {
+        let a = (i % b) as Digit;
+        i /= b;
+        if a != 0 {
+            for (y, &c) in state.iter_mut().zip(&cols[j * sr..(j + 1) * sr]) {
+                *y = f.mul_add(a, c, *y);
+            }
+        }
+        if i == 0 {
+            break;
+        }
+    }
+}
+
+impl PointStream {
+    /// Start at position `first` instead of 0: the next point produced is
+    /// the one at position `first` (the same as after `first` calls of
+    /// [`next_into`](Self::next_into), at the cost of one point).
+    ///
+    /// # Errors
+    /// When `first` is past the stream's end.
+    pub fn skip_to(&mut self, first: u64) -> Result<()> {
+        if first > self.end {
+            return Err(Error::invalid(format!(
+                "skip {first}: the stream has only {} points",
+                self.end
+            )));
+        }
+        self.next = first;
+        // Gray order steps from the point of the position before.
+        if self.order == Order::Gray && first > 0 {
+            let index = gray_code(self.field, first - 1);
+            match &mut self.kind {
+                StreamKind::Binary { cols, state } => binary_point(cols, index, state),
+                StreamKind::Digits {
+                    cols,
+                    state,
+                    n_cols,
+                    ..
+                } => digit_point(self.field, cols, *n_cols, index, state),
+            }
+        }
+        Ok(())
     }
 }
 
@@ -287,6 +329,7 @@ impl std::fmt::Debug for RandomizedStream {
 /// One scrambler's stream, behind the run-time choice.
 trait StreamOf {
     fn next_into(&mut self, out: &mut [u64]) -> Option<u64>;
+    fn skip_to(&mut self, first: u64) -> Result<()>;
 }
 
 /// [`PointStream`] of the (folded) net, then `S` per coordinate.
@@ -300,6 +343,10 @@ struct Scrambled<S: Scrambler> {
 }
 
 impl<S: Scrambler> StreamOf for Scrambled<S> {
+    fn skip_to(&mut self, first: u64) -> Result<()> {
+        self.inner.skip_to(first)
+    }
+
     fn next_into(&mut self, out: &mut [u64]) -> Option<u64> {
         let pos = self.inner.next_into(out)?;
         let field = self.inner.field;
@@ -436,6 +483,15 @@ impl RandomizedStream {
     /// Like [`PointStream::next_into`], randomized.
     pub fn next_into(&mut self, out: &mut [u64]) -> Option<u64> {
         self.inner.next_into(out)
+    }
+
+    /// Like [`PointStream::skip_to`]: the next point is the one at
+    /// position `first`.
+    ///
+    /// # Errors
+    /// When `first` is past the stream's end.
+    pub fn skip_to(&mut self, first: u64) -> Result<()> {
+        self.inner.skip_to(first)
     }
 }
 
@@ -675,6 +731,147 @@ fn encode_block<S: Scrambler>(
         }
     }
     Ok(())
+}
+
+/// A coordinate type [`fill_points`] writes, with the [`PointFormat`] of
+/// [`write_points`] whose values it holds bit for bit.
+pub trait PointValue: Coord {
+    /// The format of the same values.
+    const FORMAT: PointFormat;
+    /// The value of the fraction `floor(x · 2^64)`.
+    fn from_fraction(x: u64) -> Self;
+}
+
+impl PointValue for f64 {
+    const FORMAT: PointFormat = PointFormat::F64Le;
+    fn from_fraction(x: u64) -> Self {
+        fraction_to_f64(x)
+    }
+}
+
+impl PointValue for f32 {
+    const FORMAT: PointFormat = PointFormat::F32Le;
+    fn from_fraction(x: u64) -> Self {
+        fraction_to_f32(x)
+    }
+}
+
+impl PointValue for u32 {
+    const FORMAT: PointFormat = PointFormat::U32;
+    fn from_fraction(x: u64) -> Self {
+        (x >> 32) as u32
+    }
+}
+
+impl PointValue for u64 {
+    const FORMAT: PointFormat = PointFormat::U64;
+    fn from_fraction(x: u64) -> Self {
+        x
+    }
+}
+
+/// Points per part of a [`fill_points`] off the fast path: each part
+/// builds its own stream, started at its first position.
+const FILL_PART: u64 = 1 << 14;
+
+/// Write the points at positions `first ..` of what `req` asks for into
+/// `out`, point after point (`out.len()` a multiple of the dimensions;
+/// `req.n` is not used, the length of `out` says how many): the values
+/// [`write_points`] writes in `T`'s format ([`PointValue::FORMAT`];
+/// `req.format` is not used), bit for bit — on the same fast path when
+/// [`PointsRequest::fast`] holds for that format, and through
+/// [`RandomizedStream`] otherwise. Parts of `out` are filled on rayon's
+/// current pool with the `parallel` feature.
+///
+/// # Errors
+/// When a dimension does not exist, the key dimensions differ in number
+/// from the dimensions, `out` is not a whole number of points, or the
+/// positions pass `b^m`.
+pub fn fill_points<T: PointValue>(req: &PointsRequest, first: u64, out: &mut [T]) -> Result<()> {
+    let req = PointsRequest {
+        format: T::FORMAT,
+        ..*req
+    };
+    let key_dims = req.key_dims.unwrap_or(req.dims);
+    let s = req.dims.len();
+    if key_dims.len() != s {
+        return Err(Error::invalid(format!(
+            "{} key dimensions for {s} dimensions",
+            key_dims.len()
+        )));
+    }
+    if s == 0 || !out.len().is_multiple_of(s) {
+        return Err(Error::invalid(format!(
+            "a buffer of {} values is not a whole number of {s}-dimensional points",
+            out.len()
+        )));
+    }
+    let n = (out.len() / s) as u64;
+    if first as u128 + n as u128 > req.net.n_points() {
+        return Err(Error::invalid(format!(
+            "points {first} to {} requested, but the net has only b^m = {}^{} = {} points",
+            first as u128 + n as u128,
+            req.net.base(),
+            req.net.n_cols(),
+            req.net.n_points()
+        )));
+    }
+    if req.fast() {
+        return req.randomization.with(FastFill {
+            req: &req,
+            key_dims,
+            first,
+            out,
+        });
+    }
+    let part = |(p, chunk): (usize, &mut [T])| -> Result<()> {
+        let start = first + p as u64 * FILL_PART;
+        let count = (chunk.len() / s) as u64;
+        let mut stream = RandomizedStream::new_keyed(
+            req.net,
+            req.dims,
+            key_dims,
+            start + count,
+            req.order,
+            req.randomization,
+            req.seed,
+        )?;
+        stream.skip_to(start)?;
+        let mut point = vec![0u64; s];
+        for values in chunk.chunks_exact_mut(s) {
+            stream.next_into(&mut point);
+            for (v, &x) in values.iter_mut().zip(&point) {
+                *v = T::from_fraction(x);
+            }
+        }
+        Ok(())
+    };
+    let part_len = FILL_PART as usize * s;
+    #[cfg(feature = "parallel")]
+    {
+        use rayon::prelude::*;
+        out.par_chunks_mut(part_len).enumerate().try_for_each(part)
+    }
+    #[cfg(not(feature = "parallel"))]
+    out.chunks_mut(part_len).enumerate().try_for_each(part)
+}
+
+/// The base-2 fast path of [`fill_points`].
+struct FastFill<'a, T> {
+    req: &'a PointsRequest<'a>,
+    key_dims: &'a [usize],
+    first: u64,
+    out: &'a mut [T],
+}
+
+impl<T: PointValue> WithScrambler for FastFill<'_, T> {
+    type Output = Result<()>;
+    fn run<S: Scrambler>(self) -> Result<()> {
+        let req = self.req;
+        Net32::for_scrambler::<S>(req.net, req.dims)?
+            .keyed_as(self.key_dims)?
+            .par_fill::<S, T>(req.order, self.first, req.seed, self.out)
+    }
 }
 
 /// [`write_points`] with no randomization and keys by `dims`.

@@ -29,6 +29,14 @@ impl Coord for f32 {
     }
 }
 
+impl Coord for u64 {
+    /// `floor(x · 2^64)` of the 32-digit value: `x · 2^32`.
+    #[inline(always)]
+    fn from_u32(x: u32) -> Self {
+        (x as u64) << 32
+    }
+}
+
 impl Coord for f64 {
     /// `x · 2^-32` exactly.
     #[inline(always)]
