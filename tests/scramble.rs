@@ -673,7 +673,7 @@ fn fills_of_many_megabytes_equal_the_stream() {
 }
 
 /// What `write_points` writes in `format`, as values of `T`.
-fn written<T: genmat::points::PointValue + std::str::FromStr>(
+fn written<T: genmat::points::PointValue + std::str::FromStr + PartialEq>(
     req: &genmat::points::PointsRequest,
     from_le: fn(&[u8]) -> T,
 ) -> Vec<T>
@@ -687,7 +687,7 @@ where
     };
     let mut bytes = Vec::new();
     write_points(&req, &mut bytes).unwrap();
-    match T::FORMAT {
+    let written: Vec<T> = match T::FORMAT {
         PointFormat::F64Le => bytes.chunks_exact(8).map(from_le).collect(),
         PointFormat::F32Le => bytes.chunks_exact(4).map(from_le).collect(),
         _ => std::str::from_utf8(&bytes)
@@ -695,11 +695,42 @@ where
             .split_ascii_whitespace()
             .map(|w| w.parse().unwrap())
             .collect(),
+    };
+    if req.fast() {
+        // 32 digits, checked against the stream by
+        // the_block_writer_equals_the_stream_and_stops_on_a_failed_write.
+        return written;
     }
+    // Every other path keeps 64 digits: the stream, by definition, and
+    // what `genmat points` writes must be it.
+    let mut stream = RandomizedStream::new_keyed(
+        req.net,
+        req.dims,
+        req.key_dims.unwrap_or(req.dims),
+        req.n,
+        req.order,
+        req.randomization,
+        req.seed,
+    )
+    .unwrap();
+    let mut p = vec![0u64; req.dims.len()];
+    let mut want = Vec::new();
+    while stream.next_into(&mut p).is_some() {
+        want.extend(p.iter().map(|&x| T::from_fraction(x)));
+    }
+    assert!(
+        written == want,
+        "write_points {:?} {:?} {:?}",
+        req.randomization,
+        req.order,
+        T::FORMAT
+    );
+    want
 }
 
 /// `fill_points` (the Python package's `Net.points`) holds the values
-/// `write_points` writes (`genmat points`), bit for bit, for every
+/// `write_points` writes (`genmat points`), and off the 32-digit fast path
+/// both hold the 64-digit stream's, bit for bit, for every
 /// randomization, order and value type, on the fast path and off it, in
 /// bases 2, 3 and 5, started anywhere: its points from `first` are the
 /// written stream's from `first`, across the parts it fills in parallel.

@@ -574,6 +574,9 @@ pub fn write_points<W: Write + ?Sized>(req: &PointsRequest, out: &mut W) -> Resu
     if req.fast() {
         return req.randomization.with(FastWrite { req, key_dims, out });
     }
+    if req.wide() {
+        return write_wide(req, out);
+    }
     let mut stream = RandomizedStream::new_keyed(
         req.net,
         req.dims,
@@ -618,6 +621,72 @@ pub fn write_points<W: Write + ?Sized>(req: &PointsRequest, out: &mut W) -> Resu
         }
     }
     out.write_all(&buf).map_err(io)?;
+    out.flush().map_err(io)
+}
+
+impl PointsRequest<'_> {
+    /// Whether the 64-digit values come from the 32-digit fill and the
+    /// scrambler's 64-digit form ([`fill_points`]' wide path): base 2, at
+    /// most 32 rows, a scrambler that is not affine (Owen, exact Owen,
+    /// rotation), off the fast path.
+    fn wide(&self) -> bool {
+        self.net.field().is_binary()
+            && self.net.n_rows() <= 32
+            && matches!(
+                self.randomization,
+                Randomization::Owen | Randomization::OwenExact | Randomization::Rotation
+            )
+            && !self.fast()
+    }
+}
+
+/// [`write_points`] by [`fill_points`] in blocks of 2^16 points: the same
+/// values as the stream, filled in parallel.
+fn write_wide<W: Write + ?Sized>(req: &PointsRequest, out: &mut W) -> Result<()> {
+    let s = req.dims.len().max(1);
+    let per_block = ((1usize << 20) / s).max(1) as u64;
+    let io = |e| Error::io("writing points", e);
+    let mut bytes: Vec<u8> = Vec::new();
+    let mut floats: Vec<f64> = Vec::new();
+    let mut words: Vec<u64> = Vec::new();
+    let mut first = 0u64;
+    while first < req.n {
+        let count = per_block.min(req.n - first) as usize;
+        bytes.clear();
+        if req.format == PointFormat::U64 {
+            words.resize(count * s, 0);
+            fill_points(req, first, &mut words)?;
+            for point in words.chunks_exact(s) {
+                for (d, &x) in point.iter().enumerate() {
+                    if d > 0 {
+                        bytes.push(b' ');
+                    }
+                    text::push_u64(&mut bytes, x);
+                }
+                bytes.push(b'\n');
+            }
+        } else {
+            floats.resize(count * s, 0.0);
+            fill_points(req, first, &mut floats)?;
+            if req.format == PointFormat::F64Le {
+                for &x in &floats {
+                    bytes.extend_from_slice(&x.to_le_bytes());
+                }
+            } else {
+                for point in floats.chunks_exact(s) {
+                    for (d, &x) in point.iter().enumerate() {
+                        if d > 0 {
+                            bytes.push(b' ');
+                        }
+                        text::push_f64(&mut bytes, x);
+                    }
+                    bytes.push(b'\n');
+                }
+            }
+        }
+        out.write_all(&bytes).map_err(io)?;
+        first += count as u64;
+    }
     out.flush().map_err(io)
 }
 
@@ -740,17 +809,43 @@ pub trait PointValue: Coord {
     const FORMAT: PointFormat;
     /// The value of the fraction `floor(x · 2^64)`.
     fn from_fraction(x: u64) -> Self;
+    /// [`from_fraction`](Self::from_fraction) of `hi · 2^32 + lo`.
+    #[inline(always)]
+    fn from_halves(hi: u32, lo: u32) -> Self {
+        Self::from_fraction((hi as u64) << 32 | lo as u64)
+    }
+    /// The values as `f64`, when they are (for kernels written for them).
+    #[doc(hidden)]
+    fn as_f64(_values: &mut [Self]) -> Option<&mut [f64]> {
+        None
+    }
 }
 
 impl PointValue for f64 {
     const FORMAT: PointFormat = PointFormat::F64Le;
+    #[inline(always)]
     fn from_fraction(x: u64) -> Self {
         fraction_to_f64(x)
+    }
+    /// Branch-free and exact: `hi` has `b` significant bits, so the top 53
+    /// of the fraction are `hi` and the top `53 - 32 - ...` of `lo`: its
+    /// low `max(0, b - 21)` bits are dropped, and the sum of the two exact
+    /// parts has at most 53 significant bits (so the addition is exact).
+    #[inline(always)]
+    fn from_halves(hi: u32, lo: u32) -> Self {
+        let b = 32 - hi.leading_zeros();
+        let kept = lo & (u32::MAX << b.saturating_sub(21));
+        hi as f64 * f64::from_bits(0x3df0_0000_0000_0000) // 2^-32
+            + kept as f64 * f64::from_bits(0x3bf0_0000_0000_0000) // 2^-64
+    }
+    fn as_f64(values: &mut [f64]) -> Option<&mut [f64]> {
+        Some(values)
     }
 }
 
 impl PointValue for f32 {
     const FORMAT: PointFormat = PointFormat::F32Le;
+    #[inline(always)]
     fn from_fraction(x: u64) -> Self {
         fraction_to_f32(x)
     }
@@ -758,6 +853,7 @@ impl PointValue for f32 {
 
 impl PointValue for u32 {
     const FORMAT: PointFormat = PointFormat::U32;
+    #[inline(always)]
     fn from_fraction(x: u64) -> Self {
         (x >> 32) as u32
     }
@@ -765,6 +861,7 @@ impl PointValue for u32 {
 
 impl PointValue for u64 {
     const FORMAT: PointFormat = PointFormat::U64;
+    #[inline(always)]
     fn from_fraction(x: u64) -> Self {
         x
     }
@@ -824,6 +921,15 @@ pub fn fill_points<T: PointValue>(req: &PointsRequest, first: u64, out: &mut [T]
             out,
         });
     }
+    let out = match req.randomization.with(WideFill {
+        req: &req,
+        key_dims,
+        first,
+        out,
+    }) {
+        Wide::Done(result) => return result,
+        Wide::NotHere(out) => out,
+    };
     let part = |(p, chunk): (usize, &mut [T])| -> Result<()> {
         let start = first + p as u64 * FILL_PART;
         let count = (chunk.len() / s) as u64;
@@ -872,6 +978,80 @@ impl<T: PointValue> WithScrambler for FastFill<'_, T> {
             .keyed_as(self.key_dims)?
             .par_fill::<S, T>(req.order, self.first, req.seed, self.out)
     }
+}
+
+/// Whether [`WideFill`] filled the buffer, or hands it back.
+enum Wide<'a, T> {
+    Done(Result<()>),
+    NotHere(&'a mut [T]),
+}
+
+/// The 64-digit values of a base-2 net of at most 32 rows under a
+/// scrambler that is not affine (Owen, exact Owen, rotation): the
+/// unscrambled 32-digit values from the fast fill (digits 32..63 of such
+/// a net are 0), then the scrambler's 64-digit form per coordinate — what
+/// [`RandomizedStream`] computes, from the same fractions, at the speed
+/// of the fast path.
+struct WideFill<'a, T> {
+    req: &'a PointsRequest<'a>,
+    key_dims: &'a [usize],
+    first: u64,
+    out: &'a mut [T],
+}
+
+impl<'a, T: PointValue> WithScrambler for WideFill<'a, T> {
+    type Output = Wide<'a, T>;
+    fn run<S: Scrambler>(self) -> Wide<'a, T> {
+        let req = self.req;
+        if S::AFFINE || !req.net.field().is_binary() || req.net.n_rows() > 32 {
+            return Wide::NotHere(self.out);
+        }
+        Wide::Done(wide_fill::<S, T>(req, self.key_dims, self.first, self.out))
+    }
+}
+
+fn wide_fill<S: Scrambler, T: PointValue>(
+    req: &PointsRequest,
+    key_dims: &[usize],
+    first: u64,
+    out: &mut [T],
+) -> Result<()> {
+    let table = Net32::new(req.net, req.dims)?;
+    let keys: Vec<S::Key> = key_dims.iter().map(|&d| S::key(req.seed, d)).collect();
+    // Owen's keys, for its vectorized kernel.
+    let owen: Option<Vec<u64>> = (std::any::TypeId::of::<S>() == std::any::TypeId::of::<Owen>())
+        .then(|| key_dims.iter().map(|&d| Owen::key(req.seed, d)).collect());
+    let owen_keys = owen.as_deref();
+    let s = req.dims.len();
+    // Parts of 2^12 points: the unscrambled values of one stay in the
+    // cache until they are scrambled; each thread reuses its scratch.
+    const PART: u64 = 1 << 12;
+    let part_len = PART as usize * s;
+    let part = |plain: &mut Vec<u32>, (p, chunk): (usize, &mut [T])| -> Result<()> {
+        plain.resize(chunk.len(), 0);
+        table.fill::<NoScramble, u32>(req.order, first + p as u64 * PART, 0, plain)?;
+        if let Some(keys) = owen_keys {
+            randomize::owen_wide(keys, plain, chunk);
+            return Ok(());
+        }
+        for (values, xs) in chunk.chunks_exact_mut(s).zip(plain.chunks_exact(s)) {
+            for ((v, &x), key) in values.iter_mut().zip(xs).zip(&keys) {
+                *v = T::from_fraction(S::apply64(key, (x as u64) << 32));
+            }
+        }
+        Ok(())
+    };
+    thread_local! {
+        static PLAIN: std::cell::RefCell<Vec<u32>> = const { std::cell::RefCell::new(Vec::new()) };
+    }
+    let run = |c: (usize, &mut [T])| PLAIN.with_borrow_mut(|plain| part(plain, c));
+    #[cfg(feature = "parallel")]
+    {
+        use rayon::prelude::*;
+        out.par_chunks_mut(part_len).enumerate().try_for_each(run)
+    }
+    #[cfg(not(feature = "parallel"))]
+    out.chunks_mut(part_len).enumerate().try_for_each(run)
 }
 
 /// [`write_points`] with no randomization and keys by `dims`.

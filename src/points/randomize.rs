@@ -850,9 +850,304 @@ pub struct Owen;
 impl Owen {
     /// The key of the digits 32..64 below the 32 digits `hi` (in their
     /// original order).
-    #[inline]
+    #[inline(always)]
     fn low_key(key: u64, hi: u32) -> u64 {
         mix64(key ^ ((hi as u64) << 1 | 1).wrapping_mul(0xa076_1d64_78bd_642f))
+    }
+}
+
+/// [`Owen::apply64`] of whole points of a base-2 net with at most 32
+/// rows (so digits 32..63 of every input are 0): `plain` holds the
+/// unscrambled 32-digit values, points of `keys.len()` coordinates, and
+/// `out` receives [`PointValue::from_halves`](super::PointValue::from_halves)
+/// of each scrambled 64-digit fraction — exactly `from_fraction(apply64(key,
+/// x << 32))`, in a loop the compiler vectorizes (compiled for AVX2 where
+/// the processor has it).
+pub(crate) fn owen_wide<T: super::PointValue>(keys: &[u64], plain: &[u32], out: &mut [T]) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        if std::is_x86_feature_detected!("avx2") {
+            // f64 values by the hand-written kernel, whole groups of eight
+            // points; the rest by the compiler's vectors.
+            // SAFETY (both): the processor has AVX2, checked above.
+            let done =
+                T::as_f64(out).map_or(0, |o| unsafe { owen_wide_x86::f64_points(keys, plain, o) });
+            unsafe { owen_wide_avx2(keys, &plain[done..], &mut out[done..]) };
+            return;
+        }
+    }
+    owen_wide_body(keys, plain, out)
+}
+
+/// [`owen_wide`]'s AVX2 kernel for `f64` values, eight coordinates at a
+/// time in vector registers: the steps of `owen_hash32`, [`mix64`] (its
+/// 64-bit multiplies as three 32 x 32 -> 64 ones) and the exact conversion
+/// of [`PointValue::from_halves`](super::PointValue::from_halves), lane by
+/// lane, so the same values (tested in `tests/scramble.rs` against the
+/// stream).
+#[cfg(target_arch = "x86_64")]
+mod owen_wide_x86 {
+    use super::{MIX_GAMMA, MIX_M1, MIX_M2};
+    use std::arch::x86_64::*;
+
+    /// Fill whole groups of eight points of `out` (points of `keys.len()`
+    /// coordinates); returns how many values it wrote (the rest is left to
+    /// the caller).
+    ///
+    /// # Safety
+    /// The processor must have AVX2.
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn f64_points(keys: &[u64], plain: &[u32], out: &mut [f64]) -> usize {
+        let s = keys.len();
+        let group = 8 * s;
+        let groups = out.len().min(plain.len()) / group;
+        if groups == 0 {
+            return 0;
+        }
+        // Each coordinate's key parts for eight points, in the order of the
+        // values.
+        let mut a = Vec::with_capacity(group);
+        let mut m = Vec::with_capacity(group);
+        let mut a2 = Vec::with_capacity(group);
+        let mut m2 = Vec::with_capacity(group);
+        let mut k = Vec::with_capacity(group);
+        for _ in 0..8 {
+            for &key in keys {
+                let (ka, kb) = (key as u32, (key >> 32) as u32);
+                a.push(ka);
+                m.push(kb & !1);
+                a2.push(kb.rotate_left(13));
+                m2.push(ka.rotate_left(7) & !1);
+                k.push(key);
+            }
+        }
+        // SAFETY: every load and store below is within `plain`, `out` and
+        // the key arrays (groups * group values, in steps of 8 inside a
+        // group of 8 * s).
+        unsafe {
+            for g in 0..groups {
+                let base = g * group;
+                let mut i = 0;
+                while i < group {
+                    let x = _mm256_loadu_si256(plain.as_ptr().add(base + i).cast());
+                    let keys = Keys {
+                        a: _mm256_loadu_si256(a.as_ptr().add(i).cast()),
+                        m: _mm256_loadu_si256(m.as_ptr().add(i).cast()),
+                        a2: _mm256_loadu_si256(a2.as_ptr().add(i).cast()),
+                        m2: _mm256_loadu_si256(m2.as_ptr().add(i).cast()),
+                        k0: _mm256_loadu_si256(k.as_ptr().add(i).cast()),
+                        k1: _mm256_loadu_si256(k.as_ptr().add(i + 4).cast()),
+                    };
+                    let (v0, v1) = eight(x, &keys);
+                    _mm256_storeu_pd(out.as_mut_ptr().add(base + i), v0);
+                    _mm256_storeu_pd(out.as_mut_ptr().add(base + i + 4), v1);
+                    i += 8;
+                }
+            }
+        }
+        groups * group
+    }
+
+    struct Keys {
+        a: __m256i,
+        m: __m256i,
+        a2: __m256i,
+        m2: __m256i,
+        k0: __m256i,
+        k1: __m256i,
+    }
+
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    fn rotl<const L: i32, const R: i32>(v: __m256i) -> __m256i {
+        _mm256_or_si256(_mm256_slli_epi32::<L>(v), _mm256_srli_epi32::<R>(v))
+    }
+
+    /// Bits reversed in each 32-bit lane.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    fn reverse(v: __m256i) -> __m256i {
+        let bytes = _mm256_setr_epi8(
+            3, 2, 1, 0, 7, 6, 5, 4, 11, 10, 9, 8, 15, 14, 13, 12, 3, 2, 1, 0, 7, 6, 5, 4, 11, 10,
+            9, 8, 15, 14, 13, 12,
+        );
+        let v = _mm256_shuffle_epi8(v, bytes);
+        // Each nibble's bits reversed, the two nibbles swapped.
+        let rev_lo = _mm256_setr_epi8(
+            0x00,
+            0x80u8 as i8,
+            0x40,
+            0xc0u8 as i8,
+            0x20,
+            0xa0u8 as i8,
+            0x60,
+            0xe0u8 as i8,
+            0x10,
+            0x90u8 as i8,
+            0x50,
+            0xd0u8 as i8,
+            0x30,
+            0xb0u8 as i8,
+            0x70,
+            0xf0u8 as i8,
+            0x00,
+            0x80u8 as i8,
+            0x40,
+            0xc0u8 as i8,
+            0x20,
+            0xa0u8 as i8,
+            0x60,
+            0xe0u8 as i8,
+            0x10,
+            0x90u8 as i8,
+            0x50,
+            0xd0u8 as i8,
+            0x30,
+            0xb0u8 as i8,
+            0x70,
+            0xf0u8 as i8,
+        );
+        let rev_hi = _mm256_setr_epi8(
+            0x0, 0x8, 0x4, 0xc, 0x2, 0xa, 0x6, 0xe, 0x1, 0x9, 0x5, 0xd, 0x3, 0xb, 0x7, 0xf, 0x0,
+            0x8, 0x4, 0xc, 0x2, 0xa, 0x6, 0xe, 0x1, 0x9, 0x5, 0xd, 0x3, 0xb, 0x7, 0xf,
+        );
+        let nib = _mm256_set1_epi8(0x0f);
+        let lo = _mm256_and_si256(v, nib);
+        let hi = _mm256_and_si256(_mm256_srli_epi16::<4>(v), nib);
+        _mm256_or_si256(
+            _mm256_shuffle_epi8(rev_lo, lo),
+            _mm256_shuffle_epi8(rev_hi, hi),
+        )
+    }
+
+    /// `owen_hash32(v, a, b)` with the key parts a, b & !1, rotl(b, 13),
+    /// rotl(a, 7) & !1 given.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    fn hash(v: __m256i, a: __m256i, m: __m256i, a2: __m256i, m2: __m256i) -> __m256i {
+        let mut x = _mm256_add_epi32(v, a);
+        x = _mm256_xor_si256(x, _mm256_mullo_epi32(x, m));
+        x = _mm256_mullo_epi32(x, _mm256_set1_epi32(0x2c1b_3c6d));
+        x = _mm256_add_epi32(x, a2);
+        x = _mm256_xor_si256(x, _mm256_mullo_epi32(x, m2));
+        _mm256_xor_si256(
+            x,
+            _mm256_mullo_epi32(x, _mm256_set1_epi32(0xb82f_1e52u32 as i32)),
+        )
+    }
+
+    /// The low 64 bits of `a * c` in each 64-bit lane.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    fn mul64(a: __m256i, c: u64) -> __m256i {
+        let c_lo = _mm256_set1_epi64x(c as i64);
+        let c_hi = _mm256_set1_epi64x((c >> 32) as i64);
+        let lo = _mm256_mul_epu32(a, c_lo);
+        let cross = _mm256_add_epi64(
+            _mm256_mul_epu32(_mm256_srli_epi64::<32>(a), c_lo),
+            _mm256_mul_epu32(a, c_hi),
+        );
+        _mm256_add_epi64(lo, _mm256_slli_epi64::<32>(cross))
+    }
+
+    /// `mix64` in each 64-bit lane.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    fn mix(z: __m256i) -> __m256i {
+        let z = _mm256_add_epi64(z, _mm256_set1_epi64x(MIX_GAMMA as i64));
+        let z = mul64(_mm256_xor_si256(z, _mm256_srli_epi64::<30>(z)), MIX_M1);
+        let z = mul64(_mm256_xor_si256(z, _mm256_srli_epi64::<27>(z)), MIX_M2);
+        _mm256_xor_si256(z, _mm256_srli_epi64::<31>(z))
+    }
+
+    /// `Owen::low_key(key, hi)` for four 64-bit lanes of `hi`.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    fn low_key(key: __m256i, hi: __m256i) -> __m256i {
+        let t = _mm256_or_si256(_mm256_slli_epi64::<1>(hi), _mm256_set1_epi64x(1));
+        mix(_mm256_xor_si256(key, mul64(t, 0xa076_1d64_78bd_642f)))
+    }
+
+    /// The exact f64 of values below 2^52 in 64-bit lanes.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    fn to_f64(v: __m256i) -> __m256d {
+        let magic = _mm256_set1_epi64x(0x4330_0000_0000_0000);
+        _mm256_sub_pd(
+            _mm256_castsi256_pd(_mm256_or_si256(v, magic)),
+            _mm256_castsi256_pd(magic),
+        )
+    }
+
+    /// `PointValue::from_halves` for f64 in four 64-bit lanes.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    fn halves(hi: __m256i, lo: __m256i) -> __m256d {
+        let hf = to_f64(hi);
+        // floor(log2 hi) - 20 (negative for hi < 2^21 and for 0): the low
+        // bits of lo that do not fit.
+        let e = _mm256_sub_epi64(
+            _mm256_srli_epi64::<52>(_mm256_castpd_si256(hf)),
+            _mm256_set1_epi64x(1023 + 20),
+        );
+        let drop = _mm256_and_si256(e, _mm256_cmpgt_epi64(e, _mm256_setzero_si256()));
+        let ones = _mm256_set1_epi64x(0xffff_ffff);
+        let mask = _mm256_and_si256(_mm256_sllv_epi64(ones, drop), ones);
+        let kept = to_f64(_mm256_and_si256(lo, mask));
+        _mm256_add_pd(
+            _mm256_mul_pd(hf, _mm256_set1_pd(f64::from_bits(0x3df0_0000_0000_0000))),
+            _mm256_mul_pd(kept, _mm256_set1_pd(f64::from_bits(0x3bf0_0000_0000_0000))),
+        )
+    }
+
+    /// Eight coordinates: their unscrambled 32 digits `x`, their keys.
+    #[inline]
+    #[target_feature(enable = "avx2")]
+    fn eight(x: __m256i, k: &Keys) -> (__m256d, __m256d) {
+        let out_hi = reverse(hash(reverse(x), k.a, k.m, k.a2, k.m2));
+        let x0 = _mm256_cvtepu32_epi64(_mm256_castsi256_si128(x));
+        let x1 = _mm256_cvtepu32_epi64(_mm256_extracti128_si256::<1>(x));
+        let l0 = low_key(k.k0, x0);
+        let l1 = low_key(k.k1, x1);
+        // The low and high halves of the eight low keys, in order.
+        let split = _mm256_setr_epi32(0, 2, 4, 6, 1, 3, 5, 7);
+        let p0 = _mm256_permutevar8x32_epi32(l0, split);
+        let p1 = _mm256_permutevar8x32_epi32(l1, split);
+        let la = _mm256_permute2x128_si256::<0x20>(p0, p1);
+        let lb = _mm256_permute2x128_si256::<0x31>(p0, p1);
+        let ones = _mm256_set1_epi32(!1);
+        let out_lo = reverse(hash(
+            _mm256_setzero_si256(),
+            la,
+            _mm256_and_si256(lb, ones),
+            rotl::<13, 19>(lb),
+            _mm256_and_si256(rotl::<7, 25>(la), ones),
+        ));
+        let h0 = _mm256_cvtepu32_epi64(_mm256_castsi256_si128(out_hi));
+        let h1 = _mm256_cvtepu32_epi64(_mm256_extracti128_si256::<1>(out_hi));
+        let o0 = _mm256_cvtepu32_epi64(_mm256_castsi256_si128(out_lo));
+        let o1 = _mm256_cvtepu32_epi64(_mm256_extracti128_si256::<1>(out_lo));
+        (halves(h0, o0), halves(h1, o1))
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn owen_wide_avx2<T: super::PointValue>(keys: &[u64], plain: &[u32], out: &mut [T]) {
+    owen_wide_body(keys, plain, out)
+}
+
+#[inline(always)]
+fn owen_wide_body<T: super::PointValue>(keys: &[u64], plain: &[u32], out: &mut [T]) {
+    let s = keys.len();
+    for (values, xs) in out.chunks_exact_mut(s).zip(plain.chunks_exact(s)) {
+        for ((v, &hi), &key) in values.iter_mut().zip(xs).zip(keys) {
+            let out_hi =
+                owen_hash32(hi.reverse_bits(), key as u32, (key >> 32) as u32).reverse_bits();
+            let lo_key = Owen::low_key(key, hi);
+            let out_lo = owen_hash32(0, lo_key as u32, (lo_key >> 32) as u32).reverse_bits();
+            *v = T::from_halves(out_hi, out_lo);
+        }
     }
 }
 
