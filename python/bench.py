@@ -76,10 +76,18 @@ def main() -> None:
 
     spec = str(ROOT / "constraints" / "default.toml")
     exe = os.environ.get("GENMAT_BIN", str(ROOT / "target" / "release" / "genmat"))
-    cli = best(lambda: subprocess.run([exe, "solve", spec, "--quiet", "-o", os.devnull], check=True,
-                                      capture_output=True), runs=3)
-    pys = best(lambda: genmat.solve(spec), runs=3)
-    print("solve default.toml: genmat.solve %.3f s, genmat solve (CLI) %.3f s (%+.0f ms)"
+    # Alternated, 7 runs each, medians: the solve's own time varies more
+    # from run to run than the 50 ms asked of the package.
+    cli_t, py_t = [], []
+    for _ in range(7):
+        t = time.perf_counter()
+        subprocess.run([exe, "solve", spec, "--quiet", "-o", os.devnull], check=True, capture_output=True)
+        cli_t.append(time.perf_counter() - t)
+        t = time.perf_counter()
+        genmat.solve(spec)
+        py_t.append(time.perf_counter() - t)
+    cli, pys = float(np.median(cli_t)), float(np.median(py_t))
+    print("solve default.toml (median of 7, alternated): genmat.solve %.3f s, genmat solve (CLI) %.3f s (%+.0f ms)"
           % (pys, cli, 1000 * (pys - cli)))
 
     imp = best(lambda: subprocess.run([sys.executable, "-c", "import genmat"], check=True), runs=5)
