@@ -23,7 +23,7 @@ from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Union
 import numpy as np
 
 from . import _genmat
-from ._spec import SpecLike, spec_text, spec_to_toml
+from ._spec import SpecLike, read_text, spec_text, spec_to_toml
 from .errors import (
     CheckFailed,
     FileError,
@@ -541,20 +541,7 @@ def load(path: Union[str, "os.PathLike[str]"], format: Optional[str] = None, *, 
     MatBuilder files without a header). Joe–Kuo direction numbers give
     m = 32 (or the file's) columns and every dimension."""
     path = os.fspath(path)
-    try:
-        with open(path, "rb") as f:
-            data = f.read()
-    except FileNotFoundError:
-        raise SpecError("%s: cannot read: no such file" % path, file=path, detail="cannot read: no such file") from None
-    except OSError as e:
-        raise FileError("%s: cannot read: %s" % (path, e)) from None
-    try:
-        text = data.decode("utf-8")
-    except UnicodeDecodeError as e:
-        raise SpecError(
-            "%s: not a text file (invalid UTF-8: byte %d)" % (path, e.start), file=path, detail="not a text file"
-        ) from None
-    return Net(_genmat.loads(text, path, format, base))
+    return Net(_genmat.loads(read_text(path), path, format, base))
 
 
 def compare(

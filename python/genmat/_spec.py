@@ -101,38 +101,43 @@ def spec_to_toml(spec: Mapping[str, Any]) -> str:
     return "\n".join(lines).lstrip("\n") + "\n"
 
 
+def read_text(path: str, hint: str = "") -> str:
+    """The text of the file at ``path``: a missing or non-UTF-8 file is a
+    ``SpecError`` naming it, another failure a ``FileError``."""
+    from .errors import FileError, SpecError
+
+    try:
+        with open(path, "rb") as f:
+            data = f.read()
+    except FileNotFoundError:
+        raise SpecError(
+            "%s: cannot read: no such file%s" % (path, hint),
+            file=path,
+            detail="cannot read: no such file",
+        ) from None
+    except OSError as e:
+        raise FileError("%s: cannot read: %s" % (path, e)) from None
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as e:
+        raise SpecError(
+            "%s: not a text file (invalid UTF-8: byte %d)" % (path, e.start),
+            file=path,
+            detail="not a text file",
+        ) from None
+
+
 def spec_text(spec: SpecLike) -> Tuple[str, str]:
     """``(text, source)`` of a spec: a path (``str`` or ``os.PathLike``)
     is read; a ``str`` holding a newline or ``=`` is TOML text (or a
     MatBuilder profile); a dict is written as TOML."""
-    from .errors import FileError, SpecError
-
     if isinstance(spec, Mapping):
         return spec_to_toml(spec), "<dict>"
     if isinstance(spec, str) and ("\n" in spec or "=" in spec):
         return spec, "<string>"
     if isinstance(spec, (str, os.PathLike)):
         path = os.fspath(spec)
-        try:
-            with open(path, "rb") as f:
-                data = f.read()
-        except FileNotFoundError:
-            raise SpecError(
-                "%s: cannot read: no such file (a spec is a path, TOML text or a dict)"
-                % path,
-                file=path,
-                detail="cannot read: no such file",
-            ) from None
-        except OSError as e:
-            raise FileError("%s: cannot read: %s" % (path, e)) from None
-        try:
-            return data.decode("utf-8"), path
-        except UnicodeDecodeError as e:
-            raise SpecError(
-                "%s: not a text file (invalid UTF-8: byte %d)" % (path, e.start),
-                file=path,
-                detail="not a text file",
-            ) from None
+        return read_text(path, " (a spec is a path, TOML text or a dict)"), path
     raise TypeError(
         "spec: expected a path, TOML text or a dict, not %s" % type(spec).__name__
     )

@@ -17,7 +17,7 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 
-use genmat::formats::{self, Format, JsonMetadata, Loaded, ReadOptions};
+use genmat::formats::{self, Format, JsonMetadata, ReadOptions};
 use genmat::points::{Order, PointValue, PointsRequest, Randomization, fill_points};
 use genmat::solve::{SolveOptions, SolveProgress};
 use genmat::spec::{Spec, parse_spec};
@@ -493,20 +493,9 @@ fn loads(
     }
     let names = formats::dim_names_in(&text);
     let net = run(py, || {
-        match formats::read_str(&text, &source, format, ReadOptions { base })
+        formats::read_str(&text, &source, format, ReadOptions { base })
             .map_err(|e| e.in_source(&source))?
-        {
-            Loaded::Net(n) => Ok(n),
-            Loaded::Sobol {
-                table,
-                n_cols,
-                n_dims,
-            } => {
-                let m = n_cols.unwrap_or(32);
-                let dims: Vec<usize> = (0..n_dims.unwrap_or(table.n_dims())).collect();
-                DigitalNet::sobol(&table, &dims, m, m.clamp(32, genmat::limits::MAX_ROWS))
-            }
-        }
+            .into_net()
     })?;
     let names = names.filter(|n| n.len() == net.n_dims());
     let meta = JsonMetadata {

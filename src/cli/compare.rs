@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use genmat::dims::check_dims;
-use genmat::formats::{self, Loaded, ReadOptions};
+use genmat::formats::{self, ReadOptions};
 use genmat::verify::compare::{Comparison, compare};
 use genmat::{DigitalNet, Error, JoeKuoTable, Result};
 
@@ -58,20 +58,9 @@ fn load_named(path: &std::path::Path) -> Result<(DigitalNet, Option<Vec<String>>
 }
 
 fn load_text(text: &str, name: &str) -> Result<DigitalNet> {
-    match formats::read_str(text, name, None, ReadOptions::default())
+    formats::read_str(text, name, None, ReadOptions::default())
         .map_err(|e| e.in_source(name))?
-    {
-        Loaded::Net(n) => Ok(n),
-        Loaded::Sobol {
-            table,
-            n_cols,
-            n_dims,
-        } => {
-            let m = n_cols.unwrap_or(32);
-            let dims: Vec<usize> = (0..n_dims.unwrap_or(table.n_dims())).collect();
-            DigitalNet::sobol(&table, &dims, m, m.clamp(32, 64))
-        }
-    }
+        .into_net()
 }
 
 pub fn run(a: Args) -> Result<()> {

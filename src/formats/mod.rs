@@ -118,6 +118,29 @@ pub enum Loaded {
     },
 }
 
+impl Loaded {
+    /// The matrices: a table's as they are; Sobol' direction numbers with
+    /// the header's `k` columns (else 32), max(m, 32) rows and the
+    /// header's `s` dimensions (else every one).
+    ///
+    /// # Errors
+    /// When the direction numbers do not give matrices of that size.
+    pub fn into_net(self) -> Result<DigitalNet> {
+        match self {
+            Loaded::Net(n) => Ok(n),
+            Loaded::Sobol {
+                table,
+                n_cols,
+                n_dims,
+            } => {
+                let m = n_cols.unwrap_or(32);
+                let dims: Vec<usize> = (0..n_dims.unwrap_or(table.n_dims())).collect();
+                DigitalNet::sobol(&table, &dims, m, m.clamp(32, crate::limits::MAX_ROWS))
+            }
+        }
+    }
+}
+
 /// Options for reading.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct ReadOptions {
