@@ -46,6 +46,7 @@ __all__ = [
     "sobol",
     "load",
     "loads",
+    "from_matrices",
     "compare",
     "explain",
     "check_spec",
@@ -527,6 +528,35 @@ def sobol(dims: Union[int, Sequence[int]], m: int = 32, rows: Optional[int] = No
     if rows is None:
         rows = min(max(int(m), 32), 64)
     return Net(_genmat.sobol(chosen, int(m), int(rows)))
+
+
+def from_matrices(matrices: Any, base: int = 2, *, rows: Optional[int] = None) -> Net:
+    """A net from generator matrices given as arrays, in the layout of
+    :attr:`Net.matrices`: base 2, an (s, m) array of left-aligned uint64
+    columns (bit 63 is row 0), with ``rows`` rows (default: down to the
+    lowest set bit, at least m); another base, an (s, rows, m) array of
+    digits. ``genmat.from_matrices(net.matrices, rows=net.rows)`` is
+    ``net`` again; anyone's matrices can then be verified, compared,
+    sampled and saved."""
+    base = int(base)
+    if base == 2:
+        cols = np.asarray(matrices)
+        if cols.ndim != 2:
+            raise InputError("matrices: expected an (s, m) array of base-2 columns, got shape %s" % (cols.shape,))
+        if cols.dtype.kind not in "ui" or (cols.dtype.kind == "i" and cols.size and cols.min() < 0):
+            raise InputError("matrices: expected unsigned integer columns, got %s" % cols.dtype)
+        cols = cols.astype(np.uint64)
+        if rows is None:
+            nonzero = cols[cols != 0]
+            low = int(min((int(c) & -int(c)).bit_length() for c in nonzero.tolist())) if nonzero.size else 64
+            rows = max(cols.shape[1], 65 - low)
+        return Net(_genmat.from_columns_msb(cols.tolist(), int(rows)))
+    digits = np.asarray(matrices)
+    if digits.ndim != 3:
+        raise InputError("matrices: expected an (s, rows, m) array of digits in base %d, got shape %s" % (base, digits.shape))
+    if digits.size and (digits.min() < 0 or digits.max() >= base):
+        raise InputError("matrices: every digit must be 0 to %d" % (base - 1))
+    return Net(_genmat.from_digits(digits.astype(np.uint32).tolist(), base))
 
 
 def loads(text: str, format: Optional[str] = None, *, base: Optional[int] = None, source: str = "<string>") -> Net:

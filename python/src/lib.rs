@@ -471,6 +471,51 @@ fn sobol(py: Python<'_>, dims: Vec<usize>, m: usize, rows: usize) -> PyResult<Ra
     })
 }
 
+/// A net from base-2 columns, left-aligned (`columns[j][c]`, bit 63 = row
+/// 0), with `rows` rows.
+#[pyfunction]
+fn from_columns_msb(py: Python<'_>, columns: Vec<Vec<u64>>, rows: usize) -> PyResult<RawNet> {
+    let net = run(py, || {
+        let matrices = columns
+            .into_iter()
+            .enumerate()
+            .map(|(j, c)| {
+                genmat::GenMatrix::from_columns_msb(rows, c)
+                    .map_err(|e| Error::invalid(format!("dimension {j}: {}", shown(&e))))
+            })
+            .collect::<genmat::Result<Vec<_>>>()?;
+        DigitalNet::new(matrices)
+    })?;
+    Ok(RawNet::of(net, None, JsonMetadata::default()))
+}
+
+/// A net over GF(`base`) from digits (`digits[j][k][c]`: row k, column c
+/// of dimension j).
+#[pyfunction]
+fn from_digits(py: Python<'_>, digits: Vec<Vec<Vec<u32>>>, base: u64) -> PyResult<RawNet> {
+    let net = run(py, || {
+        let field = genmat::Field::new(base)?;
+        let matrices = digits
+            .iter()
+            .enumerate()
+            .map(|(j, rows)| {
+                genmat::GenMatrix::from_rows(field, rows)
+                    .map_err(|e| Error::invalid(format!("dimension {j}: {}", shown(&e))))
+            })
+            .collect::<genmat::Result<Vec<_>>>()?;
+        DigitalNet::new(matrices)
+    })?;
+    Ok(RawNet::of(net, None, JsonMetadata::default()))
+}
+
+/// An error's message without its location (for one that gets another).
+fn shown(e: &Error) -> String {
+    match e {
+        Error::Input(ie) => ie.message.clone(),
+        other => other.to_string(),
+    }
+}
+
 /// A matrix table from `text` (named `source` in messages), in `format`
 /// or detected from the content. Sobol' direction numbers give m columns
 /// (the file's, else 32) and max(m, 32) rows, every dimension.
@@ -753,6 +798,8 @@ fn _genmat(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<RawNet>()?;
     m.add_function(wrap_pyfunction!(sobol, m)?)?;
     m.add_function(wrap_pyfunction!(loads, m)?)?;
+    m.add_function(wrap_pyfunction!(from_columns_msb, m)?)?;
+    m.add_function(wrap_pyfunction!(from_digits, m)?)?;
     m.add_function(wrap_pyfunction!(solve, m)?)?;
     m.add_function(wrap_pyfunction!(explain, m)?)?;
     m.add_function(wrap_pyfunction!(compare, m)?)?;

@@ -97,3 +97,28 @@ def test_bad_files_name_the_file_and_line(tmp_path):
     with pytest.raises(genmat.SpecError) as e:
         genmat.load(tmp_path / "none.json")
     assert e.value.file == str(tmp_path / "none.json")
+
+
+def test_matrices_from_arrays_are_the_net_again(solved, cli, tmp_path):
+    again = genmat.from_matrices(solved.matrices, rows=solved.rows)
+    np.testing.assert_array_equal(again.points(1 << 12), solved.points(1 << 12))
+    # Rows inferred down to the lowest set bit: Sobol' at m = 10 has 10.
+    s = genmat.sobol(3, m=10, rows=32)
+    assert genmat.from_matrices(s.matrices).rows == 10
+    deep = np.array([[1 << 63, 1 << 62, 1 << 61, 1 << 43]], dtype=np.uint64)
+    assert genmat.from_matrices(deep).rows == 21
+    # Another base: digits in the (s, rows, m) layout, checked by the CLI.
+    b3 = genmat.solve({"base": 3, "m": 4, "dims": 3, "seed": 1, "net": [{"dims": [0, 1]}]})
+    d = genmat.from_matrices(b3.matrices, base=3)
+    d.save(tmp_path / "b3.json")
+    want = cli("verify", tmp_path / "b3.json", "--max-order", "2", "--json").stdout
+    import json
+    assert json.loads(want)["max_t_by_order"] == {str(k): v for k, v in d.verify(max_order=2).max_t.items()}
+    assert d.verify(max_order=2).max_t == b3.verify(max_order=2).max_t
+    for bad in (np.zeros((2, 3, 4)), -np.ones((2, 3), dtype=np.int64)):
+        with pytest.raises(genmat.InputError):
+            genmat.from_matrices(bad)
+    with pytest.raises(genmat.InputError, match="digit"):
+        genmat.from_matrices(np.full((2, 3, 3), 3), base=3)
+    with pytest.raises(genmat.InputError, match="below row"):
+        genmat.from_matrices(np.array([[1 << 40]], dtype=np.uint64), rows=8)
