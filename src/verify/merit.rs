@@ -85,6 +85,10 @@ pub fn t_profile(
             let mut prev: Option<(usize, std::collections::HashMap<Vec<usize>, usize>)> = None;
             for (&q, projs) in &projections {
                 let sub_known = |p: &[usize]| -> Option<usize> {
+                    if let [a, b] = p {
+                        // A pair's parts are single dimensions.
+                        return Some(k.min(one[*a]).min(one[*b]));
+                    }
                     let mut upper = k;
                     for skip in 0..p.len() {
                         let sub: Vec<usize> = p
@@ -105,19 +109,24 @@ pub fn t_profile(
                     }
                     Some(upper)
                 };
-                let strengths: Vec<usize> = crate::par::map_in_order(projs.clone(), |p| {
-                    if p.len() == 1 {
-                        return one[p[0]];
-                    }
-                    match sub_known(&p) {
-                        Some(upper) => table.strength_given_subs(&p, upper),
-                        None => table.strength(&p, k),
-                    }
-                });
+                let strengths: Vec<usize> =
+                    crate::par::map_in_order((0..projs.len()).collect(), |i| {
+                        let p = &projs[i];
+                        if p.len() == 1 {
+                            return one[p[0]];
+                        }
+                        match sub_known(p) {
+                            Some(upper) => table.strength_given_subs(p, upper),
+                            None => table.strength(p, k),
+                        }
+                    });
                 t.get_mut(&q)
                     .expect("order present")
                     .push(strengths.iter().map(|&r| k - r).collect());
-                prev = Some((q, projs.iter().cloned().zip(strengths).collect()));
+                // Kept only for the order above, when it is measured.
+                prev = projections
+                    .contains_key(&(q + 1))
+                    .then(|| (q, projs.iter().cloned().zip(strengths).collect()));
             }
         }
         TProfile {
