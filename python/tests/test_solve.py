@@ -55,6 +55,17 @@ def test_progress_reaches_a_callable_and_its_exception_is_raised():
         genmat.solve(DEFAULT, effort=0.5, progress=stop)
 
 
+def test_a_progress_line_only_on_a_terminal(capfd):
+    # Off a terminal (here) `progress=True` draws nothing, as the command
+    # line's bar; the net is the same.
+    a = genmat.solve(DEFAULT, effort=0, progress=True)
+    b = genmat.solve(DEFAULT, effort=0)
+    np.testing.assert_array_equal(a.matrices, b.matrices)
+    assert capfd.readouterr().err == ""
+    with pytest.raises(genmat.InputError, match="progress"):
+        genmat.solve(DEFAULT, effort=0, progress="yes")
+
+
 @pytest.mark.parametrize(
     "text, line, expected",
     [
@@ -130,3 +141,26 @@ def test_compare_and_explain_answer_as_the_command_line(cli, tmp_path):
     assert not genmat.compare(net, net).worse
     ex = genmat.explain({"base": 2, "m": 10, "dims": 3, "net": [{"dims": [0, 1]}]}, effort=0.3)
     assert len(ex.asks) == 1 and ex.summary
+
+
+def test_the_progress_line_on_a_terminal():
+    # A child whose standard error is a terminal (a pty) sees the line.
+    import pty
+
+    code = "import genmat; genmat.solve(%r, effort=2, progress=True)" % DEFAULT
+    pid, fd = pty.fork()
+    if pid == 0:  # the child
+        os.execv(sys.executable, [sys.executable, "-c", code])
+    chunks = []
+    while True:
+        try:
+            data = os.read(fd, 4096)
+        except OSError:
+            break
+        if not data:
+            break
+        chunks.append(data)
+    _, status = os.waitpid(pid, 0)
+    text = b"".join(chunks).decode(errors="replace")
+    assert os.WEXITSTATUS(status) == 0, text
+    assert "candidates" in text and "block" in text, text
