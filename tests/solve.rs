@@ -2116,20 +2116,23 @@ fn pixel_and_lens_do_not_share_a_first_digit_parity() {
 /// A time limit shorter than the merit's evaluations is not overrun by
 /// them: `dims = 21201`, m = 2, `--time-limit 1` took 19.5 s (quadratic
 /// look-ups and three full evaluations of 340,000 pairs). The solve now
-/// leaves the merit out, says so, and the net still meets the spec.
+/// leaves the merit out, says so, and the net still meets the spec. The
+/// limit is 0.05 s: one evaluation is timed at about 0.1 s on 2 cores, so
+/// three are six times the limit (at 0.2 s the margin was 1.5x, and a
+/// loaded machine once timed it under the threshold).
 #[test]
 fn a_merit_slower_than_the_time_limit_is_left_out_and_said() {
     let spec = parse_spec("base = 2\nm = 2\ndims = 21201\n", "wide.toml").unwrap();
     let options = SolveOptions {
-        time_limit: Some(std::time::Duration::from_secs_f64(0.2)),
+        time_limit: Some(std::time::Duration::from_secs_f64(0.05)),
         threads: Some(2),
         ..SolveOptions::default()
     };
     let sol = solve(&spec, &options, &|_| {}).unwrap();
     assert!(
-        sol.warnings[0]
+        sol.warnings.iter().any(|w| w
             .message
-            .contains("the merit was neither optimised nor measured"),
+            .contains("the merit was neither optimised nor measured")),
         "{:?}",
         sol.warnings
     );
