@@ -6,6 +6,7 @@ Run by hand (not in CI), from the repository root, after
 
     python3 fuzz/sweep.py                 # 30,000 invocations, 2 at a time
     python3 fuzz/sweep.py --count 3000    # a quicker look
+    python3 fuzz/sweep.py --keep          # leave the inputs, to rerun a failure
 
 Each invocation is judged by what the binary promises (docs/design.md,
 "Exit codes" and "Outputs"), not by what it printed last time:
@@ -230,6 +231,8 @@ def main():
     ap.add_argument("--count", type=int, default=30000)
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--jobs", type=int, default=2)
+    ap.add_argument("--keep", action="store_true",
+                    help="leave the generated inputs (the folder is printed), to rerun a failure by hand")
     a = ap.parse_args()
     if not os.path.exists(BIN):
         sys.exit(f"{BIN} is missing: run `cargo build --release` first")
@@ -250,7 +253,10 @@ def main():
             tally.judge(kind, args, code, err, secs, out, named, limit)
             if done % 2000 == 0:
                 print(f"{done} of {len(cases)} ({time.monotonic() - start:.0f} s)", file=sys.stderr)
-    shutil.rmtree(tmp, ignore_errors=True)
+    if a.keep:
+        print(f"inputs kept in {tmp}")
+    else:
+        shutil.rmtree(tmp, ignore_errors=True)
     print(f"invocations: {tally.count} ({', '.join(f'{k} {v}' for k, v in sorted(tally.by_kind.items()))}) in {time.monotonic() - start:.0f} s")
     kinds = ["panic", "abort or signal", "undocumented exit code", "timeout (60 s)", "time-limit overrun > 1 s", "output left behind", "rejected without file and line"]
     for k in kinds:
