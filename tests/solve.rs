@@ -2353,3 +2353,41 @@ fn extreme_specs_say_what_the_time_limit_left_out() {
         assert!(out.exists());
     }
 }
+
+/// The conflict search of an infeasible spec keeps to a time limit: the
+/// sweep found `default.toml` with its soft 4-D group made hard (its
+/// `weight` line dropped) at `--time-limit 0.1` ending after 0.98 s alone
+/// and 1.4 s under load, as the search of minimal conflicts took its own
+/// 3 s budget. Now it ends by the limit plus half a second, saying the set
+/// may not be minimal; the contract is the limit plus a second.
+#[test]
+fn the_conflict_search_keeps_to_the_time_limit() {
+    let text = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("constraints/default.toml"),
+    )
+    .unwrap()
+    .replace("weight = 1.0\n", "");
+    let spec = parse_spec(&text, "hard_group.toml").unwrap();
+    let options = SolveOptions {
+        time_limit: Some(std::time::Duration::from_secs_f64(0.1)),
+        threads: Some(1),
+        ..SolveOptions::default()
+    };
+    let start = std::time::Instant::now();
+    let err = solve(&spec, &options, &|_| {}).unwrap_err();
+    let secs = start.elapsed().as_secs_f64();
+    match &err {
+        Error::Infeasible { conditions, .. } => {
+            assert!(
+                conditions
+                    .iter()
+                    .any(|c| c.contains("pixel_x pixel_y lens_u lens_v")),
+                "{err}"
+            );
+        }
+        other => panic!("{other}"),
+    }
+    // The contract allows 1.1 s; the search's own end is at 0.6 s (the
+    // old 3 s budget took 0.98 s here alone).
+    assert!(secs < 0.8, "{secs:.2} s at a 0.1 s limit: {err}");
+}

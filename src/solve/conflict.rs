@@ -7,7 +7,7 @@
 //! member is necessary; where a check neither solved nor proved within its
 //! time, the set is said to be possibly not minimal.
 
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use super::{SolveOptions, solve_in_pool};
 use crate::error::Error;
@@ -33,12 +33,25 @@ enum Verdict {
 
 /// Whether the hard conditions `keep` of `spec` alone hold (`structure`
 /// searched), within [`CHECK_TIME`].
-fn check(spec: &Spec, keep: &[usize], structure: Structure, seed: u64) -> Verdict {
+fn check(
+    spec: &Spec,
+    keep: &[usize],
+    structure: Structure,
+    seed: u64,
+    until: Option<Instant>,
+) -> Verdict {
+    let limit = match until {
+        Some(u) => match u.checked_duration_since(Instant::now()) {
+            Some(left) if !left.is_zero() => left.min(CHECK_TIME),
+            _ => return Verdict::Unknown,
+        },
+        None => CHECK_TIME,
+    };
     let sub = spec.hard_subset(keep, structure);
     let options = SolveOptions {
         seed: Some(seed),
         threads: None,
-        time_limit: Some(CHECK_TIME),
+        time_limit: Some(limit),
         effort: 0.0,
         cap: None,
     };
@@ -59,8 +72,15 @@ fn content(c: &Condition) -> (Vec<usize>, usize, usize, usize, String) {
 /// The error for an infeasible `spec`, with the solver's `reason`: the
 /// minimal set of hard conditions that conflict, each by name and line,
 /// whether each is shown necessary, and, for a proof over upper-triangular
-/// matrices, whether full matrices would do.
-pub(super) fn explain(spec: &Spec, seed: u64, reason: String, column: Option<usize>) -> Error {
+/// matrices, whether full matrices would do. The search ends after
+/// [`FILTER_TIME`], or at `until` (a time limit's end) if that is sooner.
+pub(super) fn explain(
+    spec: &Spec,
+    seed: u64,
+    reason: String,
+    column: Option<usize>,
+    until: Option<Instant>,
+) -> Error {
     let conds = spec.conditions();
     let mut order: Vec<usize> = (0..conds.len()).filter(|&i| conds[i].is_hard()).collect();
     if order.len() > MAX_FILTERED {
@@ -80,14 +100,15 @@ pub(super) fn explain(spec: &Spec, seed: u64, reason: String, column: Option<usi
     let structure = spec.structure();
     let mut set = order.clone();
     let mut all_shown = true;
-    let start = std::time::Instant::now();
+    let end = Instant::now() + FILTER_TIME;
+    let filter_until = Some(until.map_or(end, |u| u.min(end)));
     for &c in &order {
-        if start.elapsed() > FILTER_TIME {
+        if filter_until.is_some_and(|u| Instant::now() >= u) {
             all_shown = false;
             break;
         }
         let rest: Vec<usize> = set.iter().copied().filter(|&x| x != c).collect();
-        match check(spec, &rest, structure, seed) {
+        match check(spec, &rest, structure, seed, filter_until) {
             Verdict::Proved => set = rest,
             Verdict::Solves => {}
             Verdict::Unknown => all_shown = false,
@@ -113,7 +134,7 @@ pub(super) fn explain(spec: &Spec, seed: u64, reason: String, column: Option<usi
         ),
     };
     if structure == Structure::UpperTriangular {
-        text += &match check(spec, &set, Structure::Full, seed) {
+        text += &match check(spec, &set, Structure::Full, seed, until) {
             Verdict::Solves => {
                 " — the proof holds for upper-triangular (Sobol'-like) matrices only: with `structure = \"full\"` \
                  these conditions solve"

@@ -339,9 +339,21 @@ fn solve_named(
     options: &SolveOptions,
     progress: &(dyn Fn(&SolveProgress) + Sync),
 ) -> Result<Solution> {
+    let start = Instant::now();
     solve_in_pool(spec, options, progress).map_err(|e| match e {
         Error::Infeasible { reason, column, .. } => {
-            conflict::explain(spec, options.seed.unwrap_or(spec.seed()), reason, column)
+            // Under a time limit the conflict search ends by the limit plus
+            // half a second (the contract allows a second past it).
+            let until = options
+                .time_limit
+                .map(|t| start + t + Duration::from_millis(500));
+            conflict::explain(
+                spec,
+                options.seed.unwrap_or(spec.seed()),
+                reason,
+                column,
+                until,
+            )
         }
         other => other,
     })
