@@ -717,18 +717,7 @@ fn compare(
         let m = net.n_cols();
         let base = match baseline {
             Some(b) => b.net.clone(),
-            None => {
-                let table = JoeKuoTable::embedded();
-                if net.n_dims() > table.n_dims() {
-                    return Err(Error::invalid(format!(
-                        "the net has {} dimensions; the Joe–Kuo table {}",
-                        net.n_dims(),
-                        table.n_dims()
-                    )));
-                }
-                let dims: Vec<usize> = (0..net.n_dims()).collect();
-                DigitalNet::sobol(table, &dims, m, net.n_rows().min(64))?
-            }
+            None => genmat::verify::compare::sobol_baseline(net, m)?,
         };
         if net.base() != base.base() {
             return Err(Error::invalid(format!(

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use genmat::dims::check_dims;
 use genmat::formats::{self, ReadOptions};
 use genmat::verify::compare::{Comparison, compare};
-use genmat::{DigitalNet, Error, JoeKuoTable, Result};
+use genmat::{DigitalNet, Error, Result};
 
 use super::common::{DimList, read_text, write_output};
 
@@ -73,15 +73,7 @@ pub fn run(a: Args) -> Result<()> {
         )));
     }
     let baseline = if a.baseline == "sobol" {
-        if net.n_dims() > JoeKuoTable::embedded().n_dims() {
-            return Err(Error::invalid(format!(
-                "the net has {} dimensions; the Joe–Kuo table {}",
-                net.n_dims(),
-                JoeKuoTable::embedded().n_dims()
-            )));
-        }
-        let dims: Vec<usize> = (0..net.n_dims()).collect();
-        DigitalNet::sobol(JoeKuoTable::embedded(), &dims, m, net.n_rows().min(64))?
+        genmat::verify::compare::sobol_baseline(&net, m)?
     } else {
         load(std::path::Path::new(&a.baseline))?
     };

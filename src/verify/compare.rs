@@ -120,6 +120,25 @@ fn worst_first(regressions: &mut Vec<Regression>) {
     regressions.truncate(10);
 }
 
+/// The baseline `sobol` names: Joe–Kuo Sobol' with as many dimensions as
+/// `net`, `m` columns and its rows (at most 64).
+///
+/// # Errors
+/// When `net` has more dimensions than the Joe–Kuo table, or `m` is not a
+/// valid column count.
+pub fn sobol_baseline(net: &DigitalNet, m: usize) -> Result<DigitalNet> {
+    let table = crate::net::JoeKuoTable::embedded();
+    if net.n_dims() > table.n_dims() {
+        return Err(Error::invalid(format!(
+            "the net has {} dimensions; the Joe–Kuo table {}",
+            net.n_dims(),
+            table.n_dims()
+        )));
+    }
+    let dims: Vec<usize> = (0..net.n_dims()).collect();
+    DigitalNet::sobol(table, &dims, m, net.n_rows().min(64))
+}
+
 /// Compare the projections of orders `orders` over `dims` of `net` and
 /// `baseline` at the prefix sizes `from..=to`.
 ///
