@@ -1783,12 +1783,9 @@ fn explain_prices_every_ask_as_solve_and_verify_see_it() {
                 .map(|(_, l)| *l)
                 .collect::<String>();
         let variant = parse_spec(&rest, "rest.toml").unwrap();
-        let sol = solve(&variant, &SolveOptions::default(), &|_| {}).unwrap();
-        let merit = genmat::verify::spec_check::check_spec(&sol.net, &variant, None)
-            .unwrap()
-            .merit
-            .unwrap();
-        for (q, o) in &merit.by_order {
+        let (merit, written) = expected_variant_merit(&spec, &variant, &SolveOptions::default());
+        assert_eq!(a.dropped.as_written_net, written, "{}", a.name);
+        for (q, o) in &merit.unwrap().by_order {
             assert_eq!(
                 a.dropped.final_size[q],
                 (*o.max.last().unwrap(), *o.sum.last().unwrap()),
@@ -1825,6 +1822,38 @@ fn explain_prices_every_ask_as_solve_and_verify_see_it() {
     let out = genmat(&["explain", p.to_str().unwrap(), "--json"]);
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["asks"].as_array().unwrap().len(), 3);
+}
+
+/// What `explain` must show for a variant of `spec` (hard conditions a
+/// subset of the spec's, or looser): the merit, measured by the checker,
+/// of the better of the variant's own solve and the spec as written's
+/// net on the variant's merit (the variant's own on a tie; the written
+/// net when the variant's search finds none), and whether it is the
+/// written net's.
+fn expected_variant_merit(
+    spec: &genmat::spec::Spec,
+    variant: &genmat::spec::Spec,
+    options: &SolveOptions,
+) -> (Option<genmat::verify::merit::MeritReport>, bool) {
+    use genmat::verify::spec_check::check_spec;
+    let written = solve(spec, options, &|_| {}).unwrap().net;
+    let written = check_spec(&written, variant, None).unwrap();
+    assert!(
+        written.hard_ok(),
+        "the written net meets the variant's asks"
+    );
+    let own = match solve(variant, options, &|_| {}) {
+        Ok(sol) => check_spec(&sol.net, variant, None).unwrap(),
+        Err(Error::TimeLimit { .. }) => return (written.merit, true),
+        Err(e) => panic!("{e}"),
+    };
+    assert!(own.hard_ok());
+    match (&own.merit, &written.merit) {
+        (Some(o), Some(w)) if (w.primary, w.secondary) < (o.primary, o.secondary) => {
+            (written.merit, true)
+        }
+        _ => (own.merit, false),
+    }
 }
 
 /// `explain --study`: each variant's error ratio is what the report's
@@ -1989,16 +2018,13 @@ fn explain_works_on_every_bundled_spec_and_profile() {
         rows.sort();
         assert_eq!(rows, hard, "{name}: one row per hard condition");
         for a in &ex.asks {
-            if a.dropped.outcome != genmat::solve::Outcome::Solved {
-                continue;
-            }
+            assert_eq!(a.dropped.outcome, genmat::solve::Outcome::Solved, "{name}");
             let mut rest = spec.conditions().to_vec();
             rest.remove(a.condition);
             let variant = spec.with_conditions(rest);
-            let sol = solve(&variant, &again, &|_| {}).unwrap();
-            let report = genmat::verify::spec_check::check_spec(&sol.net, &variant, None).unwrap();
-            assert!(report.hard_ok(), "{name}: {}", a.name);
-            if let Some(merit) = report.merit {
+            let (merit, written) = expected_variant_merit(&spec, &variant, &again);
+            assert_eq!(a.dropped.as_written_net, written, "{name}: {}", a.name);
+            if let Some(merit) = merit {
                 for (q, o) in &merit.by_order {
                     assert_eq!(
                         a.dropped.final_size[q],
@@ -2390,4 +2416,43 @@ fn the_conflict_search_keeps_to_the_time_limit() {
     // The contract allows 1.1 s; the search's own end is at 0.6 s (the
     // old 3 s budget took 0.98 s here alone).
     assert!(secs < 0.8, "{secs:.2} s at a 0.1 s limit: {err}");
+}
+
+/// Solve `text` within a wall-clock cap of `secs` seconds (an error past
+/// it), checked by the counting oracle.
+fn solve_within(text: &str, case: &str, secs: f64) {
+    let spec = parse_spec(text, case).unwrap();
+    let options = SolveOptions {
+        cap: Some(std::time::Duration::from_secs_f64(secs)),
+        ..Default::default()
+    };
+    let sol = solve(&spec, &options, &|_| {}).unwrap_or_else(|e| panic!("{case}: {e}"));
+    brute_check(&sol.net, &spec, &sol.report);
+}
+
+#[test]
+fn a_condition_asked_only_from_a_late_prefix_is_found() {
+    // A t <= 1 triple from k = 10 beside a (0,2)-pair: the search as
+    // written left nine columns free and found no net in 120 s (every
+    // prefix from k = 1 takes milliseconds, and is a solution).
+    let text = "m = 12\nrows = 12\nmerit = false\ndims = 3\n\
+                [[net]]\ndims = [0, 1]\n\
+                [[net]]\ndims = [0, 1, 2]\nt = 1\nfrom = 10\n";
+    solve_within(text, "late triple", 10.0);
+}
+
+#[test]
+fn a_profile_with_a_condition_left_out_still_solves() {
+    // MatBuilder's rendering profile without `net 4 0 1`: the busiest
+    // dimension (6) as the identity left one part of five dimensions, and
+    // no net in 60 s; dimension 4 leaves parts of two and three.
+    let path = spec_path("matbuilder/rendering.txt");
+    let text: String = std::fs::read_to_string(&path)
+        .unwrap()
+        .lines()
+        .filter(|l| l.trim() != "net 4 0 1")
+        .map(|l| format!("{l}\n"))
+        .collect();
+    assert!(text.contains("net 4 2 3"), "the profile changed");
+    solve_within(&text, "rendering without net 4 0 1", 10.0);
 }

@@ -84,7 +84,13 @@ fn cell(v: &VariantMerit) -> String {
             if let Some(r) = v.error_ratio {
                 s.push(format!("err {r:.3}x"));
             }
-            s.join(", ")
+            let s = s.join(", ");
+            if v.as_written_net {
+                // Footnoted under the table.
+                format!("{s} *")
+            } else {
+                s
+            }
         }
     }
 }
@@ -127,6 +133,17 @@ fn table(ex: &Explanation, source: &str) -> String {
             },
             cell(&a.dropped),
             a.loosened.as_ref().map_or("-".into(), cell),
+        );
+    }
+    let starred = ex
+        .asks
+        .iter()
+        .flat_map(|a| std::iter::once(&a.dropped).chain(&a.loosened))
+        .any(|v| v.as_written_net);
+    if starred {
+        let _ = writeln!(
+            out,
+            "* the net as written: it meets the variant's asks and was better on its merit than the variant's own search"
         );
     }
     let _ = writeln!(out, "{}", ex.summary);

@@ -388,7 +388,7 @@ fn table(
         line!(
             s,
             "warning: {}",
-            genmat::verify::degenerate::describe(d, None)
+            genmat::verify::degenerate::describe(d, r.base as usize, None)
         );
     }
     if degenerate.len() > 20 {

@@ -21,14 +21,19 @@ fn components(
     conds: &[(usize, Condition)],
     fixed: &[Option<GenMatrix>],
 ) -> Vec<Vec<usize>> {
+    components_by(dims, conds, &|d| fixed[d].is_some())
+}
+
+/// [`components`] with the fixed dimensions given by a predicate.
+fn components_by(
+    dims: &[usize],
+    conds: &[(usize, Condition)],
+    fixed: &dyn Fn(usize) -> bool,
+) -> Vec<Vec<usize>> {
     let mut parts: Vec<Vec<usize>> = dims.iter().map(|&d| vec![d]).collect();
     for (_, c) in conds {
         let touched: Vec<usize> = (0..parts.len())
-            .filter(|&p| {
-                parts[p]
-                    .iter()
-                    .any(|d| c.dims.contains(d) && fixed[*d].is_none())
-            })
+            .filter(|&p| parts[p].iter().any(|d| c.dims.contains(d) && !fixed(*d)))
             .collect();
         if touched.len() > 1 {
             let mut merged = Vec::new();
@@ -41,6 +46,52 @@ fn components(
     }
     parts.sort();
     parts
+}
+
+/// Restarts given to a block's conditions asked from k = 1 before the
+/// conditions as written are searched ([`Plan::stronger_from_k1`]).
+const STRONGER_RESTARTS: u64 = 8;
+/// Mixed into the stream of that attempt, so the search as written draws
+/// what it drew before.
+const STRONGER_STREAM: u64 = 0x5f3a_9c1d_0000_0000;
+
+/// Blocks of at most this many dimensions choose the dimension they fix
+/// to the identity by the parts it leaves (below); larger ones take the
+/// busiest.
+const PIVOT_SEARCH_MAX_DIMS: usize = 64;
+
+/// The dimension of `block` fixed to the identity: the one whose removal
+/// leaves the smallest largest part to search (the search's cost grows
+/// with a part's size much faster than with the number of parts), then
+/// the busiest (most hard conditions), then the lowest. Any dimension is
+/// a valid choice (docs/design.md §2, symmetry); the busiest alone chose
+/// dimension 6 of MatBuilder's rendering profile without `net 4 0 1`,
+/// leaving one part of five dimensions that no search finished in 60 s,
+/// where dimension 4 leaves parts of two and three.
+fn pivot(block: &Block, fixed: &[Option<GenMatrix>]) -> usize {
+    let busy = |d: usize| {
+        block
+            .hard
+            .iter()
+            .filter(|(_, c)| c.dims.contains(&d))
+            .count()
+    };
+    let largest_part = |d: usize| {
+        if block.dims.len() > PIVOT_SEARCH_MAX_DIMS {
+            return 0;
+        }
+        let rest: Vec<usize> = block.dims.iter().copied().filter(|&e| e != d).collect();
+        components_by(&rest, &block.hard, &|e| e == d || fixed[e].is_some())
+            .iter()
+            .map(Vec::len)
+            .max()
+            .unwrap_or(0)
+    };
+    *block
+        .dims
+        .iter()
+        .min_by_key(|&&d| (largest_part(d), std::cmp::Reverse(busy(d)), d))
+        .expect("a block has a dimension")
 }
 
 /// The hard search's statistics of one block.
@@ -109,16 +160,19 @@ impl Plan<'_> {
                 }
                 continue;
             }
-            let problem = search::Problem::new(self.spec, part, &gfixed, &pm, self.deadline)?;
-            let Some(got) = search::run(
-                &problem,
-                stream.wrapping_add((pi as u64) << 20),
-                self.deadline,
-                max_restarts,
-                progress,
-            )?
-            else {
-                return Ok(None);
+            let part_stream = stream.wrapping_add((pi as u64) << 20);
+            let got = match self.stronger_from_k1(part, &gfixed, &pm, part_stream, progress)? {
+                Some(got) => got,
+                None => {
+                    let problem =
+                        search::Problem::new(self.spec, part, &gfixed, &pm, self.deadline)?;
+                    let Some(got) =
+                        search::run(&problem, part_stream, self.deadline, max_restarts, progress)?
+                    else {
+                        return Ok(None);
+                    };
+                    got
+                }
             };
             stats.restarts += got.restarts;
             stats.backtracks += got.backtracks;
@@ -136,8 +190,52 @@ impl Plan<'_> {
         ))
     }
 
+    /// A solution of `pm` with every hard condition that starts past k = 1
+    /// asked from k = 1 on: a stronger problem, so its solutions are
+    /// solutions, and one the column search can steer from the first
+    /// column. Asked only from k = 10, a t <= 1 triple beside a
+    /// (0,2)-pair leaves nine columns free, and the search almost never
+    /// finds ones that the tenth can complete (no solution in 120 s);
+    /// from k = 1 it takes a few milliseconds. `None` when no condition
+    /// starts late, or when the stronger problem finds nothing within
+    /// [`STRONGER_RESTARTS`] restarts or is infeasible (then the problem
+    /// as written is searched, as before; a proof of the stronger problem
+    /// proves nothing of it).
+    fn stronger_from_k1(
+        &self,
+        part: &[usize],
+        gfixed: &[Option<GenMatrix>],
+        pm: &[(usize, Condition)],
+        part_stream: u64,
+        progress: &(dyn Fn(search::SearchProgress) + Sync),
+    ) -> Result<Option<search::RunOutput>> {
+        if !pm.iter().any(|(_, c)| c.from > 1) {
+            return Ok(None);
+        }
+        let stronger: Vec<(usize, Condition)> = pm
+            .iter()
+            .map(|(i, c)| {
+                let mut c = c.clone();
+                c.from = 1;
+                (*i, c)
+            })
+            .collect();
+        let problem = search::Problem::new(self.spec, part, gfixed, &stronger, self.deadline)?;
+        match search::run(
+            &problem,
+            part_stream ^ STRONGER_STREAM,
+            self.deadline,
+            Some(STRONGER_RESTARTS),
+            progress,
+        ) {
+            Ok(got) => Ok(got),
+            Err(Error::Infeasible { .. } | Error::TimeLimit { .. }) => Ok(None),
+            Err(e) => Err(e),
+        }
+    }
+
     /// The parts of block `block` searched one after another. Where the
-    /// block may turn (symmetry breaking), its busiest dimension becomes
+    /// block may turn (symmetry breaking), one dimension ([`pivot`]) becomes
     /// the identity (set in `gfixed` and `out`) and the rest may fall apart
     /// into parts that only met in it.
     fn parts(
@@ -149,26 +247,10 @@ impl Plan<'_> {
         if !(block.orientable || block.anchored) {
             return Ok(vec![block.dims.clone()]);
         }
-        let busiest = *block
-            .dims
-            .iter()
-            .max_by_key(|&&d| {
-                let n = block
-                    .hard
-                    .iter()
-                    .filter(|(_, c)| c.dims.contains(&d))
-                    .count();
-                (n, std::cmp::Reverse(d))
-            })
-            .expect("a block has a dimension");
-        gfixed[busiest] = Some(GenMatrix::identity(self.field, self.m, self.m)?);
-        out[busiest] = Some(RowMatrix::identity(self.field, self.m));
-        let rest: Vec<usize> = block
-            .dims
-            .iter()
-            .copied()
-            .filter(|&d| d != busiest)
-            .collect();
+        let pivot = pivot(block, gfixed);
+        gfixed[pivot] = Some(GenMatrix::identity(self.field, self.m, self.m)?);
+        out[pivot] = Some(RowMatrix::identity(self.field, self.m));
+        let rest: Vec<usize> = block.dims.iter().copied().filter(|&d| d != pivot).collect();
         Ok(components(&rest, &block.hard, gfixed))
     }
 }

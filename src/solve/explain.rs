@@ -49,6 +49,12 @@ pub struct VariantMerit {
     pub errors: Vec<ErrorRatio>,
     /// With a study: the geometric mean of `errors`' ratios.
     pub error_ratio: Option<f64>,
+    /// The spec as written's net stands for this variant: every variant
+    /// asks less than the spec, so that net meets its hard conditions, and
+    /// it was better on the variant's merit than the variant's own search
+    /// (or that search found no net). Dropping or loosening an ask never
+    /// shows a cost the search alone made.
+    pub as_written_net: bool,
 }
 
 /// One case of the study: the geometric mean over the study's N of the
@@ -213,14 +219,24 @@ fn measured(
         Err(Error::TimeLimit { .. }) => return Ok(unsolved(Outcome::TimeLimit)),
         Err(e) => return Err(e),
     };
-    let report = check_spec(&sol.net, spec, None)?;
-    let (errors, error_ratio) = match study {
+    let errors = match study {
         Some((st, base)) => {
             let (per, all) = ratios(st, &study_rmse(&sol.net, st)?, base);
             (per, Some(all))
         }
         None => (Vec::new(), None),
     };
+    measure_net(spec, &sol.net, sobol, errors)
+}
+
+/// The verifier's merit of `net` on `spec`, with its study errors given.
+fn measure_net(
+    spec: &Spec,
+    net: &DigitalNet,
+    sobol: Option<&MeritReport>,
+    (errors, error_ratio): (Vec<ErrorRatio>, Option<f64>),
+) -> Result<VariantMerit> {
+    let report = check_spec(net, spec, None)?;
     let Some(merit) = report.merit else {
         return Ok(VariantMerit {
             outcome: Outcome::Solved,
@@ -230,6 +246,7 @@ fn measured(
             secondary: 0.0,
             errors,
             error_ratio,
+            as_written_net: false,
         });
     };
     let final_size = merit
@@ -265,7 +282,28 @@ fn measured(
         secondary: merit.secondary,
         errors,
         error_ratio,
+        as_written_net: false,
     })
+}
+
+/// The better of a variant's own net and the spec as written's net (which
+/// meets the variant's hard conditions, a subset of the spec's or looser),
+/// both on the variant's merit: smaller (primary, secondary) wins, the
+/// variant's own on a tie.
+fn better_of(own: VariantMerit, written: VariantMerit) -> VariantMerit {
+    let key = |v: &VariantMerit| match v.outcome {
+        Outcome::Solved => (v.primary, v.secondary),
+        _ => (f64::INFINITY, f64::INFINITY),
+    };
+    let (o, w) = (key(&own), key(&written));
+    if w.0.total_cmp(&o.0).then(w.1.total_cmp(&o.1)).is_lt() {
+        VariantMerit {
+            as_written_net: true,
+            ..written
+        }
+    } else {
+        own
+    }
 }
 
 fn unsolved(outcome: Outcome) -> VariantMerit {
@@ -277,6 +315,7 @@ fn unsolved(outcome: Outcome) -> VariantMerit {
         secondary: f64::INFINITY,
         errors: Vec::new(),
         error_ratio: None,
+        as_written_net: false,
     }
 }
 
@@ -358,17 +397,35 @@ fn explain_in_pool(
         let cap = std::time::Duration::from_secs_f64(crate::limits::EXPLAIN_VARIANT_CAP_SECS);
         each.cap = Some(each.cap.map_or(cap, |c| c.min(cap)));
     }
-    let results: Vec<(Option<usize>, Result<VariantMerit>)> =
+    let solved: Vec<(Option<usize>, Spec, Result<super::Solution>)> =
         crate::par::map_in_order(jobs, |(i, variant)| {
             let solved = solve_in_pool(&variant, &each, &|_| {});
-            (
-                i,
-                measured(&variant, solved, sobol_merit.as_ref(), with_base),
-            )
+            (i, variant, solved)
         });
-    let mut results = results.into_iter();
-    let (_, first) = results.next().expect("the spec as written");
-    let as_written = first?;
+    let mut solved = solved.into_iter();
+    let (_, _, written_sol) = solved.next().expect("the spec as written");
+    let written_net = written_sol.as_ref().ok().map(|s| s.net.clone());
+    let as_written = measured(spec, written_sol, sobol_merit.as_ref(), with_base)?;
+    let results: Vec<(Option<usize>, Result<VariantMerit>)> =
+        crate::par::map_in_order(solved.collect(), |(i, variant, sol)| {
+            let merit = measured(&variant, sol, sobol_merit.as_ref(), with_base).and_then(|own| {
+                let Some(net) = &written_net else {
+                    return Ok(own);
+                };
+                // The soft conditions are the spec's, so where the merit is
+                // too (its groups come from the hard conditions), the written
+                // net measures on the variant as on the spec.
+                let written = if variant.merit() == spec.merit() {
+                    as_written.clone()
+                } else {
+                    let errors = (as_written.errors.clone(), as_written.error_ratio);
+                    measure_net(&variant, net, sobol_merit.as_ref(), errors)?
+                };
+                Ok(better_of(own, written))
+            });
+            (i, merit)
+        });
+    let results = results.into_iter();
     if as_written.outcome != Outcome::Solved {
         // Solved at effort 0 above, so only a time limit or the cap ends
         // it here.

@@ -188,7 +188,11 @@ fn degeneracy_warnings(
                         .collect::<Vec<_>>()
                 })
             });
-            let mut message = crate::verify::degenerate::describe(&d, Some(spec.dim_names()));
+            let mut message = crate::verify::degenerate::describe(
+                &d,
+                spec.field().base() as usize,
+                Some(spec.dim_names()),
+            );
             if let Some(f) = &forced_by {
                 message += &format!("; forced by the hard conditions {}", f.join(", "));
             }

@@ -13,7 +13,7 @@
 //!    cannot hold progressively, with a warning.
 //! 3. **Internal solutions**: each block's hard conditions are solved
 //!    column by column (`search`: one affine system per column in base 2,
-//!    propagation in base b), its busiest dimension fixed to the identity
+//!    propagation in base b), one dimension fixed to the identity
 //!    (right-multiplying every matrix of a block by one invertible
 //!    upper-triangular matrix changes none of its conditions), candidates
 //!    ordered by the merit of the block's own projections at each prefix.

@@ -137,14 +137,14 @@ pub fn describe_prefixes(ks: &[usize]) -> String {
     }
 }
 
-/// One line for a user.
-pub fn describe(d: &Degenerate, names: Option<&[String]>) -> String {
+/// One line for a user, for a net in base `base`.
+pub fn describe(d: &Degenerate, base: usize, names: Option<&[String]>) -> String {
     let label = |j: usize| match names {
         Some(n) if j < n.len() && n[j] != j.to_string() => format!("{j} ({})", n[j]),
         _ => j.to_string(),
     };
     let mut s = format!(
-        "pair ({}, {}) has t >= k - 1 at {}: its first 2^k points lie on a few lines",
+        "pair ({}, {}) has t >= k - 1 at {}: its first {base}^k points lie on a few lines",
         label(d.dims[0]),
         label(d.dims[1]),
         describe_prefixes(&d.prefixes)
