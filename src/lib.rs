@@ -71,6 +71,16 @@ pub mod verify;
 
 pub use error::{Error, Result};
 
+/// Run `f` on a rayon pool of `threads` workers (`None`: the global pool),
+/// as the library's own entry points do; for callers that drive the
+/// library's parallel steps themselves (the Python package's tasks).
+///
+/// # Errors
+/// A thread count outside 1..=[`limits::MAX_THREADS`].
+pub fn with_threads<R: Send>(threads: Option<usize>, f: impl FnOnce() -> R + Send) -> Result<R> {
+    par::with_threads(threads, f)
+}
+
 /// The README's Rust examples, compiled and run by `cargo test`.
 #[cfg(doctest)]
 #[doc = include_str!("../README.md")]

@@ -314,3 +314,56 @@ fn the_largest_direction_searches_keep_to_the_time_limit() {
         assert_eq!(n, lines, "{body}");
     }
 }
+
+/// The improving search in steps, as `genmat.dist.directions` drives it
+/// over a cluster: each dimension's candidates judged from a table rebuilt
+/// from the initial numbers alone and the judge the state gives (what a
+/// worker gets), in two halves, then the choice on the state the improver
+/// holds. The table is the one `search` finds in one process, and the
+/// search changed some dimensions (else the equality would say nothing).
+#[test]
+fn the_improving_search_in_steps_is_the_search() {
+    use genmat::solve::directions::{
+        DirectionOptions, Improver, Start, judge_candidates, search, table_with_initials,
+    };
+    let options = DirectionOptions {
+        dims: 60,
+        m: 12,
+        candidates: 16,
+        seed: 3,
+        start: Start::JoeKuo,
+        passes: 2,
+        ..Default::default()
+    };
+    let whole = search(&options, &|_| {}).unwrap();
+    let mut steps = Improver::new(&options).unwrap().unwrap();
+    let mut kept = 0;
+    for _ in 0..steps.passes() {
+        for j in 1..steps.n_dims() {
+            let cands = steps.candidates(j);
+            let table = table_with_initials(&steps.initials()).unwrap();
+            let judge = steps.judge_of(j);
+            let (a, b) = cands.split_at(cands.len() / 2);
+            let mut deltas = judge_candidates(&table, &judge, a).unwrap();
+            deltas.extend(judge_candidates(&table, &judge, b).unwrap());
+            kept += usize::from(steps.choose_by_deltas(j, &deltas).unwrap().is_some());
+        }
+    }
+    let stepped = steps.finish();
+    assert_eq!(stepped.table, whole.table);
+    assert_eq!(stepped.scores, whole.scores);
+    let jk = genmat::JoeKuoTable::embedded();
+    let changed = (0..59)
+        .filter(|&d| whole.table.entries()[d].initial != jk.entries()[d].initial)
+        .count();
+    assert!(
+        changed > 0 && kept >= changed,
+        "{changed} changed, {kept} kept"
+    );
+    // A judge of another table, or a wrong count, is an error.
+    let mut again = Improver::new(&options).unwrap().unwrap();
+    let small = table_with_initials(&again.initials()[..30]).unwrap();
+    assert!(judge_candidates(&small, &again.judge_of(5), &again.candidates(5)).is_err());
+    let n = again.candidates(5).len();
+    assert!(again.choose_by_deltas(5, &vec![None; n + 1]).is_err());
+}

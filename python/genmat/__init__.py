@@ -18,6 +18,7 @@ import json
 import os
 import secrets
 import sys
+import time
 from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
@@ -478,23 +479,79 @@ class Explanation(_Result):
 # -- progress ---------------------------------------------------------------
 
 
-def _bar() -> Optional[Callable[[Dict[str, Any]], None]]:
-    """A one-line progress display on a terminal's standard error, as the
-    command line's; None off a terminal."""
-    if not sys.stderr.isatty():
+def _fraction(p: Dict[str, Any], elapsed: float, time_limit: Optional[float]) -> Optional[float]:
+    """How far a solve is, 0 to 1: by the time limit when there is one,
+    else by blocks and the planned passes (construction counts as one
+    pass); None when neither is known."""
+    if time_limit:
+        return min(1.0, elapsed / time_limit)
+    planned = p.get("passes_planned")
+    if planned is None:
         return None
+    n_blocks = max(1, int(p["n_blocks"]))
+    within = (int(p["block"]) + 1) / n_blocks
+    if p["phase"] == "construct":
+        done = within
+    else:
+        done = 1 + int(p["pass"]) + within
+    return min(1.0, done / (1 + int(planned)))
 
-    def show(p: Dict[str, Any]) -> None:
-        if p["phase"] == "construct":
-            what = "block %d/%d" % (p["block"] + 1, p["n_blocks"])
-        else:
-            what = "improving, pass %d block %d/%d" % (p["pass"] + 1, p["block"] + 1, p["n_blocks"])
-        merit = p.get("merit")
-        extra = " merit %.1f / %.1f" % tuple(merit) if merit else ""
-        sys.stderr.write("\r\x1b[K%s %d candidates%s" % (what, p["candidates"], extra))
+
+class _Bar:
+    """A tqdm-style bar on a terminal's standard error: percentage, bar,
+    where the solve is (block, pass of the planned ones), the time spent
+    and left, the merit so far. It stays at 100% when the solve ends, and
+    is cleared when it fails."""
+
+    def __init__(self, time_limit: Optional[float]) -> None:
+        self.time_limit = time_limit
+        self.start = time.monotonic()
+        self.last: Optional[Dict[str, Any]] = None
+
+    def __call__(self, p: Dict[str, Any]) -> None:
+        self.last = p
+        elapsed = time.monotonic() - self.start
+        self._draw(_bar_line(p, elapsed, _fraction(p, elapsed, self.time_limit)))
+
+    def _draw(self, line: str) -> None:
+        sys.stderr.write("\r\x1b[K" + line)
         sys.stderr.flush()
 
-    return show
+    def close(self, ok: bool) -> None:
+        if ok and self.last is not None:
+            elapsed = time.monotonic() - self.start
+            self._draw(_bar_line(self.last, elapsed, 1.0) + "\n")
+        else:
+            self._draw("")
+
+
+def _bar(time_limit: Optional[float] = None) -> Optional[_Bar]:
+    """The bar of ``progress=True``; None off a terminal."""
+    if not sys.stderr.isatty():
+        return None
+    return _Bar(time_limit)
+
+
+def _bar_line(p: Dict[str, Any], elapsed: float, frac: Optional[float], width: int = 24) -> str:
+    """One line of the solve's bar (what :func:`_bar` draws)."""
+    if p["phase"] == "construct":
+        what = "block %d/%d" % (p["block"] + 1, p["n_blocks"])
+    else:
+        planned = p.get("passes_planned")
+        of = "/%d" % planned if planned else ""
+        what = "pass %d%s, block %d/%d" % (p["pass"] + 1, of, p["block"] + 1, p["n_blocks"])
+    merit = p.get("merit")
+    extra = ", merit %.1f / %.1f" % tuple(merit) if merit else ""
+    if frac is None:
+        return "solve %s, %.1f s%s" % (what, elapsed, extra)
+    fill = int(round(width * frac))
+    if frac >= 1:
+        left = "done"
+    elif frac > 0:
+        left = "%.1f s left" % (elapsed * (1 - frac) / frac)
+    else:
+        left = "-"
+    return "solve %3d%%|%s%s| %s, %.1f s, %s%s" % (100 * frac, "#" * fill, " " * (width - fill), what, elapsed, left, extra)
 
 
 # -- functions --------------------------------------------------------------
@@ -512,8 +569,10 @@ def solve(
     """Design a net for ``spec`` (a path, TOML text or a dict), as
     ``genmat solve``: the same net for the same seed, whatever the
     threads. ``progress``: a callable given a dict (phase, block,
-    n_blocks, pass, column, restarts, candidates, merit) at most every
-    0.1 s from the solver, or ``True`` for a line on a terminal.
+    n_blocks, pass, passes_planned, column, restarts, candidates, merit)
+    at most every 0.1 s from the solver, or ``True`` for a tqdm-style bar
+    on a terminal's standard error (percentage by the planned passes, or
+    by the time limit; time spent and left).
 
     Without ``time_limit`` the planned passes run, within the command
     line's cap (600 s). Ctrl-C is seen when the solve returns.
@@ -523,14 +582,16 @@ def solve(
     """
     text, source = spec_text(spec)
     callback: Optional[Callable[[Dict[str, Any]], None]]
+    bar: Optional[_Bar] = None
     if progress is True:
-        callback = _bar()
+        callback = bar = _bar(None if time_limit is None else float(time_limit))
     elif progress is None or progress is False:
         callback = None
     elif callable(progress):
         callback = progress
     else:
         raise InputError("progress: expected None, True or a callable")
+    ok = False
     try:
         raw, report = _genmat.solve(
             text,
@@ -541,10 +602,10 @@ def solve(
             1.0 if effort is None else float(effort),
             callback,
         )
+        ok = True
     finally:
-        if progress is True and callback is not None:
-            sys.stderr.write("\r\x1b[K")
-            sys.stderr.flush()
+        if bar is not None:
+            bar.close(ok)
     return Net(raw, json.loads(report))
 
 

@@ -1,4 +1,5 @@
-"""genmat beyond one process: audits and solver restarts as Dask tasks.
+"""genmat beyond one process: audits, solver restarts and direction-number
+searches as Dask tasks.
 
 Each task calls the Rust core on one share of the work (the GIL released
 while it runs) and returns JSON text; the client gathers the shares and
@@ -15,6 +16,7 @@ and without one the work runs in this process, one share after another.
 
 from __future__ import annotations
 
+import json
 import sys
 import time
 from typing import Any, Callable, Dict, Iterable, List, Optional, Sequence, Tuple, Union
@@ -23,7 +25,7 @@ from . import Net, Verification, loads, merge, solve
 from ._spec import SpecLike, spec_text
 from .errors import Infeasible, TimeLimit
 
-__all__ = ["audit", "search", "SearchResult"]
+__all__ = ["audit", "search", "SearchResult", "directions"]
 
 Progress = Union[None, bool, Callable[[int, int], None]]
 
@@ -192,3 +194,68 @@ def search(
         solve(spec, seed=seeds[0], time_limit=time_limit, threads=threads)
         raise RuntimeError("search: no seed gave a net")  # pragma: no cover
     return SearchResult(loads(best["net"], "json"), best["seed"], listed)
+
+
+def _judge_task(
+    initials: List[List[int]], m: int, j: int, judge: Tuple[bytes, bytes, List[int]], candidates: List[List[int]], threads: Optional[int]
+) -> List[Optional[int]]:
+    from . import _genmat
+
+    old, without, bound = judge
+    return list(_genmat.judge_directions(initials, m, j, old, without, bound, candidates, threads))
+
+
+def directions(
+    spec: SpecLike,
+    *,
+    seed: Optional[int] = None,
+    tasks: Optional[int] = None,
+    threads: Optional[int] = 1,
+    client: Any = None,
+    progress: Progress = None,
+) -> Net:
+    """``genmat.solve`` of a spec with ``construction = "sobol"`` and
+    ``start = "joe-kuo"`` (the improving search of Joe–Kuo's table), its
+    candidates scored on the cluster: per dimension, the candidates split
+    into ``tasks`` tasks (default: one per worker thread of the cluster,
+    1 without one), each computing its candidates' pair strengths against
+    every dimension from the table's initial numbers alone; the state of
+    the search (every pair's t, each dimension's bound) stays here and
+    judges them as the one-process search does, so the net is the one
+    ``genmat.solve(spec, seed=seed)`` gives. ``progress``: a callable
+    given (done, total) dimensions, or True for a bar with the time
+    left. No time limit: the dimensions are visited in order, each once
+    per pass."""
+    from . import _genmat
+
+    client = _client(client)
+    if tasks is None:
+        tasks = 1 if client is None else max(1, sum(client.nthreads().values()))
+    tasks = max(1, int(tasks))
+    text, source = spec_text(spec)
+    state = _genmat.DirectionImprover(text, source, None if seed is None else int(seed), threads)
+    n, m, passes = state.n_dims(), state.m(), state.passes()
+    report = _reporter(progress, "directions")
+    total = passes * (n - 1)
+    done = 0
+    if report:
+        report(0, total)
+    for _ in range(passes):
+        for j in range(1, n):
+            cands = state.candidates(j)
+            initials = state.initials()
+            judge = state.judge_of(j)
+            size = -(-len(cands) // tasks) if cands else 1
+            chunks = [cands[i : i + size] for i in range(0, len(cands), size)]
+            args = [(initials, m, j, judge, c, threads) for c in chunks]
+            if client is None:
+                parts = [_judge_task(*a) for a in args]
+            else:
+                futures = [client.submit(_judge_task, *a, pure=False, retries=2) for a in args]
+                parts = client.gather(futures)
+            state.choose(j, [d for part in parts for d in part])
+            done += 1
+            if report:
+                report(done, total)
+    raw, summary = state.finish()
+    return Net(raw, json.loads(summary))

@@ -604,6 +604,7 @@ impl Reporter {
                 d.set_item("restarts", p.restarts)?;
                 d.set_item("candidates", p.candidates)?;
                 d.set_item("merit", p.merit)?;
+                d.set_item("passes_planned", p.passes_planned)?;
                 cb.call1(py, (d,))?;
                 Ok(())
             })();
@@ -649,12 +650,23 @@ fn solve(
         return Err(e);
     }
     let sol = sol?;
+    solved(py, &spec, &source, options.seed.unwrap_or(spec.seed()), sol)
+}
+
+/// A solve's net with its provenance, and its report as JSON text.
+fn solved(
+    py: Python<'_>,
+    spec: &Spec,
+    source: &str,
+    seed: u64,
+    sol: genmat::solve::Solution,
+) -> PyResult<(RawNet, String)> {
     let summary = serde_json::json!({
         "conditions": sol.report.conditions,
         "merit": sol.report.merit,
         "warnings": sol.warnings,
     });
-    let far = run(py, || genmat::solve::far_above_sobol(&spec, &sol.net))?;
+    let far = run(py, || genmat::solve::far_above_sobol(spec, &sol.net))?;
     let report = serde_json::json!({
         "spec": source,
         "seconds": sol.stats.seconds,
@@ -666,7 +678,7 @@ fn solve(
         "far_above_sobol": far,
     });
     let meta = JsonMetadata {
-        seed: Some(options.seed.unwrap_or(spec.seed())),
+        seed: Some(seed),
         spec_hash: Some(spec.hash().to_string()),
         source: Some(format!("genmat solve {source}")),
         verified: Some(summary),
@@ -674,6 +686,193 @@ fn solve(
     };
     let names = named(spec.dim_names());
     Ok((RawNet::of(sol.net, names, meta), json_text(&report)?))
+}
+
+/// The improving direction-number search (`construction = "sobol"`,
+/// `start = "joe-kuo"`) in steps, for `genmat.dist.directions`: the
+/// state stays here, the candidates' strengths come from anywhere
+/// ([`direction_strengths`]).
+#[pyclass(module = "genmat._genmat", name = "DirectionImprover", frozen)]
+struct DirectionImprover {
+    state: Mutex<Option<genmat::solve::directions::Improver>>,
+    spec: Spec,
+    source: String,
+    seed: u64,
+    start: Instant,
+}
+
+impl DirectionImprover {
+    fn with<T>(
+        &self,
+        f: impl FnOnce(&mut genmat::solve::directions::Improver) -> genmat::Result<T>,
+    ) -> PyResult<T> {
+        let mut guard = self
+            .state
+            .lock()
+            .map_err(|_| to_py(Error::Internal("a poisoned lock".into())))?;
+        let state = guard
+            .as_mut()
+            .ok_or_else(|| to_py(Error::invalid("the search is finished")))?;
+        f(state).map_err(to_py)
+    }
+}
+
+#[pymethods]
+impl DirectionImprover {
+    #[new]
+    #[pyo3(signature = (text, source, seed=None, threads=None))]
+    fn new(
+        py: Python<'_>,
+        text: String,
+        source: String,
+        seed: Option<u64>,
+        threads: Option<usize>,
+    ) -> PyResult<Self> {
+        use genmat::solve::directions::{Improver, Start, check_fits, options_of};
+        let spec = spec_of(py, &text, &source)?;
+        let Some(how) = options_of(&spec) else {
+            return Err(to_py(Error::invalid(format!(
+                "{source}: genmat.dist.directions needs construction = \"sobol\""
+            ))));
+        };
+        if how.start != Start::JoeKuo {
+            return Err(to_py(Error::invalid(format!(
+                "{source}: genmat.dist.directions improves Joe–Kuo's table (start = \"joe-kuo\"); start = \"scratch\" runs with genmat.solve"
+            ))));
+        }
+        check_fits(&spec).map_err(to_py)?;
+        let seed = seed.unwrap_or(spec.seed());
+        let options = genmat::solve::directions::DirectionOptions { seed, ..how };
+        let start = Instant::now();
+        let state = run(py, || {
+            genmat::with_threads(threads, || Improver::new(&options))?
+        })?;
+        Ok(DirectionImprover {
+            state: Mutex::new(state),
+            spec,
+            source,
+            seed,
+            start,
+        })
+    }
+
+    /// Dimensions s (the identity included).
+    fn n_dims(&self) -> PyResult<usize> {
+        self.with(|s| Ok(s.n_dims()))
+    }
+
+    /// The prefix sizes scored.
+    fn m(&self) -> PyResult<usize> {
+        self.with(|s| Ok(s.m()))
+    }
+
+    /// Passes over the dimensions.
+    fn passes(&self) -> PyResult<usize> {
+        self.with(|s| Ok(s.passes()))
+    }
+
+    /// The initial numbers of dimensions 1..s as they stand.
+    fn initials(&self) -> PyResult<Vec<Vec<u64>>> {
+        self.with(|s| Ok(s.initials()))
+    }
+
+    /// The candidates of dimension j.
+    fn candidates(&self, j: usize) -> PyResult<Vec<Vec<u64>>> {
+        self.with(|s| {
+            if j == 0 || j >= s.n_dims() {
+                return Err(Error::invalid(format!(
+                    "dimension {j}: expected 1 to {}",
+                    s.n_dims() - 1
+                )));
+            }
+            Ok(s.candidates(j))
+        })
+    }
+
+    /// What a worker needs to judge dimension j's candidates: (old t,
+    /// t without the pair, bounds) as (bytes, bytes, list).
+    fn judge_of<'py>(
+        &self,
+        py: Python<'py>,
+        j: usize,
+    ) -> PyResult<(
+        Bound<'py, pyo3::types::PyBytes>,
+        Bound<'py, pyo3::types::PyBytes>,
+        Vec<u64>,
+    )> {
+        let judge = self.with(|s| {
+            if j == 0 || j >= s.n_dims() {
+                return Err(Error::invalid(format!(
+                    "dimension {j}: expected 1 to {}",
+                    s.n_dims() - 1
+                )));
+            }
+            Ok(s.judge_of(j))
+        })?;
+        Ok((
+            pyo3::types::PyBytes::new(py, &judge.old),
+            pyo3::types::PyBytes::new(py, &judge.without),
+            judge.bound,
+        ))
+    }
+
+    /// Keep the best of dimension j's candidates by their judgements
+    /// (change of the total, or None); its index, or None when none
+    /// improves.
+    fn choose(
+        &self,
+        py: Python<'_>,
+        j: usize,
+        deltas: Vec<Option<i64>>,
+    ) -> PyResult<Option<usize>> {
+        py.detach(|| self.with(|s| s.choose_by_deltas(j, &deltas)))
+    }
+
+    /// The net and report `genmat.solve` gives: the table checked by the
+    /// independent checker.
+    fn finish(&self, py: Python<'_>) -> PyResult<(RawNet, String)> {
+        let state = self
+            .state
+            .lock()
+            .map_err(|_| to_py(Error::Internal("a poisoned lock".into())))?
+            .take()
+            .ok_or_else(|| to_py(Error::invalid("the search is finished")))?;
+        let sol = run(py, || {
+            genmat::solve::directions::solution_of(&self.spec, state.finish(), self.start)
+        })?;
+        solved(py, &self.spec, &self.source, self.seed, sol)
+    }
+}
+
+/// A worker's share of one dimension of [`DirectionImprover`]: each
+/// candidate judged against the table given by its initial numbers, with
+/// the judge `judge_of` gave: its change of the total t, or None.
+#[pyfunction]
+#[pyo3(signature = (initials, m, j, old, without, bound, candidates, threads=None))]
+#[allow(clippy::too_many_arguments)]
+fn judge_directions(
+    py: Python<'_>,
+    initials: Vec<Vec<u64>>,
+    m: usize,
+    j: usize,
+    old: Vec<u8>,
+    without: Vec<u8>,
+    bound: Vec<u64>,
+    candidates: Vec<Vec<u64>>,
+    threads: Option<usize>,
+) -> PyResult<Vec<Option<i64>>> {
+    use genmat::solve::directions::{Judge, judge_candidates, table_with_initials};
+    let judge = Judge {
+        j,
+        m,
+        old,
+        without,
+        bound,
+    };
+    run(py, || {
+        let table = table_with_initials(&initials)?;
+        genmat::with_threads(threads, || judge_candidates(&table, &judge, &candidates))?
+    })
 }
 
 /// `genmat merge`: the JSON texts of every shard of one sharded verify,
@@ -813,6 +1012,8 @@ fn threads() -> usize {
 #[pymodule]
 fn _genmat(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<RawNet>()?;
+    m.add_class::<DirectionImprover>()?;
+    m.add_function(wrap_pyfunction!(judge_directions, m)?)?;
     m.add_function(wrap_pyfunction!(sobol, m)?)?;
     m.add_function(wrap_pyfunction!(merge, m)?)?;
     m.add_function(wrap_pyfunction!(loads, m)?)?;

@@ -106,3 +106,40 @@ def test_shards_merge_through_the_package_as_through_the_cli(cli, tmp_path):
     assert __import__("json").loads(out.stdout) == merged.data
     with pytest.raises(genmat.InputError, match="missing 3/3"):
         genmat.merge(parts[:2])
+
+
+DIRECTIONS = """
+construction = "sobol"
+m = 12
+dims = 40
+seed = 3
+merit = false
+
+[sobol]
+candidates = 16
+passes = 2
+"""
+
+
+def test_the_direction_search_on_the_cluster_is_the_one_process_search(client):
+    one = genmat.solve(DIRECTIONS)
+    seen = []
+    got = dist.directions(DIRECTIONS, client=client, tasks=3, progress=lambda d, t: seen.append((d, t)))
+    assert got.to_string("joe-kuo") == one.to_string("joe-kuo")
+    assert (got.matrices == one.matrices).all()
+    assert got.metadata["verified"] == one.metadata["verified"]
+    assert seen[0] == (0, 78) and seen[-1] == (78, 78)
+    # The search changed Joe–Kuo's numbers somewhere (else equality says
+    # little), and another seed gives another table.
+    jk = genmat.sobol(40, m=12, rows=one.rows)
+    assert got.to_string("joe-kuo") != jk.to_string("joe-kuo")
+    assert dist.directions(DIRECTIONS, seed=4, client=client).to_string("joe-kuo") == genmat.solve(DIRECTIONS, seed=4).to_string("joe-kuo")
+    # In this process, without a client, the same.
+    assert dist.directions(DIRECTIONS, client=None, tasks=2).to_string("joe-kuo") == one.to_string("joe-kuo")
+
+
+def test_the_direction_search_refuses_what_it_does_not_drive():
+    with pytest.raises(genmat.InputError, match="construction"):
+        dist.directions(SPEC, client=None)
+    with pytest.raises(genmat.InputError, match="scratch"):
+        dist.directions(DIRECTIONS.replace("passes = 2", 'start = "scratch"'), client=None)

@@ -163,4 +163,29 @@ def test_the_progress_line_on_a_terminal():
     _, status = os.waitpid(pid, 0)
     text = b"".join(chunks).decode(errors="replace")
     assert os.WEXITSTATUS(status) == 0, text
-    assert "candidates" in text and "block" in text, text
+    # tqdm-style: percentage, bar, the pass of the planned ones (effort 2
+    # plans 4), the time left.
+    assert "block" in text and "%|" in text and "/4, block" in text and "s left" in text, text
+    # It stays at 100% when the solve ends.
+    assert "100%|" + "#" * 24 + "|" in text and "done" in text, text
+
+
+def test_the_bar_counts_blocks_and_planned_passes():
+    from genmat import _bar_line, _fraction
+
+    seen = []
+    genmat.solve(DEFAULT, effort=1, progress=seen.append)
+    assert {p["passes_planned"] for p in seen} == {2}
+    fracs = [_fraction(p, 1.0, None) for p in seen]
+    assert all(0 < f <= 1 for f in fracs) and fracs == sorted(fracs), fracs
+    # The last block of the last planned pass is the whole run.
+    last = dict(seen[-1], phase="improve", block=seen[-1]["n_blocks"] - 1, **{"pass": 1})
+    assert _fraction(last, 1.0, None) == 1.0
+    # Under a time limit the passes are not planned: the bar goes by time.
+    timed = []
+    genmat.solve(DEFAULT, time_limit=0.5, progress=timed.append)
+    assert {p["passes_planned"] for p in timed} == {None}
+    assert _fraction(timed[-1], 0.25, 0.5) == 0.5
+    line = _bar_line(seen[len(seen) // 2], 2.0, 0.5)
+    assert line.startswith("solve  50%|" + "#" * 12 + " " * 12 + "|") and "2.0 s left" in line, line
+    assert _bar_line(seen[0], 1.0, None).startswith("solve block 1/")

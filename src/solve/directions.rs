@@ -543,185 +543,523 @@ fn improve(
     options: &DirectionOptions,
     progress: &(dyn Fn(DirectionProgress) + Sync),
 ) -> Result<Directions> {
-    let n = options.dims;
-    if n > MAX_IMPROVE_DIMS {
-        return Err(Error::invalid(format!(
-            "construction = \"sobol\": improving Joe–Kuo's table keeps every pair's t-values, so at most {MAX_IMPROVE_DIMS} dimensions (dims = {n}); start = \"scratch\" has no bound"
-        )));
-    }
-    if options.property_a > JOE_KUO_PROPERTY_A {
-        return Err(Error::invalid(format!(
-            "construction = \"sobol\": property_a = {}: Joe–Kuo's table, where start = \"joe-kuo\" starts, has Property A up to {JOE_KUO_PROPERTY_A} dimensions only",
-            options.property_a
-        )));
-    }
-    let m = options.m;
-    let jk = JoeKuoTable::embedded();
-    let mut entries: Vec<JoeKuoEntry> = jk.entries()[..n - 1].to_vec();
-    let identity: Vec<u64> = (0..m).map(|i| 1u64 << i).collect();
-    let mut profiler = PairProfiler::empty(m);
-    profiler.push(&identity);
-    for e in &entries {
-        profiler.push(&rows_of(e, m));
-    }
-    // Every pair's t at every prefix, 64 dimensions at a time between
-    // looks at the deadline; out of time, Joe–Kuo's table as it is.
-    let mut t: Vec<u8> = Vec::with_capacity(n * n.saturating_sub(1) / 2 * m);
-    for chunk in (0..n).collect::<Vec<_>>().chunks(64) {
-        if past(options.deadline) {
-            return Ok(Directions {
-                table: JoeKuoTable::from_entries(entries),
-                scores: Vec::new(),
-                candidates: 0,
-                searched: 0,
-            });
-        }
-        let per_j: Vec<Vec<u8>> = crate::par::map_in_order(chunk.to_vec(), |j| {
-            let mut v = vec![0u8; j * m];
-            let mut out = [0u8; 64];
-            for i in 0..j {
-                profiler.strengths(i, j, &mut out);
-                for k in 1..=m {
-                    v[i * m + k - 1] = (k - out[k - 1] as usize) as u8;
-                }
-            }
-            v
+    let Some(mut state) = Improver::new(options)? else {
+        // Out of time before every pair was known: Joe–Kuo's table.
+        return Ok(Directions {
+            table: JoeKuoTable::from_entries(
+                JoeKuoTable::embedded().entries()[..options.dims - 1].to_vec(),
+            ),
+            scores: Vec::new(),
+            candidates: 0,
+            searched: 0,
         });
-        t.extend(per_j.into_iter().flatten());
-    }
-    let mut counts = Counts {
-        m,
-        c: vec![0u32; n * m * Counts::T],
     };
-    for j in 1..n {
-        for i in 0..j {
-            for k in 0..m {
-                counts.add(j, k, t[tri(i, j) * m + k], 1);
-            }
-        }
-    }
-    let score_of = |counts: &Counts, l: usize| -> u64 {
-        (0..m).map(|k| u64::from(counts.worst(l, k, None))).sum()
-    };
-    // Joe–Kuo's score of each dimension: the bound no change may pass.
-    let bound: Vec<u64> = (0..n).map(|l| score_of(&counts, l)).collect();
-    let mut tried = 0u64;
-    let mut searched = 0;
+    let (n, m) = (state.n, state.m);
     let total = (n - 1) * options.passes.max(1);
     let mut done = 0;
     'passes: for _ in 0..options.passes.max(1) {
         for j in 1..n {
-            if options
-                .deadline
-                .is_some_and(|d| std::time::Instant::now() >= d)
-            {
+            if past(options.deadline) {
                 break 'passes;
             }
-            searched += 1;
-            let own = entries[j - 1].clone();
-            let mut cands = candidates_of(
-                &DirectionOptions {
-                    joe_kuo_candidate: false,
-                    ..options.clone()
-                },
-                j,
-                &own,
-            );
-            cands.retain(|c| *c != own.initial);
-            tried += cands.len() as u64;
-            let (t_ref, counts_ref, profiler_ref) = (&t, &counts, &profiler);
-            // Each candidate's change of the total, when it keeps every
-            // dimension within its bound.
-            let deltas: Vec<Option<(i64, Vec<u8>)>> =
+            let cands = state.candidates(j);
+            let judge = state.judge_of(j);
+            let own = state.entries[j - 1].clone();
+            let deltas: Vec<Option<i64>> =
                 crate::par::map_in_order((0..cands.len()).collect(), |ci| {
-                    let entry = JoeKuoEntry {
-                        initial: cands[ci].clone(),
-                        ..own.clone()
-                    };
-                    let rows = rows_of(&entry, m);
-                    let mut new_t = vec![0u8; n * m];
-                    let mut out = [0u8; 64];
-                    let mut delta = 0i64;
-                    let mut worst_j = [0u8; 64];
-                    for i in (0..n).filter(|&i| i != j) {
-                        if i % 256 == 255 && past(options.deadline) {
-                            return None;
-                        }
-                        profiler_ref.strengths_rows(i, &rows, &mut out);
-                        let mut score_l = 0u64;
-                        for k in 0..m {
-                            let tn = (k + 1 - out[k] as usize) as u8;
-                            new_t[i * m + k] = tn;
-                            let old = t_ref[tri(i, j) * m + k];
-                            delta += i64::from(tn) - i64::from(old);
-                            if i < j {
-                                worst_j[k] = worst_j[k].max(tn);
-                            } else {
-                                score_l += u64::from(counts_ref.worst(i, k, Some(old)).max(tn));
-                            }
-                        }
-                        if i > j && score_l > bound[i] {
-                            return None;
-                        }
-                        if i + 1 == j {
-                            let s: u64 = worst_j[..m].iter().map(|&x| u64::from(x)).sum();
-                            if s > bound[j] {
-                                return None;
-                            }
-                        }
-                    }
-                    Some((delta, new_t))
+                    let rows = rows_of(
+                        &JoeKuoEntry {
+                            initial: cands[ci].clone(),
+                            ..own.clone()
+                        },
+                        m,
+                    );
+                    judge.judge(
+                        &mut |i, out| state.profiler.strengths_rows(i, &rows, out),
+                        options.deadline,
+                        None,
+                    )
                 });
-            // The largest fall first (ties to the earlier candidate); with
-            // Property A asked over dimension j, the first that keeps it.
-            let mut ranked: Vec<(i64, usize)> = deltas
-                .iter()
-                .enumerate()
-                .filter_map(|(ci, d)| d.as_ref().map(|x| (x.0, ci)))
-                .filter(|&(delta, _)| delta < 0)
-                .collect();
-            ranked.sort();
-            let a_dims = options.property_a.min(n);
-            let best = ranked.into_iter().find(|&(_, ci)| {
-                j >= a_dims || {
-                    let mut e = entries.clone();
-                    e[j - 1].initial = cands[ci].clone();
-                    has_property_a(&e[..a_dims - 1], a_dims)
-                }
-            });
-            if let Some((_, ci)) = best {
-                let new_t = &deltas[ci].as_ref().expect("scored").1;
-                for i in (0..n).filter(|&i| i != j) {
-                    let l = i.max(j);
-                    for k in 0..m {
-                        let slot = tri(i, j) * m + k;
-                        counts.add(l, k, t[slot], -1);
-                        counts.add(l, k, new_t[i * m + k], 1);
-                        t[slot] = new_t[i * m + k];
-                    }
-                }
-                entries[j - 1].initial = cands[ci].clone();
-                profiler.replace(j, &rows_of(&entries[j - 1], m));
-            }
+            state.choose(j, &cands, &deltas);
             done += 1;
             progress(DirectionProgress { done, total });
         }
     }
-    let table = JoeKuoTable::from_entries(entries);
-    let scores = (1..n)
-        .map(|l| DimScore {
-            max_sum: score_of(&counts, l),
-            sum: (0..l)
-                .map(|i| (0..m).map(|k| u64::from(t[tri(i, l) * m + k])).sum::<u64>())
-                .sum(),
+    Ok(state.finish())
+}
+
+/// The improving search ([`Start::JoeKuo`]) in steps that a driver can
+/// spread over machines: [`Improver::candidates`] of a dimension, each
+/// candidate's pair strengths against every other dimension
+/// ([`candidate_strengths`], the expensive part, from the table alone),
+/// then [`Improver::choose_by_strengths`], which judges them on the state
+/// held here (every pair's t, the bounds) exactly as [`search`] does:
+/// the same steps in the same order give the same table.
+pub struct Improver {
+    options: DirectionOptions,
+    n: usize,
+    m: usize,
+    entries: Vec<JoeKuoEntry>,
+    profiler: PairProfiler,
+    /// Every pair's t at every prefix ([`tri`] order, m per pair).
+    t: Vec<u8>,
+    counts: Counts,
+    /// Joe–Kuo's score of each dimension: the bound no change may pass.
+    bound: Vec<u64>,
+    tried: u64,
+    searched: usize,
+}
+
+/// The pair profiler of dimension 0 (the identity) and `entries`, on `m`
+/// prefixes.
+fn profiler_of(entries: &[JoeKuoEntry], m: usize) -> PairProfiler {
+    let mut profiler = PairProfiler::empty(m);
+    profiler.push(&(0..m).map(|i| 1u64 << i).collect::<Vec<_>>());
+    for e in entries {
+        profiler.push(&rows_of(e, m));
+    }
+    profiler
+}
+
+/// What the improving search needs to judge the candidates of one
+/// dimension j, taken from its state ([`Improver::judge_of`]): a few bytes
+/// per dimension, so a worker elsewhere judges them as [`search`] does.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Judge {
+    /// The dimension.
+    pub j: usize,
+    /// The prefix sizes scored.
+    pub m: usize,
+    /// Pair (i, j)'s t at prefix k + 1 as it stands, `old[i * m + k]` (i =
+    /// j: 0).
+    pub old: Vec<u8>,
+    /// For i > j: dimension i's worst t at prefix k + 1 over its earlier
+    /// dimensions with pair (i, j) left out, `without[i * m + k]`.
+    pub without: Vec<u8>,
+    /// Each dimension's bound: Joe–Kuo's score, which no change may pass.
+    pub bound: Vec<u64>,
+}
+
+impl Judge {
+    /// A candidate for dimension j judged from its strengths (`fill(i,
+    /// out)` writes pair (i, j)'s at every prefix): its change of the
+    /// total, or `None` when it would lift a dimension's score above its
+    /// bound (or the deadline passed); its t against every dimension into
+    /// `new_t` when given.
+    fn judge(
+        &self,
+        fill: &mut dyn FnMut(usize, &mut [u8]),
+        deadline: Option<std::time::Instant>,
+        mut new_t: Option<&mut [u8]>,
+    ) -> Option<i64> {
+        let (j, m) = (self.j, self.m);
+        let n = self.bound.len();
+        let mut out = [0u8; 64];
+        let mut delta = 0i64;
+        let mut worst_j = [0u8; 64];
+        for i in (0..n).filter(|&i| i != j) {
+            if i % 256 == 255 && past(deadline) {
+                return None;
+            }
+            fill(i, &mut out[..m]);
+            let mut score_l = 0u64;
+            for k in 0..m {
+                let tn = (k + 1 - out[k] as usize) as u8;
+                if let Some(t) = new_t.as_deref_mut() {
+                    t[i * m + k] = tn;
+                }
+                delta += i64::from(tn) - i64::from(self.old[i * m + k]);
+                if i < j {
+                    worst_j[k] = worst_j[k].max(tn);
+                } else {
+                    score_l += u64::from(self.without[i * m + k].max(tn));
+                }
+            }
+            if i > j && score_l > self.bound[i] {
+                return None;
+            }
+            if i + 1 == j {
+                let s: u64 = worst_j[..m].iter().map(|&x| u64::from(x)).sum();
+                if s > self.bound[j] {
+                    return None;
+                }
+            }
+        }
+        Some(delta)
+    }
+}
+
+/// What a worker computes for the improving search: `judge`'s dimension of
+/// `table` (dimension 0 the identity, `table`'s entry d − 1 dimension d)
+/// with each of `candidates` as its initial numbers, judged — its change
+/// of the total t, or `None` where it would pass a bound — in parallel on
+/// the rayon pool. [`Improver::choose_by_deltas`] takes the result.
+///
+/// # Errors
+/// When the judge does not fit the table (dimension 0 or past it, m not
+/// 1..=64, lengths not s·m and s), or a candidate does not fit the
+/// dimension's polynomial (deg odd numbers, m_c < 2^c).
+pub fn judge_candidates(
+    table: &JoeKuoTable,
+    judge: &Judge,
+    candidates: &[Vec<u64>],
+) -> Result<Vec<Option<i64>>> {
+    let n = table.n_dims();
+    let (j, m) = (judge.j, judge.m);
+    if j == 0
+        || j >= n
+        || !(1..=64).contains(&m)
+        || judge.old.len() != n * m
+        || judge.without.len() != n * m
+        || judge.bound.len() != n
+    {
+        return Err(Error::invalid(format!(
+            "judge_candidates: a judge of dimension {j} (m = {m}, {} + {} bytes, {} bounds) for a table of {n} dimensions",
+            judge.old.len(),
+            judge.without.len(),
+            judge.bound.len()
+        )));
+    }
+    let own = &table.entries()[j - 1];
+    let fits = |ms: &Vec<u64>| {
+        ms.len() == own.degree as usize
+            && ms
+                .iter()
+                .enumerate()
+                .all(|(c, &v)| v % 2 == 1 && v >> (c + 1) == 0)
+    };
+    if let Some(bad) = candidates.iter().find(|ms| !fits(ms)) {
+        return Err(Error::invalid(format!(
+            "judge_candidates: initial numbers {bad:?} for dimension {j} (degree {}): expected {} odd numbers, m_c < 2^c",
+            own.degree, own.degree
+        )));
+    }
+    let profiler = profiler_of(table.entries(), m);
+    Ok(crate::par::map_in_order(candidates.to_vec(), |ms| {
+        let rows = rows_of(
+            &JoeKuoEntry {
+                initial: ms,
+                ..own.clone()
+            },
+            m,
+        );
+        judge.judge(
+            &mut |i, out| profiler.strengths_rows(i, &rows, out),
+            None,
+            None,
+        )
+    }))
+}
+
+/// Joe–Kuo's polynomials for dimensions 1..=`initials.len()` with these
+/// initial numbers: the table an [`Improver`] holds, as a worker rebuilds
+/// it from the numbers alone.
+///
+/// # Errors
+/// Past Joe–Kuo's 21201 dimensions, or numbers that do not fit a
+/// polynomial's degree.
+pub fn table_with_initials(initials: &[Vec<u64>]) -> Result<JoeKuoTable> {
+    let jk = JoeKuoTable::embedded();
+    if initials.len() >= jk.n_dims() {
+        return Err(Error::invalid(format!(
+            "{} dimensions of initial numbers: Joe–Kuo's polynomials give {}",
+            initials.len() + 1,
+            jk.n_dims()
+        )));
+    }
+    let entries = initials
+        .iter()
+        .zip(jk.entries())
+        .enumerate()
+        .map(|(d, (ms, own))| {
+            if ms.len() != own.degree as usize {
+                return Err(Error::invalid(format!(
+                    "dimension {}: {} initial numbers for a polynomial of degree {}",
+                    d + 1,
+                    ms.len(),
+                    own.degree
+                )));
+            }
+            Ok(JoeKuoEntry {
+                initial: ms.clone(),
+                ..own.clone()
+            })
         })
-        .collect();
-    Ok(Directions {
-        table,
-        scores,
-        candidates: tried,
-        searched,
+        .collect::<Result<Vec<_>>>()?;
+    Ok(JoeKuoTable::from_entries(entries))
+}
+
+impl Improver {
+    /// The state of Joe–Kuo's table on `options`' dimensions and m: every
+    /// pair's t at every prefix. `None` when `options`' deadline passed
+    /// first.
+    ///
+    /// # Errors
+    /// Past [`MAX_IMPROVE_DIMS`], or a Property A past Joe–Kuo's own.
+    pub fn new(options: &DirectionOptions) -> Result<Option<Improver>> {
+        let n = options.dims;
+        if n > MAX_IMPROVE_DIMS {
+            return Err(Error::invalid(format!(
+                "construction = \"sobol\": improving Joe–Kuo's table keeps every pair's t-values, so at most {MAX_IMPROVE_DIMS} dimensions (dims = {n}); start = \"scratch\" has no bound"
+            )));
+        }
+        if options.property_a > JOE_KUO_PROPERTY_A {
+            return Err(Error::invalid(format!(
+                "construction = \"sobol\": property_a = {}: Joe–Kuo's table, where start = \"joe-kuo\" starts, has Property A up to {JOE_KUO_PROPERTY_A} dimensions only",
+                options.property_a
+            )));
+        }
+        let m = options.m;
+        let entries: Vec<JoeKuoEntry> = JoeKuoTable::embedded().entries()[..n - 1].to_vec();
+        let profiler = profiler_of(&entries, m);
+        // Every pair's t at every prefix, 64 dimensions at a time between
+        // looks at the deadline.
+        let mut t: Vec<u8> = Vec::with_capacity(n * n.saturating_sub(1) / 2 * m);
+        for chunk in (0..n).collect::<Vec<_>>().chunks(64) {
+            if past(options.deadline) {
+                return Ok(None);
+            }
+            let per_j: Vec<Vec<u8>> = crate::par::map_in_order(chunk.to_vec(), |j| {
+                let mut v = vec![0u8; j * m];
+                let mut out = [0u8; 64];
+                for i in 0..j {
+                    profiler.strengths(i, j, &mut out);
+                    for k in 1..=m {
+                        v[i * m + k - 1] = (k - out[k - 1] as usize) as u8;
+                    }
+                }
+                v
+            });
+            t.extend(per_j.into_iter().flatten());
+        }
+        let mut counts = Counts {
+            m,
+            c: vec![0u32; n * m * Counts::T],
+        };
+        for j in 1..n {
+            for i in 0..j {
+                for k in 0..m {
+                    counts.add(j, k, t[tri(i, j) * m + k], 1);
+                }
+            }
+        }
+        let bound: Vec<u64> = (0..n).map(|l| Self::score_of(&counts, m, l)).collect();
+        Ok(Some(Improver {
+            options: options.clone(),
+            n,
+            m,
+            entries,
+            profiler,
+            t,
+            counts,
+            bound,
+            tried: 0,
+            searched: 0,
+        }))
+    }
+
+    fn score_of(counts: &Counts, m: usize, l: usize) -> u64 {
+        (0..m).map(|k| u64::from(counts.worst(l, k, None))).sum()
+    }
+
+    /// Dimensions s (the identity included).
+    pub fn n_dims(&self) -> usize {
+        self.n
+    }
+
+    /// The prefix sizes scored, 1..=m.
+    pub fn m(&self) -> usize {
+        self.m
+    }
+
+    /// Passes over the dimensions the options ask for (at least 1).
+    pub fn passes(&self) -> usize {
+        self.options.passes.max(1)
+    }
+
+    /// The initial numbers of dimensions 1..s as they stand.
+    pub fn initials(&self) -> Vec<Vec<u64>> {
+        self.entries.iter().map(|e| e.initial.clone()).collect()
+    }
+
+    /// The candidates of dimension j (1 ≤ j < s): the options' draws
+    /// without its present numbers.
+    pub fn candidates(&self, j: usize) -> Vec<Vec<u64>> {
+        let own = &self.entries[j - 1];
+        let mut cands = candidates_of(
+            &DirectionOptions {
+                joe_kuo_candidate: false,
+                ..self.options.clone()
+            },
+            j,
+            own,
+        );
+        cands.retain(|c| *c != own.initial);
+        cands
+    }
+
+    /// What judging dimension j's candidates needs of the state.
+    pub fn judge_of(&self, j: usize) -> Judge {
+        let (n, m) = (self.n, self.m);
+        let mut old = vec![0u8; n * m];
+        let mut without = vec![0u8; n * m];
+        for i in (0..n).filter(|&i| i != j) {
+            for k in 0..m {
+                let t = self.t[tri(i, j) * m + k];
+                old[i * m + k] = t;
+                if i > j {
+                    without[i * m + k] = self.counts.worst(i, k, Some(t));
+                }
+            }
+        }
+        Judge {
+            j,
+            m,
+            old,
+            without,
+            bound: self.bound.clone(),
+        }
+    }
+
+    /// Keep for dimension j the judged candidate with the largest fall of
+    /// the total (ties to the earlier; with Property A asked over j, the
+    /// first that keeps it), if any falls; its index.
+    fn choose(&mut self, j: usize, cands: &[Vec<u64>], deltas: &[Option<i64>]) -> Option<usize> {
+        let (n, m) = (self.n, self.m);
+        self.searched += 1;
+        self.tried += cands.len() as u64;
+        let mut ranked: Vec<(i64, usize)> = deltas
+            .iter()
+            .enumerate()
+            .filter_map(|(ci, d)| d.map(|x| (x, ci)))
+            .filter(|&(delta, _)| delta < 0)
+            .collect();
+        ranked.sort();
+        let a_dims = self.options.property_a.min(n);
+        let (_, ci) = ranked.into_iter().find(|&(_, ci)| {
+            j >= a_dims || {
+                let mut e = self.entries.clone();
+                e[j - 1].initial = cands[ci].clone();
+                has_property_a(&e[..a_dims - 1], a_dims)
+            }
+        })?;
+        // The winner's t against every dimension, computed again (one
+        // candidate of many).
+        let mut entry = self.entries[j - 1].clone();
+        entry.initial = cands[ci].clone();
+        let rows = rows_of(&entry, m);
+        let mut new_t = vec![0u8; n * m];
+        let judged = self.judge_of(j).judge(
+            &mut |i, out| self.profiler.strengths_rows(i, &rows, out),
+            None,
+            Some(&mut new_t),
+        );
+        debug_assert_eq!(judged, deltas[ci]);
+        for i in (0..n).filter(|&i| i != j) {
+            let l = i.max(j);
+            for k in 0..m {
+                let slot = tri(i, j) * m + k;
+                self.counts.add(l, k, self.t[slot], -1);
+                self.counts.add(l, k, new_t[i * m + k], 1);
+                self.t[slot] = new_t[i * m + k];
+            }
+        }
+        self.entries[j - 1] = entry;
+        self.profiler.replace(j, &rows);
+        Some(ci)
+    }
+
+    /// [`Improver::candidates`] of dimension j, judged by
+    /// [`judge_candidates`] (in the same order, from the judge
+    /// [`Improver::judge_of`] gave), and the best kept as [`search`] keeps
+    /// it; the index kept among the candidates.
+    ///
+    /// # Errors
+    /// When j is 0 or past the table, or the deltas are not one per
+    /// candidate.
+    pub fn choose_by_deltas(&mut self, j: usize, deltas: &[Option<i64>]) -> Result<Option<usize>> {
+        if j == 0 || j >= self.n {
+            return Err(Error::invalid(format!(
+                "choose_by_deltas: dimension {j}: expected 1 to {}",
+                self.n - 1
+            )));
+        }
+        let cands = self.candidates(j);
+        if cands.len() != deltas.len() {
+            return Err(Error::invalid(format!(
+                "choose_by_deltas: {} judgements for {} candidates of dimension {j}",
+                deltas.len(),
+                cands.len()
+            )));
+        }
+        Ok(self.choose(j, &cands, deltas))
+    }
+
+    /// The table and each dimension's score.
+    pub fn finish(self) -> Directions {
+        let (m, t, counts) = (self.m, &self.t, &self.counts);
+        let scores = (1..self.n)
+            .map(|l| DimScore {
+                max_sum: Self::score_of(counts, m, l),
+                sum: (0..l)
+                    .map(|i| (0..m).map(|k| u64::from(t[tri(i, l) * m + k])).sum::<u64>())
+                    .sum(),
+            })
+            .collect();
+        Directions {
+            table: JoeKuoTable::from_entries(self.entries),
+            scores,
+            candidates: self.tried,
+            searched: self.searched,
+        }
+    }
+}
+
+/// The search a spec with `construction = "sobol"` asks for (its `[sobol]`
+/// table, its dimensions, m and seed; no deadline), or `None` for any
+/// other construction.
+pub fn options_of(spec: &crate::spec::Spec) -> Option<DirectionOptions> {
+    let crate::spec::Construction::Sobol {
+        candidates,
+        joe_kuo,
+        improve,
+        passes,
+        property_a,
+    } = spec.construction()
+    else {
+        return None;
+    };
+    Some(DirectionOptions {
+        dims: spec.n_dims(),
+        m: spec.m(),
+        candidates,
+        joe_kuo_candidate: joe_kuo,
+        seed: spec.seed(),
+        deadline: None,
+        start: if improve {
+            Start::JoeKuo
+        } else {
+            Start::Scratch
+        },
+        passes,
+        property_a,
     })
+}
+
+/// Checks what a direction-number search of `spec` can build.
+///
+/// # Errors
+/// m or rows past 64.
+pub fn check_fits(spec: &crate::spec::Spec) -> Result<()> {
+    let m = spec.m();
+    if m > 64 || spec.n_rows() > 64 {
+        return Err(Error::invalid(format!(
+            "{}: construction = \"sobol\" builds at most 64 columns and rows (m = {m}, rows = {})",
+            spec.source(),
+            spec.n_rows()
+        )));
+    }
+    Ok(())
 }
 
 /// `genmat solve` of a spec with `construction = "sobol"`: the search on
@@ -734,18 +1072,10 @@ pub(crate) fn solve_spec(
     progress: &(dyn Fn(&super::SolveProgress) + Sync),
 ) -> Result<super::Solution> {
     let start = std::time::Instant::now();
+    check_fits(spec)?;
     let m = spec.m();
-    if m > 64 || spec.n_rows() > 64 {
-        return Err(Error::invalid(format!(
-            "{}: construction = \"sobol\" builds at most 64 columns and rows (m = {m}, rows = {})",
-            spec.source(),
-            spec.n_rows()
-        )));
-    }
     let limit = options.time_limit.or(options.cap);
     let dopts = DirectionOptions {
-        dims: spec.n_dims(),
-        m,
         seed: options.seed.unwrap_or(spec.seed()),
         deadline: limit.map(|t| start + t),
         ..how.clone()
@@ -761,8 +1091,24 @@ pub(crate) fn solve_spec(
             restarts: 0,
             candidates: 0,
             merit: None,
+            passes_planned: Some(0),
         })
     })?;
+    solution_of(spec, found, start)
+}
+
+/// The solution `solve` gives for `spec` when the search found `found`
+/// (begun at `start`): the net on the spec's rows, checked by the
+/// independent checker.
+///
+/// # Errors
+/// The net's construction or check.
+pub fn solution_of(
+    spec: &crate::spec::Spec,
+    found: Directions,
+    start: std::time::Instant,
+) -> Result<super::Solution> {
+    let m = spec.m();
     let all: Vec<usize> = (0..spec.n_dims()).collect();
     let net = DigitalNet::sobol(&found.table, &all, m, spec.n_rows())?;
     let report = crate::verify::spec_check::check_spec(&net, spec, None)?;

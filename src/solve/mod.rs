@@ -237,6 +237,10 @@ pub struct SolveProgress {
     pub candidates: u64,
     /// The merit of the blocks placed so far: (first term, tie-break).
     pub merit: Option<(f64, f64)>,
+    /// The improvement passes planned, when they are known (no time
+    /// limit: the effort's passes; `None` under a time limit, when the
+    /// passes run until the limit).
+    pub passes_planned: Option<usize>,
 }
 
 /// Search statistics.
@@ -333,26 +337,7 @@ pub fn solve(
     progress: &(dyn Fn(&SolveProgress) + Sync),
 ) -> Result<Solution> {
     options.validate()?;
-    if let crate::spec::Construction::Sobol {
-        candidates,
-        joe_kuo,
-        improve,
-        passes,
-        property_a,
-    } = spec.construction()
-    {
-        let how = directions::DirectionOptions {
-            candidates,
-            joe_kuo_candidate: joe_kuo,
-            start: if improve {
-                directions::Start::JoeKuo
-            } else {
-                directions::Start::Scratch
-            },
-            passes,
-            property_a,
-            ..Default::default()
-        };
+    if let Some(how) = directions::options_of(spec) {
         return crate::par::with_threads(options.threads, || {
             directions::solve_spec(spec, options, &how, progress)
         })?;
@@ -513,6 +498,11 @@ fn solve_in_pool(
         progress,
         n_blocks: plan.blocks.len(),
         n_cols: plan.m,
+        passes_planned: match (budget.optimise, budget.anytime) {
+            (false, _) => Some(0),
+            (true, false) => Some(budget.planned_passes()),
+            (true, true) => None,
+        },
     };
     let mut internals = construct::construct(&plan, &budget, seed, &mut stats, &report)?;
     // Joe–Kuo Sobol's cells, which the polish measures against (a spec
@@ -563,6 +553,7 @@ struct Reporter<'a> {
     progress: &'a (dyn Fn(&SolveProgress) + Sync),
     n_blocks: usize,
     n_cols: usize,
+    passes_planned: Option<usize>,
 }
 
 impl Reporter<'_> {
@@ -578,6 +569,7 @@ impl Reporter<'_> {
             restarts: p.restarts,
             candidates: 0,
             merit: None,
+            passes_planned: self.passes_planned,
         })
     }
 
@@ -593,6 +585,7 @@ impl Reporter<'_> {
             restarts: 0,
             candidates,
             merit: Some((value.primary, value.secondary)),
+            passes_planned: self.passes_planned,
         })
     }
 }

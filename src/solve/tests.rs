@@ -314,6 +314,7 @@ fn with_construction(text: &str, seed: u64, body: impl FnOnce(Constructed<'_>)) 
         progress: &|_| {},
         n_blocks: plan.blocks.len(),
         n_cols: plan.m,
+        passes_planned: None,
     };
     let internals = construct(&plan, &budget, seed, &mut stats, &report).expect("solvable");
     body(Constructed {
