@@ -589,12 +589,12 @@ fn improve(
 }
 
 /// The improving search ([`Start::JoeKuo`]) in steps that a driver can
-/// spread over machines: [`Improver::candidates`] of a dimension, each
-/// candidate's pair strengths against every other dimension
-/// ([`candidate_strengths`], the expensive part, from the table alone),
-/// then [`Improver::choose_by_strengths`], which judges them on the state
-/// held here (every pair's t, the bounds) exactly as [`search`] does:
-/// the same steps in the same order give the same table.
+/// spread over machines: [`Improver::candidates`] of a dimension, what
+/// judging them needs of the state ([`Improver::judge_of`], a few bytes
+/// per dimension), the candidates judged from the table's initial numbers
+/// and that ([`judge_candidates`], the expensive part), then
+/// [`Improver::choose_by_deltas`], which keeps the best exactly as
+/// [`search`] does: the same steps in the same order give the same table.
 pub struct Improver {
     options: DirectionOptions,
     n: usize,
