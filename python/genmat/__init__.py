@@ -490,10 +490,17 @@ def _fraction(p: Dict[str, Any], elapsed: float, time_limit: Optional[float]) ->
         return None
     n_blocks = max(1, int(p["n_blocks"]))
     within = (int(p["block"]) + 1) / n_blocks
-    if p["phase"] == "construct":
+    if p["phase"] != "construct":
+        done = 1 + int(p["pass"]) + within
+    elif int(p.get("column") or 0) > 0:
+        # The hard searches of every block come first ...
+        done = 0.5 * within
+    elif p.get("merit") is None:
+        # ... (a direction search's dimensions are its whole construction)
         done = within
     else:
-        done = 1 + int(p["pass"]) + within
+        # ... then each block is placed.
+        done = 0.5 + 0.5 * within
     return min(1.0, done / (1 + int(planned)))
 
 
@@ -507,11 +514,16 @@ class _Bar:
         self.time_limit = time_limit
         self.start = time.monotonic()
         self.last: Optional[Dict[str, Any]] = None
+        self.high = 0.0
 
     def __call__(self, p: Dict[str, Any]) -> None:
         self.last = p
         elapsed = time.monotonic() - self.start
-        self._draw(_bar_line(p, elapsed, _fraction(p, elapsed, self.time_limit)))
+        frac = _fraction(p, elapsed, self.time_limit)
+        if frac is not None:
+            # A bar never goes back.
+            frac = self.high = max(self.high, frac)
+        self._draw(_bar_line(p, elapsed, frac))
 
     def _draw(self, line: str) -> None:
         sys.stderr.write("\r\x1b[K" + line)

@@ -176,6 +176,14 @@ def test_the_bar_counts_blocks_and_planned_passes():
     seen = []
     genmat.solve(DEFAULT, effort=1, progress=seen.append)
     assert {p["passes_planned"] for p in seen} == {2}
+    # The order the solver reports in: every block's hard search, then
+    # every block placed, then the passes; a search late in the
+    # construction never reads as more than a placement.
+    n = seen[0]["n_blocks"]
+    search = [dict(seen[0], phase="construct", block=b, column=3, merit=None) for b in range(n)]
+    placed = [dict(seen[0], phase="construct", block=b, column=0, merit=(1.0, 2.0)) for b in range(n)]
+    order = [_fraction(p, 1.0, None) for p in search + placed]
+    assert order == sorted(order) and order[-1] == 1 / 3, order
     fracs = [_fraction(p, 1.0, None) for p in seen]
     assert all(0 < f <= 1 for f in fracs) and fracs == sorted(fracs), fracs
     # The last block of the last planned pass is the whole run.
