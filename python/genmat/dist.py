@@ -216,12 +216,13 @@ def directions(
 ) -> Net:
     """``genmat.solve`` of a spec with ``construction = "sobol"`` and
     ``start = "joe-kuo"`` (the improving search of Joe–Kuo's table), its
-    candidates scored on the cluster: per dimension, the candidates split
+    candidates judged on the cluster: per dimension, the candidates split
     into ``tasks`` tasks (default: one per worker thread of the cluster,
-    1 without one), each computing its candidates' pair strengths against
-    every dimension from the table's initial numbers alone; the state of
-    the search (every pair's t, each dimension's bound) stays here and
-    judges them as the one-process search does, so the net is the one
+    1 without one), each judging its share against every dimension from
+    the table's initial numbers and what the state says of that dimension
+    (its pairs' t, the bounds: a few bytes per dimension); the state of
+    the search (every pair's t) stays here and keeps the best as the
+    one-process search does, so the net is the one
     ``genmat.solve(spec, seed=seed)`` gives. ``progress``: a callable
     given (done, total) dimensions, or True for a bar with the time
     left. No time limit: the dimensions are visited in order, each once
@@ -248,11 +249,7 @@ def directions(
             size = -(-len(cands) // tasks) if cands else 1
             chunks = [cands[i : i + size] for i in range(0, len(cands), size)]
             args = [(initials, m, j, judge, c, threads) for c in chunks]
-            if client is None:
-                parts = [_judge_task(*a) for a in args]
-            else:
-                futures = [client.submit(_judge_task, *a, pure=False, retries=2) for a in args]
-                parts = client.gather(futures)
+            parts = _run(client, _judge_task, args, None)
             state.choose(j, [d for part in parts for d in part])
             done += 1
             if report:

@@ -779,12 +779,7 @@ impl DirectionImprover {
     /// The candidates of dimension j.
     fn candidates(&self, j: usize) -> PyResult<Vec<Vec<u64>>> {
         self.with(|s| {
-            if j == 0 || j >= s.n_dims() {
-                return Err(Error::invalid(format!(
-                    "dimension {j}: expected 1 to {}",
-                    s.n_dims() - 1
-                )));
-            }
+            s.check_dimension(j)?;
             Ok(s.candidates(j))
         })
     }
@@ -801,12 +796,7 @@ impl DirectionImprover {
         Vec<u64>,
     )> {
         let judge = self.with(|s| {
-            if j == 0 || j >= s.n_dims() {
-                return Err(Error::invalid(format!(
-                    "dimension {j}: expected 1 to {}",
-                    s.n_dims() - 1
-                )));
-            }
+            s.check_dimension(j)?;
             Ok(s.judge_of(j))
         })?;
         Ok((

@@ -35,6 +35,23 @@ pub struct JoeKuoEntry {
     pub initial: Vec<u64>,
 }
 
+impl JoeKuoEntry {
+    /// Whether `v` can be the initial direction number m_c (c from 1):
+    /// odd and below 2^c.
+    pub fn initial_number_fits(c: u32, v: u64) -> bool {
+        v % 2 == 1 && v >> c == 0
+    }
+
+    /// Whether `initial` can be this polynomial's initial numbers: one per
+    /// degree, each [fitting](Self::initial_number_fits) its place.
+    pub fn initial_fits(&self, initial: &[u64]) -> bool {
+        initial.len() == self.degree as usize
+            && (1..)
+                .zip(initial)
+                .all(|(c, &v)| Self::initial_number_fits(c, v))
+    }
+}
+
 /// A table of Joe–Kuo direction numbers: entry `i` is dimension `i + 1`.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct JoeKuoTable {
@@ -153,7 +170,7 @@ impl JoeKuoTable {
             for (c, tok) in ms.iter().enumerate() {
                 let v = parse_u64(tok, "a direction number m_c", source, line_no)?;
                 let c1 = c as u32 + 1;
-                if v % 2 == 0 || v >> c1 != 0 {
+                if !JoeKuoEntry::initial_number_fits(c1, v) {
                     return Err(Error::at_line(
                         source,
                         line_no,

@@ -252,9 +252,8 @@ pub fn search(
         return improve(options, progress);
     }
     let m = options.m;
-    let mut profiler = PairProfiler::empty(m);
     // Dimension 0: the identity.
-    profiler.push(&(0..m).map(|i| 1u64 << i).collect::<Vec<_>>());
+    let mut profiler = profiler_of(&[], m);
     let total = options.dims - 1;
     let mut property_a = PropertyA::new(options.property_a.min(options.dims));
     let mut entries: Vec<JoeKuoEntry> = Vec::with_capacity(total);
@@ -263,11 +262,7 @@ pub fn search(
     let mut searched = 0;
     for dim in 1..options.dims {
         let own = &jk.entries()[dim - 1];
-        let entry_of = |ms: &Vec<u64>| JoeKuoEntry {
-            degree: own.degree,
-            coefficients: own.coefficients,
-            initial: ms.clone(),
-        };
+        let entry_of = |ms: &Vec<u64>| with_initial(own, ms);
         let cands = candidates_of(options, dim, own);
         // The first candidate's full score bounds the rest's pruning; the
         // winner is the lowest (score, index) either way.
@@ -289,14 +284,10 @@ pub fn search(
                 let mut pick = own.clone();
                 if property_a.reduce(&pick).is_none() {
                     let draws = candidates_of(options, d, own);
-                    if let Some(ms) = draws.into_iter().find(|ms| {
-                        property_a
-                            .reduce(&JoeKuoEntry {
-                                initial: ms.clone(),
-                                ..own.clone()
-                            })
-                            .is_some()
-                    }) {
+                    if let Some(ms) = draws
+                        .into_iter()
+                        .find(|ms| property_a.reduce(&with_initial(own, ms)).is_some())
+                    {
                         pick.initial = ms;
                     }
                 }
@@ -554,7 +545,7 @@ fn improve(
             searched: 0,
         });
     };
-    let (n, m) = (state.n, state.m);
+    let n = state.n;
     let total = (n - 1) * options.passes.max(1);
     let mut done = 0;
     'passes: for _ in 0..options.passes.max(1) {
@@ -564,23 +555,13 @@ fn improve(
             }
             let cands = state.candidates(j);
             let judge = state.judge_of(j);
-            let own = state.entries[j - 1].clone();
-            let deltas: Vec<Option<i64>> =
-                crate::par::map_in_order((0..cands.len()).collect(), |ci| {
-                    let rows = rows_of(
-                        &JoeKuoEntry {
-                            initial: cands[ci].clone(),
-                            ..own.clone()
-                        },
-                        m,
-                    );
-                    judge.judge(
-                        &mut |i, out| state.profiler.strengths_rows(i, &rows, out),
-                        options.deadline,
-                        None,
-                    )
-                });
-            state.choose(j, &cands, &deltas);
+            let deltas = judge.judge_all(
+                &state.profiler,
+                &state.entries[j - 1],
+                &cands,
+                options.deadline,
+            );
+            state.choose(&judge, &cands, &deltas);
             done += 1;
             progress(DirectionProgress { done, total });
         }
@@ -687,6 +668,35 @@ impl Judge {
         }
         Some(delta)
     }
+
+    /// Each of `candidates`, as the initial numbers of `own` (dimension j's
+    /// entry), judged against the dimensions of `profiler`, in parallel on
+    /// the rayon pool: what the one-process search and a worker
+    /// ([`judge_candidates`]) both compute.
+    fn judge_all(
+        &self,
+        profiler: &PairProfiler,
+        own: &JoeKuoEntry,
+        candidates: &[Vec<u64>],
+        deadline: Option<std::time::Instant>,
+    ) -> Vec<Option<i64>> {
+        crate::par::map_in_order(candidates.iter().collect(), |ms| {
+            let rows = rows_of(&with_initial(own, ms), self.m);
+            self.judge(
+                &mut |i, out| profiler.strengths_rows(i, &rows, out),
+                deadline,
+                None,
+            )
+        })
+    }
+}
+
+/// `own` (a dimension's polynomial) with `initial` as its initial numbers.
+fn with_initial(own: &JoeKuoEntry, initial: &[u64]) -> JoeKuoEntry {
+    JoeKuoEntry {
+        initial: initial.to_vec(),
+        ..own.clone()
+    }
 }
 
 /// What a worker computes for the improving search: `judge`'s dimension of
@@ -721,34 +731,14 @@ pub fn judge_candidates(
         )));
     }
     let own = &table.entries()[j - 1];
-    let fits = |ms: &Vec<u64>| {
-        ms.len() == own.degree as usize
-            && ms
-                .iter()
-                .enumerate()
-                .all(|(c, &v)| v % 2 == 1 && v >> (c + 1) == 0)
-    };
-    if let Some(bad) = candidates.iter().find(|ms| !fits(ms)) {
+    if let Some(bad) = candidates.iter().find(|ms| !own.initial_fits(ms)) {
         return Err(Error::invalid(format!(
             "judge_candidates: initial numbers {bad:?} for dimension {j} (degree {}): expected {} odd numbers, m_c < 2^c",
             own.degree, own.degree
         )));
     }
     let profiler = profiler_of(table.entries(), m);
-    Ok(crate::par::map_in_order(candidates.to_vec(), |ms| {
-        let rows = rows_of(
-            &JoeKuoEntry {
-                initial: ms,
-                ..own.clone()
-            },
-            m,
-        );
-        judge.judge(
-            &mut |i, out| profiler.strengths_rows(i, &rows, out),
-            None,
-            None,
-        )
-    }))
+    Ok(judge.judge_all(&profiler, own, candidates, None))
 }
 
 /// Joe–Kuo's polynomials for dimensions 1..=`initials.len()` with these
@@ -757,7 +747,7 @@ pub fn judge_candidates(
 ///
 /// # Errors
 /// Past Joe–Kuo's 21201 dimensions, or numbers that do not fit a
-/// polynomial's degree.
+/// polynomial (one per degree, odd, m_c < 2^c).
 pub fn table_with_initials(initials: &[Vec<u64>]) -> Result<JoeKuoTable> {
     let jk = JoeKuoTable::embedded();
     if initials.len() >= jk.n_dims() {
@@ -772,18 +762,15 @@ pub fn table_with_initials(initials: &[Vec<u64>]) -> Result<JoeKuoTable> {
         .zip(jk.entries())
         .enumerate()
         .map(|(d, (ms, own))| {
-            if ms.len() != own.degree as usize {
+            if !own.initial_fits(ms) {
                 return Err(Error::invalid(format!(
-                    "dimension {}: {} initial numbers for a polynomial of degree {}",
+                    "dimension {}: initial numbers {ms:?} for a polynomial of degree {}: expected {} odd numbers, m_c < 2^c",
                     d + 1,
-                    ms.len(),
+                    own.degree,
                     own.degree
                 )));
             }
-            Ok(JoeKuoEntry {
-                initial: ms.clone(),
-                ..own.clone()
-            })
+            Ok(with_initial(own, ms))
         })
         .collect::<Result<Vec<_>>>()?;
     Ok(JoeKuoTable::from_entries(entries))
@@ -882,6 +869,20 @@ impl Improver {
         self.entries.iter().map(|e| e.initial.clone()).collect()
     }
 
+    /// Whether j is a dimension the search changes (1 to s − 1).
+    ///
+    /// # Errors
+    /// When it is not.
+    pub fn check_dimension(&self, j: usize) -> Result<()> {
+        if j == 0 || j >= self.n {
+            return Err(Error::invalid(format!(
+                "dimension {j}: expected 1 to {}",
+                self.n - 1
+            )));
+        }
+        Ok(())
+    }
+
     /// The candidates of dimension j (1 ≤ j < s): the options' draws
     /// without its present numbers.
     pub fn candidates(&self, j: usize) -> Vec<Vec<u64>> {
@@ -921,11 +922,17 @@ impl Improver {
         }
     }
 
-    /// Keep for dimension j the judged candidate with the largest fall of
-    /// the total (ties to the earlier; with Property A asked over j, the
-    /// first that keeps it), if any falls; its index.
-    fn choose(&mut self, j: usize, cands: &[Vec<u64>], deltas: &[Option<i64>]) -> Option<usize> {
-        let (n, m) = (self.n, self.m);
+    /// Keep for the judge's dimension j (`judge` what [`Improver::judge_of`]
+    /// gives now) the judged candidate with the largest fall of the total
+    /// (ties to the earlier; with Property A asked over j, the first that
+    /// keeps it), if any falls; its index.
+    fn choose(
+        &mut self,
+        judge: &Judge,
+        cands: &[Vec<u64>],
+        deltas: &[Option<i64>],
+    ) -> Option<usize> {
+        let (n, m, j) = (self.n, self.m, judge.j);
         self.searched += 1;
         self.tried += cands.len() as u64;
         let mut ranked: Vec<(i64, usize)> = deltas
@@ -945,11 +952,10 @@ impl Improver {
         })?;
         // The winner's t against every dimension, computed again (one
         // candidate of many).
-        let mut entry = self.entries[j - 1].clone();
-        entry.initial = cands[ci].clone();
+        let entry = with_initial(&self.entries[j - 1], &cands[ci]);
         let rows = rows_of(&entry, m);
         let mut new_t = vec![0u8; n * m];
-        let judged = self.judge_of(j).judge(
+        let judged = judge.judge(
             &mut |i, out| self.profiler.strengths_rows(i, &rows, out),
             None,
             Some(&mut new_t),
@@ -978,12 +984,7 @@ impl Improver {
     /// When j is 0 or past the table, or the deltas are not one per
     /// candidate.
     pub fn choose_by_deltas(&mut self, j: usize, deltas: &[Option<i64>]) -> Result<Option<usize>> {
-        if j == 0 || j >= self.n {
-            return Err(Error::invalid(format!(
-                "choose_by_deltas: dimension {j}: expected 1 to {}",
-                self.n - 1
-            )));
-        }
+        self.check_dimension(j)?;
         let cands = self.candidates(j);
         if cands.len() != deltas.len() {
             return Err(Error::invalid(format!(
@@ -992,7 +993,7 @@ impl Improver {
                 cands.len()
             )));
         }
-        Ok(self.choose(j, &cands, deltas))
+        Ok(self.choose(&self.judge_of(j), &cands, deltas))
     }
 
     /// The table and each dimension's score.

@@ -425,7 +425,6 @@ fn explain_in_pool(
             });
             (i, merit)
         });
-    let results = results.into_iter();
     if as_written.outcome != Outcome::Solved {
         // Solved at effort 0 above, so only a time limit or the cap ends
         // it here.

@@ -498,11 +498,8 @@ fn solve_in_pool(
         progress,
         n_blocks: plan.blocks.len(),
         n_cols: plan.m,
-        passes_planned: match (budget.optimise, budget.anytime) {
-            (false, _) => Some(0),
-            (true, false) => Some(budget.planned_passes()),
-            (true, true) => None,
-        },
+        // Under a time limit the passes run until it (none without a merit).
+        passes_planned: (!(budget.anytime && budget.optimise)).then(|| budget.planned_passes()),
     };
     let mut internals = construct::construct(&plan, &budget, seed, &mut stats, &report)?;
     // Joe–Kuo Sobol's cells, which the polish measures against (a spec
