@@ -1085,8 +1085,16 @@ fn the_scene_specs_stay_near_joe_kuo_sobol_at_every_prefix() {
     // `default.toml` keeps it for pairs only: its triples are up to
     // Sobol's + 2 and 1.13x at k = 11..15 (seed 1; 1 of 60 seeds keeps
     // the rule, and that one renders worst: BENCHMARKS.md, "Order 4 in
-    // the default merit"), so its triples are held to + 2 and 1.15x.
-    for (f, triple_max, triple_sum) in [("default.toml", 2, 115), ("pathtracer.toml", 1, 110)] {
+    // the default merit"), so its triples are held to + 2 and 1.15x. Its
+    // soft cross pairs (pixel_x, lens_u), (pixel_y, lens_v) at k <= 5, which
+    // bring the render to 0.96x Owen-Sobol' at 16 spp, raise the pairs'
+    // sum to 81 against Sobol's 71 at k = 16 (1.14x; BENCHMARKS.md, "The
+    // render at 16 spp: the lens's cross pairs"): its pairs are held to
+    // + 1 and 1.15x.
+    for (f, pair_sum, triple_max, triple_sum) in [
+        ("default.toml", 115, 2, 115),
+        ("pathtracer.toml", 110, 1, 110),
+    ] {
         let sol = solve_file(f).unwrap();
         let dims: Vec<usize> = (0..sol.net.n_dims()).collect();
         let m = sol.net.n_cols();
@@ -1098,7 +1106,7 @@ fn the_scene_specs_stay_near_joe_kuo_sobol_at_every_prefix() {
             let (plus, percent) = if r.order == 3 {
                 (triple_max, triple_sum)
             } else {
-                (1, 110)
+                (1, pair_sum)
             };
             assert!(r.net_max <= r.base_max + plus, "{f}: {r:?}");
             assert!(100 * r.net_sum <= percent * r.base_sum, "{f}: {r:?}");
@@ -2087,11 +2095,19 @@ fn the_default_merit_scores_the_scene_s_groups_of_four() {
     assert_eq!(mr.weight_of(4), genmat::spec::DEFAULT_GROUP_WEIGHT);
     // Pairs (0 1) (2 3) (5 6) (7 8), the time triple (0 1 4), the 4-D
     // (0 1 2 3): unions of two pairs, and the windows 0123 .. 5678.
+    // The soft cross pairs (0 2) and (1 3) add their unions with the pairs
+    // and the triple: 0124 0134 0256 0278 1356 1378.
     let want: Vec<Vec<usize>> = vec![
         vec![0, 1, 2, 3],
+        vec![0, 1, 2, 4],
+        vec![0, 1, 3, 4],
         vec![0, 1, 5, 6],
         vec![0, 1, 7, 8],
+        vec![0, 2, 5, 6],
+        vec![0, 2, 7, 8],
         vec![1, 2, 3, 4],
+        vec![1, 3, 5, 6],
+        vec![1, 3, 7, 8],
         vec![2, 3, 4, 5],
         vec![2, 3, 5, 6],
         vec![2, 3, 7, 8],
@@ -2121,11 +2137,19 @@ fn the_default_merit_scores_the_scene_s_groups_of_four() {
 /// k - 3 at k = 4..9 on `default.toml` (seed 1) and `pathtracer.toml`.
 /// The solver counts a group of four with dependent first rows as a clash
 /// (src/solve/lines.rs); checked here by counting points per elementary
-/// interval, at every prefix from 6 to 9.
+/// interval, at every prefix from 6 to 9. The spec is `default.toml`
+/// without its soft cross pairs, the asks the trap was found on: with
+/// them seeds 2–4 have t = k - 3 at k = 6 and 7 (not at 8 and 9), the
+/// price the cross pairs' early columns pay there (BENCHMARKS.md, "The
+/// render at 16 spp: the lens's cross pairs").
 #[test]
 fn pixel_and_lens_do_not_share_a_first_digit_parity() {
     let path = spec_path("default.toml");
-    let spec = parse_spec(&std::fs::read_to_string(&path).unwrap(), &path).unwrap();
+    let text = std::fs::read_to_string(&path).unwrap();
+    let cut = text
+        .find("[[net]]                       # defocus")
+        .expect("the cross pairs");
+    let spec = parse_spec(&text[..cut], &path).unwrap();
     for seed in [1, 2] {
         let opts = SolveOptions {
             seed: Some(seed),

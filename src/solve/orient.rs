@@ -4,7 +4,8 @@
 //! upper-triangular T. Column c of `S_j · T` is `S_j` times column c of T,
 //! so the columns of T can be chosen in turn, each scored by the t-values
 //! at prefix size c + 1 of every projection the block shares with the
-//! dimensions already placed. A beam keeps the best few partial T by their
+//! dimensions already placed (the merit's, and each soft condition's at
+//! the prefixes it asks for). A beam keeps the best few partial T by their
 //! cumulative score.
 //!
 //! Scoring is exact and incremental. With columns `0..c` fixed, a shape's
@@ -53,6 +54,9 @@ pub(super) struct OrientProblem<'a> {
     /// What a t-value adds to the sums, indexed by t = 0..=m (the merit's
     /// power).
     pub t_weight: &'a [f64],
+    /// Per projection, the prefix sizes whose t the greedy counts
+    /// (a soft condition's `from..=to`); empty: every prefix for all.
+    pub windows: Vec<(usize, usize)>,
 }
 
 /// How hard to look.
@@ -367,14 +371,21 @@ impl OrientProblem<'_> {
     }
 
     /// (weighted sum of t, weighted max of t) over the projections at
-    /// prefix k, each t counted as the merit counts it (its power): the
-    /// greedy steers by the sums first, which keeps late
-    /// prefixes good, and leaves the maxima to the merit that judges
-    /// complete candidates.
+    /// prefix k (those whose window holds k), each t counted as the merit
+    /// counts it (its power): the greedy steers by the sums first, which
+    /// keeps late prefixes good, and leaves the maxima to the merit that
+    /// judges complete candidates.
     fn fold(&self, strengths: &[usize], k: usize) -> (f64, f64) {
         let mut sum = 0.0;
         let mut max = 0.0f64;
-        for ((_, w), &r) in self.projs.iter().zip(strengths) {
+        for (i, ((_, w), &r)) in self.projs.iter().zip(strengths).enumerate() {
+            if self
+                .windows
+                .get(i)
+                .is_some_and(|&(from, to)| !(from..=to).contains(&k))
+            {
+                continue;
+            }
             let t = k - r.min(k);
             sum += w * self.t_weight[t];
             max = max.max(w * t as f64);
@@ -918,6 +929,7 @@ mod tests {
                 mats: &mats,
                 projs: Vec::new(),
                 t_weight: &t_weight,
+                windows: Vec::new(),
             };
             let part = Partial {
                 t: vec![0; m * m],
@@ -1033,6 +1045,7 @@ mod tests {
                 block: &[1, 3],
                 mats: &mats,
                 projs: projs.clone(),
+                windows: Vec::new(),
                 t_weight: &t_weight,
             };
             for c in 1..m {

@@ -64,14 +64,16 @@ pub(super) fn greedy_orientation(
 ) -> Option<Orientation> {
     let (effort, deadline) = (budget.effort, budget.deadline);
     let block = &plan.blocks[b];
+    let (projs, windows) = scorer.steering(&block.dims);
     let problem = orient::OrientProblem {
         field: plan.field,
         m: plan.m,
         internal,
         block: &block.dims,
         mats: scorer.matrices(),
-        projs: scorer.touching(&block.dims),
+        projs,
         t_weight: scorer.t_weights(),
+        windows,
     };
     if problem.projs.is_empty() {
         return None;

@@ -381,6 +381,7 @@ fn tail_children(
             .map(|(_, d, w)| (d.clone(), *w))
             .collect(),
         t_weight: scorer.t_weights(),
+        windows: Vec::new(),
     };
     let starts = start_strengths(scorer, &block.dims, step, rows, c == tail.c0);
     let cands = tail_candidates(tail, step);

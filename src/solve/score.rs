@@ -453,6 +453,34 @@ impl Scorer {
             .collect()
     }
 
+    /// What the greedy orientation of `block` steers by: the scored
+    /// projections of [`Scorer::touching`] at every prefix, then the soft
+    /// conditions that contain a dimension of `block` and whose other
+    /// dimensions are set, each as one projection of its weight at the
+    /// prefixes its penalty counts (`from..=to` past its t). Without them
+    /// a soft condition counted only when whole candidates were compared,
+    /// and the greedy, which builds the early columns, never saw it
+    /// (docs/design.md §9).
+    pub(super) fn steering(
+        &self,
+        block: &[usize],
+    ) -> (Vec<(Vec<usize>, f64)>, Vec<(usize, usize)>) {
+        let mut projs = self.touching(block);
+        let mut windows = vec![(1, self.m); projs.len()];
+        for s in &self.soft {
+            let c = &s.cond;
+            if c.dims.iter().any(|d| block.contains(d))
+                && c.dims
+                    .iter()
+                    .all(|d| block.contains(d) || self.mats[*d].is_some())
+            {
+                projs.push((c.dims.clone(), c.weight.unwrap_or(0.0)));
+                windows.push((c.from.max(c.t + 1), c.to));
+            }
+        }
+        (projs, windows)
+    }
+
     /// The placed projections that contain a dimension of `block` and
     /// score prefix `k`: (id, dimensions, order weight).
     pub(super) fn scored_at(&self, block: &[usize], k: usize) -> Vec<(usize, Vec<usize>, f64)> {

@@ -517,3 +517,58 @@ fn exploration_and_polish_leave_what_the_verifier_measures() {
         });
     }
 }
+
+/// The greedy orientation steers by soft conditions (docs/design.md §9):
+/// a lens pair placed against a pixel pair, with the cross pairs
+/// (pixel_x, lens_u) and (pixel_y, lens_v) asked soft at k <= 5, comes
+/// out of the greedy with those pairs better there (t-values counted
+/// point by point) than from the same greedy without the asks. When only
+/// whole candidates saw soft conditions the two greedy results were the
+/// same matrices.
+#[test]
+fn the_greedy_orientation_steers_by_soft_conditions() {
+    use super::orientation::{Orientation, greedy_orientation};
+    let body = "m = 10\nrows = 10\ndims = 4\n[[net]]\ndims = [0, 1]\n[[net]]\ndims = [2, 3]\n";
+    let asks = "[[net]]\ndims = [0, 2]\nto = 5\nweight = 10\n\
+                [[net]]\ndims = [1, 3]\nto = 5\nweight = 10\n";
+    let without = parse_spec(body, "without").expect("parses");
+    let early = |net: &DigitalNet, dims: &[usize]| -> usize {
+        (1..=5)
+            .map(|k| crate::verify::brute::t_value(&net.with_cols(k).unwrap(), dims).unwrap())
+            .sum()
+    };
+    let (mut with_sum, mut without_sum) = (0, 0);
+    for seed in 1..=4u64 {
+        with_construction(&format!("{body}{asks}"), seed, |c| {
+            let (field, m) = (c.spec.field(), c.spec.m());
+            let block_of = |d: usize| c.plan.blocks.iter().position(|b| b.dims.contains(&d));
+            let (pb, lb) = (block_of(0).unwrap(), block_of(2).unwrap());
+            let placed = c
+                .plan
+                .matrices(pb, &c.internals[pb].sols[0], &Orientation::Identity);
+            for (mut scorer, sum) in [
+                (c.scorer.clone(), &mut with_sum),
+                (Scorer::new(&without), &mut without_sum),
+            ] {
+                scorer.commit(&placed);
+                let lens = &c.internals[lb].sols[0];
+                let o = greedy_orientation(c.plan, &scorer, lb, lens, false, seed, &c.budget)
+                    .expect("the lens block is scored");
+                let mut all = placed.clone();
+                all.extend(c.plan.matrices(lb, lens, &o));
+                all.sort_by_key(|x| x.0);
+                let mats = all
+                    .iter()
+                    .map(|(_, r)| r.to_matrix(field, m).unwrap())
+                    .collect();
+                let net = DigitalNet::new(mats).unwrap();
+                *sum += early(&net, &[0, 2]) + early(&net, &[1, 3]);
+            }
+        });
+    }
+    assert!(
+        with_sum < without_sum,
+        "the cross pairs' t summed over k = 1..5 and seeds 1-4: {with_sum} with the soft asks, \
+         {without_sum} without"
+    );
+}
