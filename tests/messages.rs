@@ -15,15 +15,32 @@ fn spec_path(rel: &str) -> String {
 
 #[test]
 fn a_spec_or_a_source_given_as_matrices_says_what_it_is() {
-    let o = genmat(&["verify", &spec_path("default.toml")]);
+    // Each names the first line that shows what the file is (the whole
+    // file is the wrong kind, and the sweep of issue 30 asks every
+    // rejection for a line): the spec's first `[[net]]`, the profile's
+    // first `net`, the C header's `#include`.
+    let first_line = |path: &str, starts: &str| {
+        1 + std::fs::read_to_string(path)
+            .unwrap()
+            .lines()
+            .position(|l| l.starts_with(starts))
+            .unwrap()
+    };
+    let path = spec_path("default.toml");
+    let o = genmat(&["verify", &path]);
     assert_eq!(o.status.code(), Some(2));
-    assert!(stderr(&o).contains("this is a TOML spec"), "{}", stderr(&o));
-    let o = genmat(&["verify", &spec_path("matbuilder/cascaded.txt")]);
-    assert!(
-        stderr(&o).contains("this is a MatBuilder profile"),
-        "{}",
-        stderr(&o)
+    let want = format!(
+        ", line {}: this is a TOML spec",
+        first_line(&path, "[[net]]")
     );
+    assert!(stderr(&o).contains(&want), "{}", stderr(&o));
+    let path = spec_path("matbuilder/cascaded.txt");
+    let o = genmat(&["verify", &path]);
+    let want = format!(
+        ", line {}: this is a MatBuilder profile",
+        first_line(&path, "net ")
+    );
+    assert!(stderr(&o).contains(&want), "{}", stderr(&o));
     let dir = tempfile::tempdir().unwrap();
     let h = dir.path().join("t.h");
     assert!(
@@ -43,7 +60,11 @@ fn a_spec_or_a_source_given_as_matrices_says_what_it_is() {
         .success()
     );
     let o = genmat(&["verify", h.to_str().unwrap()]);
-    assert!(stderr(&o).contains("this is C source"), "{}", stderr(&o));
+    let want = format!(
+        ", line {}: this is C source",
+        first_line(h.to_str().unwrap(), "#include")
+    );
+    assert!(stderr(&o).contains(&want), "{}", stderr(&o));
     assert!(!stderr(&o).contains("expected a digit"));
 }
 
@@ -395,8 +416,51 @@ fn a_digit_past_every_base_names_its_line_and_a_base_mismatch_its_file() {
     let o = genmat(&["compare", p.to_str().unwrap(), "sobol"]);
     assert_eq!(o.status.code(), Some(2));
     assert!(
-        stderr(&o).contains("five.txt is base 5 and Joe–Kuo Sobol' is base 2"),
+        // No line states a base inferred from the digits: the file alone.
+        stderr(&o).contains("five.txt is base 5, and Joe–Kuo Sobol' is base 2"),
         "{}",
         stderr(&o)
     );
+}
+
+#[test]
+fn a_base_mismatch_names_the_line_that_states_the_base() {
+    // `compare` of a base-11 net against Sobol': a mismatch of two inputs,
+    // named at the net's own statement of its base (issue 30's sweep asks
+    // every rejected file for a line).
+    let dir = tempfile::tempdir().unwrap();
+    let spec = dir.path().join("b11.toml");
+    std::fs::write(&spec, "base = 11\nm = 2\ndims = 2\nmerit = false\n").unwrap();
+    let json = dir.path().join("b11.json");
+    let o = genmat(&[
+        "solve",
+        spec.to_str().unwrap(),
+        "-o",
+        json.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    for to in ["json", "matbuilder", "dnet"] {
+        let path = dir.path().join(format!("b11.{to}"));
+        if to != "json" {
+            let o = genmat(&[
+                "export",
+                json.to_str().unwrap(),
+                "--to",
+                to,
+                "-o",
+                path.to_str().unwrap(),
+            ]);
+            assert!(o.status.success(), "{}", stderr(&o));
+        }
+        let text = std::fs::read_to_string(&path).unwrap();
+        let line = 1 + text
+            .lines()
+            .position(|l| l.contains("11") && (l.contains("base") || l.contains("p=")))
+            .expect("the file states its base");
+        let o = genmat(&["compare", path.to_str().unwrap(), "sobol"]);
+        assert_eq!(o.status.code(), Some(2), "{to}: {}", stderr(&o));
+        let want = format!("b11.{to}, line {line}: base 11, and Joe–Kuo Sobol' is base 2");
+        assert!(stderr(&o).contains(&want), "{to}: {}", stderr(&o));
+    }
 }

@@ -78,9 +78,8 @@ pub fn run(a: Args) -> Result<()> {
         load(std::path::Path::new(&a.baseline))?
     };
     if net.base() != baseline.base() {
-        return Err(Error::invalid(format!(
-            "{} is base {} and {} base {}: t-values compare only in one base",
-            a.net.display(),
+        let why = format!(
+            "base {}, and {} base {}: t-values compare only in one base",
             net.base(),
             if a.baseline == "sobol" {
                 "Joe–Kuo Sobol' is"
@@ -88,7 +87,18 @@ pub fn run(a: Args) -> Result<()> {
                 a.baseline.as_str()
             },
             baseline.base()
-        )));
+        );
+        // The net's file, at the line that states its base where one does.
+        let source = a.net.display().to_string();
+        return Err(
+            match std::fs::read_to_string(&a.net)
+                .ok()
+                .and_then(|t| formats::base_line(&t))
+            {
+                Some(line) => Error::at_line(&source, line, why),
+                None => Error::invalid(format!("{source} is {why}")),
+            },
+        );
     }
     if m > baseline.n_cols() {
         return Err(Error::invalid(format!(

@@ -186,41 +186,71 @@ pub fn detect(text: &str) -> Format {
 
 /// What a text that is not a matrix table looks like, when it is one of
 /// the other kinds of file genmat reads or writes: a spec, a MatBuilder
-/// profile, a C or Rust source. `None` for anything else.
-pub fn not_a_table(text: &str) -> Option<&'static str> {
-    let lines: Vec<&str> = text
+/// profile, a C or Rust source; with the (1-based) line that shows it.
+/// `None` for anything else.
+pub fn not_a_table(text: &str) -> Option<(usize, &'static str)> {
+    let lines: Vec<(usize, &str)> = text
         .lines()
-        .map(|l| l.trim())
-        .filter(|l| !l.is_empty() && !l.starts_with('#') && !l.starts_with("//"))
+        .enumerate()
+        .map(|(i, l)| (i + 1, l.trim()))
+        .filter(|(_, l)| !l.is_empty() && !l.starts_with('#') && !l.starts_with("//"))
         .take(40)
         .collect();
-    let has = |p: &dyn Fn(&str) -> bool| lines.iter().any(|l| p(l));
-    if has(&|l| l.starts_with("#include") || l.starts_with("static const"))
-        || text.contains("#include <stdint.h>")
-    {
-        return Some(
+    let first = |p: &dyn Fn(&str) -> bool| lines.iter().find(|(_, l)| p(l)).map(|&(n, _)| n);
+    // `#include` lines read as comments above, so the header genmat's C
+    // export includes is looked for in the text itself.
+    let include = text
+        .lines()
+        .position(|l| l.contains("#include <stdint.h>"))
+        .map(|i| i + 1);
+    let c_source = match (include, first(&|l| l.starts_with("static const"))) {
+        (Some(a), Some(b)) => Some(a.min(b)),
+        (a, b) => a.or(b),
+    };
+    if let Some(n) = c_source {
+        return Some((
+            n,
             "this is C source (genmat export --to c writes it), not a matrix table: read the JSON or dnet file it came from",
-        );
+        ));
     }
-    if has(&|l| l.starts_with("pub const ")) {
-        return Some(
+    if let Some(n) = first(&|l| l.starts_with("pub const ")) {
+        return Some((
+            n,
             "this is Rust source (genmat export --to rust writes it), not a matrix table: read the JSON or dnet file it came from",
-        );
+        ));
     }
-    if has(&|l| l.starts_with("[[net]]") || l.starts_with("[merit]") || l.starts_with("[[fixed]]"))
-        || (has(&|l| l.starts_with("dims =") || l.starts_with("dims="))
-            && has(&|l| l.starts_with("m =") || l.starts_with("m=")))
-    {
-        return Some(
+    let table = first(&|l| {
+        l.starts_with("[[net]]") || l.starts_with("[merit]") || l.starts_with("[[fixed]]")
+    });
+    let dims = first(&|l| l.starts_with("dims =") || l.starts_with("dims="));
+    let m = first(&|l| l.starts_with("m =") || l.starts_with("m="));
+    if let Some(n) = table.or(dims.zip(m).map(|(a, b)| a.min(b))) {
+        return Some((
+            n,
             "this is a TOML spec (for genmat solve, or verify --spec), not a matrix table",
-        );
+        ));
     }
-    if looks_like_matbuilder(text) && !text.lines().any(|l| l.trim().starts_with("# p=")) {
-        return Some(
+    if !text.lines().any(|l| l.trim().starts_with("# p="))
+        && let Some(i) = text.lines().position(matbuilder_line)
+    {
+        return Some((
+            i + 1,
             "this is a MatBuilder profile (a spec for genmat solve, or verify --spec), not a matrix table",
-        );
+        ));
     }
     None
+}
+
+/// The (1-based) line where a matrix table written by genmat, or in a
+/// format it reads, states its base: JSON's `"base"`, MatBuilder's
+/// `# p=`, dnet's `# b` line. `None` when no line does.
+pub fn base_line(text: &str) -> Option<usize> {
+    text.lines()
+        .position(|l| {
+            let l = l.trim();
+            l.starts_with("\"base\"") || l.starts_with("# p=") || l.ends_with("# b, the base")
+        })
+        .map(|i| i + 1)
 }
 
 /// Read a table from `text`. `source` names it in messages; `format` (or
@@ -232,9 +262,9 @@ pub fn read_str(
     options: ReadOptions,
 ) -> Result<Loaded> {
     if format.is_none()
-        && let Some(why) = not_a_table(text)
+        && let Some((line, why)) = not_a_table(text)
     {
-        return Err(Error::input_at(crate::error::Location::source(source), why));
+        return Err(Error::at_line(source, line, why));
     }
     let format = format.unwrap_or_else(|| detect(text));
     let loaded = match format {
@@ -357,13 +387,17 @@ fn relocate(e: Error, source: &str, line: usize) -> Error {
 /// (comments aside) whose first word is a MatBuilder keyword and that holds
 /// no `=` (TOML's `from = 3` is not one).
 pub fn looks_like_matbuilder(text: &str) -> bool {
-    text.lines().any(|l| {
-        let l = l.split('#').next().unwrap_or("");
-        let w = l.split_whitespace().next().unwrap_or("");
-        !l.contains('=')
-            && matches!(
-                w,
-                "net" | "stratified" | "propA" | "propAprime" | "propA'" | "from" | "to" | "weak"
-            )
-    })
+    text.lines().any(matbuilder_line)
+}
+
+/// Whether one line (comments aside) starts with a MatBuilder keyword and
+/// holds no `=`.
+fn matbuilder_line(l: &str) -> bool {
+    let l = l.split('#').next().unwrap_or("");
+    let w = l.split_whitespace().next().unwrap_or("");
+    !l.contains('=')
+        && matches!(
+            w,
+            "net" | "stratified" | "propA" | "propAprime" | "propA'" | "from" | "to" | "weak"
+        )
 }
