@@ -197,6 +197,11 @@ struct Soft {
     totals: Vec<usize>,
 }
 
+/// What the greedy orientation steers by ([`Scorer::steering`]): the
+/// projections with their weights, and per projection the prefix sizes
+/// (first, last) its t counts at.
+pub(super) type Steering = (Vec<(Vec<usize>, f64)>, Vec<(usize, usize)>);
+
 /// Exact merit of a partial or complete set of matrices.
 #[derive(Clone)]
 pub(super) struct Scorer {
@@ -461,10 +466,7 @@ impl Scorer {
     /// a soft condition counted only when whole candidates were compared,
     /// and the greedy, which builds the early columns, never saw it
     /// (docs/design.md §9).
-    pub(super) fn steering(
-        &self,
-        block: &[usize],
-    ) -> (Vec<(Vec<usize>, f64)>, Vec<(usize, usize)>) {
+    pub(super) fn steering(&self, block: &[usize]) -> Steering {
         let mut projs = self.touching(block);
         let mut windows = vec![(1, self.m); projs.len()];
         for s in &self.soft {
