@@ -40,7 +40,12 @@ class Engine(_qmc.QMCEngine):
     ) -> None:
         if not np.issubdtype(type(d), np.integer) or d < 0:
             raise ValueError("d must be a non-negative integer value")
-        super()._initialize(int(d), optimization=optimization, rng=seed)
+        if hasattr(_qmc.QMCEngine, "_initialize"):
+            super()._initialize(int(d), optimization=optimization, rng=seed)
+        else:
+            # scipy before 1.15 (the last for CPython 3.9 is 1.13) sets
+            # its state in ``__init__``, with ``seed``.
+            super().__init__(int(d), optimization=optimization, seed=seed)
         if net is None:
             self._net: Optional[Net] = sobol(int(d), m=32) if d > 0 else None
         else:
