@@ -213,6 +213,7 @@ def directions(
     threads: Optional[int] = 1,
     client: Any = None,
     progress: Progress = None,
+    time_limit: Optional[float] = None,
 ) -> Net:
     """``genmat.solve`` of a spec with ``construction = "sobol"`` and
     ``start = "joe-kuo"`` (the improving search of Joe–Kuo's table), its
@@ -225,8 +226,13 @@ def directions(
     one-process search does, so the net is the one
     ``genmat.solve(spec, seed=seed)`` gives. ``progress``: a callable
     given (done, total) dimensions, or True for a bar with the time
-    left. No time limit: the dimensions are visited in order, each once
-    per pass."""
+    left. The dimensions are visited in order, each once per pass. With
+    ``time_limit`` (seconds, as ``genmat.solve`` takes it) no dimension
+    starts once it has passed, counted from the call; the one under way
+    finishes, and the dimensions not reached keep the numbers they had
+    (Joe–Kuo's on the first pass). Within the limit the net is the one
+    ``genmat.solve`` gives; past it, it depends on timing, as
+    ``genmat.solve``'s does (which also stops inside a dimension)."""
     from . import _genmat
 
     client = _client(client)
@@ -234,7 +240,13 @@ def directions(
         tasks = 1 if client is None else max(1, sum(client.nthreads().values()))
     tasks = max(1, int(tasks))
     text, source = spec_text(spec)
-    state = _genmat.DirectionImprover(text, source, None if seed is None else int(seed), threads)
+    state = _genmat.DirectionImprover(
+        text,
+        source,
+        None if seed is None else int(seed),
+        threads,
+        None if time_limit is None else float(time_limit),
+    )
     n, m, passes = state.n_dims(), state.m(), state.passes()
     report = _reporter(progress, "directions")
     total = passes * (n - 1)
@@ -243,6 +255,8 @@ def directions(
         report(0, total)
     for _ in range(passes):
         for j in range(1, n):
+            if state.expired():
+                break
             cands = state.candidates(j)
             initials = state.initials()
             judge = state.judge_of(j)

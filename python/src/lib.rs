@@ -699,6 +699,8 @@ struct DirectionImprover {
     source: String,
     seed: u64,
     start: Instant,
+    /// When the driver stops starting dimensions (`time_limit`).
+    deadline: Option<Instant>,
 }
 
 impl DirectionImprover {
@@ -720,15 +722,21 @@ impl DirectionImprover {
 #[pymethods]
 impl DirectionImprover {
     #[new]
-    #[pyo3(signature = (text, source, seed=None, threads=None))]
+    #[pyo3(signature = (text, source, seed=None, threads=None, time_limit=None))]
     fn new(
         py: Python<'_>,
         text: String,
         source: String,
         seed: Option<u64>,
         threads: Option<usize>,
+        time_limit: Option<f64>,
     ) -> PyResult<Self> {
         use genmat::solve::directions::{Improver, Start, check_fits, options_of};
+        let start = Instant::now();
+        // `solve`'s check of a time limit, and its message.
+        let limit = genmat::solve::SolveOptions::from_values(None, threads, time_limit, 1.0)
+            .map_err(to_py)?
+            .time_limit;
         let spec = spec_of(py, &text, &source)?;
         let Some(how) = options_of(&spec) else {
             return Err(to_py(Error::invalid(format!(
@@ -743,7 +751,6 @@ impl DirectionImprover {
         check_fits(&spec).map_err(to_py)?;
         let seed = seed.unwrap_or(spec.seed());
         let options = genmat::solve::directions::DirectionOptions { seed, ..how };
-        let start = Instant::now();
         let state = run(py, || {
             genmat::with_threads(threads, || Improver::new(&options))?
         })?;
@@ -753,7 +760,14 @@ impl DirectionImprover {
             source,
             seed,
             start,
+            deadline: limit.map(|l| start + l),
         })
+    }
+
+    /// Whether the time limit given to the constructor has passed (never
+    /// without one).
+    fn expired(&self) -> bool {
+        self.deadline.is_some_and(|d| Instant::now() >= d)
     }
 
     /// Dimensions s (the identity included).

@@ -138,6 +138,21 @@ def test_the_direction_search_on_the_cluster_is_the_one_process_search(client):
     assert dist.directions(DIRECTIONS, client=None, tasks=2).to_string("joe-kuo") == one.to_string("joe-kuo")
 
 
+def test_the_direction_search_stops_starting_dimensions_at_its_time_limit():
+    # A limit that has passed before the first dimension: nothing is
+    # searched, so every dimension keeps Joe–Kuo's numbers.
+    jk = genmat.sobol(40, m=12, rows=genmat.solve(DIRECTIONS).rows)
+    seen = []
+    cut = dist.directions(DIRECTIONS, client=None, time_limit=1e-9, progress=lambda d, t: seen.append((d, t)))
+    assert (cut.matrices == jk.matrices).all()
+    assert seen == [(0, 78)]
+    # A limit that is not reached changes nothing.
+    assert dist.directions(DIRECTIONS, client=None, time_limit=600).to_string("joe-kuo") == genmat.solve(DIRECTIONS).to_string("joe-kuo")
+    for bad in (0, -1, float("nan"), 1e9):
+        with pytest.raises(genmat.InputError, match="time limit"):
+            dist.directions(DIRECTIONS, client=None, time_limit=bad)
+
+
 def test_the_direction_search_refuses_what_it_does_not_drive():
     with pytest.raises(genmat.InputError, match="construction"):
         dist.directions(SPEC, client=None)
