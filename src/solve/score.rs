@@ -439,11 +439,7 @@ impl Scorer {
             .flat_map(|&d| self.by_dim[d].iter().copied())
             .filter(|&p| {
                 let pr = &self.projs[p];
-                (pr.first, pr.last) == (self.from, self.to)
-                    && pr
-                        .dims
-                        .iter()
-                        .all(|d| block.contains(d) || self.mats[*d].is_some())
+                (pr.first, pr.last) == (self.from, self.to) && self.set_beside(&pr.dims, block)
             })
             .collect();
         ids.sort_unstable();
@@ -458,6 +454,12 @@ impl Scorer {
             .collect()
     }
 
+    /// Whether every dimension of `dims` is in `block` or already set.
+    fn set_beside(&self, dims: &[usize], block: &[usize]) -> bool {
+        dims.iter()
+            .all(|d| block.contains(d) || self.mats[*d].is_some())
+    }
+
     /// What the greedy orientation of `block` steers by: the scored
     /// projections of [`Scorer::touching`] at every prefix, then the soft
     /// conditions that contain a dimension of `block` and whose other
@@ -465,17 +467,13 @@ impl Scorer {
     /// prefixes its penalty counts (`from..=to` past its t). Without them
     /// a soft condition counted only when whole candidates were compared,
     /// and the greedy, which builds the early columns, never saw it
-    /// (docs/design.md §9).
+    /// (docs/design.md §2, soft conditions).
     pub(super) fn steering(&self, block: &[usize]) -> Steering {
         let mut projs = self.touching(block);
         let mut windows = vec![(1, self.m); projs.len()];
         for s in &self.soft {
             let c = &s.cond;
-            if c.dims.iter().any(|d| block.contains(d))
-                && c.dims
-                    .iter()
-                    .all(|d| block.contains(d) || self.mats[*d].is_some())
-            {
+            if c.dims.iter().any(|d| block.contains(d)) && self.set_beside(&c.dims, block) {
                 projs.push((c.dims.clone(), c.weight.unwrap_or(0.0)));
                 windows.push((c.from.max(c.t + 1), c.to));
             }
