@@ -219,6 +219,14 @@ fn searched_direction_numbers_extend_past_the_scored_m() {
             "unknown construction",
         ),
         ("construction = \"sobol\"\nm = 8\ndims = 30000\n", "21201"),
+        (
+            "construction = \"sobol\"\nm = 8\ndims = 3\n[sobol]\ncriterion = \"d10\"\n",
+            "criterion = \"d10\": expected \"t-sums\" or \"d1\" to \"d9\"",
+        ),
+        (
+            "construction = \"sobol\"\nm = 8\ndims = 3\n[sobol]\ncriterion = \"D6\"\n",
+            "(Joe and Kuo's D^(q)",
+        ),
     ] {
         let p = dir.path().join("bad.toml");
         std::fs::write(&p, body).unwrap();

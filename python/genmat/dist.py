@@ -197,12 +197,12 @@ def search(
 
 
 def _judge_task(
-    initials: List[List[int]], m: int, j: int, judge: Tuple[bytes, bytes, List[int]], candidates: List[List[int]], threads: Optional[int]
+    initials: List[List[int]], m: int, j: int, judge: Tuple[bytes, bytes, List[int], int], candidates: List[List[int]], threads: Optional[int]
 ) -> List[Optional[int]]:
     from . import _genmat
 
-    old, without, bound = judge
-    return list(_genmat.judge_directions(initials, m, j, old, without, bound, candidates, threads))
+    old, without, bound, criterion = judge
+    return list(_genmat.judge_directions(initials, m, j, old, without, bound, candidates, threads, criterion))
 
 
 def directions(

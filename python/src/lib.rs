@@ -719,6 +719,15 @@ impl DirectionImprover {
     }
 }
 
+/// A judge as Python gets it: (old t, t without the pair, bounds, the
+/// criterion's power).
+type JudgeParts<'py> = (
+    Bound<'py, pyo3::types::PyBytes>,
+    Bound<'py, pyo3::types::PyBytes>,
+    Vec<u64>,
+    u32,
+);
+
 #[pymethods]
 impl DirectionImprover {
     #[new]
@@ -799,16 +808,9 @@ impl DirectionImprover {
     }
 
     /// What a worker needs to judge dimension j's candidates: (old t,
-    /// t without the pair, bounds) as (bytes, bytes, list).
-    fn judge_of<'py>(
-        &self,
-        py: Python<'py>,
-        j: usize,
-    ) -> PyResult<(
-        Bound<'py, pyo3::types::PyBytes>,
-        Bound<'py, pyo3::types::PyBytes>,
-        Vec<u64>,
-    )> {
+    /// t without the pair, bounds, the criterion's power: 0 for the t
+    /// sums, q for D^(q)) as (bytes, bytes, list, int).
+    fn judge_of<'py>(&self, py: Python<'py>, j: usize) -> PyResult<JudgeParts<'py>> {
         let judge = self.with(|s| {
             s.check_dimension(j)?;
             Ok(s.judge_of(j))
@@ -817,6 +819,7 @@ impl DirectionImprover {
             pyo3::types::PyBytes::new(py, &judge.old),
             pyo3::types::PyBytes::new(py, &judge.without),
             judge.bound,
+            judge.criterion.power(),
         ))
     }
 
@@ -852,7 +855,7 @@ impl DirectionImprover {
 /// candidate judged against the table given by its initial numbers, with
 /// the judge `judge_of` gave: its change of the total t, or None.
 #[pyfunction]
-#[pyo3(signature = (initials, m, j, old, without, bound, candidates, threads=None))]
+#[pyo3(signature = (initials, m, j, old, without, bound, candidates, threads=None, criterion=0))]
 #[allow(clippy::too_many_arguments)]
 fn judge_directions(
     py: Python<'_>,
@@ -864,14 +867,16 @@ fn judge_directions(
     bound: Vec<u64>,
     candidates: Vec<Vec<u64>>,
     threads: Option<usize>,
+    criterion: u32,
 ) -> PyResult<Vec<Option<i64>>> {
-    use genmat::solve::directions::{Judge, judge_candidates, table_with_initials};
+    use genmat::solve::directions::{Criterion, Judge, judge_candidates, table_with_initials};
     let judge = Judge {
         j,
         m,
         old,
         without,
         bound,
+        criterion: Criterion::of_power(criterion).map_err(to_py)?,
     };
     run(py, || {
         let table = table_with_initials(&initials)?;

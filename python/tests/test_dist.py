@@ -136,6 +136,12 @@ def test_the_direction_search_on_the_cluster_is_the_one_process_search(client):
     assert dist.directions(DIRECTIONS, seed=4, client=client).to_string("joe-kuo") == genmat.solve(DIRECTIONS, seed=4).to_string("joe-kuo")
     # In this process, without a client, the same.
     assert dist.directions(DIRECTIONS, client=None, tasks=2).to_string("joe-kuo") == one.to_string("joe-kuo")
+    # On Joe and Kuo's D^(6) (the workers are told the criterion): the
+    # one-process table again, and not the t sums' table.
+    d6 = DIRECTIONS.replace("passes = 2", 'passes = 2\ncriterion = "d6"')
+    on_d6 = genmat.solve(d6)
+    assert dist.directions(d6, client=client, tasks=3).to_string("joe-kuo") == on_d6.to_string("joe-kuo")
+    assert on_d6.to_string("joe-kuo") != one.to_string("joe-kuo")
 
 
 def test_the_direction_search_stops_starting_dimensions_at_its_time_limit():

@@ -210,9 +210,21 @@ pub fn run(a: Args) -> Result<()> {
     let bar_shown = !a.quiet && std::io::stderr().is_terminal();
     if !bar_shown {
         let plan = match (spec.construction(), options.time_limit) {
-            (genmat::spec::Construction::Sobol { candidates, .. }, _) => format!(
-                "Sobol' direction numbers for {} dimensions, {candidates} candidates each",
-                spec.n_dims()
+            (
+                genmat::spec::Construction::Sobol {
+                    candidates,
+                    criterion,
+                    ..
+                },
+                _,
+            ) => format!(
+                "Sobol' direction numbers for {} dimensions, {candidates} candidates each, scored on {}",
+                spec.n_dims(),
+                if criterion == 0 {
+                    "the pairs' t sums".to_string()
+                } else {
+                    format!("Joe and Kuo's D^({criterion})")
+                }
             ),
             (_, Some(t)) => format!("the merit optimised until {} s", t.as_secs_f64()),
             (_, None) => format!(

@@ -5,8 +5,9 @@
 //! gets its initial direction numbers m_1..m_s (odd, m_c < 2^c) by search:
 //! every choice when there are at most `candidates` of them, else
 //! `candidates` random draws, each scored on the t-values of its pairs at
-//! every prefix size k = 1..m — first the sum over k of the worst pair's
-//! t, then the sum over k and pairs of t (lower is better). [`Start`]
+//! every prefix size k = 1..m — by default first the sum over k of the
+//! worst pair's t, then the sum over k and pairs of t (lower is better);
+//! [`Criterion::D`] puts Joe and Kuo's D^(q) first. [`Start`]
 //! says whether Joe–Kuo's table is improved (never worse on any
 //! dimension) or a table is built from nothing. The table extends to 64
 //! columns like Joe–Kuo's, whatever m was scored.
@@ -44,6 +45,121 @@ pub struct DirectionOptions {
     /// Keep Sobol's Property A for every d up to this many dimensions (0:
     /// not asked). Joe–Kuo's table has it up to 1111.
     pub property_a: usize,
+    /// What a dimension's score against the earlier ones is.
+    pub criterion: Criterion,
+}
+
+/// A dimension's score against the earlier dimensions, from `w_k`, the
+/// worst t of its pairs with them at each prefix size k = 1..m.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Criterion {
+    /// Σ_k w_k (then the sum of every pair's t).
+    #[default]
+    TSums,
+    /// Joe and Kuo's D^(q) (S. Joe and F. Y. Kuo, "Constructing Sobol
+    /// sequences with better two-dimensional projections", SIAM J. Sci.
+    /// Comput. 30 (2008), 2635–2654; `new-joe-kuo-6.21201` was searched on
+    /// D^(6)): max_k w_k^q / (k − w_k + 1), which lets t grow with k but
+    /// punishes a large t at a small k most; then [`Criterion::TSums`]'s
+    /// keys. q from 1 to [`Criterion::MAX_POWER`].
+    D(u32),
+}
+
+impl Criterion {
+    /// The largest q of D^(q): t^q (t <= 64) times a denominator (<= 65)
+    /// stays exact in 64 bits.
+    pub const MAX_POWER: u32 = 9;
+
+    /// The power q of D^(q), 0 for [`Criterion::TSums`] (how a driver
+    /// passes the criterion to a worker).
+    pub fn power(self) -> u32 {
+        match self {
+            Criterion::TSums => 0,
+            Criterion::D(q) => q,
+        }
+    }
+
+    /// The criterion of [`Criterion::power`] q.
+    ///
+    /// # Errors
+    /// q past [`Criterion::MAX_POWER`].
+    pub fn of_power(q: u32) -> Result<Criterion> {
+        match q {
+            0 => Ok(Criterion::TSums),
+            1..=Self::MAX_POWER => Ok(Criterion::D(q)),
+            _ => Err(Error::invalid(format!(
+                "criterion D^({q}): expected a power from 1 to {}",
+                Self::MAX_POWER
+            ))),
+        }
+    }
+
+    /// D^(q)'s first key from the worst t at each prefix 1..=m: the rank
+    /// of max_k w_k^q / (k − w_k + 1) among every value the fraction takes
+    /// for 0 <= t <= k <= 64 (so equal values rank equal and the order is
+    /// exact); 0 for [`Criterion::TSums`].
+    fn d_key(self, worst: &[u8]) -> u64 {
+        let Criterion::D(q) = self else {
+            return 0;
+        };
+        let ranks = d_ranks(q);
+        worst
+            .iter()
+            .enumerate()
+            .map(|(k, &t)| u64::from(ranks.rank[(k + 1) * 65 + t as usize]))
+            .max()
+            .unwrap_or(0)
+    }
+
+    /// D^(q) itself for a first key [`DimScore::d`] (0 for
+    /// [`Criterion::TSums`]).
+    pub fn d_value(self, key: u64) -> f64 {
+        let Criterion::D(q) = self else {
+            return 0.0;
+        };
+        let (t, k) = d_ranks(q).cell[key as usize];
+        d_fraction(q, t, k).0 as f64 / d_fraction(q, t, k).1 as f64
+    }
+}
+
+/// t^q / (k − t + 1) as (numerator, denominator).
+fn d_fraction(q: u32, t: usize, k: usize) -> (u64, u64) {
+    ((t as u64).pow(q), (k - t + 1) as u64)
+}
+
+/// Per q, the rank of each D^(q) fraction (`rank[k * 65 + t]`) and one
+/// (t, k) per rank.
+struct DRanks {
+    rank: Vec<u32>,
+    cell: Vec<(usize, usize)>,
+}
+
+fn d_ranks(q: u32) -> &'static DRanks {
+    static TABLES: std::sync::OnceLock<Vec<DRanks>> = std::sync::OnceLock::new();
+    let tables = TABLES.get_or_init(|| {
+        (0..=Criterion::MAX_POWER)
+            .map(|q| {
+                let mut cells: Vec<(usize, usize)> = (1..=64usize)
+                    .flat_map(|k| (0..=k).map(move |t| (t, k)))
+                    .collect();
+                let cmp = |a: &(usize, usize), b: &(usize, usize)| {
+                    let (x, y) = (d_fraction(q, a.0, a.1), d_fraction(q, b.0, b.1));
+                    (u128::from(x.0) * u128::from(y.1)).cmp(&(u128::from(y.0) * u128::from(x.1)))
+                };
+                cells.sort_by(cmp);
+                let mut rank = vec![0u32; 65 * 65];
+                let mut cell = Vec::new();
+                for (i, c) in cells.iter().enumerate() {
+                    if i == 0 || cmp(&cells[i - 1], c) != std::cmp::Ordering::Equal {
+                        cell.push(*c);
+                    }
+                    rank[c.1 * 65 + c.0] = (cell.len() - 1) as u32;
+                }
+                DRanks { rank, cell }
+            })
+            .collect()
+    });
+    &tables[q as usize]
 }
 
 /// Where a direction-number search starts.
@@ -81,13 +197,18 @@ impl Default for DirectionOptions {
             start: Start::JoeKuo,
             passes: 1,
             property_a: 0,
+            criterion: Criterion::TSums,
         }
     }
 }
 
-/// The score of one dimension against the earlier ones.
+/// The score of one dimension against the earlier ones, compared in the
+/// order of its fields.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, serde::Serialize)]
 pub struct DimScore {
+    /// [`Criterion::D`]'s first key (its value: [`Criterion::d_value`]);
+    /// 0 under [`Criterion::TSums`].
+    pub d: u64,
     /// Σ_k max over earlier dimensions of the pair's t_k.
     pub max_sum: u64,
     /// Σ_k Σ over earlier dimensions of t_k.
@@ -138,12 +259,14 @@ fn past(deadline: Option<std::time::Instant>) -> bool {
 }
 
 /// The score of `rows` against every dimension of `profiler`, or `None`
-/// once its first key passes `bound` (it cannot win) or the deadline
-/// passes (looked at every 256 dimensions).
+/// once its first two keys pass `bound` (it cannot win: both only grow
+/// with more dimensions) or the deadline passes (looked at every 256
+/// dimensions).
 fn score(
     profiler: &PairProfiler,
     rows: &[u64],
-    bound: u64,
+    criterion: Criterion,
+    bound: (u64, u64),
     deadline: Option<std::time::Instant>,
 ) -> Option<DimScore> {
     let m = profiler.m();
@@ -160,13 +283,13 @@ fn score(
             worst[k - 1] = worst[k - 1].max(t);
             sum += u64::from(t);
         }
-        // The first key only grows with more dimensions.
         let max_sum: u64 = worst[..m].iter().map(|&t| u64::from(t)).sum();
-        if max_sum > bound {
+        if (criterion.d_key(&worst[..m]), max_sum) > bound {
             return None;
         }
     }
     Some(DimScore {
+        d: criterion.d_key(&worst[..m]),
         max_sum: worst[..m].iter().map(|&t| u64::from(t)).sum(),
         sum,
     })
@@ -272,7 +395,8 @@ pub fn search(
             score(
                 &profiler,
                 &rows_of(&entry_of(&cands[0]), m),
-                u64::MAX,
+                options.criterion,
+                (u64::MAX, u64::MAX),
                 options.deadline,
             )
         };
@@ -299,12 +423,13 @@ pub fn search(
             break;
         };
         searched += 1;
-        let bound = first.max_sum;
+        let bound = (first.d, first.max_sum);
         let rest: Vec<Option<DimScore>> =
             crate::par::map_in_order((1..cands.len()).collect(), |i| {
                 score(
                     &profiler,
                     &rows_of(&entry_of(&cands[i]), m),
+                    options.criterion,
                     bound,
                     options.deadline,
                 )
@@ -347,7 +472,13 @@ pub fn search(
                 .collect();
             tried += admitted.len() as u64;
             for ms in admitted {
-                let Some(sc) = score(&profiler, &rows_of(&entry_of(&ms), m), u64::MAX, None) else {
+                let Some(sc) = score(
+                    &profiler,
+                    &rows_of(&entry_of(&ms), m),
+                    options.criterion,
+                    (u64::MAX, u64::MAX),
+                    None,
+                ) else {
                     continue;
                 };
                 cands.push(ms);
@@ -619,6 +750,8 @@ pub struct Judge {
     pub without: Vec<u8>,
     /// Each dimension's bound: Joe–Kuo's score, which no change may pass.
     pub bound: Vec<u64>,
+    /// What a dimension's score is: its bound is the t sums or D^(q)'s key.
+    pub criterion: Criterion,
 }
 
 impl Judge {
@@ -638,12 +771,12 @@ impl Judge {
         let mut out = [0u8; 64];
         let mut delta = 0i64;
         let mut worst_j = [0u8; 64];
+        let mut worst_l = [0u8; 64];
         for i in (0..n).filter(|&i| i != j) {
             if i % 256 == 255 && past(deadline) {
                 return None;
             }
             fill(i, &mut out[..m]);
-            let mut score_l = 0u64;
             for k in 0..m {
                 let tn = (k + 1 - out[k] as usize) as u8;
                 if let Some(t) = new_t.as_deref_mut() {
@@ -653,17 +786,14 @@ impl Judge {
                 if i < j {
                     worst_j[k] = worst_j[k].max(tn);
                 } else {
-                    score_l += u64::from(self.without[i * m + k].max(tn));
+                    worst_l[k] = self.without[i * m + k].max(tn);
                 }
             }
-            if i > j && score_l > self.bound[i] {
+            if i > j && bound_key(self.criterion, &worst_l[..m]) > self.bound[i] {
                 return None;
             }
-            if i + 1 == j {
-                let s: u64 = worst_j[..m].iter().map(|&x| u64::from(x)).sum();
-                if s > self.bound[j] {
-                    return None;
-                }
+            if i + 1 == j && bound_key(self.criterion, &worst_j[..m]) > self.bound[j] {
+                return None;
             }
         }
         Some(delta)
@@ -688,6 +818,16 @@ impl Judge {
                 None,
             )
         })
+    }
+}
+
+/// What the improving search holds a dimension to, from its worst t at
+/// each prefix: the sum of those under [`Criterion::TSums`], D^(q)'s key
+/// under [`Criterion::D`].
+fn bound_key(criterion: Criterion, worst: &[u8]) -> u64 {
+    match criterion {
+        Criterion::TSums => worst.iter().map(|&t| u64::from(t)).sum(),
+        Criterion::D(_) => criterion.d_key(worst),
     }
 }
 
@@ -830,7 +970,9 @@ impl Improver {
                 }
             }
         }
-        let bound: Vec<u64> = (0..n).map(|l| Self::score_of(&counts, m, l)).collect();
+        let bound: Vec<u64> = (0..n)
+            .map(|l| bound_key(options.criterion, &Self::worst_of(&counts, m, l)))
+            .collect();
         Ok(Some(Improver {
             options: options.clone(),
             n,
@@ -845,8 +987,9 @@ impl Improver {
         }))
     }
 
-    fn score_of(counts: &Counts, m: usize, l: usize) -> u64 {
-        (0..m).map(|k| u64::from(counts.worst(l, k, None))).sum()
+    /// Dimension l's worst pair t at each prefix.
+    fn worst_of(counts: &Counts, m: usize, l: usize) -> Vec<u8> {
+        (0..m).map(|k| counts.worst(l, k, None)).collect()
     }
 
     /// Dimensions s (the identity included).
@@ -919,6 +1062,7 @@ impl Improver {
             old,
             without,
             bound: self.bound.clone(),
+            criterion: self.options.criterion,
         }
     }
 
@@ -999,9 +1143,14 @@ impl Improver {
     /// The table and each dimension's score.
     pub fn finish(self) -> Directions {
         let (m, t, counts) = (self.m, &self.t, &self.counts);
+        let criterion = self.options.criterion;
         let scores = (1..self.n)
             .map(|l| DimScore {
-                max_sum: Self::score_of(counts, m, l),
+                d: criterion.d_key(&Self::worst_of(counts, m, l)),
+                max_sum: Self::worst_of(counts, m, l)
+                    .iter()
+                    .map(|&t| u64::from(t))
+                    .sum(),
                 sum: (0..l)
                     .map(|i| (0..m).map(|k| u64::from(t[tri(i, l) * m + k])).sum::<u64>())
                     .sum(),
@@ -1026,6 +1175,7 @@ pub fn options_of(spec: &crate::spec::Spec) -> Option<DirectionOptions> {
         improve,
         passes,
         property_a,
+        criterion,
     } = spec.construction()
     else {
         return None;
@@ -1044,6 +1194,8 @@ pub fn options_of(spec: &crate::spec::Spec) -> Option<DirectionOptions> {
         },
         passes,
         property_a,
+        // The parser admits 0 to 9 only.
+        criterion: Criterion::of_power(criterion).unwrap_or_default(),
     })
 }
 
@@ -1140,7 +1292,12 @@ pub fn solution_of(
 ///
 /// # Errors
 /// When the table has fewer dimensions or m is not 1..=64.
-pub fn table_scores(table: &JoeKuoTable, dims: usize, m: usize) -> Result<Vec<DimScore>> {
+pub fn table_scores(
+    table: &JoeKuoTable,
+    dims: usize,
+    m: usize,
+    criterion: Criterion,
+) -> Result<Vec<DimScore>> {
     if dims > table.n_dims() || !(1..=64).contains(&m) {
         return Err(Error::invalid(format!(
             "{dims} dimensions at m = {m}: the table has {} (m 1 to 64)",
@@ -1164,6 +1321,7 @@ pub fn table_scores(table: &JoeKuoTable, dims: usize, m: usize) -> Result<Vec<Di
             }
         }
         DimScore {
+            d: criterion.d_key(&worst[..m]),
             max_sum: worst[..m].iter().map(|&t| u64::from(t)).sum(),
             sum,
         }
@@ -1173,6 +1331,7 @@ pub fn table_scores(table: &JoeKuoTable, dims: usize, m: usize) -> Result<Vec<Di
 #[cfg(test)]
 mod tests {
     use super::*;
+    use rand::RngExt;
 
     #[test]
     fn the_search_is_never_worse_than_joe_kuo_s_own_numbers_on_its_earlier_dimensions() {
@@ -1187,18 +1346,168 @@ mod tests {
         assert_eq!(found.table.n_dims(), 40);
         // Each dimension's score, recomputed from the table by the other
         // path (the whole net's pairs), is what the search recorded.
-        assert_eq!(table_scores(&found.table, 40, 12).unwrap(), found.scores);
+        assert_eq!(
+            table_scores(&found.table, 40, 12, Criterion::TSums).unwrap(),
+            found.scores
+        );
         // Against the same earlier dimensions, Joe–Kuo's own numbers for
         // dimension j score no better than the choice.
         for j in 1..40 {
             let mut entries = found.table.entries()[..j].to_vec();
             entries[j - 1] = JoeKuoTable::embedded().entries()[j - 1].clone();
-            let theirs = table_scores(&JoeKuoTable::from_entries(entries), j + 1, 12).unwrap();
+            let theirs = table_scores(
+                &JoeKuoTable::from_entries(entries),
+                j + 1,
+                12,
+                Criterion::TSums,
+            )
+            .unwrap();
             assert!(found.scores[j - 1] <= theirs[j - 1], "dimension {j}");
         }
         // The same seed, the same table.
         let again = search(&options, &|_| {}).unwrap();
         assert_eq!(again.table, found.table);
+    }
+
+    /// Joe and Kuo's D^(q) of dimension j of `table` against dimensions
+    /// 0..j at prefixes 1..=m, from t-values by the verifier (each pair's
+    /// net of k columns, `crate::verify::t_value`), not the pair profiler
+    /// the search uses.
+    fn d_by_verifier(q: i32, table: &JoeKuoTable, j: usize, m: usize) -> f64 {
+        (1..=m)
+            .map(|k| {
+                let w = (0..j)
+                    .map(|i| {
+                        let net = DigitalNet::sobol(table, &[i, j], k, k).unwrap();
+                        crate::verify::t_value(&net, &[0, 1]).unwrap()
+                    })
+                    .max()
+                    .unwrap_or(0);
+                (w as f64).powi(q) / ((k - w + 1) as f64)
+            })
+            .fold(0.0, f64::max)
+    }
+
+    /// Every initial-number choice of a polynomial of degree `s`.
+    fn every_choice(s: usize) -> Vec<Vec<u64>> {
+        let bits: usize = (1..=s).map(|c| c - 1).sum();
+        (0..1u64 << bits)
+            .map(|code| {
+                let mut rest = code;
+                (1..=s)
+                    .map(|c| {
+                        let v = rest & ((1u64 << (c - 1)) - 1);
+                        rest >>= c - 1;
+                        (v << 1) | 1
+                    })
+                    .collect()
+            })
+            .collect()
+    }
+
+    /// D^(q)'s keys order the worst-t profiles as the fraction does, and
+    /// give its value back; q outside 1..=9 is refused.
+    #[test]
+    fn the_d_keys_order_profiles_as_joe_and_kuo_s_fraction() {
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        for q in [1u32, 5, 6, 7, 9] {
+            let c = Criterion::D(q);
+            let value = |w: &[u8]| {
+                w.iter()
+                    .enumerate()
+                    .map(|(k, &t)| (t as f64).powi(q as i32) / ((k + 1 - t as usize + 1) as f64))
+                    .fold(0.0, f64::max)
+            };
+            for _ in 0..2000 {
+                let m = 1 + rng.random_range(0..64usize);
+                let profile = |rng: &mut ChaCha8Rng| -> Vec<u8> {
+                    (1..=m)
+                        .map(|k| rng.random_range(0..=k.min(12)) as u8)
+                        .collect()
+                };
+                let (a, b) = (profile(&mut rng), profile(&mut rng));
+                let (ka, kb) = (c.d_key(&a), c.d_key(&b));
+                assert_eq!(c.d_value(ka), value(&a), "q = {q}, {a:?}");
+                assert_eq!(ka.cmp(&kb), value(&a).total_cmp(&value(&b)), "q = {q}");
+            }
+        }
+        assert_eq!(Criterion::TSums.d_key(&[3, 4]), 0);
+        assert!(Criterion::of_power(10).is_err());
+        assert_eq!(Criterion::of_power(6).unwrap(), Criterion::D(6));
+        assert_eq!(Criterion::of_power(0).unwrap(), Criterion::TSums);
+    }
+
+    /// From scratch on D^(6): where a dimension's choices are few enough to
+    /// be tried in full, the one kept has the least D^(6) of them all, each
+    /// measured by the verifier; its recorded score is the verifier's
+    /// D^(6). The t-sum search keeps a different table, whose D^(6) is
+    /// higher in some dimension: the criterion is what chose.
+    #[test]
+    fn the_d6_search_keeps_the_least_d6_by_the_verifier() {
+        let (dims, m) = (7, 10);
+        let options = |criterion| DirectionOptions {
+            dims,
+            m,
+            candidates: 64,
+            start: Start::Scratch,
+            criterion,
+            ..Default::default()
+        };
+        let d6 = Criterion::D(6);
+        let found = search(&options(d6), &|_| {}).unwrap();
+        let sums = search(&options(Criterion::TSums), &|_| {}).unwrap();
+        let mut higher = 0;
+        for j in 1..dims {
+            let ours = d_by_verifier(6, &found.table, j, m);
+            assert_eq!(d6.d_value(found.scores[j - 1].d), ours, "dimension {j}");
+            let own = &found.table.entries()[j - 1];
+            let choices = every_choice(own.degree as usize);
+            if choices.len() <= 64 {
+                let least = choices
+                    .iter()
+                    .map(|ms| {
+                        let mut e = found.table.entries()[..j].to_vec();
+                        e[j - 1] = with_initial(own, ms);
+                        d_by_verifier(6, &JoeKuoTable::from_entries(e), j, m)
+                    })
+                    .fold(f64::INFINITY, f64::min);
+                assert_eq!(ours, least, "dimension {j}");
+            }
+            if d_by_verifier(6, &sums.table, j, m) > ours {
+                higher += 1;
+            }
+        }
+        assert!(higher > 0, "the t-sum search's table has the same D^(6)");
+    }
+
+    /// Improving Joe–Kuo's table on D^(6): no dimension's D^(6) above
+    /// Joe–Kuo's, the sum of every pair's t lower — D^(6) by the verifier.
+    #[test]
+    fn the_table_improved_on_d6_is_never_worse_than_joe_kuo_on_d6() {
+        let (dims, m) = (30, 12);
+        let options = DirectionOptions {
+            dims,
+            m,
+            candidates: 128,
+            start: Start::JoeKuo,
+            criterion: Criterion::D(6),
+            ..Default::default()
+        };
+        let found = search(&options, &|_| {}).unwrap();
+        assert_ne!(&found.table, JoeKuoTable::embedded());
+        for j in 1..dims {
+            let ours = d_by_verifier(6, &found.table, j, m);
+            let theirs = d_by_verifier(6, JoeKuoTable::embedded(), j, m);
+            assert!(ours <= theirs, "dimension {j}: {ours} > {theirs}");
+        }
+        let total = |t: &JoeKuoTable| -> u64 {
+            table_scores(t, dims, m, Criterion::TSums)
+                .unwrap()
+                .iter()
+                .map(|x| x.sum)
+                .sum()
+        };
+        assert!(total(&found.table) < total(JoeKuoTable::embedded()));
     }
 
     /// Joe–Kuo's table has Property A up to dimension 1111, as they state
@@ -1251,9 +1560,9 @@ mod tests {
             ..Default::default()
         };
         let found = search(&options, &|_| {}).unwrap();
-        let ours = table_scores(&found.table, 60, 14).unwrap();
+        let ours = table_scores(&found.table, 60, 14, Criterion::TSums).unwrap();
         assert_eq!(ours, found.scores);
-        let theirs = table_scores(JoeKuoTable::embedded(), 60, 14).unwrap();
+        let theirs = table_scores(JoeKuoTable::embedded(), 60, 14, Criterion::TSums).unwrap();
         for (j, (a, b)) in ours.iter().zip(&theirs).enumerate() {
             assert!(a.max_sum <= b.max_sum, "dimension {}: {a:?} > {b:?}", j + 1);
         }

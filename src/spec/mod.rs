@@ -52,6 +52,9 @@ pub enum Construction {
         passes: usize,
         /// Keep Property A up to this many dimensions (0: not asked).
         property_a: usize,
+        /// A dimension's score: 0 for the t sums, q for Joe and Kuo's
+        /// D^(q) (1 to 9; [`crate::solve::directions::Criterion`]).
+        criterion: u32,
     },
 }
 

@@ -78,6 +78,7 @@ struct RawSobol {
     start: Option<String>,
     passes: Option<u64>,
     property_a: Option<u64>,
+    criterion: Option<String>,
 }
 
 /// `merit = true | false` or a `[merit]` table. Not serde's `untagged`:
@@ -439,12 +440,31 @@ pub fn parse(text: &str, source: &str) -> Result<SpecParts> {
                         ),
                     ));
                 }
+                let criterion = match t.and_then(|t| t.criterion.as_deref()) {
+                    None | Some("t-sums") => 0,
+                    Some(d)
+                        if d.strip_prefix('d').is_some_and(|q| {
+                            q.len() == 1 && (b'1'..=b'9').contains(&q.as_bytes()[0])
+                        }) =>
+                    {
+                        u32::from(d.as_bytes()[1] - b'0')
+                    }
+                    Some(other) => {
+                        return Err(at(
+                            span,
+                            format!(
+                                "[sobol] criterion = {other:?}: expected \"t-sums\" or \"d1\" to \"d9\" (Joe and Kuo's D^(q); new-joe-kuo-6.21201 was searched on \"d6\")"
+                            ),
+                        ));
+                    }
+                };
                 Construction::Sobol {
                     candidates: candidates as usize,
                     joe_kuo: t.and_then(|t| t.joe_kuo).unwrap_or(true),
                     improve,
                     passes: passes as usize,
                     property_a: property_a as usize,
+                    criterion,
                 }
             }
             other => {
