@@ -2,6 +2,7 @@
 //! figure instead of t-values.
 //!
 //!     cargo run --release --example walsh_scene [BEAM [LAMBDA [MU [OUT]]]]      (defaults 8, 0.03, 0)
+//!     ORDER=default cargo run --release --example walsh_scene ...
 //!
 //! pbrt-v4 draws a camera sample as the pixel (2D), then time (1D), then
 //! the lens (2D) (`GetCameraSample`). In that order the dimensions are
@@ -25,7 +26,13 @@
 //! its product form `mean over points of Π (1 + ψ(x_j)) − 1` with the ψ of
 //! that module, and checked against `walsh_profile` once at the end. The
 //! first term of the lens block is the 4D error study's projection, that of
-//! the bsdf block the 8D one. It writes the net (genmat JSON) to OUT, and
+//! the bsdf block the 8D one. With `ORDER=default` the dimensions are in
+//! `default.toml`'s order (pixel, lens, time, light, bsdf): Sobol' 0–1
+//! for the pixel, the lens by the beam beside them (so the lens block's
+//! term is the 4D error study's projection, pixel + lens), then time as
+//! Sobol' dimension 2, not chosen against the lens (so only the 4D
+//! figures of that net mean anything), then light and bsdf. It writes
+//! the net (genmat JSON) to OUT, and
 //! prints the W ratios and the t-values of the hard conditions, computed by
 //! genmat's verifier. BENCHMARKS.md ("The scene in pbrt's order, designed
 //! on the Walsh figure") compares it with the bundled net.
@@ -138,10 +145,14 @@ fn main() {
         })
         .collect();
     let (id, p) = (sob[0].clone(), sob[1].clone());
-    let mut dims: Vec<Vec<u32>> = sob[..3].to_vec();
+    let default_order = std::env::var("ORDER").is_ok_and(|v| v == "default");
+    let mut dims: Vec<Vec<u32>> = sob[..if default_order { 2 } else { 3 }].to_vec();
     let mut rng = ChaCha8Rng::seed_from_u64(1);
 
     for name in ["lens", "light", "bsdf"] {
+        if default_order && name == "light" {
+            dims.push(sob[2].clone());
+        }
         let f = dims.len();
         let refs: Vec<&[u32]> = dims.iter().map(|c| &c[..]).collect();
         let base = factors(&refs);
@@ -239,8 +250,12 @@ fn main() {
     );
     // The hard conditions, by the verifier.
     let mut pr = BTreeMap::new();
-    pr.insert(2, vec![vec![0, 1], vec![3, 4], vec![5, 6], vec![7, 8]]);
-    pr.insert(3, vec![vec![0, 1, 2]]);
+    let (lens, time) = if default_order { (2, 4) } else { (3, 2) };
+    pr.insert(
+        2,
+        vec![vec![0, 1], vec![lens, lens + 1], vec![5, 6], vec![7, 8]],
+    );
+    pr.insert(3, vec![vec![0, 1, time]]);
     let tp = t_profile(&net, pr, 1, M, Some(1)).expect("profile");
     let worst = |q: usize| (1..=M).map(|k| tp.max(q, k)).max().unwrap_or(0);
     println!(
@@ -258,7 +273,12 @@ fn main() {
         )
         .expect("write");
         println!(
-            "wrote {out} (dimensions in pbrt's order: pixel_x pixel_y time lens_u lens_v light_u light_v bsdf_u bsdf_v)"
+            "wrote {out} (dimensions in {})",
+            if default_order {
+                "default.toml's order: pixel_x pixel_y lens_u lens_v time light_u light_v bsdf_u bsdf_v"
+            } else {
+                "pbrt's order: pixel_x pixel_y time lens_u lens_v light_u light_v bsdf_u bsdf_v"
+            }
         );
     }
 }
