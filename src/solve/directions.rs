@@ -352,6 +352,15 @@ pub fn search(
     options: &DirectionOptions,
     progress: &(dyn Fn(DirectionProgress) + Sync),
 ) -> Result<Directions> {
+    check_options(options)?;
+    match options.start {
+        Start::JoeKuo => improve(options, progress),
+        Start::Scratch => scratch(options, progress),
+    }
+}
+
+/// What [`search`] refuses.
+fn check_options(options: &DirectionOptions) -> Result<()> {
     let jk = JoeKuoTable::embedded();
     if options.dims == 0 || options.dims > jk.n_dims() {
         return Err(Error::invalid(format!(
@@ -371,9 +380,16 @@ pub fn search(
             "construction = \"sobol\": no candidate (candidates = 0 without Joe–Kuo's own)",
         ));
     }
-    if options.start == Start::JoeKuo {
-        return improve(options, progress);
-    }
+    Ok(())
+}
+
+/// [`Start::Scratch`]: component by component, each dimension the best
+/// candidate against the dimensions already chosen.
+fn scratch(
+    options: &DirectionOptions,
+    progress: &(dyn Fn(DirectionProgress) + Sync),
+) -> Result<Directions> {
+    let jk = JoeKuoTable::embedded();
     let m = options.m;
     // Dimension 0: the identity.
     let mut profiler = profiler_of(&[], m);
@@ -385,114 +401,17 @@ pub fn search(
     let mut searched = 0;
     for dim in 1..options.dims {
         let own = &jk.entries()[dim - 1];
-        let entry_of = |ms: &Vec<u64>| with_initial(own, ms);
-        let cands = candidates_of(options, dim, own);
-        // The first candidate's full score bounds the rest's pruning; the
-        // winner is the lowest (score, index) either way.
-        let first = if past(options.deadline) {
-            None
-        } else {
-            score(
-                &profiler,
-                &rows_of(&entry_of(&cands[0]), m),
-                options.criterion,
-                (u64::MAX, u64::MAX),
-                options.deadline,
-            )
-        };
-        let Some(first) = first else {
-            // Out of time: Joe–Kuo's numbers, unscored, from here on (or,
-            // where Property A is asked, the first draw that keeps it).
-            for d in dim..options.dims {
-                let own = &jk.entries()[d - 1];
-                let mut pick = own.clone();
-                if property_a.reduce(&pick).is_none() {
-                    let draws = candidates_of(options, d, own);
-                    if let Some(ms) = draws
-                        .into_iter()
-                        .find(|ms| property_a.reduce(&with_initial(own, ms)).is_some())
-                    {
-                        pick.initial = ms;
-                    }
-                }
-                if property_a.reduce(&pick).is_some() {
-                    property_a.push(&pick);
-                }
-                entries.push(pick);
-            }
+        let Some((entry, score, n)) = best_of_dimension(options, &profiler, &property_a, dim, own)?
+        else {
+            unscored_rest(options, dim, &mut property_a, &mut entries);
             break;
         };
         searched += 1;
-        let bound = (first.d, first.max_sum);
-        let rest: Vec<Option<DimScore>> =
-            crate::par::map_in_order((1..cands.len()).collect(), |i| {
-                score(
-                    &profiler,
-                    &rows_of(&entry_of(&cands[i]), m),
-                    options.criterion,
-                    bound,
-                    options.deadline,
-                )
-            });
-        tried += cands.len() as u64;
-        // By score, then index; the first that keeps Property A where it
-        // is asked. When none does, more random draws until one does.
-        let mut ranked: Vec<(DimScore, usize)> = std::iter::once(Some(first))
-            .chain(rest)
-            .enumerate()
-            .filter_map(|(i, s)| s.map(|s| (s, i)))
-            .collect();
-        ranked.sort();
-        let mut cands = cands;
-        let mut best = ranked
-            .iter()
-            .copied()
-            .find(|&(_, ci)| property_a.reduce(&entry_of(&cands[ci])).is_some());
-        let mut round = 1u64;
-        while best.is_none() {
-            if round > 64 {
-                return Err(Error::invalid(format!(
-                    "construction = \"sobol\": no initial numbers of dimension {dim} among {} draws keep Property A; lower property_a",
-                    cands.len()
-                )));
-            }
-            let more = candidates_of(
-                &DirectionOptions {
-                    seed: options.seed ^ round.wrapping_mul(0xa076_1d64_78bd_642f),
-                    joe_kuo_candidate: false,
-                    ..options.clone()
-                },
-                dim,
-                own,
-            );
-            round += 1;
-            let admitted: Vec<Vec<u64>> = more
-                .into_iter()
-                .filter(|ms| property_a.reduce(&entry_of(ms)).is_some())
-                .collect();
-            tried += admitted.len() as u64;
-            for ms in admitted {
-                let Some(sc) = score(
-                    &profiler,
-                    &rows_of(&entry_of(&ms), m),
-                    options.criterion,
-                    (u64::MAX, u64::MAX),
-                    None,
-                ) else {
-                    continue;
-                };
-                cands.push(ms);
-                if best.is_none_or(|(b, _)| sc < b) {
-                    best = Some((sc, cands.len() - 1));
-                }
-            }
-        }
-        let best = best.expect("found");
-        let entry = entry_of(&cands[best.1]);
+        tried += n;
         property_a.push(&entry);
         profiler.push(&rows_of(&entry, m));
         entries.push(entry);
-        scores.push(best.0);
+        scores.push(score);
         progress(DirectionProgress { done: dim, total });
     }
     Ok(Directions {
@@ -501,6 +420,121 @@ pub fn search(
         candidates: tried,
         searched,
     })
+}
+
+/// Out of time at dimension `from`: Joe–Kuo's numbers, unscored, for it
+/// and every later dimension (where Property A is asked, the first draw
+/// that keeps it).
+fn unscored_rest(
+    options: &DirectionOptions,
+    from: usize,
+    property_a: &mut PropertyA,
+    entries: &mut Vec<JoeKuoEntry>,
+) {
+    for d in from..options.dims {
+        let own = &JoeKuoTable::embedded().entries()[d - 1];
+        let mut pick = own.clone();
+        if property_a.reduce(&pick).is_none()
+            && let Some(ms) = candidates_of(options, d, own)
+                .into_iter()
+                .find(|ms| property_a.reduce(&with_initial(own, ms)).is_some())
+        {
+            pick.initial = ms;
+        }
+        if property_a.reduce(&pick).is_some() {
+            property_a.push(&pick);
+        }
+        entries.push(pick);
+    }
+}
+
+/// Dimension `dim`'s best candidate against the dimensions of
+/// `profiler`: the lowest (score, index) that keeps Property A where it
+/// is asked, with more random draws until one does; with its score and
+/// how many candidates were scored. `None` when the deadline passed
+/// before the first was scored.
+///
+/// # Errors
+/// When 64 rounds of draws find none that keeps Property A.
+fn best_of_dimension(
+    options: &DirectionOptions,
+    profiler: &PairProfiler,
+    property_a: &PropertyA,
+    dim: usize,
+    own: &JoeKuoEntry,
+) -> Result<Option<(JoeKuoEntry, DimScore, u64)>> {
+    let m = options.m;
+    let entry_of = |ms: &Vec<u64>| with_initial(own, ms);
+    let score_of = |ms: &Vec<u64>, bound, deadline| {
+        score(
+            profiler,
+            &rows_of(&entry_of(ms), m),
+            options.criterion,
+            bound,
+            deadline,
+        )
+    };
+    let mut cands = candidates_of(options, dim, own);
+    // The first candidate's full score bounds the rest's pruning; the
+    // winner is the lowest (score, index) either way.
+    if past(options.deadline) {
+        return Ok(None);
+    }
+    let Some(first) = score_of(&cands[0], (u64::MAX, u64::MAX), options.deadline) else {
+        return Ok(None);
+    };
+    let bound = (first.d, first.max_sum);
+    let rest: Vec<Option<DimScore>> = crate::par::map_in_order((1..cands.len()).collect(), |i| {
+        score_of(&cands[i], bound, options.deadline)
+    });
+    let mut tried = cands.len() as u64;
+    // By score, then index; the first that keeps Property A where it is
+    // asked. When none does, more random draws until one does.
+    let mut ranked: Vec<(DimScore, usize)> = std::iter::once(Some(first))
+        .chain(rest)
+        .enumerate()
+        .filter_map(|(i, s)| s.map(|s| (s, i)))
+        .collect();
+    ranked.sort();
+    let mut best = ranked
+        .iter()
+        .copied()
+        .find(|&(_, ci)| property_a.reduce(&entry_of(&cands[ci])).is_some());
+    let mut round = 1u64;
+    while best.is_none() {
+        if round > 64 {
+            return Err(Error::invalid(format!(
+                "construction = \"sobol\": no initial numbers of dimension {dim} among {} draws keep Property A; lower property_a",
+                cands.len()
+            )));
+        }
+        let more = candidates_of(
+            &DirectionOptions {
+                seed: options.seed ^ round.wrapping_mul(0xa076_1d64_78bd_642f),
+                joe_kuo_candidate: false,
+                ..options.clone()
+            },
+            dim,
+            own,
+        );
+        round += 1;
+        let admitted: Vec<Vec<u64>> = more
+            .into_iter()
+            .filter(|ms| property_a.reduce(&entry_of(ms)).is_some())
+            .collect();
+        tried += admitted.len() as u64;
+        for ms in admitted {
+            let Some(sc) = score_of(&ms, (u64::MAX, u64::MAX), None) else {
+                continue;
+            };
+            cands.push(ms);
+            if best.is_none_or(|(b, _)| sc < b) {
+                best = Some((sc, cands.len() - 1));
+            }
+        }
+    }
+    let (sc, ci) = best.expect("found");
+    Ok(Some((entry_of(&cands[ci]), sc, tried)))
 }
 
 /// The leading binary digit of the direction numbers v_1..v_len of an
