@@ -1090,10 +1090,14 @@ fn the_scene_specs_stay_near_joe_kuo_sobol_at_every_prefix() {
     // bring the render to 0.96x Owen-Sobol' at 16 spp, raise the pairs'
     // sum to 81 against Sobol's 71 at k = 16 (1.14x; BENCHMARKS.md, "The
     // render at 16 spp: the lens's cross pairs"): its pairs are held to
-    // + 1 and 1.15x.
+    // + 1 and 1.15x. `pathtracer.toml` asks for the same cross pairs and
+    // two soft 4-D groups of its shadow (seed 7: 0.96x at 16 and 64 spp,
+    // 0.85x on the scene); its pairs keep the rule and its triples reach
+    // Sobol's + 2 (seed 6 without those asks kept + 1, and rendered 1.09x
+    // at 64 spp), so its triples are held to + 2 and 1.1x.
     for (f, pair_sum, triple_max, triple_sum) in [
         ("default.toml", 115, 2, 115),
-        ("pathtracer.toml", 110, 1, 110),
+        ("pathtracer.toml", 110, 2, 110),
     ] {
         let sol = solve_file(f).unwrap();
         let dims: Vec<usize> = (0..sol.net.n_dims()).collect();
@@ -1974,10 +1978,15 @@ fn explain_with_a_study_prices_asks_in_the_error() {
 }
 
 /// `explain` on every bundled spec and every MatBuilder profile (at
-/// effort 0, each variant capped at 5 s, to keep the suite short): a row
-/// per hard condition, and each solved "without it" is what `solve` gives
-/// for the spec without that condition, measured by the verifier; the
-/// infeasible profile is exit 3's error with its conflicts named.
+/// effort 0, so the cap only ends a hard search that has not met its
+/// conditions): a row per hard condition, and each solved "without it" is
+/// what `solve` gives for the spec without that condition, measured by
+/// the verifier; the infeasible profile is exit 3's error with its
+/// conflicts named. The cap is 60 s: most variants solve in well under a
+/// second, but `pathtracer.toml` without its pixel pair leaves the t <= 1
+/// time triple a block of its own, whose search takes 1.5–10 s by seed
+/// (8 s at the spec's seed 7, on 2 threads), and a variant cut by the cap
+/// would report the net as written where the uncut solve has its own.
 #[test]
 fn explain_works_on_every_bundled_spec_and_profile() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("constraints");
@@ -1994,7 +2003,7 @@ fn explain_works_on_every_bundled_spec_and_profile() {
     assert_eq!(files.len(), 17, "4 specs and 13 profiles: {files:?}");
     let options = SolveOptions {
         effort: 0.0,
-        cap: Some(std::time::Duration::from_secs(5)),
+        cap: Some(std::time::Duration::from_secs(60)),
         threads: Some(2),
         ..SolveOptions::default()
     };
