@@ -108,7 +108,10 @@ pub fn run(a: Args) -> Result<()> {
         b.enable_steady_tick(std::time::Duration::from_millis(200));
         b
     });
-    // A bar with the time left, per order, on a terminal.
+    // A bar on a terminal, one order after another ("order 2 of 3"): its
+    // time left is the order's under way, since the orders differ in cost
+    // per projection.
+    let last_order = a.max_order.min(net.n_dims());
     let bar = std::io::stderr().is_terminal().then(|| {
         let b = indicatif::ProgressBar::hidden();
         b.set_style(
@@ -136,7 +139,7 @@ pub fn run(a: Args) -> Result<()> {
                 b.set_draw_target(indicatif::ProgressDrawTarget::stderr());
                 b.reset();
                 b.set_length(p.total as u64);
-                b.set_message(p.order.to_string());
+                b.set_message(format!("{} of {last_order}", p.order));
             }
             b.set_position(p.done as u64);
         }
