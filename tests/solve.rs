@@ -1087,16 +1087,17 @@ fn the_scene_specs_stay_near_joe_kuo_sobol_at_every_prefix() {
     // the rule, and that one renders worst: BENCHMARKS.md, "Order 4 in
     // the default merit"), so its triples are held to + 2 and 1.15x. Its
     // soft cross pairs (pixel_x, lens_u), (pixel_y, lens_v) at k <= 5, which
-    // bring the render to 0.96x Owen-Sobol' at 16 spp, raise the pairs'
+    // bring the render to 0.96x Owen-Sobol' at 16 spp, raised the pairs'
     // sum to 81 against Sobol's 71 at k = 16 (1.14x; BENCHMARKS.md, "The
-    // render at 16 spp: the lens's cross pairs"): its pairs are held to
-    // + 1 and 1.15x. `pathtracer.toml` asks for the same cross pairs and
+    // render at 16 spp: the lens's cross pairs"); its soft 4-D groups of
+    // the shadow bring them back to 74 and within 1.1x at every prefix,
+    // so its pairs keep the rule. `pathtracer.toml` asks for the same cross pairs and
     // two soft 4-D groups of its shadow (seed 7: 0.96x at 16 and 64 spp,
     // 0.85x on the scene); its pairs keep the rule and its triples reach
     // Sobol's + 2 (seed 6 without those asks kept + 1, and rendered 1.09x
     // at 64 spp), so its triples are held to + 2 and 1.1x.
     for (f, pair_sum, triple_max, triple_sum) in [
-        ("default.toml", 115, 2, 115),
+        ("default.toml", 110, 2, 115),
         ("pathtracer.toml", 110, 2, 110),
     ] {
         let sol = solve_file(f).unwrap();
@@ -2105,13 +2106,15 @@ fn the_default_merit_scores_the_scene_s_groups_of_four() {
     // Pairs (0 1) (2 3) (5 6) (7 8), the time triple (0 1 4), the 4-D
     // (0 1 2 3): unions of two pairs, and the windows 0123 .. 5678.
     // The soft cross pairs (0 2) and (1 3) add their unions with the pairs
-    // and the triple: 0124 0134 0256 0278 1356 1378.
+    // and the triple: 0124 0134 0256 0278 1356 1378; the soft 4-D groups of
+    // the shadow are groups themselves: 0245 2456.
     let want: Vec<Vec<usize>> = vec![
         vec![0, 1, 2, 3],
         vec![0, 1, 2, 4],
         vec![0, 1, 3, 4],
         vec![0, 1, 5, 6],
         vec![0, 1, 7, 8],
+        vec![0, 2, 4, 5],
         vec![0, 2, 5, 6],
         vec![0, 2, 7, 8],
         vec![1, 2, 3, 4],
@@ -2120,6 +2123,7 @@ fn the_default_merit_scores_the_scene_s_groups_of_four() {
         vec![2, 3, 4, 5],
         vec![2, 3, 5, 6],
         vec![2, 3, 7, 8],
+        vec![2, 4, 5, 6],
         vec![3, 4, 5, 6],
         vec![4, 5, 6, 7],
         vec![5, 6, 7, 8],
