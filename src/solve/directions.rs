@@ -118,7 +118,8 @@ impl Criterion {
             return 0.0;
         };
         let (t, k) = d_ranks(q).cell[key as usize];
-        d_fraction(q, t, k).0 as f64 / d_fraction(q, t, k).1 as f64
+        let (num, den) = d_fraction(q, t, k);
+        num as f64 / den as f64
     }
 }
 
@@ -215,6 +216,18 @@ pub struct DimScore {
     pub sum: u64,
 }
 
+impl DimScore {
+    /// The score of a dimension whose worst pair t at each prefix is
+    /// `worst` and whose pairs' t sum to `sum`.
+    fn of(criterion: Criterion, worst: &[u8], sum: u64) -> DimScore {
+        DimScore {
+            d: criterion.d_key(worst),
+            max_sum: worst.iter().map(|&t| u64::from(t)).sum(),
+            sum,
+        }
+    }
+}
+
 /// What the search found.
 #[derive(Clone, Debug)]
 pub struct Directions {
@@ -283,16 +296,12 @@ fn score(
             worst[k - 1] = worst[k - 1].max(t);
             sum += u64::from(t);
         }
-        let max_sum: u64 = worst[..m].iter().map(|&t| u64::from(t)).sum();
-        if (criterion.d_key(&worst[..m]), max_sum) > bound {
+        let so_far = DimScore::of(criterion, &worst[..m], sum);
+        if (so_far.d, so_far.max_sum) > bound {
             return None;
         }
     }
-    Some(DimScore {
-        d: criterion.d_key(&worst[..m]),
-        max_sum: worst[..m].iter().map(|&t| u64::from(t)).sum(),
-        sum,
-    })
+    Some(DimScore::of(criterion, &worst[..m], sum))
 }
 
 /// The candidates of dimension `dim` (polynomial of degree `s`): every
@@ -1179,15 +1188,11 @@ impl Improver {
         let (m, t, counts) = (self.m, &self.t, &self.counts);
         let criterion = self.options.criterion;
         let scores = (1..self.n)
-            .map(|l| DimScore {
-                d: criterion.d_key(&Self::worst_of(counts, m, l)),
-                max_sum: Self::worst_of(counts, m, l)
-                    .iter()
-                    .map(|&t| u64::from(t))
-                    .sum(),
-                sum: (0..l)
+            .map(|l| {
+                let sum = (0..l)
                     .map(|i| (0..m).map(|k| u64::from(t[tri(i, l) * m + k])).sum::<u64>())
-                    .sum(),
+                    .sum();
+                DimScore::of(criterion, &Self::worst_of(counts, m, l), sum)
             })
             .collect();
         Directions {
@@ -1354,11 +1359,7 @@ pub fn table_scores(
                 sum += u64::from(t);
             }
         }
-        DimScore {
-            d: criterion.d_key(&worst[..m]),
-            max_sum: worst[..m].iter().map(|&t| u64::from(t)).sum(),
-            sum,
-        }
+        DimScore::of(criterion, &worst[..m], sum)
     }))
 }
 
