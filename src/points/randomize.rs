@@ -867,11 +867,21 @@ pub(crate) fn owen_wide<T: super::PointValue>(keys: &[u64], plain: &[u32], out: 
     #[cfg(target_arch = "x86_64")]
     {
         if std::is_x86_feature_detected!("avx2") {
-            // f64 values by the hand-written kernel, whole groups of eight
-            // points; the rest by the compiler's vectors.
-            // SAFETY (both): the processor has AVX2, checked above.
-            let done =
-                T::as_f64(out).map_or(0, |o| unsafe { owen_wide_x86::f64_points(keys, plain, o) });
+            // f64 values by the hand-written kernels: whole groups of
+            // sixteen points by the AVX-512 one where the processor has
+            // it, then groups of eight by the AVX2 one; the rest by the
+            // compiler's vectors.
+            let mut done = 0;
+            if let Some(o) = T::as_f64(out) {
+                if owen_wide_x86::has_avx512() {
+                    // SAFETY: the processor has the kernel's features,
+                    // checked by `has_avx512`.
+                    done = unsafe { owen_wide_x86::f64_points_512(keys, plain, o) };
+                }
+                // SAFETY: the processor has AVX2, checked above.
+                done += unsafe { owen_wide_x86::f64_points(keys, &plain[done..], &mut o[done..]) };
+            }
+            // SAFETY: the processor has AVX2, checked above.
             unsafe { owen_wide_avx2(keys, &plain[done..], &mut out[done..]) };
             return;
         }
@@ -904,23 +914,7 @@ mod owen_wide_x86 {
         if groups == 0 {
             return 0;
         }
-        // Each coordinate's key parts for eight points, in the order of the
-        // values.
-        let mut a = Vec::with_capacity(group);
-        let mut m = Vec::with_capacity(group);
-        let mut a2 = Vec::with_capacity(group);
-        let mut m2 = Vec::with_capacity(group);
-        let mut k = Vec::with_capacity(group);
-        for _ in 0..8 {
-            for &key in keys {
-                let (ka, kb) = (key as u32, (key >> 32) as u32);
-                a.push(ka);
-                m.push(kb & !1);
-                a2.push(kb.rotate_left(13));
-                m2.push(ka.rotate_left(7) & !1);
-                k.push(key);
-            }
-        }
+        let KeyParts { a, m, a2, m2, k } = KeyParts::new(keys, 8);
         // SAFETY: every load and store below is within `plain`, `out` and
         // the key arrays (groups * group values, in steps of 8 inside a
         // group of 8 * s).
@@ -946,6 +940,206 @@ mod owen_wide_x86 {
             }
         }
         groups * group
+    }
+
+    /// Each coordinate's key parts (those of `owen_hash32`, and the whole
+    /// key) for `points` points, in the order of the values.
+    struct KeyParts {
+        a: Vec<u32>,
+        m: Vec<u32>,
+        a2: Vec<u32>,
+        m2: Vec<u32>,
+        k: Vec<u64>,
+    }
+
+    impl KeyParts {
+        fn new(keys: &[u64], points: usize) -> Self {
+            let len = points * keys.len();
+            let mut p = KeyParts {
+                a: Vec::with_capacity(len),
+                m: Vec::with_capacity(len),
+                a2: Vec::with_capacity(len),
+                m2: Vec::with_capacity(len),
+                k: Vec::with_capacity(len),
+            };
+            for _ in 0..points {
+                for &key in keys {
+                    let (ka, kb) = (key as u32, (key >> 32) as u32);
+                    p.a.push(ka);
+                    p.m.push(kb & !1);
+                    p.a2.push(kb.rotate_left(13));
+                    p.m2.push(ka.rotate_left(7) & !1);
+                    p.k.push(key);
+                }
+            }
+            p
+        }
+    }
+
+    /// Whether the processor runs [`f64_points_512`].
+    pub(super) fn has_avx512() -> bool {
+        std::is_x86_feature_detected!("avx512f")
+            && std::is_x86_feature_detected!("avx512bw")
+            && std::is_x86_feature_detected!("avx512cd")
+            && std::is_x86_feature_detected!("avx512dq")
+            && std::is_x86_feature_detected!("gfni")
+    }
+
+    /// [`f64_points`] sixteen coordinates at a time in 512-bit registers,
+    /// whole groups of sixteen points: the bit reversal by one GF(2)
+    /// affine map of each byte (`vgf2p8affineqb`) and a byte shuffle, the
+    /// 64-bit multiplies of [`mix64`](super::mix64) as they are
+    /// (`vpmullq`), and the exact conversion with the digit count of `hi`
+    /// from `vplzcntd`. The same values (tested against the stream in
+    /// `tests/scramble.rs` on a processor that has these features).
+    ///
+    /// # Safety
+    /// The processor must have AVX-512F, BW, CD, DQ and GFNI
+    /// ([`has_avx512`]).
+    #[target_feature(enable = "avx512f,avx512bw,avx512cd,avx512dq,gfni")]
+    pub(super) unsafe fn f64_points_512(keys: &[u64], plain: &[u32], out: &mut [f64]) -> usize {
+        let s = keys.len();
+        let group = 16 * s;
+        let groups = out.len().min(plain.len()) / group;
+        if groups == 0 {
+            return 0;
+        }
+        let p = KeyParts::new(keys, 16);
+        // SAFETY: every load and store below is within `plain`, `out` and
+        // the key arrays (groups * group values, in steps of 16 inside a
+        // group of 16 * s).
+        unsafe {
+            for g in 0..groups {
+                let base = g * group;
+                let mut i = 0;
+                while i < group {
+                    let x = _mm512_loadu_si512(plain.as_ptr().add(base + i).cast());
+                    let load = |v: &[u32]| _mm512_loadu_si512(v.as_ptr().add(i).cast());
+                    let hi = reverse_512(hash_512(
+                        reverse_512(x),
+                        load(&p.a),
+                        load(&p.m),
+                        load(&p.a2),
+                        load(&p.m2),
+                    ));
+                    let x0 = _mm512_cvtepu32_epi64(_mm512_castsi512_si256(x));
+                    let x1 = _mm512_cvtepu32_epi64(_mm512_extracti64x4_epi64::<1>(x));
+                    let l0 = low_key_512(_mm512_loadu_si512(p.k.as_ptr().add(i).cast()), x0);
+                    let l1 = low_key_512(_mm512_loadu_si512(p.k.as_ptr().add(i + 8).cast()), x1);
+                    // The low and high halves of the sixteen low keys, in
+                    // order.
+                    let even = _mm512_setr_epi32(
+                        0, 2, 4, 6, 8, 10, 12, 14, 16, 18, 20, 22, 24, 26, 28, 30,
+                    );
+                    let la = _mm512_permutex2var_epi32(l0, even, l1);
+                    let lb = _mm512_permutex2var_epi32(
+                        l0,
+                        _mm512_add_epi32(even, _mm512_set1_epi32(1)),
+                        l1,
+                    );
+                    let not1 = _mm512_set1_epi32(!1);
+                    let lo = reverse_512(hash_512(
+                        _mm512_setzero_si512(),
+                        la,
+                        _mm512_and_si512(lb, not1),
+                        _mm512_rol_epi32::<13>(lb),
+                        _mm512_and_si512(_mm512_rol_epi32::<7>(la), not1),
+                    ));
+                    // PointValue::from_halves: of `lo`, the bits that fit
+                    // below the b significant bits of `hi` (b - 21 dropped).
+                    let drop = _mm512_max_epi32(
+                        _mm512_sub_epi32(_mm512_set1_epi32(11), _mm512_lzcnt_epi32(hi)),
+                        _mm512_setzero_si512(),
+                    );
+                    let kept = _mm512_and_si512(lo, _mm512_sllv_epi32(_mm512_set1_epi32(-1), drop));
+                    let value = |h: __m256i, k: __m256i| {
+                        _mm512_add_pd(
+                            _mm512_mul_pd(
+                                _mm512_cvtepu32_pd(h),
+                                _mm512_set1_pd(f64::from_bits(0x3df0_0000_0000_0000)),
+                            ),
+                            _mm512_mul_pd(
+                                _mm512_cvtepu32_pd(k),
+                                _mm512_set1_pd(f64::from_bits(0x3bf0_0000_0000_0000)),
+                            ),
+                        )
+                    };
+                    let o = out.as_mut_ptr().add(base + i);
+                    _mm512_storeu_pd(
+                        o,
+                        value(_mm512_castsi512_si256(hi), _mm512_castsi512_si256(kept)),
+                    );
+                    _mm512_storeu_pd(
+                        o.add(8),
+                        value(
+                            _mm512_extracti64x4_epi64::<1>(hi),
+                            _mm512_extracti64x4_epi64::<1>(kept),
+                        ),
+                    );
+                    i += 16;
+                }
+            }
+        }
+        groups * group
+    }
+
+    /// Bits reversed in each 32-bit lane: each byte's by the GF(2) matrix
+    /// that maps bit i to bit 7 - i, then the bytes of each lane reversed.
+    #[inline]
+    #[target_feature(enable = "avx512f,avx512bw,gfni")]
+    fn reverse_512(v: __m512i) -> __m512i {
+        let bits = _mm512_gf2p8affine_epi64_epi8::<0>(
+            v,
+            _mm512_set1_epi64(0x8040_2010_0804_0201u64 as i64),
+        );
+        let bytes = _mm512_set_epi32(
+            0x0c0d_0e0f,
+            0x0809_0a0b,
+            0x0405_0607,
+            0x0001_0203,
+            0x0c0d_0e0f,
+            0x0809_0a0b,
+            0x0405_0607,
+            0x0001_0203,
+            0x0c0d_0e0f,
+            0x0809_0a0b,
+            0x0405_0607,
+            0x0001_0203,
+            0x0c0d_0e0f,
+            0x0809_0a0b,
+            0x0405_0607,
+            0x0001_0203,
+        );
+        _mm512_shuffle_epi8(bits, bytes)
+    }
+
+    /// [`hash`] in sixteen lanes.
+    #[inline]
+    #[target_feature(enable = "avx512f")]
+    fn hash_512(v: __m512i, a: __m512i, m: __m512i, a2: __m512i, m2: __m512i) -> __m512i {
+        let mut x = _mm512_add_epi32(v, a);
+        x = _mm512_xor_si512(x, _mm512_mullo_epi32(x, m));
+        x = _mm512_mullo_epi32(x, _mm512_set1_epi32(0x2c1b_3c6d));
+        x = _mm512_add_epi32(x, a2);
+        x = _mm512_xor_si512(x, _mm512_mullo_epi32(x, m2));
+        _mm512_xor_si512(
+            x,
+            _mm512_mullo_epi32(x, _mm512_set1_epi32(0xb82f_1e52u32 as i32)),
+        )
+    }
+
+    /// [`low_key`] in eight 64-bit lanes, [`mix64`](super::mix64)'s
+    /// multiplies as they are.
+    #[inline]
+    #[target_feature(enable = "avx512f,avx512dq")]
+    fn low_key_512(key: __m512i, hi: __m512i) -> __m512i {
+        let mul = |a: __m512i, c: u64| _mm512_mullo_epi64(a, _mm512_set1_epi64(c as i64));
+        let t = _mm512_or_si512(_mm512_slli_epi64::<1>(hi), _mm512_set1_epi64(1));
+        let z = _mm512_xor_si512(key, mul(t, 0xa076_1d64_78bd_642f));
+        let z = _mm512_add_epi64(z, _mm512_set1_epi64(MIX_GAMMA as i64));
+        let z = mul(_mm512_xor_si512(z, _mm512_srli_epi64::<30>(z)), MIX_M1);
+        let z = mul(_mm512_xor_si512(z, _mm512_srli_epi64::<27>(z)), MIX_M2);
+        _mm512_xor_si512(z, _mm512_srli_epi64::<31>(z))
     }
 
     struct Keys {
@@ -1128,6 +1322,55 @@ mod owen_wide_x86 {
         let o0 = _mm256_cvtepu32_epi64(_mm256_castsi256_si128(out_lo));
         let o1 = _mm256_cvtepu32_epi64(_mm256_extracti128_si256::<1>(out_lo));
         (halves(h0, o0), halves(h1, o1))
+    }
+
+    #[cfg(test)]
+    mod tests {
+        use super::super::{mix64, owen_wide_body};
+        use super::*;
+
+        /// Each kernel against the portable loop (`owen_hash32`, `low_key`
+        /// and `from_halves` coordinate by coordinate), whichever the
+        /// dispatch would pick: random 32-digit inputs, and inputs below
+        /// 2^21 where `from_halves` keeps every bit of the low half.
+        #[test]
+        fn both_f64_kernels_equal_the_portable_loop() {
+            let mut z = 11u64;
+            let mut next = || {
+                z = mix64(z);
+                z
+            };
+            for s in [1usize, 3, 16] {
+                let keys: Vec<u64> = (0..s).map(|_| next()).collect();
+                let n = 16 * 5 + 9;
+                let plain: Vec<u32> = (0..n * s)
+                    .map(|i| {
+                        let r = next();
+                        if i % 3 == 0 {
+                            (r >> 43) as u32
+                        } else {
+                            r as u32
+                        }
+                    })
+                    .collect();
+                let mut want = vec![0f64; n * s];
+                owen_wide_body(&keys, &plain, &mut want);
+                if std::is_x86_feature_detected!("avx2") {
+                    let mut got = vec![0f64; n * s];
+                    // SAFETY: checked just above.
+                    let done = unsafe { f64_points(&keys, &plain, &mut got) };
+                    assert_eq!(done, n / 8 * 8 * s);
+                    assert_eq!(got[..done], want[..done], "AVX2 kernel, s = {s}");
+                }
+                if has_avx512() {
+                    let mut got = vec![0f64; n * s];
+                    // SAFETY: checked just above.
+                    let done = unsafe { f64_points_512(&keys, &plain, &mut got) };
+                    assert_eq!(done, n / 16 * 16 * s);
+                    assert_eq!(got[..done], want[..done], "AVX-512 kernel, s = {s}");
+                }
+            }
+        }
     }
 }
 
