@@ -206,47 +206,12 @@ pub fn run(a: Args) -> Result<()> {
     ])?;
     // Bounded by default: without a time limit, the planned passes within
     // a cap.
-    let options = a.search.options()?;
+    let mut options = a.search.options()?;
     let bar_shown = !a.quiet && std::io::stderr().is_terminal();
     if !bar_shown {
-        let plan = match (spec.construction(), options.time_limit) {
-            (
-                genmat::spec::Construction::Sobol {
-                    candidates,
-                    criterion,
-                    ..
-                },
-                _,
-            ) => format!(
-                "Sobol' direction numbers for {} dimensions, {candidates} candidates each, scored on {}",
-                spec.n_dims(),
-                if criterion == 0 {
-                    "the pairs' t sums".to_string()
-                } else {
-                    format!("Joe and Kuo's D^({criterion})")
-                }
-            ),
-            (_, Some(t)) => format!("the merit optimised until {} s", t.as_secs_f64()),
-            (_, None) => format!(
-                "{} improvement passes at effort {} (capped at {} s)",
-                genmat::solve::planned_passes(options.effort),
-                options.effort,
-                genmat::limits::DEFAULT_CAP_SECS
-            ),
-        };
-        eprintln!("genmat: solving {source}: {plan}");
+        eprintln!("genmat: solving {source}: {}", plan(&spec, &options));
     }
-    let bar = bar_shown.then(|| {
-        let b = ProgressBar::new_spinner();
-        b.set_style(
-            ProgressStyle::with_template("{spinner} {prefix} {msg} [{elapsed}]")
-                .expect("valid template"),
-        );
-        b.enable_steady_tick(Duration::from_millis(120));
-        b
-    });
-    let bar_ref = Mutex::new(bar);
-    let mut options = options;
+    let bar_ref = Mutex::new(bar_shown.then(spinner));
     let mut seed_results = None;
     let result = if let Some(range) = a.seed_range.clone() {
         if let Some(b) = bar_ref.lock().expect("progress lock").as_ref() {
@@ -260,26 +225,7 @@ pub fn run(a: Args) -> Result<()> {
     } else {
         solve(&spec, &options, &|p| {
             if let Some(b) = bar_ref.lock().expect("progress lock").as_ref() {
-                match p.phase {
-                    Phase::Construct => {
-                        b.set_prefix(format!("block {}/{}", p.block + 1, p.n_blocks))
-                    }
-                    Phase::Improve => b.set_prefix(format!(
-                        "improving, pass {} block {}/{}",
-                        p.pass + 1,
-                        p.block + 1,
-                        p.n_blocks
-                    )),
-                }
-                let merit = p
-                    .merit
-                    .map_or(String::new(), |(a, b)| format!(" merit {a:.1} / {b:.1}"));
-                let column = if p.column > 0 {
-                    format!(" column {}/{} restarts {}", p.column, p.n_cols, p.restarts)
-                } else {
-                    String::new()
-                };
-                b.set_message(format!("{} candidates{merit}{column}", p.candidates));
+                show_progress(b, p);
             }
         })
     };
@@ -287,12 +233,105 @@ pub fn run(a: Args) -> Result<()> {
         b.finish_and_clear();
     }
     let sol = result?;
+    write_solution(&a, &spec, &options, &source, &sol)?;
+    // The side report only once the matrices are written.
+    if let Some(path) = &a.report_json {
+        write_report(path, &source, &sol, seed_results.as_deref(), options.seed)?;
+    }
+    if a.quiet {
+        let cut = match &sol.cut {
+            Some(c) => format!(" (cut after {} passes)", c.passes_done),
+            None => String::new(),
+        };
+        eprintln!("genmat: solved {source} in {:.2} s{cut}", sol.stats.seconds);
+    } else {
+        for w in &sol.warnings {
+            eprintln!("genmat: warning: {}", w.message);
+        }
+        let far = genmat::solve::far_above_sobol(&spec, &sol.net)?;
+        super::common::warn_far_above(&far, Some(spec.dim_names()), "Joe–Kuo Sobol'");
+        eprintln!("{}", summary_line(&source, &text, &sol));
+    }
+    Ok(())
+}
+
+/// What the run will do, for its start line off a terminal.
+fn plan(spec: &genmat::spec::Spec, options: &genmat::solve::SolveOptions) -> String {
+    match (spec.construction(), options.time_limit) {
+        (
+            genmat::spec::Construction::Sobol {
+                candidates,
+                criterion,
+                ..
+            },
+            _,
+        ) => format!(
+            "Sobol' direction numbers for {} dimensions, {candidates} candidates each, scored on {}",
+            spec.n_dims(),
+            if criterion == 0 {
+                "the pairs' t sums".to_string()
+            } else {
+                format!("Joe and Kuo's D^({criterion})")
+            }
+        ),
+        (_, Some(t)) => format!("the merit optimised until {} s", t.as_secs_f64()),
+        (_, None) => format!(
+            "{} improvement passes at effort {} (capped at {} s)",
+            genmat::solve::planned_passes(options.effort),
+            options.effort,
+            genmat::limits::DEFAULT_CAP_SECS
+        ),
+    }
+}
+
+fn spinner() -> ProgressBar {
+    let b = ProgressBar::new_spinner();
+    b.set_style(
+        ProgressStyle::with_template("{spinner} {prefix} {msg} [{elapsed}]")
+            .expect("valid template"),
+    );
+    b.enable_steady_tick(Duration::from_millis(120));
+    b
+}
+
+/// The bar's prefix (phase, pass, block) and message (candidates, merit,
+/// column) for one progress report.
+fn show_progress(b: &ProgressBar, p: &genmat::solve::SolveProgress) {
+    match p.phase {
+        Phase::Construct => b.set_prefix(format!("block {}/{}", p.block + 1, p.n_blocks)),
+        Phase::Improve => b.set_prefix(format!(
+            "improving, pass {} block {}/{}",
+            p.pass + 1,
+            p.block + 1,
+            p.n_blocks
+        )),
+    }
+    let merit = p
+        .merit
+        .map_or(String::new(), |(a, b)| format!(" merit {a:.1} / {b:.1}"));
+    let column = if p.column > 0 {
+        format!(" column {}/{} restarts {}", p.column, p.n_cols, p.restarts)
+    } else {
+        String::new()
+    };
+    b.set_message(format!("{} candidates{merit}{column}", p.candidates));
+}
+
+/// The net (or, for searched direction numbers in `--to joe-kuo`, the
+/// whole table) to `-o` or standard output, with its metadata.
+fn write_solution(
+    a: &Args,
+    spec: &genmat::spec::Spec,
+    options: &genmat::solve::SolveOptions,
+    source: &str,
+    sol: &Solution,
+) -> Result<()> {
     let source_code = matches!(a.to, Format::C | Format::Rust);
     let meta = JsonMetadata {
         seed: Some(options.seed.unwrap_or(spec.seed())),
         spec_hash: Some(spec.hash().to_string()),
         source: Some(format!("genmat solve {source}")),
-        verified: Some(summary(&sol)),
+        verified: Some(summary(sol)),
         t_summary: if source_code {
             genmat::verify::t_summary(&sol.net)
         } else {
@@ -315,110 +354,99 @@ pub fn run(a: Args) -> Result<()> {
             w,
         ),
         _ => write_net(&sol.net, a.to, &meta, w),
-    })?;
-    // The side report only once the matrices are written.
-    if let Some(path) = &a.report_json {
-        let mut report = serde_json::json!({
-            "spec": source,
-            "seconds": sol.stats.seconds,
-            "stats": sol.stats,
-            "cut": sol.cut,
-        });
-        if let Some(seeds) = &seed_results {
-            report["seed"] = serde_json::json!(options.seed);
-            report["seeds"] = serde_json::json!(seeds);
-        }
-        if let (Some(obj), serde_json::Value::Object(more)) =
-            (report.as_object_mut(), summary(&sol))
-        {
-            obj.extend(more);
-        }
-        write_output(Some(path), |w| {
-            serde_json::to_writer_pretty(&mut *w, &report)
-                .map_err(|e| Error::io("writing the report", e.into()))?;
-            w.write_all(b"\n")
-                .map_err(|e| Error::io("writing the report", e))
-        })?;
+    })
+}
+
+/// `--report-json`: time, statistics, the cut, each seed's merit with
+/// `--seed-range`, and the verified summary.
+fn write_report(
+    path: &std::path::Path,
+    source: &str,
+    sol: &Solution,
+    seeds: Option<&[SeedResult]>,
+    seed: Option<u64>,
+) -> Result<()> {
+    let mut report = serde_json::json!({
+        "spec": source,
+        "seconds": sol.stats.seconds,
+        "stats": sol.stats,
+        "cut": sol.cut,
+    });
+    if let Some(seeds) = seeds {
+        report["seed"] = serde_json::json!(seed);
+        report["seeds"] = serde_json::json!(seeds);
     }
-    if a.quiet {
-        let cut = match &sol.cut {
-            Some(c) => format!(" (cut after {} passes)", c.passes_done),
-            None => String::new(),
-        };
-        eprintln!("genmat: solved {source} in {:.2} s{cut}", sol.stats.seconds);
+    if let (Some(obj), serde_json::Value::Object(more)) = (report.as_object_mut(), summary(sol)) {
+        obj.extend(more);
     }
-    if !a.quiet {
-        for w in &sol.warnings {
-            eprintln!("genmat: warning: {}", w.message);
+    write_output(Some(path), |w| {
+        serde_json::to_writer_pretty(&mut *w, &report)
+            .map_err(|e| Error::io("writing the report", e.into()))?;
+        w.write_all(b"\n")
+            .map_err(|e| Error::io("writing the report", e))
+    })
+}
+
+/// The closing line: the hard conditions, the net's shape, the soft
+/// conditions' earnings, the merit per order, the baseline's excess and
+/// the cut.
+fn summary_line(source: &str, text: &str, sol: &Solution) -> String {
+    let secs = sol.stats.seconds;
+    let hard = sol.report.conditions.iter().filter(|c| c.hard).count();
+    let soft: Vec<_> = sol.report.conditions.iter().filter(|c| !c.hard).collect();
+    let mut line = match hard {
+        0 => format!("genmat: solved {source} in {secs:.2} s: no hard condition"),
+        1 => format!("genmat: solved {source} in {secs:.2} s: the hard condition is met"),
+        n => format!("genmat: solved {source} in {secs:.2} s: all {n} hard conditions met"),
+    };
+    // The net's shape, rows included: `rows` defaults to m, which a
+    // renderer loading 32-bit coordinates should know.
+    line += &format!(
+        " (base {}, m = {}, {} rows{})",
+        sol.net.field().base(),
+        sol.net.n_cols(),
+        sol.net.n_rows(),
+        if text_sets_rows(text) {
+            ""
+        } else {
+            ": the default, m; set `rows` for more digits"
         }
-        let far = genmat::solve::far_above_sobol(&spec, &sol.net)?;
-        super::common::warn_far_above(&far, Some(spec.dim_names()), "Joe–Kuo Sobol'");
-        let hard = sol.report.conditions.iter().filter(|c| c.hard).count();
-        let soft: Vec<_> = sol.report.conditions.iter().filter(|c| !c.hard).collect();
-        let mut line = match hard {
-            0 => format!(
-                "genmat: solved {source} in {:.2} s: no hard condition",
-                sol.stats.seconds
-            ),
-            1 => format!(
-                "genmat: solved {source} in {:.2} s: the hard condition is met",
-                sol.stats.seconds
-            ),
-            n => format!(
-                "genmat: solved {source} in {:.2} s: all {n} hard conditions met",
-                sol.stats.seconds
-            ),
-        };
-        // The net's shape, rows included: `rows` defaults to m, which a
-        // renderer loading 32-bit coordinates should know.
+    );
+    if !soft.is_empty() {
+        let earned: f64 = soft.iter().filter_map(|c| c.earned).sum();
+        let weight: f64 = soft.iter().filter_map(|c| c.weight).sum();
+        line += &format!(", soft conditions earned {earned:.3} of weight {weight:.3}");
+    }
+    if let Some(m) = &sol.report.merit {
+        let parts: Vec<String> = m
+            .by_order
+            .iter()
+            .map(|(q, o)| {
+                format!(
+                    "order {q}: max t {} / sum {} at k = {}",
+                    o.max.last().copied().unwrap_or(0),
+                    o.sum.last().copied().unwrap_or(0),
+                    m.to
+                )
+            })
+            .collect();
         line += &format!(
-            " (base {}, m = {}, {} rows{})",
-            sol.net.field().base(),
-            sol.net.n_cols(),
-            sol.net.n_rows(),
-            if text_sets_rows(&text) {
-                ""
-            } else {
-                ": the default, m; set `rows` for more digits"
-            }
+            "; merit {:.1} / {:.1} ({})",
+            m.primary,
+            m.secondary,
+            parts.join(", ")
         );
-        if !soft.is_empty() {
-            let earned: f64 = soft.iter().filter_map(|c| c.earned).sum();
-            let weight: f64 = soft.iter().filter_map(|c| c.weight).sum();
-            line += &format!(", soft conditions earned {earned:.3} of weight {weight:.3}");
+        if let Some(b) = &m.baseline {
+            line += &format!("; {} above {} (0 = nowhere worse)", b.excess, b.name);
         }
-        if let Some(m) = &sol.report.merit {
-            let parts: Vec<String> = m
-                .by_order
-                .iter()
-                .map(|(q, o)| {
-                    format!(
-                        "order {q}: max t {} / sum {} at k = {}",
-                        o.max.last().copied().unwrap_or(0),
-                        o.sum.last().copied().unwrap_or(0),
-                        m.to
-                    )
-                })
-                .collect();
-            line += &format!(
-                "; merit {:.1} / {:.1} ({})",
-                m.primary,
-                m.secondary,
-                parts.join(", ")
-            );
-            if let Some(b) = &m.baseline {
-                line += &format!("; {} above {} (0 = nowhere worse)", b.excess, b.name);
-            }
-        }
-        if let Some(c) = &sol.cut {
-            line += &format!(
-                "; the time limit stopped the optimisation after {} improvement pass{} ({} candidates)",
-                c.passes_done,
-                if c.passes_done == 1 { "" } else { "es" },
-                c.candidates
-            );
-        }
-        eprintln!("{line}");
     }
-    Ok(())
+    if let Some(c) = &sol.cut {
+        line += &format!(
+            "; the time limit stopped the optimisation after {} improvement pass{} ({} candidates)",
+            c.passes_done,
+            if c.passes_done == 1 { "" } else { "es" },
+            c.candidates
+        );
+    }
+    line
 }

@@ -93,36 +93,12 @@ pub fn run(a: Args) -> Result<()> {
     };
     let worst = a.worst.unwrap_or(10);
     let first = a.shard.is_none_or(|s| s.is_first());
-    let spinner = (a.whole && std::io::stderr().is_terminal()).then(|| {
-        let b = indicatif::ProgressBar::new_spinner();
-        b.set_style(
-            indicatif::ProgressStyle::with_template("{spinner} {msg} [{elapsed}]")
-                .expect("template"),
-        );
-        b.set_message(format!(
-            "the t of all {} dimensions at m = {}: the search visits up to about {:.1e} shapes",
-            net.n_dims(),
-            net.n_cols(),
-            genmat::verify::whole_net_shapes(net.n_dims(), net.n_cols())
-        ));
-        b.enable_steady_tick(std::time::Duration::from_millis(200));
-        b
-    });
+    let spinner = (a.whole && std::io::stderr().is_terminal()).then(|| whole_spinner(net));
     // A bar on a terminal, one order after another ("order 2 of 3"): its
     // time left is the order's under way, since the orders differ in cost
     // per projection.
     let last_order = a.max_order.min(net.n_dims());
-    let bar = std::io::stderr().is_terminal().then(|| {
-        let b = indicatif::ProgressBar::hidden();
-        b.set_style(
-            indicatif::ProgressStyle::with_template(
-                "order {msg} [{bar:30}] {human_pos}/{human_len} projections, {elapsed} elapsed, {eta} left",
-            )
-            .expect("template")
-            .progress_chars("=> "),
-        );
-        b
-    });
+    let bar = std::io::stderr().is_terminal().then(order_bar);
     let order_shown = Mutex::new(0usize);
     let start = Instant::now();
     // Dimensions as the user numbered them: --dims selects and renumbers
@@ -150,37 +126,23 @@ pub fn run(a: Args) -> Result<()> {
     if let Some(b) = spinner {
         b.finish_and_clear();
     }
-    let mut spec_names: Option<Vec<String>> = None;
     let checked = match &a.spec {
-        _ if !first => None,
-        None => None,
-        Some(p) => {
-            let name = p.display().to_string();
-            let spec = genmat::spec::parse_spec(&super::common::read_text(p)?, &name)?;
-            spec_names = Some(spec.dim_names().to_vec());
-            let r =
-                genmat::verify::spec_check::check_spec(net, &spec, a.threads).map_err(
-                    |e| match e {
-                        genmat::Error::Input(ie) => {
-                            genmat::Error::invalid(format!("{name}: {}", ie.message))
-                        }
-                        other => other,
-                    },
-                )?;
-            Some(r)
-        }
+        Some(p) if first => Some(check_spec(p, net, a.threads)?),
+        _ => None,
     };
     // Names by the user's numbering: the spec's, else the file's.
-    let names: Option<Vec<String>> = spec_names.or_else(|| {
-        sel.names.as_ref().map(|n| {
+    let names: Option<Vec<String>> = match &checked {
+        Some((_, spec_names)) => Some(spec_names.clone()),
+        None => sel.names.as_ref().map(|n| {
             let top = original.iter().copied().max().unwrap_or(0);
             let mut v: Vec<String> = (0..=top).map(|i| i.to_string()).collect();
             for (p, &o) in original.iter().enumerate() {
                 v[o] = n[p].clone();
             }
             v
-        })
-    });
+        }),
+    };
+    let checked = checked.map(|(r, _)| r);
     let text = if a.json {
         let mut v = doc;
         if let Some(c) = &checked {
@@ -212,31 +174,80 @@ pub fn run(a: Args) -> Result<()> {
         w.write_all(text.as_bytes())
             .map_err(|e| genmat::Error::io("writing the report", e))
     })?;
-    if let Some(r) = &checked
-        && !r.hard_ok()
-    {
-        let failed: Vec<String> = r
-            .conditions
-            .iter()
-            .filter(|c| c.hard && !c.ok)
-            .map(|c| c.name.clone())
-            .chain(r.fixed.iter().filter(|f| !f.ok).map(|f| {
-                let (i, c) = f.first_difference.unwrap_or((0, 0));
-                format!(
-                    "fixed dimension {} ({}) differs from the given matrix (first at row {i}, column {c})",
-                    f.dim, f.name
-                )
-            }))
-            .collect();
-        return Err(genmat::Error::CheckFailed(format!(
-            "{} hard check{} of the spec fail{}: {}",
-            failed.len(),
-            if failed.len() == 1 { "" } else { "s" },
-            if failed.len() == 1 { "s" } else { "" },
-            failed.join(", ")
-        )));
+    match &checked {
+        Some(r) if !r.hard_ok() => Err(failed(r)),
+        _ => Ok(()),
     }
-    Ok(())
+}
+
+/// The spinner of `--whole`, which has no count to show.
+fn whole_spinner(net: &genmat::DigitalNet) -> indicatif::ProgressBar {
+    let b = indicatif::ProgressBar::new_spinner();
+    b.set_style(
+        indicatif::ProgressStyle::with_template("{spinner} {msg} [{elapsed}]").expect("template"),
+    );
+    b.set_message(format!(
+        "the t of all {} dimensions at m = {}: the search visits up to about {:.1e} shapes",
+        net.n_dims(),
+        net.n_cols(),
+        genmat::verify::whole_net_shapes(net.n_dims(), net.n_cols())
+    ));
+    b.enable_steady_tick(std::time::Duration::from_millis(200));
+    b
+}
+
+/// The per-order bar, hidden until the first order reports.
+fn order_bar() -> indicatif::ProgressBar {
+    let b = indicatif::ProgressBar::hidden();
+    b.set_style(
+        indicatif::ProgressStyle::with_template(
+            "order {msg} [{bar:30}] {human_pos}/{human_len} projections, {elapsed} elapsed, {eta} left",
+        )
+        .expect("template")
+        .progress_chars("=> "),
+    );
+    b
+}
+
+/// `--spec`: each of its conditions on the net, and its dimension names.
+/// A spec that does not fit the net is an input error naming the file.
+fn check_spec(
+    path: &std::path::Path,
+    net: &genmat::DigitalNet,
+    threads: Option<usize>,
+) -> Result<(genmat::verify::spec_check::SpecReport, Vec<String>)> {
+    let name = path.display().to_string();
+    let spec = genmat::spec::parse_spec(&super::common::read_text(path)?, &name)?;
+    let r = genmat::verify::spec_check::check_spec(net, &spec, threads).map_err(|e| match e {
+        genmat::Error::Input(ie) => genmat::Error::invalid(format!("{name}: {}", ie.message)),
+        other => other,
+    })?;
+    Ok((r, spec.dim_names().to_vec()))
+}
+
+/// Exit 5's error: every hard condition and fixed matrix of the spec
+/// that the net fails.
+fn failed(r: &genmat::verify::spec_check::SpecReport) -> genmat::Error {
+    let failed: Vec<String> = r
+        .conditions
+        .iter()
+        .filter(|c| c.hard && !c.ok)
+        .map(|c| c.name.clone())
+        .chain(r.fixed.iter().filter(|f| !f.ok).map(|f| {
+            let (i, c) = f.first_difference.unwrap_or((0, 0));
+            format!(
+                "fixed dimension {} ({}) differs from the given matrix (first at row {i}, column {c})",
+                f.dim, f.name
+            )
+        }))
+        .collect();
+    genmat::Error::CheckFailed(format!(
+        "{} hard check{} of the spec fail{}: {}",
+        failed.len(),
+        if failed.len() == 1 { "" } else { "s" },
+        if failed.len() == 1 { "s" } else { "" },
+        failed.join(", ")
+    ))
 }
 
 /// The conditions and merit of a spec, as a table.

@@ -256,8 +256,63 @@ fn key_before(text: &str, start: usize) -> Option<&str> {
 }
 
 /// Parse a TOML spec into the parts [`super::Spec::new`] validates.
+/// Parse a TOML spec into the parts [`super::Spec::new`] validates.
 pub fn parse(text: &str, source: &str) -> Result<SpecParts> {
-    let raw: RawSpec = toml::from_str(text).map_err(|e| {
+    let raw = read(text, source)?;
+    let mut cx = Cx {
+        text,
+        source,
+        dim_names: Vec::new(),
+    };
+    let (field, m, n_rows) = cx.sizes(&raw)?;
+    cx.dim_names = cx.dim_names(&raw.dims)?;
+    let structure = cx.structure(raw.structure.as_ref())?;
+    let construction = cx.construction(&raw)?;
+    let mut conditions = Vec::new();
+    for net in &raw.net {
+        cx.push_conditions(net, m, &mut conditions)?;
+    }
+    let mut fixed: Vec<(usize, GenMatrix, Option<usize>)> = Vec::new();
+    for spanned in &raw.fixed {
+        let span = spanned.span();
+        let dim = cx.resolve(&spanned.get_ref().dim, span.clone())?;
+        if fixed.iter().any(|(d, _, _)| *d == dim) {
+            return Err(cx.at(
+                span,
+                format!("dimension `{}` is fixed twice", cx.dim_names[dim]),
+            ));
+        }
+        let matrix = cx.fixed_matrix(&spanned.get_ref().matrix, span.clone(), field, m)?;
+        fixed.push((dim, matrix, Some(line_col(text, span.start).0)));
+    }
+    let merit = match &raw.merit {
+        None => Some(MeritParts::default()),
+        Some(spanned) => match spanned.get_ref() {
+            RawMerit::Switch(true) => Some(MeritParts::default()),
+            RawMerit::Switch(false) => None,
+            RawMerit::Table(t) => Some(cx.merit(t, spanned.span())?),
+        },
+    };
+    Ok(SpecParts {
+        field,
+        m,
+        n_rows,
+        dim_names: cx.dim_names,
+        seed: raw.seed,
+        conditions,
+        fixed,
+        structure,
+        construction,
+        merit,
+        source: source.to_string(),
+        hash: text_hash(text),
+    })
+}
+
+/// The TOML text as the raw tables: a syntax error or a value of the
+/// wrong type at its line and column, with its key named.
+fn read(text: &str, source: &str) -> Result<RawSpec> {
+    toml::from_str(text).map_err(|e| {
         let (line, column) = e.span().map(|s| line_col(text, s.start)).unwrap_or((1, 1));
         let message = e.message().trim();
         // A wrong value: name its key, which serde's message leaves out.
@@ -266,240 +321,254 @@ pub fn parse(text: &str, source: &str) -> Result<SpecParts> {
             _ => message.to_string(),
         };
         Error::input_at(Location::at(source, line, column), message)
-    })?;
-    let at = |span: std::ops::Range<usize>, msg: String| {
-        Error::at_line(source, line_col(text, span.start).0, msg)
-    };
-    let field = match &raw.base {
-        None => Field::BINARY,
-        Some(b) => Field::new(*b.get_ref()).map_err(|e| match e {
-            Error::Input(ie) => at(b.span(), ie.message),
+    })
+}
+
+type Span = std::ops::Range<usize>;
+
+/// What the checks of one spec's values share: the text (for lines), the
+/// file's name, and the dimension names once they are read.
+struct Cx<'a> {
+    text: &'a str,
+    source: &'a str,
+    dim_names: Vec<String>,
+}
+
+impl Cx<'_> {
+    /// An input error at the line of byte `span.start`.
+    fn at(&self, span: Span, msg: String) -> Error {
+        Error::at_line(self.source, line_col(self.text, span.start).0, msg)
+    }
+
+    /// An input error from a check elsewhere, moved to the line of `span`.
+    fn here(&self, span: Span, e: Error) -> Error {
+        match e {
+            Error::Input(ie) => self.at(span, ie.message),
             o => o,
-        })?,
-    };
-    let m = *raw.m.get_ref() as usize;
-    crate::net::check_size(field, m, m).map_err(|e| match e {
-        Error::Input(ie) => at(raw.m.span(), ie.message),
-        o => o,
-    })?;
-    let n_rows = match &raw.rows {
-        None => m,
-        Some(r) => {
-            let rows = *r.get_ref() as usize;
-            if rows < m {
-                return Err(at(
-                    r.span(),
-                    format!("rows = {rows} is below m = {m}: expected at least m"),
-                ));
-            }
-            crate::net::check_size(field, rows, m).map_err(|e| match e {
-                Error::Input(ie) => at(r.span(), ie.message),
-                o => o,
-            })?;
-            rows
         }
-    };
-    let count = match raw.dims.get_ref() {
-        RawDims::Count(n) => *n,
-        RawDims::Names(v) => v.len() as u64,
-    };
-    if count == 0 {
-        return Err(at(
-            raw.dims.span(),
-            "`dims` is empty: expected names or a count >= 1".into(),
-        ));
     }
-    if count > crate::limits::MAX_SPEC_DIMS as u64 {
-        return Err(at(
-            raw.dims.span(),
-            format!(
-                "`dims` = {count}: a spec has at most {} dimensions",
-                crate::limits::MAX_SPEC_DIMS
-            ),
-        ));
+
+    /// `base`, `m` and `rows`.
+    fn sizes(&self, raw: &RawSpec) -> Result<(Field, usize, usize)> {
+        let field = match &raw.base {
+            None => Field::BINARY,
+            Some(b) => Field::new(*b.get_ref()).map_err(|e| self.here(b.span(), e))?,
+        };
+        let m = *raw.m.get_ref() as usize;
+        crate::net::check_size(field, m, m).map_err(|e| self.here(raw.m.span(), e))?;
+        let n_rows = match &raw.rows {
+            None => m,
+            Some(r) => {
+                let rows = *r.get_ref() as usize;
+                if rows < m {
+                    return Err(self.at(
+                        r.span(),
+                        format!("rows = {rows} is below m = {m}: expected at least m"),
+                    ));
+                }
+                crate::net::check_size(field, rows, m).map_err(|e| self.here(r.span(), e))?;
+                rows
+            }
+        };
+        Ok((field, m, n_rows))
     }
-    let dim_names: Vec<String> = match raw.dims.get_ref() {
-        RawDims::Count(n) => (0..*n as usize).map(|d| d.to_string()).collect(),
-        RawDims::Names(v) => v.clone(),
-    };
-    let mut seen = std::collections::HashSet::with_capacity(dim_names.len());
-    if let Some(n) = dim_names.iter().find(|n| !seen.insert(n.as_str())) {
-        return Err(at(
-            raw.dims.span(),
-            format!("dimension name `{n}` appears twice"),
-        ));
+
+    /// The names of `dims` (a count gives "0", "1", ...): at least one, at
+    /// most the limit, none twice.
+    fn dim_names(&self, dims: &Spanned<RawDims>) -> Result<Vec<String>> {
+        let count = match dims.get_ref() {
+            RawDims::Count(n) => *n,
+            RawDims::Names(v) => v.len() as u64,
+        };
+        if count == 0 {
+            return Err(self.at(
+                dims.span(),
+                "`dims` is empty: expected names or a count >= 1".into(),
+            ));
+        }
+        if count > crate::limits::MAX_SPEC_DIMS as u64 {
+            return Err(self.at(
+                dims.span(),
+                format!(
+                    "`dims` = {count}: a spec has at most {} dimensions",
+                    crate::limits::MAX_SPEC_DIMS
+                ),
+            ));
+        }
+        let names: Vec<String> = match dims.get_ref() {
+            RawDims::Count(n) => (0..*n as usize).map(|d| d.to_string()).collect(),
+            RawDims::Names(v) => v.clone(),
+        };
+        let mut seen = std::collections::HashSet::with_capacity(names.len());
+        if let Some(n) = names.iter().find(|n| !seen.insert(n.as_str())) {
+            return Err(self.at(dims.span(), format!("dimension name `{n}` appears twice")));
+        }
+        Ok(names)
     }
-    let resolve = |r: &RawDimRef, span: std::ops::Range<usize>| -> Result<usize> {
+
+    /// A dimension by index or name (a name that is a number in range is
+    /// that index).
+    fn resolve(&self, r: &RawDimRef, span: Span) -> Result<usize> {
+        let names = &self.dim_names;
         match r {
-            RawDimRef::Index(i) if (*i as usize) < dim_names.len() => Ok(*i as usize),
-            RawDimRef::Index(i) => Err(at(
+            RawDimRef::Index(i) if (*i as usize) < names.len() => Ok(*i as usize),
+            RawDimRef::Index(i) => Err(self.at(
                 span,
                 format!(
                     "dimension {i} does not exist: the spec has {} (0 to {})",
-                    dim_names.len(),
-                    dim_names.len() - 1
+                    names.len(),
+                    names.len() - 1
                 ),
             )),
-            RawDimRef::Name(n) => dim_names
+            RawDimRef::Name(n) => names
                 .iter()
                 .position(|x| x == n)
-                .or_else(|| n.parse::<usize>().ok().filter(|&i| i < dim_names.len()))
+                .or_else(|| n.parse::<usize>().ok().filter(|&i| i < names.len()))
                 .ok_or_else(|| {
-                    at(
+                    self.at(
                         span,
                         format!(
                             "unknown dimension `{n}`: expected one of {}",
-                            dim_names.join(", ")
+                            names.join(", ")
                         ),
                     )
                 }),
         }
-    };
-    let structure = match &raw.structure {
-        None => Structure::UpperTriangular,
-        Some(s) => match s.get_ref().as_str() {
-            "upper-triangular" => Structure::UpperTriangular,
-            "full" => Structure::Full,
-            other => {
-                return Err(at(
-                    s.span(),
-                    format!(
-                        "unknown structure `{other}`: expected \"upper-triangular\" or \"full\""
-                    ),
-                ));
-            }
-        },
-    };
-    let construction = match &raw.construction {
-        None => {
+    }
+
+    /// Dimensions listed at `span`, each resolved.
+    fn resolve_all(&self, list: &[RawDimRef], span: &Span) -> Result<Vec<usize>> {
+        list.iter().map(|r| self.resolve(r, span.clone())).collect()
+    }
+
+    fn structure(&self, s: Option<&Spanned<String>>) -> Result<Structure> {
+        let Some(s) = s else {
+            return Ok(Structure::UpperTriangular);
+        };
+        match s.get_ref().as_str() {
+            "upper-triangular" => Ok(Structure::UpperTriangular),
+            "full" => Ok(Structure::Full),
+            other => Err(self.at(
+                s.span(),
+                format!("unknown structure `{other}`: expected \"upper-triangular\" or \"full\""),
+            )),
+        }
+    }
+
+    /// `construction`, with its `[sobol]` table.
+    fn construction(&self, raw: &RawSpec) -> Result<Construction> {
+        let Some(c) = &raw.construction else {
             if let Some(t) = &raw.sobol {
-                return Err(at(
+                return Err(self.at(
                     t.span(),
                     "a [sobol] table needs construction = \"sobol\"".to_string(),
                 ));
             }
-            Construction::Columns
+            return Ok(Construction::Columns);
+        };
+        match c.get_ref().as_str() {
+            "columns" => Ok(Construction::Columns),
+            "sobol" => self.sobol(raw, c.span()),
+            other => Err(self.at(
+                c.span(),
+                format!("unknown construction `{other}`: expected \"columns\" or \"sobol\""),
+            )),
         }
-        Some(c) => match c.get_ref().as_str() {
-            "columns" => Construction::Columns,
-            "sobol" => {
-                let t = raw.sobol.as_ref().map(|t| t.get_ref());
-                let candidates = t.and_then(|t| t.candidates).unwrap_or(64);
-                if candidates == 0 || candidates > 1 << 20 {
-                    return Err(at(
-                        raw.sobol.as_ref().map_or(c.span(), |t| t.span()),
-                        format!("[sobol] candidates = {candidates}: expected 1 to 1048576"),
-                    ));
-                }
-                let bad = if !raw.net.is_empty() {
-                    Some(("[[net]] conditions", raw.net[0].span()))
-                } else if !raw.fixed.is_empty() {
-                    Some(("[[fixed]] matrices", raw.fixed[0].span()))
-                } else if raw.base.as_ref().is_some_and(|b| *b.get_ref() != 2) {
-                    Some((
-                        "a base other than 2",
-                        raw.base.as_ref().expect("given").span(),
-                    ))
-                } else {
-                    None
-                };
-                if let Some((what, span)) = bad {
-                    return Err(at(
-                        span,
-                        format!(
-                            "construction = \"sobol\" searches direction numbers on its own criterion and takes no {what}"
-                        ),
-                    ));
-                }
-                let span = raw.sobol.as_ref().map_or(c.span(), |t| t.span());
-                let improve = match t.and_then(|t| t.start.as_deref()) {
-                    None | Some("joe-kuo") => true,
-                    Some("scratch") => false,
-                    Some(other) => {
-                        return Err(at(
-                            span,
-                            format!(
-                                "[sobol] start = {other:?}: expected \"joe-kuo\" or \"scratch\""
-                            ),
-                        ));
-                    }
-                };
-                let passes = t.and_then(|t| t.passes).unwrap_or(1);
-                if passes == 0 || passes > 100 {
-                    return Err(at(
-                        span,
-                        format!("[sobol] passes = {passes}: expected 1 to 100"),
-                    ));
-                }
-                let property_a = t.and_then(|t| t.property_a).unwrap_or(0);
-                if property_a > 21201 {
-                    return Err(at(
-                        span,
-                        format!(
-                            "[sobol] property_a = {property_a}: expected 0 to 21201 dimensions"
-                        ),
-                    ));
-                }
-                let criterion = match t.and_then(|t| t.criterion.as_deref()) {
-                    None | Some("t-sums") => 0,
-                    Some(d)
-                        if d.strip_prefix('d').is_some_and(|q| {
-                            q.len() == 1 && (b'1'..=b'9').contains(&q.as_bytes()[0])
-                        }) =>
-                    {
-                        u32::from(d.as_bytes()[1] - b'0')
-                    }
-                    Some(other) => {
-                        return Err(at(
-                            span,
-                            format!(
-                                "[sobol] criterion = {other:?}: expected \"t-sums\" or \"d1\" to \"d9\" (Joe and Kuo's D^(q); new-joe-kuo-6.21201 was searched on \"d6\")"
-                            ),
-                        ));
-                    }
-                };
-                Construction::Sobol {
-                    candidates: candidates as usize,
-                    joe_kuo: t.and_then(|t| t.joe_kuo).unwrap_or(true),
-                    improve,
-                    passes: passes as usize,
-                    property_a: property_a as usize,
-                    criterion,
-                }
-            }
-            other => {
-                return Err(at(
-                    c.span(),
-                    format!("unknown construction `{other}`: expected \"columns\" or \"sobol\""),
+    }
+
+    /// `construction = "sobol"`: its `[sobol]` table's keys, in range, and
+    /// none of the keys it takes no part of.
+    fn sobol(&self, raw: &RawSpec, construction: Span) -> Result<Construction> {
+        let t = raw.sobol.as_ref().map(|t| t.get_ref());
+        let span = raw.sobol.as_ref().map_or(construction, |t| t.span());
+        let candidates = t.and_then(|t| t.candidates).unwrap_or(64);
+        if candidates == 0 || candidates > 1 << 20 {
+            return Err(self.at(
+                span,
+                format!("[sobol] candidates = {candidates}: expected 1 to 1048576"),
+            ));
+        }
+        let bad = if let Some(net) = raw.net.first() {
+            Some(("[[net]] conditions", net.span()))
+        } else if let Some(fixed) = raw.fixed.first() {
+            Some(("[[fixed]] matrices", fixed.span()))
+        } else {
+            raw.base
+                .as_ref()
+                .filter(|b| *b.get_ref() != 2)
+                .map(|b| ("a base other than 2", b.span()))
+        };
+        if let Some((what, span)) = bad {
+            return Err(self.at(
+                span,
+                format!(
+                    "construction = \"sobol\" searches direction numbers on its own criterion and takes no {what}"
+                ),
+            ));
+        }
+        let improve = match t.and_then(|t| t.start.as_deref()) {
+            None | Some("joe-kuo") => true,
+            Some("scratch") => false,
+            Some(other) => {
+                return Err(self.at(
+                    span,
+                    format!("[sobol] start = {other:?}: expected \"joe-kuo\" or \"scratch\""),
                 ));
             }
-        },
-    };
-    let mut conditions = Vec::new();
-    for spanned in &raw.net {
-        let span = spanned.span();
-        let line = line_col(text, span.start).0;
-        let n = spanned.get_ref();
-        let listed: Vec<usize> = match &n.dims {
-            RawSelection::Keyword(k) => match k.as_str() {
-                "all" => (0..dim_names.len()).collect(),
-                "all-pairs" | "consecutive" | "all-triples" if n.group.is_none() => {
-                    (0..dim_names.len()).collect()
-                }
-                other => {
-                    return Err(at(
-                        span,
-                        format!(
-                            "`dims = \"{other}\"`: expected a list of dimensions, \"all\", \"all-pairs\", \"all-triples\" or \"consecutive\""
-                        ),
-                    ));
-                }
-            },
-            RawSelection::List(v) => v
-                .iter()
-                .map(|r| resolve(r, span.clone()))
-                .collect::<Result<_>>()?,
         };
+        let passes = t.and_then(|t| t.passes).unwrap_or(1);
+        if passes == 0 || passes > 100 {
+            return Err(self.at(
+                span,
+                format!("[sobol] passes = {passes}: expected 1 to 100"),
+            ));
+        }
+        let property_a = t.and_then(|t| t.property_a).unwrap_or(0);
+        if property_a > 21201 {
+            return Err(self.at(
+                span,
+                format!("[sobol] property_a = {property_a}: expected 0 to 21201 dimensions"),
+            ));
+        }
+        let criterion = match t.and_then(|t| t.criterion.as_deref()) {
+            None | Some("t-sums") => 0,
+            Some(d)
+                if d.strip_prefix('d')
+                    .is_some_and(|q| q.len() == 1 && (b'1'..=b'9').contains(&q.as_bytes()[0])) =>
+            {
+                u32::from(d.as_bytes()[1] - b'0')
+            }
+            Some(other) => {
+                return Err(self.at(
+                    span,
+                    format!(
+                        "[sobol] criterion = {other:?}: expected \"t-sums\" or \"d1\" to \"d9\" (Joe and Kuo's D^(q); new-joe-kuo-6.21201 was searched on \"d6\")"
+                    ),
+                ));
+            }
+        };
+        Ok(Construction::Sobol {
+            candidates: candidates as usize,
+            joe_kuo: t.and_then(|t| t.joe_kuo).unwrap_or(true),
+            improve,
+            passes: passes as usize,
+            property_a: property_a as usize,
+            criterion,
+        })
+    }
+
+    /// One `[[net]]` table's conditions, one per projection of its group,
+    /// appended to `out` (whose length counts against the limit).
+    fn push_conditions(
+        &self,
+        spanned: &Spanned<RawNet>,
+        m: usize,
+        out: &mut Vec<Condition>,
+    ) -> Result<()> {
+        let span = spanned.span();
+        let line = line_col(self.text, span.start).0;
+        let n = spanned.get_ref();
+        let listed = self.net_dims(n, &span)?;
         let group = match (&n.dims, &n.group) {
             (_, Some(g)) => Some(g.as_str()),
             (RawSelection::Keyword(k), None) if k != "all" => Some(k.as_str()),
@@ -508,7 +577,7 @@ pub fn parse(text: &str, source: &str) -> Result<SpecParts> {
         let mut sorted = listed.clone();
         sorted.sort_unstable();
         if sorted.windows(2).any(|w| w[0] == w[1]) {
-            return Err(at(span, "a dimension is named twice in `dims`".into()));
+            return Err(self.at(span, "a dimension is named twice in `dims`".into()));
         }
         // The count before the expansion allocates anything.
         let l = listed.len() as u128;
@@ -517,8 +586,8 @@ pub fn parse(text: &str, source: &str) -> Result<SpecParts> {
             Some("all-triples") => l * l.saturating_sub(1) * l.saturating_sub(2) / 6,
             _ => 1,
         };
-        if count + conditions.len() as u128 > super::MAX_CONDITIONS as u128 {
-            return Err(at(
+        if count + out.len() as u128 > super::MAX_CONDITIONS as u128 {
+            return Err(self.at(
                 span,
                 format!(
                     "this [[net]] names {count} projections; a spec has at most {} conditions",
@@ -527,12 +596,12 @@ pub fn parse(text: &str, source: &str) -> Result<SpecParts> {
             ));
         }
         let sets: Vec<Vec<usize>> = match group {
-            None => vec![listed.clone()],
+            None => vec![listed],
             Some("all-pairs") => crate::combin::subsets(&listed, 2),
             Some("all-triples") => crate::combin::subsets(&listed, 3),
             Some("consecutive") => listed.windows(2).map(|w| w.to_vec()).collect(),
             Some(other) => {
-                return Err(at(
+                return Err(self.at(
                     span,
                     format!(
                         "unknown group `{other}`: expected \"all-pairs\", \"all-triples\" or \"consecutive\""
@@ -541,59 +610,27 @@ pub fn parse(text: &str, source: &str) -> Result<SpecParts> {
             }
         };
         if sets.is_empty() || sets.iter().any(|s| s.is_empty()) {
-            return Err(at(
+            return Err(self.at(
                 span,
                 "the condition names no projection (an empty `dims` or too few for the group)"
                     .into(),
             ));
         }
-        let shapes = match &n.shapes {
-            None => ShapeFilter::All,
-            Some(RawShapes::Name(s)) if s == "all" => ShapeFilter::All,
-            Some(RawShapes::Name(s)) if s == "stratified" => ShapeFilter::Stratified,
-            Some(RawShapes::Name(s)) => {
-                return Err(at(
-                    span,
-                    format!(
-                        "unknown shapes `{s}`: expected \"all\", \"stratified\", {{ max_unbalance = U }} or {{ multiple_of = R }}"
-                    ),
-                ));
-            }
-            Some(RawShapes::Unbalance(u)) => ShapeFilter::MaxUnbalance(u.max_unbalance as usize),
-            Some(RawShapes::Multiple(r)) if (1..=64).contains(&r.multiple_of) => {
-                ShapeFilter::MultipleOf(r.multiple_of as usize)
-            }
-            Some(RawShapes::Multiple(r)) => {
-                return Err(at(
-                    span,
-                    format!(
-                        "shapes {{ multiple_of = {} }}: expected an integer from 1 to 64 (the digits of one base-b^r digit)",
-                        r.multiple_of
-                    ),
-                ));
-            }
-        };
-        for set in sets {
-            let mut dims = set.clone();
+        let shapes = self.shapes(n.shapes.as_ref(), &span)?;
+        for mut dims in sets {
             dims.sort_unstable();
             let label = dims
                 .iter()
-                .map(|&d| dim_names[d].clone())
+                .map(|&d| self.dim_names[d].as_str())
                 .collect::<Vec<_>>()
                 .join(" ");
             let name = match &n.name {
                 Some(x) if group.is_none() => x.clone(),
                 Some(x) => format!("{x} [{label}]"),
-                None => format!(
-                    "{} {label}",
-                    if n.weight.is_some() {
-                        "weak net"
-                    } else {
-                        "net"
-                    }
-                ),
+                None if n.weight.is_some() => format!("weak net {label}"),
+                None => format!("net {label}"),
             };
-            conditions.push(Condition {
+            out.push(Condition {
                 name,
                 dims,
                 t: n.t as usize,
@@ -604,186 +641,203 @@ pub fn parse(text: &str, source: &str) -> Result<SpecParts> {
                 line: Some(line),
             });
         }
+        Ok(())
     }
-    let mut fixed = Vec::new();
-    for spanned in &raw.fixed {
-        let span = spanned.span();
-        let f = spanned.get_ref();
-        let dim = resolve(&f.dim, span.clone())?;
-        if fixed.iter().any(|(d, _, _)| *d == dim) {
-            return Err(at(
-                span,
-                format!("dimension `{}` is fixed twice", dim_names[dim]),
-            ));
+
+    /// A `[[net]]`'s `dims`: a list, `"all"`, or a group's keyword
+    /// standing for all dimensions.
+    fn net_dims(&self, n: &RawNet, span: &Span) -> Result<Vec<usize>> {
+        match &n.dims {
+            RawSelection::List(v) => self.resolve_all(v, span),
+            RawSelection::Keyword(k) => match k.as_str() {
+                "all" => Ok((0..self.dim_names.len()).collect()),
+                "all-pairs" | "consecutive" | "all-triples" if n.group.is_none() => {
+                    Ok((0..self.dim_names.len()).collect())
+                }
+                other => Err(self.at(
+                    span.clone(),
+                    format!(
+                        "`dims = \"{other}\"`: expected a list of dimensions, \"all\", \"all-pairs\", \"all-triples\" or \"consecutive\""
+                    ),
+                )),
+            },
         }
-        let matrix = match &f.matrix {
-            RawMatrix::Name(n) if n == "identity" => GenMatrix::identity(field, m, m)?,
+    }
+
+    fn shapes(&self, shapes: Option<&RawShapes>, span: &Span) -> Result<ShapeFilter> {
+        Ok(match shapes {
+            None => ShapeFilter::All,
+            Some(RawShapes::Name(s)) if s == "all" => ShapeFilter::All,
+            Some(RawShapes::Name(s)) if s == "stratified" => ShapeFilter::Stratified,
+            Some(RawShapes::Name(s)) => {
+                return Err(self.at(
+                    span.clone(),
+                    format!(
+                        "unknown shapes `{s}`: expected \"all\", \"stratified\", {{ max_unbalance = U }} or {{ multiple_of = R }}"
+                    ),
+                ));
+            }
+            Some(RawShapes::Unbalance(u)) => ShapeFilter::MaxUnbalance(u.max_unbalance as usize),
+            Some(RawShapes::Multiple(r)) if (1..=64).contains(&r.multiple_of) => {
+                ShapeFilter::MultipleOf(r.multiple_of as usize)
+            }
+            Some(RawShapes::Multiple(r)) => {
+                return Err(self.at(
+                    span.clone(),
+                    format!(
+                        "shapes {{ multiple_of = {} }}: expected an integer from 1 to 64 (the digits of one base-b^r digit)",
+                        r.multiple_of
+                    ),
+                ));
+            }
+        })
+    }
+
+    /// A `[[fixed]]` table's matrix, m x m.
+    fn fixed_matrix(
+        &self,
+        matrix: &RawMatrix,
+        span: Span,
+        field: Field,
+        m: usize,
+    ) -> Result<GenMatrix> {
+        match matrix {
+            RawMatrix::Name(n) if n == "identity" => GenMatrix::identity(field, m, m),
             RawMatrix::Name(n) if n == "reversed-identity" => {
-                GenMatrix::reversed_identity(field, m, m)?
+                GenMatrix::reversed_identity(field, m, m)
             }
             RawMatrix::Name(n) if n.starts_with("sobol:") => {
                 if !field.is_binary() {
-                    return Err(at(span, "`sobol:N` matrices are base 2".into()));
+                    return Err(self.at(span, "`sobol:N` matrices are base 2".into()));
                 }
                 let j: usize = n[6..].parse().map_err(|_| {
-                    at(
+                    self.at(
                         span.clone(),
                         format!("`{n}`: expected sobol:N with N a dimension index"),
                     )
                 })?;
                 JoeKuoTable::embedded()
                     .matrix(j, m, m)
-                    .map_err(|e| at(span.clone(), e.to_string()))?
+                    .map_err(|e| self.at(span, e.to_string()))
             }
-            RawMatrix::Name(n) => {
-                return Err(at(
+            RawMatrix::Name(n) => Err(self.at(
+                span,
+                format!(
+                    "unknown matrix `{n}`: expected \"identity\", \"reversed-identity\", \"sobol:N\" or {{ file = \"...\" }}"
+                ),
+            )),
+            RawMatrix::File(RawFile { file }) => self.matrix_file(file, span, field, m),
+        }
+    }
+
+    /// `{ file = "..." }`: a net file beside the spec, its first matrix.
+    fn matrix_file(&self, file: &str, span: Span, field: Field, m: usize) -> Result<GenMatrix> {
+        let path = std::path::Path::new(self.source)
+            .parent()
+            .unwrap_or(std::path::Path::new("."))
+            .join(file);
+        let text = std::fs::read_to_string(&path).map_err(|e| {
+            self.at(
+                span.clone(),
+                format!("cannot read matrix file {}: {e}", path.display()),
+            )
+        })?;
+        let name = path.display().to_string();
+        let net = match formats::read_str(&text, &name, None, ReadOptions::default())? {
+            Loaded::Net(n) => n,
+            Loaded::Sobol { table, .. } => crate::net::DigitalNet::sobol(&table, &[0], m, m)?,
+        };
+        if net.base() != field.base() || net.n_cols() < m {
+            return Err(self.at(
+                span,
+                format!(
+                    "matrix file {name} is base {} with {} columns; the spec needs base {} and at least m = {m}",
+                    net.base(),
+                    net.n_cols(),
+                    field.base()
+                ),
+            ));
+        }
+        net.matrix(0).with_cols(m)?.with_rows(m)
+    }
+
+    /// A `[merit]` table (at `span`).
+    fn merit(&self, t: &RawMeritTable, span: Span) -> Result<MeritParts> {
+        let line = line_col(self.text, span.start).0;
+        let dims = match &t.dims {
+            None => None,
+            Some(RawSelection::Keyword(k)) if k == "all" => None,
+            Some(RawSelection::Keyword(k)) => {
+                return Err(self.at(
+                    span,
+                    format!("[merit] dims = \"{k}\": expected a list of dimensions or \"all\""),
+                ));
+            }
+            Some(RawSelection::List(v)) => Some(self.resolve_all(v, &span)?),
+        };
+        let aggregate = match t.aggregate.as_deref() {
+            None => None,
+            Some("max-then-sum") => Some(Aggregate::MaxThenSum),
+            Some("sum-then-max") => Some(Aggregate::SumThenMax),
+            Some(other) => {
+                return Err(self.at(
                     span,
                     format!(
-                        "unknown matrix `{n}`: expected \"identity\", \"reversed-identity\", \"sobol:N\" or {{ file = \"...\" }}"
+                        "[merit] aggregate = \"{other}\": expected \"max-then-sum\" or \"sum-then-max\""
                     ),
                 ));
             }
-            RawMatrix::File(RawFile { file }) => {
-                let path = std::path::Path::new(source)
-                    .parent()
-                    .unwrap_or(std::path::Path::new("."))
-                    .join(file);
-                let text = std::fs::read_to_string(&path).map_err(|e| {
-                    at(
-                        span.clone(),
-                        format!("cannot read matrix file {}: {e}", path.display()),
-                    )
-                })?;
-                let name = path.display().to_string();
-                let net = match formats::read_str(&text, &name, None, ReadOptions::default())? {
-                    Loaded::Net(n) => n,
-                    Loaded::Sobol { table, .. } => {
-                        crate::net::DigitalNet::sobol(&table, &[0], m, m)?
-                    }
-                };
-                if net.base() != field.base() || net.n_cols() < m {
-                    return Err(at(
-                        span,
-                        format!(
-                            "matrix file {name} is base {} with {} columns; the spec needs base {} and at least m = {m}",
-                            net.base(),
-                            net.n_cols(),
-                            field.base()
-                        ),
-                    ));
-                }
-                net.matrix(0).with_cols(m)?.with_rows(m)?
+        };
+        let baseline = match t.baseline.as_deref() {
+            None => None,
+            Some("sobol") => Some(Baseline::Sobol),
+            Some(other) => {
+                return Err(self.at(
+                    span,
+                    format!("[merit] baseline = \"{other}\": expected \"sobol\""),
+                ));
             }
         };
-        fixed.push((dim, matrix, Some(line_col(text, span.start).0)));
-    }
-    let merit = match &raw.merit {
-        None => Some(MeritParts::default()),
-        Some(m) => match m.get_ref() {
-            RawMerit::Switch(true) => Some(MeritParts::default()),
-            RawMerit::Switch(false) => None,
-            RawMerit::Table(t) => {
-                let span = m.span();
-                let line = line_col(text, span.start).0;
-                let dims = match &t.dims {
-                    None => None,
-                    Some(RawSelection::Keyword(k)) if k == "all" => None,
-                    Some(RawSelection::Keyword(k)) => {
-                        return Err(at(
-                            span,
-                            format!(
-                                "[merit] dims = \"{k}\": expected a list of dimensions or \"all\""
-                            ),
-                        ));
-                    }
-                    Some(RawSelection::List(v)) => Some(
-                        v.iter()
-                            .map(|r| resolve(r, span.clone()))
-                            .collect::<Result<Vec<_>>>()?,
-                    ),
-                };
-                let aggregate = match t.aggregate.as_deref() {
-                    None => None,
-                    Some("max-then-sum") => Some(Aggregate::MaxThenSum),
-                    Some("sum-then-max") => Some(Aggregate::SumThenMax),
-                    Some(other) => {
-                        return Err(at(
-                            span,
-                            format!(
-                                "[merit] aggregate = \"{other}\": expected \"max-then-sum\" or \"sum-then-max\""
-                            ),
-                        ));
-                    }
-                };
-                let baseline = match t.baseline.as_deref() {
-                    None => None,
-                    Some("sobol") => Some(Baseline::Sobol),
-                    Some(other) => {
-                        return Err(at(
-                            span,
-                            format!("[merit] baseline = \"{other}\": expected \"sobol\""),
-                        ));
-                    }
-                };
-                let small = |v: Option<u64>, what: &str| -> Result<Option<usize>> {
-                    match v {
-                        Some(x) if x > 1 << 20 => Err(at(
-                            span.clone(),
-                            format!("[merit] {what} = {x} is out of range"),
-                        )),
-                        other => Ok(other.map(|x| x as usize)),
-                    }
-                };
-                let groups = match &t.groups {
-                    None | Some(RawGroups::Switch(true)) => super::GroupAsk::Default,
-                    Some(RawGroups::Switch(false)) => super::GroupAsk::Off,
-                    Some(RawGroups::Lists(v)) => super::GroupAsk::These(
-                        v.iter()
-                            .map(|g| {
-                                g.iter()
-                                    .map(|r| resolve(r, span.clone()))
-                                    .collect::<Result<Vec<_>>>()
-                            })
-                            .collect::<Result<Vec<_>>>()?,
-                    ),
-                };
-                Some(MeritParts {
-                    orders: match &t.orders {
-                        None => None,
-                        Some(v) => Some(
-                            v.iter()
-                                .map(|&q| small(Some(q), "orders").map(|x| x.unwrap_or(0)))
-                                .collect::<Result<Vec<_>>>()?,
-                        ),
-                    },
-                    weights: t.weights.clone(),
-                    dims,
-                    from: small(t.from, "from")?,
-                    to: small(t.to, "to")?,
-                    aggregate,
-                    power: t.power,
-                    neighbours: small(t.neighbours, "neighbours")?,
-                    all_pairs_at: small(t.all_pairs_at, "all_pairs_at")?,
-                    baseline,
-                    groups,
-                    group_weight: t.group_weight,
-                    line: Some(line),
-                })
+        let small = |v: Option<u64>, what: &str| -> Result<Option<usize>> {
+            match v {
+                Some(x) if x > 1 << 20 => Err(self.at(
+                    span.clone(),
+                    format!("[merit] {what} = {x} is out of range"),
+                )),
+                other => Ok(other.map(|x| x as usize)),
             }
-        },
-    };
-    Ok(SpecParts {
-        field,
-        m,
-        n_rows,
-        dim_names,
-        seed: raw.seed,
-        conditions,
-        fixed,
-        structure,
-        construction,
-        merit,
-        source: source.to_string(),
-        hash: text_hash(text),
-    })
+        };
+        let groups = match &t.groups {
+            None | Some(RawGroups::Switch(true)) => super::GroupAsk::Default,
+            Some(RawGroups::Switch(false)) => super::GroupAsk::Off,
+            Some(RawGroups::Lists(v)) => super::GroupAsk::These(
+                v.iter()
+                    .map(|g| self.resolve_all(g, &span))
+                    .collect::<Result<Vec<_>>>()?,
+            ),
+        };
+        let orders = match &t.orders {
+            None => None,
+            Some(v) => Some(
+                v.iter()
+                    .map(|&q| small(Some(q), "orders").map(|x| x.unwrap_or(0)))
+                    .collect::<Result<Vec<_>>>()?,
+            ),
+        };
+        Ok(MeritParts {
+            orders,
+            weights: t.weights.clone(),
+            dims,
+            from: small(t.from, "from")?,
+            to: small(t.to, "to")?,
+            aggregate,
+            power: t.power,
+            neighbours: small(t.neighbours, "neighbours")?,
+            all_pairs_at: small(t.all_pairs_at, "all_pairs_at")?,
+            baseline,
+            groups,
+            group_weight: t.group_weight,
+            line: Some(line),
+        })
+    }
 }
