@@ -23,7 +23,7 @@ use std::io::Write;
 
 use crate::error::{Error, Result};
 use crate::field::{Digit, Field};
-use crate::net::DigitalNet;
+use crate::net::{DigitalNet, GenMatrix};
 
 /// The order in which a net's points are visited.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -625,17 +625,13 @@ pub fn write_points<W: Write + ?Sized>(req: &PointsRequest, out: &mut W) -> Resu
 }
 
 impl PointsRequest<'_> {
-    /// Whether the 64-digit values come from the 32-digit fill and the
-    /// scrambler's 64-digit form ([`fill_points`]' wide path): base 2, at
-    /// most 32 rows, a scrambler that is not affine (Owen, exact Owen,
-    /// rotation), off the fast path.
+    /// Whether the 64-digit values come from 32-digit fills
+    /// ([`fill_points`]' wide path): base 2, at most 32 rows, a
+    /// randomization, off the fast path.
     fn wide(&self) -> bool {
         self.net.field().is_binary()
             && self.net.n_rows() <= 32
-            && matches!(
-                self.randomization,
-                Randomization::Owen | Randomization::OwenExact | Randomization::Rotation
-            )
+            && self.randomization != Randomization::None
             && !self.fast()
     }
 }
@@ -987,11 +983,11 @@ enum Wide<'a, T> {
 }
 
 /// The 64-digit values of a base-2 net of at most 32 rows under a
-/// scrambler that is not affine (Owen, exact Owen, rotation): the
-/// unscrambled 32-digit values from the fast fill (digits 32..63 of such
-/// a net are 0), then the scrambler's 64-digit form per coordinate — what
-/// [`RandomizedStream`] computes, from the same fractions, at the speed
-/// of the fast path.
+/// randomization: from the fast fill's 32-digit values (digits 32..63 of
+/// such a net are 0), the scrambler's 64-digit form per coordinate, or
+/// for an affine one the two halves of the folded net ([`Halves`]) —
+/// what [`RandomizedStream`] computes, from the same fractions, at the
+/// speed of the fast path.
 struct WideFill<'a, T> {
     req: &'a PointsRequest<'a>,
     key_dims: &'a [usize],
@@ -1003,7 +999,7 @@ impl<'a, T: PointValue> WithScrambler for WideFill<'a, T> {
     type Output = Wide<'a, T>;
     fn run<S: Scrambler>(self) -> Wide<'a, T> {
         let req = self.req;
-        if S::AFFINE || !req.net.field().is_binary() || req.net.n_rows() > 32 {
+        if !req.net.field().is_binary() || req.net.n_rows() > 32 {
             return Wide::NotHere(self.out);
         }
         Wide::Done(wide_fill::<S, T>(req, self.key_dims, self.first, self.out))
@@ -1016,33 +1012,18 @@ fn wide_fill<S: Scrambler, T: PointValue>(
     first: u64,
     out: &mut [T],
 ) -> Result<()> {
-    let table = Net32::new(req.net, req.dims)?;
-    let keys: Vec<S::Key> = key_dims.iter().map(|&d| S::key(req.seed, d)).collect();
-    // Owen's keys, for its vectorized kernel.
-    let owen: Option<Vec<u64>> = (std::any::TypeId::of::<S>() == std::any::TypeId::of::<Owen>())
-        .then(|| key_dims.iter().map(|&d| Owen::key(req.seed, d)).collect());
-    let owen_keys = owen.as_deref();
     let s = req.dims.len();
     // Parts of 2^12 points: the unscrambled values of one stay in the
     // cache until they are scrambled; each thread reuses its scratch.
     const PART: u64 = 1 << 12;
     let part_len = PART as usize * s;
-    let part = |plain: &mut Vec<u32>, (p, chunk): (usize, &mut [T])| -> Result<()> {
-        plain.resize(chunk.len(), 0);
-        table.fill::<NoScramble, u32>(req.order, first + p as u64 * PART, 0, plain)?;
-        if let Some(keys) = owen_keys {
-            randomize::owen_wide(keys, plain, chunk);
-            return Ok(());
-        }
-        for (values, xs) in chunk.chunks_exact_mut(s).zip(plain.chunks_exact(s)) {
-            for ((v, &x), key) in values.iter_mut().zip(xs).zip(&keys) {
-                *v = T::from_fraction(S::apply64(key, (x as u64) << 32));
-            }
-        }
-        Ok(())
+    let fill = Halves::<S>::new(req, key_dims)?;
+    let part = |plain: &mut (Vec<u32>, Vec<u32>), (p, chunk): (usize, &mut [T])| {
+        fill.part(req.order, first + p as u64 * PART, plain, chunk)
     };
     thread_local! {
-        static PLAIN: std::cell::RefCell<Vec<u32>> = const { std::cell::RefCell::new(Vec::new()) };
+        static PLAIN: std::cell::RefCell<(Vec<u32>, Vec<u32>)> =
+            const { std::cell::RefCell::new((Vec::new(), Vec::new())) };
     }
     let run = |c: (usize, &mut [T])| PLAIN.with_borrow_mut(|plain| part(plain, c));
     #[cfg(feature = "parallel")]
@@ -1052,6 +1033,108 @@ fn wide_fill<S: Scrambler, T: PointValue>(
     }
     #[cfg(not(feature = "parallel"))]
     out.chunks_mut(part_len).enumerate().try_for_each(run)
+}
+
+/// How [`wide_fill`] makes the 64 digits of each coordinate from 32-digit
+/// fast fills.
+enum Halves<S: Scrambler> {
+    /// A scrambler that is not affine: the net's own 32 digits, then the
+    /// scrambler's 64-digit form of each (Owen by its vector kernel).
+    Scrambled {
+        table: Net32,
+        keys: Vec<S::Key>,
+        owen: Option<Vec<u64>>,
+    },
+    /// An affine one (shift, LMS): its matrix spreads the 32 digits of a
+    /// column over 64, so the folded net ([`randomize::fold_affine`]) is
+    /// two 32-row nets, digits 0..32 and 32..64 of its columns; a fast
+    /// fill of each gives the two halves of every value, and the offset
+    /// `apply(0)` goes into both.
+    Affine {
+        hi: Net32,
+        lo: Net32,
+        offsets: Vec<(u32, u32)>,
+    },
+}
+
+impl<S: Scrambler> Halves<S> {
+    fn new(req: &PointsRequest, key_dims: &[usize]) -> Result<Self> {
+        if !S::AFFINE {
+            // Owen's keys, for its vectorized kernel.
+            let is_owen = std::any::TypeId::of::<S>() == std::any::TypeId::of::<Owen>();
+            return Ok(Halves::Scrambled {
+                table: Net32::new(req.net, req.dims)?,
+                keys: key_dims.iter().map(|&d| S::key(req.seed, d)).collect(),
+                owen: is_owen.then(|| key_dims.iter().map(|&d| Owen::key(req.seed, d)).collect()),
+            });
+        }
+        let proj = req.net.select_dims(req.dims)?;
+        let (folded, _, offsets) = randomize::fold_affine::<S>(&proj, key_dims, req.seed)?;
+        let half = |digits: fn(u64) -> u64| -> Result<DigitalNet> {
+            let mats = folded
+                .matrices()
+                .iter()
+                .map(|c| {
+                    let cols = c.columns_msb().expect("base 2").iter().map(|&v| digits(v));
+                    GenMatrix::from_columns_msb(32, cols.collect())
+                })
+                .collect::<Result<Vec<_>>>()?;
+            DigitalNet::new(mats)
+        };
+        let all: Vec<usize> = (0..req.dims.len()).collect();
+        Ok(Halves::Affine {
+            hi: Net32::new(&half(|v| v & 0xffff_ffff_0000_0000)?, &all)?,
+            lo: Net32::new(&half(|v| v << 32)?, &all)?,
+            offsets: offsets
+                .iter()
+                .map(|&z| ((z >> 32) as u32, z as u32))
+                .collect(),
+        })
+    }
+
+    /// The values of the points from `start` on into `chunk`, with
+    /// `plain` as scratch.
+    fn part<T: PointValue>(
+        &self,
+        order: Order,
+        start: u64,
+        plain: &mut (Vec<u32>, Vec<u32>),
+        chunk: &mut [T],
+    ) -> Result<()> {
+        let (a, b) = plain;
+        a.resize(chunk.len(), 0);
+        match self {
+            Halves::Scrambled { table, keys, owen } => {
+                table.fill::<NoScramble, u32>(order, start, 0, a)?;
+                if let Some(keys) = owen {
+                    randomize::owen_wide(keys, a, chunk);
+                    return Ok(());
+                }
+                let s = keys.len();
+                for (values, xs) in chunk.chunks_exact_mut(s).zip(a.chunks_exact(s)) {
+                    for ((v, &x), key) in values.iter_mut().zip(xs).zip(keys) {
+                        *v = T::from_fraction(S::apply64(key, (x as u64) << 32));
+                    }
+                }
+            }
+            Halves::Affine { hi, lo, offsets } => {
+                b.resize(chunk.len(), 0);
+                hi.fill::<NoScramble, u32>(order, start, 0, a)?;
+                lo.fill::<NoScramble, u32>(order, start, 0, b)?;
+                let s = offsets.len();
+                for ((values, h), l) in chunk
+                    .chunks_exact_mut(s)
+                    .zip(a.chunks_exact(s))
+                    .zip(b.chunks_exact(s))
+                {
+                    for (((v, &h), &l), &(oh, ol)) in values.iter_mut().zip(h).zip(l).zip(offsets) {
+                        *v = T::from_halves(h ^ oh, l ^ ol);
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
 }
 
 /// [`write_points`] with no randomization and keys by `dims`.
