@@ -743,54 +743,7 @@ impl Spec {
             return Err(at(None, format!("dimension name `{n}` appears twice")));
         }
         for c in &conditions {
-            let at = |msg: String| at(c.line, msg);
-            if c.dims.is_empty() {
-                return Err(at(format!("`{}` names no dimension", c.name)));
-            }
-            if c.dims.windows(2).any(|w| w[0] >= w[1]) {
-                return Err(at(format!(
-                    "`{}`: dimensions must be distinct (and are kept sorted)",
-                    c.name
-                )));
-            }
-            if let Some(&d) = c.dims.iter().find(|&&d| d >= s) {
-                return Err(at(format!(
-                    "`{}`: dimension {d} does not exist (the spec has {s} dimensions, 0 to {})",
-                    c.name,
-                    s - 1
-                )));
-            }
-            if c.from == 0 || c.from > c.to || c.to > m {
-                return Err(at(format!(
-                    "`{}`: from = {} and to = {} must satisfy 1 <= from <= to <= m = {m}",
-                    c.name, c.from, c.to
-                )));
-            }
-            if c.t >= c.to {
-                return Err(at(format!(
-                    "`{}`: t = {} is not below every prefix size (to = {}): the condition says nothing",
-                    c.name, c.t, c.to
-                )));
-            }
-            if let Some(w) = c.weight
-                && !(w.is_finite() && w > 0.0)
-            {
-                return Err(at(format!(
-                    "`{}`: weight {} must be a positive number",
-                    c.name,
-                    shown(w)
-                )));
-            }
-            let cost = c.cost();
-            if let Some(why) = cost.over_budget() {
-                return Err(at(format!(
-                    "`{}`: its {} dimensions at prefix sizes {} to {} {why}; split it into smaller projections or raise t",
-                    c.name,
-                    c.dims.len(),
-                    c.from,
-                    c.to
-                )));
-            }
+            check_condition(c, s, m, &|msg| at(c.line, msg))?;
         }
         if conditions.len() > MAX_CONDITIONS {
             return Err(at(
@@ -815,33 +768,25 @@ impl Spec {
         }
         let mut fixed_ok: Vec<(usize, GenMatrix)> = Vec::with_capacity(fixed.len());
         for (d, mat, line) in fixed {
+            let e = |msg| at(line, msg);
             if d >= s {
-                return Err(at(
-                    line,
-                    format!(
-                        "fixed dimension {d} does not exist (the spec has {s}, 0 to {})",
-                        s - 1
-                    ),
-                ));
+                return Err(e(format!(
+                    "fixed dimension {d} does not exist (the spec has {s}, 0 to {})",
+                    s - 1
+                )));
             }
             if fixed_ok.iter().any(|(x, _)| *x == d) {
-                return Err(at(
-                    line,
-                    format!("dimension `{}` is fixed twice", dim_names[d]),
-                ));
+                return Err(e(format!("dimension `{}` is fixed twice", dim_names[d])));
             }
             if mat.field() != field || mat.n_cols() != m || mat.n_rows() != m {
-                return Err(at(
-                    line,
-                    format!(
-                        "the matrix fixed for `{}` is {}x{} in base {}; the spec needs {m}x{m} in base {}",
-                        dim_names[d],
-                        mat.n_rows(),
-                        mat.n_cols(),
-                        mat.base(),
-                        field.base()
-                    ),
-                ));
+                return Err(e(format!(
+                    "the matrix fixed for `{}` is {}x{} in base {}; the spec needs {m}x{m} in base {}",
+                    dim_names[d],
+                    mat.n_rows(),
+                    mat.n_cols(),
+                    mat.base(),
+                    field.base()
+                )));
             }
             fixed_ok.push((d, mat));
         }
@@ -962,6 +907,59 @@ impl Spec {
     }
 }
 
+/// One condition of a spec of `s` dimensions and m columns: dimensions given,
+/// distinct, sorted and in range; 1 <= from <= to <= m; t below `to`; a
+/// positive weight if any; its rank conditions within the budget.
+fn check_condition(c: &Condition, s: usize, m: usize, at: &dyn Fn(String) -> Error) -> Result<()> {
+    if c.dims.is_empty() {
+        return Err(at(format!("`{}` names no dimension", c.name)));
+    }
+    if c.dims.windows(2).any(|w| w[0] >= w[1]) {
+        return Err(at(format!(
+            "`{}`: dimensions must be distinct (and are kept sorted)",
+            c.name
+        )));
+    }
+    if let Some(&d) = c.dims.iter().find(|&&d| d >= s) {
+        return Err(at(format!(
+            "`{}`: dimension {d} does not exist (the spec has {s} dimensions, 0 to {})",
+            c.name,
+            s - 1
+        )));
+    }
+    if c.from == 0 || c.from > c.to || c.to > m {
+        return Err(at(format!(
+            "`{}`: from = {} and to = {} must satisfy 1 <= from <= to <= m = {m}",
+            c.name, c.from, c.to
+        )));
+    }
+    if c.t >= c.to {
+        return Err(at(format!(
+            "`{}`: t = {} is not below every prefix size (to = {}): the condition says nothing",
+            c.name, c.t, c.to
+        )));
+    }
+    if let Some(w) = c.weight
+        && !(w.is_finite() && w > 0.0)
+    {
+        return Err(at(format!(
+            "`{}`: weight {} must be a positive number",
+            c.name,
+            shown(w)
+        )));
+    }
+    if let Some(why) = c.cost().over_budget() {
+        return Err(at(format!(
+            "`{}`: its {} dimensions at prefix sizes {} to {} {why}; split it into smaller projections or raise t",
+            c.name,
+            c.dims.len(),
+            c.from,
+            c.to
+        )));
+    }
+    Ok(())
+}
+
 fn validate_merit(
     mp: MeritParts,
     s: usize,
@@ -970,44 +968,11 @@ fn validate_merit(
     conditions: &[Condition],
     at: &dyn Fn(Option<usize>, String) -> Error,
 ) -> Result<Merit> {
-    let line = mp.line;
+    let e = |msg: String| at(mp.line, msg);
     if mp.baseline == Some(Baseline::Sobol) {
-        let sobol_dims = crate::net::JoeKuoTable::embedded().n_dims();
-        if !field.is_binary() {
-            return Err(at(
-                line,
-                format!(
-                    "[merit] baseline = \"sobol\": Sobol' is a base-2 net; this spec is in base {}",
-                    field.base()
-                ),
-            ));
-        }
-        if s > sobol_dims || m > 64 {
-            return Err(at(
-                line,
-                format!(
-                    "[merit] baseline = \"sobol\": Joe–Kuo Sobol' has {sobol_dims} dimensions and at most 64 columns; this spec has {s} and m = {m}"
-                ),
-            ));
-        }
+        check_sobol_baseline(s, m, field, &e)?;
     }
-    let mut dims = mp.dims.unwrap_or_else(|| (0..s).collect());
-    dims.sort_unstable();
-    if dims.windows(2).any(|w| w[0] == w[1]) {
-        return Err(at(line, "[merit] names a dimension twice".into()));
-    }
-    if let Some(&d) = dims.iter().find(|&&d| d >= s) {
-        return Err(at(
-            line,
-            format!(
-                "[merit]: dimension {d} does not exist (the spec has {s}, 0 to {})",
-                s - 1
-            ),
-        ));
-    }
-    if dims.is_empty() {
-        return Err(at(line, "[merit] scores no dimension".into()));
-    }
+    let dims = merit_dims(mp.dims, s, &e)?;
     let n = dims.len();
     let (default_orders, default_neighbours) = if n <= DEFAULT_TRIPLES_UP_TO {
         (vec![2, 3], None)
@@ -1017,67 +982,16 @@ fn validate_merit(
         (vec![2], Some(DEFAULT_NEIGHBOURS))
     };
     let explicit_orders = mp.orders.is_some();
-    // The default orders stop at the number of scored dimensions (one
-    // dimension: its own 1-D t).
-    let default_orders: Vec<usize> = match default_orders
-        .into_iter()
-        .filter(|&q| q <= n)
-        .collect::<Vec<_>>()
-    {
-        v if v.is_empty() => vec![1],
-        v => v,
-    };
-    let mut orders = mp.orders.unwrap_or(default_orders);
-    let weights = match mp.weights {
-        None => vec![1.0; orders.len()],
-        Some(w) if w.len() == orders.len() => w,
-        Some(w) => {
-            return Err(at(
-                line,
-                format!(
-                    "[merit]: {} weights for {} orders: expected one weight per order",
-                    w.len(),
-                    orders.len()
-                ),
-            ));
-        }
-    };
-    if let Some(w) = weights.iter().find(|w| !(w.is_finite() && **w >= 0.0)) {
-        return Err(at(
-            line,
-            format!("[merit]: weight {} must be a number >= 0", shown(*w)),
-        ));
-    }
-    let mut pairs: Vec<(usize, f64)> = orders.drain(..).zip(weights).collect();
-    pairs.sort_by_key(|p| p.0);
-    if pairs.windows(2).any(|w| w[0].0 == w[1].0) {
-        return Err(at(line, "[merit]: an order is listed twice".into()));
-    }
-    if let Some(&(q, _)) = pairs.iter().find(|p| p.0 == 0 || p.0 > n.max(1)) {
-        return Err(at(
-            line,
-            format!("[merit]: order {q} is out of range: expected 1 to the {n} scored dimensions"),
-        ));
-    }
-    if let Some(&(q, _)) = pairs.iter().find(|p| p.0 > crate::limits::MAX_MERIT_ORDER) {
-        return Err(at(
-            line,
-            format!(
-                "[merit]: order {q}: orders above {} are not scored (their cost explodes)",
-                crate::limits::MAX_MERIT_ORDER
-            ),
-        ));
-    }
+    let mut pairs = orders_and_weights(mp.orders, mp.weights, default_orders, n, &e)?;
     let from = mp.from.unwrap_or(1);
     let to = mp.to.unwrap_or(m);
     if from == 0 || from > to || to > m {
-        return Err(at(
-            line,
-            format!("[merit]: from = {from} and to = {to} must satisfy 1 <= from <= to <= m = {m}"),
-        ));
+        return Err(e(format!(
+            "[merit]: from = {from} and to = {to} must satisfy 1 <= from <= to <= m = {m}"
+        )));
     }
     let neighbours = match mp.neighbours {
-        Some(0) => return Err(at(line, "[merit]: neighbours must be at least 1".into())),
+        Some(0) => return Err(e("[merit]: neighbours must be at least 1".into())),
         Some(w) => Some(w),
         None if explicit_orders => None,
         None => default_neighbours,
@@ -1085,75 +999,43 @@ fn validate_merit(
     let aggregate = mp.aggregate.unwrap_or(Aggregate::MaxThenSum);
     let power = match (aggregate, mp.power) {
         (_, Some(p)) if !(p.is_finite() && (1.0..=MAX_POWER).contains(&p)) => {
-            return Err(at(
-                line,
-                format!(
-                    "[merit]: power = {}: expected a number from 1 to {MAX_POWER}",
-                    shown(p)
-                ),
-            ));
+            return Err(e(format!(
+                "[merit]: power = {}: expected a number from 1 to {MAX_POWER}",
+                shown(p)
+            )));
         }
         (_, Some(p)) => p,
         (Aggregate::MaxThenSum, None) => 1.0,
         (Aggregate::SumThenMax, None) => DEFAULT_POWER,
     };
+    let has_order_4 = pairs.iter().any(|p| p.0 == 4);
     let groups = match mp.groups {
         GroupAsk::Off => Vec::new(),
         GroupAsk::Default if explicit_orders || !(4..=DEFAULT_TRIPLES_UP_TO).contains(&n) => {
             Vec::new()
         }
         GroupAsk::Default => default_groups(conditions, &dims),
-        GroupAsk::These(list) => {
-            if pairs.iter().any(|p| p.0 == 4) {
-                return Err(at(
-                    line,
-                    "[merit]: groups choose 4-D projections where `orders` leave 4 out; with 4 among the orders every 4-D projection is scored already".into(),
-                ));
-            }
-            let mut out = Vec::with_capacity(list.len());
-            for mut g in list {
-                g.sort_unstable();
-                g.dedup();
-                if g.len() != 4 {
-                    return Err(at(
-                        line,
-                        format!(
-                            "[merit]: a group has {} distinct dimensions: expected 4",
-                            g.len()
-                        ),
-                    ));
-                }
-                if let Some(d) = g.iter().find(|d| dims.binary_search(d).is_err()) {
-                    return Err(at(
-                        line,
-                        format!(
-                            "[merit]: a group names dimension {d}, which the merit does not score"
-                        ),
-                    ));
-                }
-                out.push(g);
-            }
-            out.sort_unstable();
-            out.dedup();
-            out
+        GroupAsk::These(_) if has_order_4 => {
+            return Err(e(
+                "[merit]: groups choose 4-D projections where `orders` leave 4 out; with 4 among the orders every 4-D projection is scored already".into(),
+            ));
         }
+        GroupAsk::These(list) => merit_groups(list, &dims, &e)?,
     };
     let group_weight = match mp.group_weight {
         Some(w) if !(w.is_finite() && w >= 0.0) => {
-            return Err(at(
-                line,
-                format!("[merit]: group_weight {} must be a number >= 0", shown(w)),
-            ));
+            return Err(e(format!(
+                "[merit]: group_weight {} must be a number >= 0",
+                shown(w)
+            )));
         }
-        Some(_) if groups.is_empty() && !pairs.iter().any(|p| p.0 == 4) => {
-            return Err(at(
-                line,
+        Some(_) if groups.is_empty() && !has_order_4 => {
+            return Err(e(
                 "[merit]: group_weight weighs the groups, and this merit scores none (groups = false, `orders` given, or fewer than 4 or more than 16 scored dimensions)".into(),
             ));
         }
-        Some(_) if pairs.iter().any(|p| p.0 == 4) => {
-            return Err(at(
-                line,
+        Some(_) if has_order_4 => {
+            return Err(e(
                 "[merit]: group_weight weighs order 4 over its groups; with 4 among the orders its weight is in `weights`".into(),
             ));
         }
@@ -1164,34 +1046,194 @@ fn validate_merit(
         pairs.sort_by_key(|p| p.0);
     }
     let has_pairs = pairs.iter().any(|p| p.0 == 2);
-    let far = |w: usize| (0..n).map(|i| n.saturating_sub(i + w)).sum::<usize>();
     let all_pairs_at = match (mp.all_pairs_at, neighbours) {
         (Some(_), None) => {
-            return Err(at(
-                line,
+            return Err(e(
                 "[merit]: all_pairs_at scores the pairs `neighbours` leaves out; without neighbours every pair of the scored orders is scored already".into(),
             ));
         }
         (Some(_), Some(_)) if !has_pairs => {
-            return Err(at(
-                line,
+            return Err(e(
                 "[merit]: all_pairs_at scores pairs, but 2 is not among the orders".into(),
             ));
         }
         (Some(k), Some(_)) if k < from || k > to => {
-            return Err(at(
-                line,
-                format!("[merit]: all_pairs_at = {k}: expected a prefix from {from} to {to}"),
-            ));
+            return Err(e(format!(
+                "[merit]: all_pairs_at = {k}: expected a prefix from {from} to {to}"
+            )));
         }
         (Some(k), Some(_)) => Some(k),
-        (None, Some(w)) if mp.neighbours.is_none() && has_pairs && far(w) <= MAX_FAR_PAIRS => {
+        (None, Some(w))
+            if mp.neighbours.is_none() && has_pairs && far_pairs(n, w) <= MAX_FAR_PAIRS =>
+        {
             Some(to)
         }
         (None, _) => None,
     };
-    // The merit's size, before anything is built: projections per order
-    // (within the window where there is one), and the far pairs.
+    check_merit_size(&pairs, n, &groups, neighbours, all_pairs_at, &e)?;
+    Ok(Merit {
+        orders: pairs.iter().map(|p| p.0).collect(),
+        order_weights: pairs.iter().map(|p| p.1).collect(),
+        dims,
+        from,
+        to,
+        aggregate,
+        power,
+        neighbours,
+        all_pairs_at,
+        baseline: mp.baseline,
+        groups: (!groups.is_empty()).then_some(groups),
+    })
+}
+
+/// `baseline = "sobol"` needs base 2 and a size Joe–Kuo's table covers.
+fn check_sobol_baseline(
+    s: usize,
+    m: usize,
+    field: Field,
+    e: &dyn Fn(String) -> Error,
+) -> Result<()> {
+    let sobol_dims = crate::net::JoeKuoTable::embedded().n_dims();
+    if !field.is_binary() {
+        return Err(e(format!(
+            "[merit] baseline = \"sobol\": Sobol' is a base-2 net; this spec is in base {}",
+            field.base()
+        )));
+    }
+    if s > sobol_dims || m > 64 {
+        return Err(e(format!(
+            "[merit] baseline = \"sobol\": Joe–Kuo Sobol' has {sobol_dims} dimensions and at most 64 columns; this spec has {s} and m = {m}"
+        )));
+    }
+    Ok(())
+}
+
+/// The scored dimensions (default all `s`), sorted: none twice, each
+/// in range, at least one.
+fn merit_dims(
+    dims: Option<Vec<usize>>,
+    s: usize,
+    e: &dyn Fn(String) -> Error,
+) -> Result<Vec<usize>> {
+    let mut dims = dims.unwrap_or_else(|| (0..s).collect());
+    dims.sort_unstable();
+    if dims.windows(2).any(|w| w[0] == w[1]) {
+        return Err(e("[merit] names a dimension twice".into()));
+    }
+    if let Some(&d) = dims.iter().find(|&&d| d >= s) {
+        return Err(e(format!(
+            "[merit]: dimension {d} does not exist (the spec has {s}, 0 to {})",
+            s - 1
+        )));
+    }
+    if dims.is_empty() {
+        return Err(e("[merit] scores no dimension".into()));
+    }
+    Ok(dims)
+}
+
+/// The scored orders with their weights, sorted by order: the given ones
+/// or the defaults (which stop at the `n` scored dimensions; one
+/// dimension: its own 1-D t), one weight >= 0 per order, each order once
+/// and in range.
+fn orders_and_weights(
+    orders: Option<Vec<usize>>,
+    weights: Option<Vec<f64>>,
+    default_orders: Vec<usize>,
+    n: usize,
+    e: &dyn Fn(String) -> Error,
+) -> Result<Vec<(usize, f64)>> {
+    let default_orders: Vec<usize> = match default_orders
+        .into_iter()
+        .filter(|&q| q <= n)
+        .collect::<Vec<_>>()
+    {
+        v if v.is_empty() => vec![1],
+        v => v,
+    };
+    let orders = orders.unwrap_or(default_orders);
+    let weights = match weights {
+        None => vec![1.0; orders.len()],
+        Some(w) if w.len() == orders.len() => w,
+        Some(w) => {
+            return Err(e(format!(
+                "[merit]: {} weights for {} orders: expected one weight per order",
+                w.len(),
+                orders.len()
+            )));
+        }
+    };
+    if let Some(w) = weights.iter().find(|w| !(w.is_finite() && **w >= 0.0)) {
+        return Err(e(format!(
+            "[merit]: weight {} must be a number >= 0",
+            shown(*w)
+        )));
+    }
+    let mut pairs: Vec<(usize, f64)> = orders.into_iter().zip(weights).collect();
+    pairs.sort_by_key(|p| p.0);
+    if pairs.windows(2).any(|w| w[0].0 == w[1].0) {
+        return Err(e("[merit]: an order is listed twice".into()));
+    }
+    if let Some(&(q, _)) = pairs.iter().find(|p| p.0 == 0 || p.0 > n.max(1)) {
+        return Err(e(format!(
+            "[merit]: order {q} is out of range: expected 1 to the {n} scored dimensions"
+        )));
+    }
+    if let Some(&(q, _)) = pairs.iter().find(|p| p.0 > crate::limits::MAX_MERIT_ORDER) {
+        return Err(e(format!(
+            "[merit]: order {q}: orders above {} are not scored (their cost explodes)",
+            crate::limits::MAX_MERIT_ORDER
+        )));
+    }
+    Ok(pairs)
+}
+
+/// `groups = [[...], ...]`: each four distinct scored dimensions, sorted;
+/// the list sorted, each group once.
+fn merit_groups(
+    list: Vec<Vec<usize>>,
+    dims: &[usize],
+    e: &dyn Fn(String) -> Error,
+) -> Result<Vec<Vec<usize>>> {
+    let mut out = Vec::with_capacity(list.len());
+    for mut g in list {
+        g.sort_unstable();
+        g.dedup();
+        if g.len() != 4 {
+            return Err(e(format!(
+                "[merit]: a group has {} distinct dimensions: expected 4",
+                g.len()
+            )));
+        }
+        if let Some(d) = g.iter().find(|d| dims.binary_search(d).is_err()) {
+            return Err(e(format!(
+                "[merit]: a group names dimension {d}, which the merit does not score"
+            )));
+        }
+        out.push(g);
+    }
+    out.sort_unstable();
+    out.dedup();
+    Ok(out)
+}
+
+/// The pairs of `n` dimensions more than `w - 1` apart: those a window
+/// of `w` neighbours leaves out.
+fn far_pairs(n: usize, w: usize) -> usize {
+    (0..n).map(|i| n.saturating_sub(i + w)).sum()
+}
+
+/// The merit's size, before anything is built: projections per order
+/// (within the window where there is one, the groups for order 4 where
+/// they stand for it), and the far pairs; at most the limit.
+fn check_merit_size(
+    pairs: &[(usize, f64)],
+    n: usize,
+    groups: &[Vec<usize>],
+    neighbours: Option<usize>,
+    all_pairs_at: Option<usize>,
+    e: &dyn Fn(String) -> Error,
+) -> Result<()> {
     let window = |q: usize| -> f64 {
         if q == 4 && !groups.is_empty() {
             return groups.len() as f64;
@@ -1206,32 +1248,17 @@ fn validate_merit(
     let count: f64 = pairs.iter().map(|&(q, _)| window(q)).sum::<f64>()
         + all_pairs_at
             .zip(neighbours)
-            .map_or(0.0, |(_, w)| far(w) as f64);
+            .map_or(0.0, |(_, w)| far_pairs(n, w) as f64);
     if count > crate::limits::MAX_MERIT_PROJECTIONS {
         let orders: Vec<String> = pairs.iter().map(|p| p.0.to_string()).collect();
-        return Err(at(
-            line,
-            format!(
-                "[merit]: orders [{}] over {n} dimensions score {count:.3e} projections (about {:.1} GB); at most {:.0e} are scored: score fewer `dims`, lower `orders`, or set `neighbours`",
-                orders.join(", "),
-                count * 200.0 / 1e9,
-                crate::limits::MAX_MERIT_PROJECTIONS
-            ),
-        ));
+        return Err(e(format!(
+            "[merit]: orders [{}] over {n} dimensions score {count:.3e} projections (about {:.1} GB); at most {:.0e} are scored: score fewer `dims`, lower `orders`, or set `neighbours`",
+            orders.join(", "),
+            count * 200.0 / 1e9,
+            crate::limits::MAX_MERIT_PROJECTIONS
+        )));
     }
-    Ok(Merit {
-        orders: pairs.iter().map(|p| p.0).collect(),
-        order_weights: pairs.iter().map(|p| p.1).collect(),
-        dims,
-        from,
-        to,
-        aggregate,
-        power,
-        neighbours,
-        all_pairs_at,
-        baseline: mp.baseline,
-        groups: (!groups.is_empty()).then_some(groups),
-    })
+    Ok(())
 }
 
 /// FNV-1a of a text, as 16 hex digits.

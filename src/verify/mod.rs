@@ -283,6 +283,83 @@ fn binomial(n: usize, k: usize) -> u128 {
     })
 }
 
+/// What one projection's strength is computed from: the net, the
+/// verified dimensions, the options, the row table at m (and per prefix
+/// for the profile), and the pair kernel where there is one.
+struct Strength<'a> {
+    net: &'a DigitalNet,
+    dims: &'a [usize],
+    options: &'a VerifyOptions,
+    table: &'a RowTable,
+    tables: &'a [RowTable],
+    pairs: Option<&'a pairs::PairProfiler>,
+}
+
+impl Strength<'_> {
+    /// The strength ρ = m - t of the projection on positions `c` of the
+    /// verified dimensions, and with the profile, ρ_k at each prefix k
+    /// (index k - 1; ρ at m - 1). `prev`: the strengths of the order
+    /// below, by colex rank, which bound this one's.
+    fn of(
+        &self,
+        c: &[usize],
+        prev: Option<&[u8]>,
+        binom: &[Vec<usize>],
+    ) -> Result<(usize, [u8; 64])> {
+        let (net, options) = (self.net, self.options);
+        let m = net.n_cols();
+        let order = c.len();
+        let net_dims: Vec<usize> = c.iter().map(|&p| self.dims[p]).collect();
+        let mut rho_k = [0u8; 64];
+        let rho = if options.brute_force {
+            if options.profile {
+                for k in 1..m {
+                    let sub = net.with_cols(k)?;
+                    rho_k[k - 1] = (k - brute::t_value(&sub, &net_dims)?) as u8;
+                }
+            }
+            m - brute::t_value(net, &net_dims)?
+        } else if let (Some(pp), [a, b]) = (self.pairs, net_dims.as_slice()) {
+            pp.strengths(*a, *b, &mut rho_k);
+            rho_k[m - 1] as usize
+        } else if let (Some(pp), [a]) = (self.pairs, net_dims.as_slice()) {
+            pp.single(*a, &mut rho_k);
+            rho_k[m - 1] as usize
+        } else {
+            let rho = if let (Some(prev), true) = (prev, order > 1) {
+                // A projection is no stronger than any sub-projection.
+                let mut upper = m;
+                let mut sub = Vec::with_capacity(order - 1);
+                for skip in 0..order {
+                    sub.clear();
+                    sub.extend(
+                        c.iter()
+                            .enumerate()
+                            .filter(|&(i, _)| i != skip)
+                            .map(|(_, &x)| x),
+                    );
+                    upper = upper.min(prev[colex_rank(&sub, binom)] as usize);
+                }
+                self.table.strength_given_subs(&net_dims, upper)
+            } else {
+                self.table.strength(&net_dims, m)
+            };
+            if options.profile {
+                // ρ_k <= ρ_{k+1}: a shape independent on k columns stays
+                // so on more.
+                let mut upper = rho;
+                for k in (1..m).rev() {
+                    upper = self.tables[k - 1].strength(&net_dims, upper.min(k));
+                    rho_k[k - 1] = upper as u8;
+                }
+            }
+            rho
+        };
+        rho_k[m - 1] = rho as u8;
+        Ok((rho, rho_k))
+    }
+}
+
 fn run(
     net: &DigitalNet,
     dims: &[usize],
@@ -320,6 +397,14 @@ fn run(
     } else {
         Vec::new()
     };
+    let strength = Strength {
+        net,
+        dims,
+        options,
+        table: &table,
+        tables: &tables,
+        pairs: pair_profiler.as_ref(),
+    };
     let mut profile: BTreeMap<usize, OrderProfile> = BTreeMap::new();
     for order in 1..=max_order {
         let total_u = binomial(n, order);
@@ -356,60 +441,9 @@ fn run(
             }
             let chunk: Vec<&[usize]> = flat.chunks_exact(order).collect();
             let prev_ref = prev.as_deref();
-            let binom_ref = &binom;
-            let table_ref = &table;
-            let tables_ref = &tables;
-            let pairs_ref = pair_profiler.as_ref();
             let results: Vec<Result<(usize, [u8; 64])>> =
                 crate::par::map_in_order(chunk.clone(), |c| {
-                    let net_dims: Vec<usize> = c.iter().map(|&p| dims[p]).collect();
-                    let mut rho_k = [0u8; 64];
-                    let rho = if options.brute_force {
-                        if options.profile {
-                            for k in 1..m {
-                                let sub = net.with_cols(k)?;
-                                rho_k[k - 1] = (k - brute::t_value(&sub, &net_dims)?) as u8;
-                            }
-                        }
-                        m - brute::t_value(net, &net_dims)?
-                    } else if let (Some(pp), [a, b]) = (pairs_ref, net_dims.as_slice()) {
-                        pp.strengths(*a, *b, &mut rho_k);
-                        rho_k[m - 1] as usize
-                    } else if let (Some(pp), [a]) = (pairs_ref, net_dims.as_slice()) {
-                        pp.single(*a, &mut rho_k);
-                        rho_k[m - 1] as usize
-                    } else {
-                        let rho = if let (Some(prev), true) = (prev_ref, order > 1) {
-                            // A projection is no stronger than any
-                            // sub-projection.
-                            let mut upper = m;
-                            let mut sub = Vec::with_capacity(order - 1);
-                            for skip in 0..order {
-                                sub.clear();
-                                sub.extend(
-                                    c.iter()
-                                        .enumerate()
-                                        .filter(|&(i, _)| i != skip)
-                                        .map(|(_, &x)| x),
-                                );
-                                upper = upper.min(prev[colex_rank(&sub, binom_ref)] as usize);
-                            }
-                            table_ref.strength_given_subs(&net_dims, upper)
-                        } else {
-                            table_ref.strength(&net_dims, m)
-                        };
-                        if options.profile {
-                            // ρ_k <= ρ_{k+1}: a shape independent on k
-                            // columns stays so on more.
-                            let mut upper = rho;
-                            for k in (1..m).rev() {
-                                upper = tables_ref[k - 1].strength(&net_dims, upper.min(k));
-                                rho_k[k - 1] = upper as u8;
-                            }
-                        }
-                        rho
-                    };
-                    rho_k[m - 1] = rho as u8;
+                    let out = strength.of(c, prev_ref, &binom);
                     let d = done.fetch_add(1, Ordering::Relaxed) + 1;
                     if d.is_multiple_of(256) || d == total {
                         progress(Progress {
@@ -418,7 +452,7 @@ fn run(
                             total: share,
                         });
                     }
-                    Ok((rho, rho_k))
+                    out
                 });
             for ((c, res), mine) in chunk.into_iter().zip(results).zip(ours) {
                 let (rho, rho_k) = res?;
