@@ -485,10 +485,13 @@ fn impossible_requests_are_exit_3_naming_the_reason() {
 fn a_time_limit_is_exit_4_naming_what_blocked() {
     let dir = tempfile::tempdir().unwrap();
     let p = dir.path().join("hard.toml");
-    // A t = 1 triple in base 2 with no (0,2) pair to guide it, at m = 24.
+    // A t = 1 triple in base 2 with no (0,2) pair to guide it, at m = 24,
+    // over dimensions whose own Joe–Kuo matrices do not meet it (t = 4),
+    // so that Sobol' cannot stand in for the block (Sobol's 0, 1, 2 do:
+    // a_hard_block_that_sobol_meets_takes_sobol).
     std::fs::write(
         &p,
-        "base = 2\nm = 24\ndims = 3\n[[net]]\ndims = [0, 1, 2]\nt = 1\n",
+        "base = 2\nm = 24\ndims = 5\n[[net]]\ndims = [2, 3, 4]\nt = 1\n",
     )
     .unwrap();
     let out_path = dir.path().join("out.json");
@@ -508,7 +511,7 @@ fn a_time_limit_is_exit_4_naming_what_blocked() {
         "{err}"
     );
     assert!(
-        err.contains("`net 0 1 2 (line 4)`, projection (0, 1, 2): t <= 1 at k = 2..24 (")
+        err.contains("`net 2 3 4 (line 4)`, projection (2, 3, 4): t <= 1 at k = 2..24 (")
             && err.contains(" dead ends) blocked"),
         "{err}"
     );
@@ -2492,4 +2495,37 @@ fn a_profile_with_a_condition_left_out_still_solves() {
         .collect();
     assert!(text.contains("net 4 2 3"), "the profile changed");
     solve_within(&text, "rendering without net 4 0 1", 10.0);
+}
+
+/// A block that Joe–Kuo Sobol' meets gives way to Sobol' when its first
+/// search is hard: a t <= 1 triple over 3 dimensions at m = 24, which
+/// Sobol's first three dimensions meet (a (1,3)-sequence), took 32 s and
+/// 1385 backtracks to search (m = 32: 119 s); now its search stops after
+/// a few nodes a column and the block is Sobol's. At effort 0 the net is
+/// the first solution, so it is Joe–Kuo's matrices, and the verifier
+/// counts t = 1 over the three.
+#[test]
+fn a_hard_block_that_sobol_meets_takes_sobol() {
+    let spec = parse_spec(
+        "m = 24\ndims = 3\n[[net]]\ndims = [0, 1, 2]\nt = 1\n",
+        "triple",
+    )
+    .unwrap();
+    let options = SolveOptions {
+        effort: 0.0,
+        ..SolveOptions::default()
+    };
+    let sol = solve(&spec, &options, &|_| {}).unwrap();
+    let sobol = DigitalNet::sobol(genmat::JoeKuoTable::embedded(), &[0, 1, 2], 24, 24).unwrap();
+    assert_eq!(sol.net, sobol);
+    let report = genmat::verify::verify(
+        &sol.net,
+        &genmat::verify::VerifyOptions {
+            max_order: 3,
+            ..Default::default()
+        },
+        &|_| {},
+    )
+    .unwrap();
+    assert_eq!(report.t, Some(1));
 }

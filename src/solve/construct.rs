@@ -105,14 +105,14 @@ impl Plan<'_> {
     /// One internal solution of block `b` from stream `stream`: matrices
     /// for its dimensions (in `dims` order).
     ///
-    /// With `max_restarts` (a block that already has a solution), `None`
-    /// when a search finds nothing in that many restarts.
+    /// With a cap (a block that has a solution of another kind), `None`
+    /// when a search reaches it.
     pub(super) fn internal(
         &self,
         b: usize,
         stream: u64,
         stats: &mut InternalStats,
-        max_restarts: Option<u64>,
+        cap: Option<search::Cap>,
         progress: &(dyn Fn(search::SearchProgress) + Sync),
     ) -> Result<Option<Vec<RowMatrix>>> {
         let block = &self.blocks[b];
@@ -167,7 +167,7 @@ impl Plan<'_> {
                     let problem =
                         search::Problem::new(self.spec, part, &gfixed, &pm, self.deadline)?;
                     let Some(got) =
-                        search::run(&problem, part_stream, self.deadline, max_restarts, progress)?
+                        search::run(&problem, part_stream, self.deadline, cap, progress)?
                     else {
                         return Ok(None);
                     };
@@ -225,7 +225,7 @@ impl Plan<'_> {
             &problem,
             part_stream ^ STRONGER_STREAM,
             self.deadline,
-            Some(STRONGER_RESTARTS),
+            Some(search::Cap::restarts(STRONGER_RESTARTS)),
             progress,
         ) {
             Ok(got) => Ok(got),
@@ -358,6 +358,10 @@ pub(super) fn sobol_rows(dims: &[usize], m: usize) -> Result<(DigitalNet, Vec<Ro
 /// seconds at m = 14 and more than 90 s at m = 16).
 pub(super) const EXTRA_RESTARTS: u64 = 8;
 
+/// The nodes per column a block's first search may visit when Joe–Kuo
+/// Sobol' meets the block (see [`construct`]).
+const FIRST_NODES_PER_COLUMN: u64 = 8;
+
 /// A block's internal solutions: matrices for its dimensions (in block
 /// order) that meet its hard conditions.
 #[derive(Clone, Debug, Default)]
@@ -378,9 +382,9 @@ impl Internals {
         self.sols.len() - usize::from(self.capped) - usize::from(self.sobol.is_some())
     }
 
-    /// The restart cap of further searches.
-    pub(super) fn cap(&self) -> Option<u64> {
-        self.capped.then_some(EXTRA_RESTARTS)
+    /// The cap of further searches.
+    pub(super) fn cap(&self) -> Option<search::Cap> {
+        self.capped.then_some(search::Cap::restarts(EXTRA_RESTARTS))
     }
 }
 
@@ -413,6 +417,7 @@ pub(super) fn construct(
         };
         let mut ist = InternalStats::default();
         let sp = |p: search::SearchProgress| progress.searching(bi, p);
+        let sobol = sobol_start(plan.spec, block)?;
         for i in 0..wanted {
             // Later solutions are extras: a time limit skips them, and so
             // does a block whose first solution took many restarts (a hard
@@ -430,7 +435,18 @@ pub(super) fn construct(
                 block: bi,
                 index: i,
             };
-            match plan.internal(bi, stream(seed, purpose), &mut ist, own.cap(), &sp) {
+            // Where Joe–Kuo's own matrices meet the block, its first search
+            // gives way to them after a few nodes a column: a search that
+            // backtracks that much is a hard one (a t <= 1 triple at m = 32
+            // took 119 s and 2297 backtracks), and Sobol' is a solution.
+            let cap = match (&sobol, i) {
+                (Some(_), 0) if !own.capped => Some(search::Cap {
+                    restarts: 1,
+                    nodes: Some(FIRST_NODES_PER_COLUMN * plan.m as u64),
+                }),
+                _ => own.cap(),
+            };
+            match plan.internal(bi, stream(seed, purpose), &mut ist, cap, &sp) {
                 Ok(Some(sol)) => own.sols.push(sol),
                 Ok(None) => break,
                 // An extra cut by the time limit: the block has a solution.
@@ -440,7 +456,7 @@ pub(super) fn construct(
         }
         stats.restarts += ist.restarts;
         stats.backtracks += ist.backtracks;
-        if let Some(sol) = sobol_start(plan.spec, block)? {
+        if let Some(sol) = sobol {
             own.sobol = Some(own.sols.len());
             own.sols.push(sol);
         }

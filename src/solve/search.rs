@@ -910,7 +910,7 @@ fn one_restart(
     p: &Problem,
     rng: &mut ChaCha8Rng,
     tries: Keep,
-    budget: u64,
+    (budget, max_nodes): (u64, u64),
     deadline: Option<Instant>,
     cancelled: &dyn Fn() -> bool,
     stats: &mut RunStats,
@@ -970,7 +970,10 @@ fn one_restart(
                 // Nodes cost far more than a progress call (the caller
                 // limits its own redraws).
                 progress(stats.deepest, stats.backtracks);
-                if cancelled() || deadline.is_some_and(|d| Instant::now() >= d) {
+                if cancelled()
+                    || nodes >= max_nodes
+                    || deadline.is_some_and(|d| Instant::now() >= d)
+                {
                     return Outcome::Budget;
                 }
                 break;
@@ -1000,25 +1003,50 @@ pub(super) struct SearchProgress {
     pub column: usize,
 }
 
+/// Where a search may give up before a solution or a proof, for a
+/// caller that has another way: `None` from [`run`] once `restarts`
+/// restarts found nothing, and (with `nodes`) each restart given up
+/// after that many nodes. Both count work, not time, so the outcome
+/// depends on the seed alone.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Cap {
+    pub restarts: u64,
+    pub nodes: Option<u64>,
+}
+
+impl Cap {
+    /// At most `restarts` restarts of the usual size.
+    pub(super) fn restarts(restarts: u64) -> Self {
+        Cap {
+            restarts,
+            nodes: None,
+        }
+    }
+}
+
 /// Search with restarts until a solution, a proof, or the deadline, on the
-/// current thread pool. With `max_restarts`, `None` once that many restarts
-/// found nothing (restarts are judged in index order, so this does not
-/// depend on the thread count).
+/// current thread pool. With a [`Cap`], `None` once it is reached
+/// (restarts are judged in index order, so this does not depend on the
+/// thread count).
 pub(super) fn run(
     p: &Problem,
     seed: u64,
     deadline: Option<Instant>,
-    max_restarts: Option<u64>,
+    cap: Option<Cap>,
     progress: &(dyn Fn(SearchProgress) + Sync),
 ) -> Result<Option<RunOutput>> {
     let mut backtracks = 0u64;
     let mut blame_total = vec![0u64; p.names.len()];
     let mut first = 0u64;
     loop {
-        let size = batch_size();
-        let results = restarts(p, seed, first..first + size, deadline, progress);
+        // Restarts past the cap could not be used.
+        let size = cap.map_or(batch_size(), |c| {
+            batch_size().min(c.restarts.saturating_sub(first).max(1))
+        });
+        let max_nodes = cap.and_then(|c| c.nodes).unwrap_or(u64::MAX);
+        let results = restarts(p, seed, first..first + size, deadline, max_nodes, progress);
         for (i, (out, stats)) in results.into_iter().enumerate() {
-            if max_restarts.is_some_and(|cap| first + i as u64 >= cap) {
+            if cap.is_some_and(|c| first + i as u64 >= c.restarts) {
                 return Ok(None);
             }
             backtracks += stats.backtracks;
@@ -1052,6 +1080,7 @@ fn restarts(
     seed: u64,
     range: std::ops::Range<u64>,
     deadline: Option<Instant>,
+    max_nodes: u64,
     progress: &(dyn Fn(SearchProgress) + Sync),
 ) -> Vec<(Outcome, RunStats)> {
     let won = AtomicU64::new(u64::MAX);
@@ -1079,7 +1108,7 @@ fn restarts(
             p,
             &mut rng,
             tries,
-            budget,
+            (budget, max_nodes),
             deadline,
             &cancelled,
             &mut stats,
