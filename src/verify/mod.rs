@@ -360,6 +360,58 @@ impl Strength<'_> {
     }
 }
 
+/// The t of all the verified dimensions together, at m and at each
+/// prefix: by the row table's strength search, by brute force with
+/// `--brute-force`, or skipped (with a note) past `max_shapes`.
+struct Whole<'a> {
+    net: &'a DigitalNet,
+    dims: &'a [usize],
+    options: &'a VerifyOptions,
+}
+
+impl Whole<'_> {
+    /// At `k` columns (`table` is the row table at k), knowing the
+    /// strength is at most `upper`.
+    fn t(
+        &self,
+        table: &RowTable,
+        k: usize,
+        upper: usize,
+        notes: &mut Vec<String>,
+    ) -> Result<Option<usize>> {
+        let n = self.dims.len();
+        if self.options.brute_force {
+            let sub = self.net.with_cols(k)?;
+            return Ok(Some(brute::t_value(&sub, self.dims)?));
+        }
+        if shape_count(upper, n) > self.options.max_shapes {
+            // Not the estimate itself: in a sharded run its bound comes
+            // from the first shard's projections alone.
+            notes.push(format!(
+                "t of all {n} dimensions at m = {k} skipped: its search would visit more than {:.1e} shapes (--whole computes it anyway)",
+                self.options.max_shapes
+            ));
+            return Ok(None);
+        }
+        Ok(Some(k - table.strength(self.dims, upper)))
+    }
+
+    /// At every prefix k = 1..m, the last being `at_m`.
+    fn prefixes(&self, at_m: Option<usize>, notes: &mut Vec<String>) -> Result<Vec<PrefixT>> {
+        let m = self.net.n_cols();
+        let mut v = Vec::with_capacity(m);
+        for k in 1..=m {
+            let tk = if k == m {
+                at_m
+            } else {
+                self.t(&RowTable::new(self.net, k), k, k, notes)?
+            };
+            v.push(PrefixT { m: k, t: tk });
+        }
+        Ok(v)
+    }
+}
+
 fn run(
     net: &DigitalNet,
     dims: &[usize],
@@ -509,46 +561,22 @@ fn run(
             ));
         }
     }
-    let whole = |table: &RowTable,
-                 k: usize,
-                 upper: usize,
-                 notes: &mut Vec<String>|
-     -> Result<Option<usize>> {
-        if options.brute_force {
-            let sub = net.with_cols(k)?;
-            return Ok(Some(brute::t_value(&sub, dims)?));
-        }
-        if shape_count(upper, n) > options.max_shapes {
-            // Not the estimate itself: in a sharded run its bound comes
-            // from the first shard's projections alone.
-            notes.push(format!(
-                "t of all {n} dimensions at m = {k} skipped: its search would visit more than {:.1e} shapes (--whole computes it anyway)",
-                options.max_shapes
-            ));
-            return Ok(None);
-        }
-        Ok(Some(k - table.strength(dims, upper)))
-    };
-    let t = if !shard.is_first() {
-        None
-    } else if n == max_order {
-        max_t.get(&n).copied()
+    let (t, prefixes) = if shard.is_first() {
+        let whole = Whole { net, dims, options };
+        // All n dimensions were an order of their own when n <= max_order.
+        let t = if n == max_order {
+            max_t.get(&n).copied()
+        } else {
+            whole.t(&table, m, min_rho, &mut notes)?
+        };
+        let prefixes = if options.prefixes {
+            Some(whole.prefixes(t, &mut notes)?)
+        } else {
+            None
+        };
+        (t, prefixes)
     } else {
-        whole(&table, m, min_rho, &mut notes)?
-    };
-    let prefixes = if options.prefixes && shard.is_first() {
-        let mut v = Vec::with_capacity(m);
-        for k in 1..=m {
-            let tk = if k == m {
-                t
-            } else {
-                whole(&RowTable::new(net, k), k, k, &mut notes)?
-            };
-            v.push(PrefixT { m: k, t: tk });
-        }
-        Some(v)
-    } else {
-        None
+        (None, None)
     };
     Ok(Report {
         base: net.base(),
