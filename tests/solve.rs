@@ -2503,14 +2503,12 @@ fn a_profile_with_a_condition_left_out_still_solves() {
 /// 1385 backtracks to search (m = 32: 119 s); now its search stops after
 /// a few nodes a column and the block is Sobol's. At effort 0 the net is
 /// the first solution, so it is Joe–Kuo's matrices, and the verifier
-/// counts t = 1 over the three.
+/// counts t = 1 over the three. A time limit that cuts the search first
+/// gives way to Sobol' too: exit 0 with a net, not exit 4.
 #[test]
 fn a_hard_block_that_sobol_meets_takes_sobol() {
-    let spec = parse_spec(
-        "m = 24\ndims = 3\n[[net]]\ndims = [0, 1, 2]\nt = 1\n",
-        "triple",
-    )
-    .unwrap();
+    let text = "m = 24\ndims = 3\n[[net]]\ndims = [0, 1, 2]\nt = 1\n";
+    let spec = parse_spec(text, "triple").unwrap();
     let options = SolveOptions {
         effort: 0.0,
         ..SolveOptions::default()
@@ -2528,4 +2526,19 @@ fn a_hard_block_that_sobol_meets_takes_sobol() {
     )
     .unwrap();
     assert_eq!(report.t, Some(1));
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("triple.toml");
+    std::fs::write(&p, text).unwrap();
+    let out_path = dir.path().join("out.json");
+    let out = genmat(&[
+        "solve",
+        p.to_str().unwrap(),
+        "--time-limit",
+        "0.5",
+        "-o",
+        out_path.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert_eq!(out.status.code(), Some(0), "{}", stderr(&out));
+    assert!(out_path.exists());
 }

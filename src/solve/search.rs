@@ -1039,16 +1039,11 @@ pub(super) fn run(
     let mut blame_total = vec![0u64; p.names.len()];
     let mut first = 0u64;
     loop {
-        // Restarts past the cap could not be used.
-        let size = cap.map_or(batch_size(), |c| {
-            batch_size().min(c.restarts.saturating_sub(first).max(1))
-        });
+        // No restart past the cap runs: it could not be used.
+        let size = cap.map_or(batch_size(), |c| batch_size().min(c.restarts - first));
         let max_nodes = cap.and_then(|c| c.nodes).unwrap_or(u64::MAX);
         let results = restarts(p, seed, first..first + size, deadline, max_nodes, progress);
         for (i, (out, stats)) in results.into_iter().enumerate() {
-            if cap.is_some_and(|c| first + i as u64 >= c.restarts) {
-                return Ok(None);
-            }
             backtracks += stats.backtracks;
             for (t, b) in blame_total.iter_mut().zip(&stats.blame_counts) {
                 *t += b;
@@ -1066,6 +1061,11 @@ pub(super) fn run(
             }
         }
         first += size;
+        // The cap before the deadline: a capped caller has another way,
+        // so a search the time limit cut gives way to it too.
+        if cap.is_some_and(|c| first >= c.restarts) {
+            return Ok(None);
+        }
         if deadline.is_some_and(|d| Instant::now() >= d) {
             return Err(out_of_time(p, first, &blame_total));
         }
