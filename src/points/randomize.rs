@@ -340,6 +340,11 @@ impl Scrambler for DigitalShift {
     }
 }
 
+/// [`owen_hash32`]'s constant odd multiplier (its vector kernels share it).
+const OWEN_ODD: u32 = 0x2c1b_3c6d;
+/// [`owen_hash32`]'s constant even multiplier, of its last `x ^= x * even`.
+const OWEN_EVEN: u32 = 0xb82f_1e52;
+
 /// The 32-digit nested hash on a bit-reversed coordinate (digit 0 in bit
 /// 0): each step changes bit k by a function of bits 0..k only (adding,
 /// multiplying by an odd number, `x ^= x * even`). `a` and `b` are the two
@@ -351,10 +356,10 @@ impl Scrambler for DigitalShift {
 fn owen_hash32(v: u32, a: u32, b: u32) -> u32 {
     let mut x = v.wrapping_add(a);
     x ^= x.wrapping_mul(b & !1);
-    x = x.wrapping_mul(0x2c1b_3c6d);
+    x = x.wrapping_mul(OWEN_ODD);
     x = x.wrapping_add(b.rotate_left(13));
     x ^= x.wrapping_mul(a.rotate_left(7) & !1);
-    x ^= x.wrapping_mul(0xb82f_1e52);
+    x ^= x.wrapping_mul(OWEN_EVEN);
     x
 }
 
@@ -652,10 +657,10 @@ mod owen_sse {
             let even = c(!1);
             let mut v = _mm_add_epi32(x, a);
             v = _mm_xor_si128(v, mul(v, _mm_and_si128(b, even)));
-            v = mul(v, c(0x2c1b_3c6d));
+            v = mul(v, c(super::OWEN_ODD));
             v = _mm_add_epi32(v, rotl(b, 13));
             v = _mm_xor_si128(v, mul(v, _mm_and_si128(rotl(a, 7), even)));
-            v = _mm_xor_si128(v, mul(v, c(0xb82f_1e52)));
+            v = _mm_xor_si128(v, mul(v, c(super::OWEN_EVEN)));
             if V2 {
                 reverse_ssse3(v)
             } else {
@@ -897,7 +902,7 @@ pub(crate) fn owen_wide<T: super::PointValue>(keys: &[u64], plain: &[u32], out: 
 /// stream).
 #[cfg(target_arch = "x86_64")]
 mod owen_wide_x86 {
-    use super::{MIX_GAMMA, MIX_M1, MIX_M2};
+    use super::{MIX_GAMMA, MIX_M1, MIX_M2, OWEN_EVEN, OWEN_ODD};
     use std::arch::x86_64::*;
 
     /// Fill whole groups of eight points of `out` (points of `keys.len()`
@@ -1092,24 +1097,12 @@ mod owen_wide_x86 {
             v,
             _mm512_set1_epi64(0x8040_2010_0804_0201u64 as i64),
         );
-        let bytes = _mm512_set_epi32(
+        let bytes = _mm512_broadcast_i32x4(_mm_set_epi32(
             0x0c0d_0e0f,
             0x0809_0a0b,
             0x0405_0607,
             0x0001_0203,
-            0x0c0d_0e0f,
-            0x0809_0a0b,
-            0x0405_0607,
-            0x0001_0203,
-            0x0c0d_0e0f,
-            0x0809_0a0b,
-            0x0405_0607,
-            0x0001_0203,
-            0x0c0d_0e0f,
-            0x0809_0a0b,
-            0x0405_0607,
-            0x0001_0203,
-        );
+        ));
         _mm512_shuffle_epi8(bits, bytes)
     }
 
@@ -1119,12 +1112,12 @@ mod owen_wide_x86 {
     fn hash_512(v: __m512i, a: __m512i, m: __m512i, a2: __m512i, m2: __m512i) -> __m512i {
         let mut x = _mm512_add_epi32(v, a);
         x = _mm512_xor_si512(x, _mm512_mullo_epi32(x, m));
-        x = _mm512_mullo_epi32(x, _mm512_set1_epi32(0x2c1b_3c6d));
+        x = _mm512_mullo_epi32(x, _mm512_set1_epi32(OWEN_ODD as i32));
         x = _mm512_add_epi32(x, a2);
         x = _mm512_xor_si512(x, _mm512_mullo_epi32(x, m2));
         _mm512_xor_si512(
             x,
-            _mm512_mullo_epi32(x, _mm512_set1_epi32(0xb82f_1e52u32 as i32)),
+            _mm512_mullo_epi32(x, _mm512_set1_epi32(OWEN_EVEN as i32)),
         )
     }
 
@@ -1221,12 +1214,12 @@ mod owen_wide_x86 {
     fn hash(v: __m256i, a: __m256i, m: __m256i, a2: __m256i, m2: __m256i) -> __m256i {
         let mut x = _mm256_add_epi32(v, a);
         x = _mm256_xor_si256(x, _mm256_mullo_epi32(x, m));
-        x = _mm256_mullo_epi32(x, _mm256_set1_epi32(0x2c1b_3c6d));
+        x = _mm256_mullo_epi32(x, _mm256_set1_epi32(OWEN_ODD as i32));
         x = _mm256_add_epi32(x, a2);
         x = _mm256_xor_si256(x, _mm256_mullo_epi32(x, m2));
         _mm256_xor_si256(
             x,
-            _mm256_mullo_epi32(x, _mm256_set1_epi32(0xb82f_1e52u32 as i32)),
+            _mm256_mullo_epi32(x, _mm256_set1_epi32(OWEN_EVEN as i32)),
         )
     }
 
@@ -1440,10 +1433,10 @@ impl Scrambler for Owen {
             {
                 let mut v = x.wrapping_add(a);
                 v ^= v.wrapping_mul(m);
-                v = v.wrapping_mul(0x2c1b_3c6d);
+                v = v.wrapping_mul(OWEN_ODD);
                 v = v.wrapping_add(a2);
                 v ^= v.wrapping_mul(m2);
-                v ^= v.wrapping_mul(0xb82f_1e52);
+                v ^= v.wrapping_mul(OWEN_EVEN);
                 *x = v.reverse_bits();
             }
         }

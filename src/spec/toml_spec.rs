@@ -256,7 +256,6 @@ fn key_before(text: &str, start: usize) -> Option<&str> {
 }
 
 /// Parse a TOML spec into the parts [`super::Spec::new`] validates.
-/// Parse a TOML spec into the parts [`super::Spec::new`] validates.
 pub fn parse(text: &str, source: &str) -> Result<SpecParts> {
     let raw = read(text, source)?;
     let mut cx = Cx {
