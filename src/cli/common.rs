@@ -504,3 +504,12 @@ impl SearchArgs {
         Ok(options)
     }
 }
+
+/// A spinner drawn on standard error with `template`, redrawn every
+/// `tick_ms` milliseconds (for work with no count to show).
+pub fn spinner(template: &str, tick_ms: u64) -> indicatif::ProgressBar {
+    let b = indicatif::ProgressBar::new_spinner();
+    b.set_style(indicatif::ProgressStyle::with_template(template).expect("valid template"));
+    b.enable_steady_tick(std::time::Duration::from_millis(tick_ms));
+    b
+}

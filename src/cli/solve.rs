@@ -3,9 +3,8 @@
 use std::io::IsTerminal;
 use std::path::PathBuf;
 use std::sync::Mutex;
-use std::time::Duration;
 
-use indicatif::{ProgressBar, ProgressStyle};
+use indicatif::ProgressBar;
 
 use genmat::formats::{Format, JsonMetadata, write_net};
 use genmat::solve::{Phase, Solution, solve};
@@ -211,7 +210,9 @@ pub fn run(a: Args) -> Result<()> {
     if !bar_shown {
         eprintln!("genmat: solving {source}: {}", plan(&spec, &options));
     }
-    let bar_ref = Mutex::new(bar_shown.then(spinner));
+    let bar_ref = Mutex::new(
+        bar_shown.then(|| super::common::spinner("{spinner} {prefix} {msg} [{elapsed}]", 120)),
+    );
     let mut seed_results = None;
     let result = if let Some(range) = a.seed_range.clone() {
         if let Some(b) = bar_ref.lock().expect("progress lock").as_ref() {
@@ -282,16 +283,6 @@ fn plan(spec: &genmat::spec::Spec, options: &genmat::solve::SolveOptions) -> Str
             genmat::limits::DEFAULT_CAP_SECS
         ),
     }
-}
-
-fn spinner() -> ProgressBar {
-    let b = ProgressBar::new_spinner();
-    b.set_style(
-        ProgressStyle::with_template("{spinner} {prefix} {msg} [{elapsed}]")
-            .expect("valid template"),
-    );
-    b.enable_steady_tick(Duration::from_millis(120));
-    b
 }
 
 /// The bar's prefix (phase, pass, block) and message (candidates, merit,

@@ -126,23 +126,24 @@ pub fn run(a: Args) -> Result<()> {
     if let Some(b) = spinner {
         b.finish_and_clear();
     }
-    let checked = match &a.spec {
-        Some(p) if first => Some(check_spec(p, net, a.threads)?),
-        _ => None,
+    let (checked, spec_names) = match &a.spec {
+        Some(p) if first => {
+            let (r, names) = check_spec(p, net, a.threads)?;
+            (Some(r), Some(names))
+        }
+        _ => (None, None),
     };
     // Names by the user's numbering: the spec's, else the file's.
-    let names: Option<Vec<String>> = match &checked {
-        Some((_, spec_names)) => Some(spec_names.clone()),
-        None => sel.names.as_ref().map(|n| {
+    let names: Option<Vec<String>> = spec_names.or_else(|| {
+        sel.names.as_ref().map(|n| {
             let top = original.iter().copied().max().unwrap_or(0);
             let mut v: Vec<String> = (0..=top).map(|i| i.to_string()).collect();
             for (p, &o) in original.iter().enumerate() {
                 v[o] = n[p].clone();
             }
             v
-        }),
-    };
-    let checked = checked.map(|(r, _)| r);
+        })
+    });
     let text = if a.json {
         let mut v = doc;
         if let Some(c) = &checked {
@@ -182,17 +183,13 @@ pub fn run(a: Args) -> Result<()> {
 
 /// The spinner of `--whole`, which has no count to show.
 fn whole_spinner(net: &genmat::DigitalNet) -> indicatif::ProgressBar {
-    let b = indicatif::ProgressBar::new_spinner();
-    b.set_style(
-        indicatif::ProgressStyle::with_template("{spinner} {msg} [{elapsed}]").expect("template"),
-    );
+    let b = super::common::spinner("{spinner} {msg} [{elapsed}]", 200);
     b.set_message(format!(
         "the t of all {} dimensions at m = {}: the search visits up to about {:.1e} shapes",
         net.n_dims(),
         net.n_cols(),
         genmat::verify::whole_net_shapes(net.n_dims(), net.n_cols())
     ));
-    b.enable_steady_tick(std::time::Duration::from_millis(200));
     b
 }
 
