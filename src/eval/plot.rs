@@ -5,6 +5,7 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
+use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
@@ -215,6 +216,43 @@ pub fn heat_colour(t: usize, max: usize) -> RGBColor {
 /// Most boxes [`projection_svg`] marks as holding the wrong count.
 pub const MAX_MARKED: usize = 4096;
 
+/// The boxes of a `nx` x `ny` grid over `pts` that do not hold `want`
+/// points: (column, row, whether it holds fewer), the first
+/// [`MAX_MARKED`] of them, and how many there are in all.
+fn off_boxes(
+    net: &DigitalNet,
+    pts: &[(f64, f64)],
+    (nx, ny): (u64, u64),
+    want: u64,
+) -> (Vec<(u64, u64, bool)>, usize) {
+    let b = net.base() as u64;
+    let mut count = vec![0u64; (nx * ny) as usize];
+    // Coordinates are multiples of b^-rows; half of that keeps a point on a
+    // box's edge in the box above it where b^-d is not exact in binary
+    // floating point (base 2 is exact).
+    let eps = if b == 2 {
+        0.0
+    } else {
+        0.5 / (b as f64).powi(net.n_rows() as i32)
+    };
+    for &(x, y) in pts {
+        let cx = (((x + eps) * nx as f64) as u64).min(nx - 1);
+        let cy = (((y + eps) * ny as f64) as u64).min(ny - 1);
+        count[(cy * nx + cx) as usize] += 1;
+    }
+    let mut off = Vec::new();
+    let mut n_off = 0usize;
+    for (k, &c) in count.iter().enumerate() {
+        if c != want {
+            n_off += 1;
+            if off.len() < MAX_MARKED {
+                off.push((k as u64 % nx, k as u64 / nx, c < want));
+            }
+        }
+    }
+    (off, n_off)
+}
+
 /// The 2D projection of the net's b^m points on dimensions `i`, `j`, with
 /// the grid of elementary intervals of shape (`d1`, `d2`) drawn over it
 /// (b^d1 - 1 vertical and b^d2 - 1 horizontal lines in [`GRID_COLOUR`]).
@@ -251,35 +289,11 @@ pub fn projection_svg(
     }
     let m = net.n_cols();
     let (nx, ny) = (b.pow(d1 as u32), b.pow(d2 as u32));
-    // Where every box should hold b^(m - d1 - d2) points: the boxes that
-    // hold fewer (red) or more (blue), drawn up to MAX_MARKED of them.
-    let mut off: Vec<(u64, u64, bool)> = Vec::new();
-    let mut n_off = 0usize;
-    if d1 + d2 <= m {
-        let want = b.pow((m - d1 - d2) as u32);
-        let mut count = vec![0u64; (nx * ny) as usize];
-        // Coordinates are multiples of b^-rows; half of that keeps a point
-        // on a box's edge in the box above it where b^-d is not exact in
-        // binary floating point (base 2 is exact).
-        let eps = if b == 2 {
-            0.0
-        } else {
-            0.5 / (b as f64).powi(net.n_rows() as i32)
-        };
-        for &(x, y) in &pts {
-            let cx = (((x + eps) * nx as f64) as u64).min(nx - 1);
-            let cy = (((y + eps) * ny as f64) as u64).min(ny - 1);
-            count[(cy * nx + cx) as usize] += 1;
-        }
-        for (k, &c) in count.iter().enumerate() {
-            if c != want {
-                n_off += 1;
-                if off.len() < MAX_MARKED {
-                    off.push((k as u64 % nx, k as u64 / nx, c < want));
-                }
-            }
-        }
-    }
+    let (off, n_off) = if d1 + d2 <= m {
+        off_boxes(net, &pts, (nx, ny), b.pow((m - d1 - d2) as u32))
+    } else {
+        (Vec::new(), 0)
+    };
     let marks = match n_off {
         _ if d1 + d2 > m => String::new(),
         0 => "; every box holds exactly that".to_string(),
@@ -366,18 +380,9 @@ pub fn projection_svg(
     Ok(svg)
 }
 
-/// A heatmap of the t-values of all pairs of dimensions, the diagonal the
-/// one-dimensional t of each, with a colour bar of the t scale, the axes
-/// labelled with the dimensions as `labels` give them (ticks at cell
-/// centres; every one up to 64 dimensions, evenly spaced past that) and
-/// the values written in the cells when they fit (up to 32 dimensions).
-pub fn t_heatmap_svg(net: &DigitalNet, labels: &DimLabels) -> Result<String> {
+/// `t[i][j]`: the t of the pair (i, j), the diagonal each dimension's own.
+fn pair_t_grid(net: &DigitalNet) -> Result<Vec<Vec<usize>>> {
     let s = net.n_dims();
-    if s > 256 {
-        return Err(Error::invalid(format!(
-            "{s} dimensions are too many for a heatmap: select at most 256"
-        )));
-    }
     let rep = verify(net, &VerifyOptions::default(), &|_| {})?;
     let mut t = vec![vec![0usize; s]; s];
     for p in &rep.projections {
@@ -390,6 +395,46 @@ pub fn t_heatmap_svg(net: &DigitalNet, labels: &DimLabels) -> Result<String> {
             _ => {}
         }
     }
+    Ok(t)
+}
+
+/// A heatmap's colour bar: one swatch per t value 0..=max_t, its value
+/// beside it, within a bar at most `size - 80` high.
+fn colour_bar(bar: &DrawingArea<SVGBackend<'_>, Shift>, max_t: usize, size: u32) -> Result<()> {
+    let bar_h = (size - 80).min(36 * (max_t as u32 + 1));
+    let sw = bar_h / (max_t as u32 + 1);
+    bar.draw(&Text::new("t", (20, 8), ("sans-serif", 16).into_font()))
+        .map_err(plot_err)?;
+    for v in 0..=max_t {
+        let y0 = 30 + (max_t - v) as i32 * sw as i32;
+        bar.draw(&Rectangle::new(
+            [(20, y0), (50, y0 + sw as i32)],
+            heat_colour(v, max_t).filled(),
+        ))
+        .map_err(plot_err)?;
+        bar.draw(&Text::new(
+            format!("t = {v}"),
+            (58, y0 + sw as i32 / 2 - 6),
+            ("sans-serif", 12).into_font(),
+        ))
+        .map_err(plot_err)?;
+    }
+    Ok(())
+}
+
+/// A heatmap of the t-values of all pairs of dimensions, the diagonal the
+/// one-dimensional t of each, with a colour bar of the t scale, the axes
+/// labelled with the dimensions as `labels` give them (ticks at cell
+/// centres; every one up to 64 dimensions, evenly spaced past that) and
+/// the values written in the cells when they fit (up to 32 dimensions).
+pub fn t_heatmap_svg(net: &DigitalNet, labels: &DimLabels) -> Result<String> {
+    let s = net.n_dims();
+    if s > 256 {
+        return Err(Error::invalid(format!(
+            "{s} dimensions are too many for a heatmap: select at most 256"
+        )));
+    }
+    let t = pair_t_grid(net)?;
     let max_t = t.iter().flatten().copied().max().unwrap_or(0).max(1);
     let size = 820u32;
     let mut svg = String::new();
@@ -516,25 +561,7 @@ pub fn t_heatmap_svg(net: &DigitalNet, labels: &DimLabels) -> Result<String> {
                 )
                 .map_err(plot_err)?;
         }
-        // The colour bar: one swatch per t value, its value beside it.
-        let bar_h = (size - 80).min(36 * (max_t as u32 + 1));
-        let sw = bar_h / (max_t as u32 + 1);
-        bar.draw(&Text::new("t", (20, 8), ("sans-serif", 16).into_font()))
-            .map_err(plot_err)?;
-        for v in 0..=max_t {
-            let y0 = 30 + (max_t - v) as i32 * sw as i32;
-            bar.draw(&Rectangle::new(
-                [(20, y0), (50, y0 + sw as i32)],
-                heat_colour(v, max_t).filled(),
-            ))
-            .map_err(plot_err)?;
-            bar.draw(&Text::new(
-                format!("t = {v}"),
-                (58, y0 + sw as i32 / 2 - 6),
-                ("sans-serif", 12).into_font(),
-            ))
-            .map_err(plot_err)?;
-        }
+        colour_bar(&bar, max_t, size)?;
         root.present().map_err(plot_err)?;
     }
     Ok(svg)
