@@ -412,6 +412,172 @@ impl Whole<'_> {
     }
 }
 
+/// The projections a report lists: every one, or with `keep` the worst
+/// `keep` (ties to the earlier in order), trimmed as they come so the list
+/// stays within twice that.
+struct Worst {
+    keep: Option<usize>,
+    list: Vec<Projection>,
+    /// The least t in `list` after the last trim.
+    least: usize,
+}
+
+impl Worst {
+    fn new(keep: Option<usize>) -> Self {
+        Worst {
+            keep,
+            list: Vec::new(),
+            least: 0,
+        }
+    }
+
+    /// Offer the projection on `dims` with `t`. With a bound on what is
+    /// kept, a projection that ties the worst kept comes later in order and
+    /// loses the tie.
+    fn offer(&mut self, dims: impl FnOnce() -> Vec<usize>, t: usize) {
+        if self
+            .keep
+            .is_none_or(|k| self.list.len() < k || t > self.least)
+        {
+            self.list.push(Projection { dims: dims(), t });
+        }
+        if let Some(k) = self.keep
+            && self.list.len() >= 2 * k.max(1024)
+        {
+            trim_worst(&mut self.list, k);
+            self.least = self.list.iter().map(|p| p.t).min().unwrap_or(0);
+        }
+    }
+
+    /// The list, the worst `keep` of `all` (with a note) when there were
+    /// more.
+    fn finish(mut self, all: u128, notes: &mut Vec<String>) -> Vec<Projection> {
+        if let Some(k) = self.keep
+            && all > k as u128
+        {
+            trim_worst(&mut self.list, k);
+            notes.push(format!(
+                "projections: the {k} worst of {all} are listed; max and sum cover all of them"
+            ));
+        }
+        self.list
+    }
+}
+
+/// One order's totals over this shard's projections.
+struct OrderTally {
+    max: usize,
+    sum: usize,
+    count: u128,
+    profile: Option<OrderProfile>,
+    /// The least strength seen.
+    min_rho: usize,
+    /// Every projection's strength by colex rank (this shard's and the
+    /// others'), for the next order's bounds, when there are few enough.
+    strengths: Option<Vec<u8>>,
+}
+
+/// The projections of one order, `order` of the `n` verified dimensions.
+struct OrderPass<'a> {
+    strength: &'a Strength<'a>,
+    shard: shard::Shard,
+    order: usize,
+    /// Whether this order's strengths are kept for the next order.
+    keep_strengths: bool,
+    progress: &'a (dyn Fn(Progress) + Sync),
+}
+
+impl OrderPass<'_> {
+    /// Every projection of the order, in chunks of [`CHUNK`] on the pool,
+    /// bounded by `prev` (the order below's strengths by colex rank) when
+    /// there is one; this shard's go to `worst` and the tally.
+    fn run(&self, prev: Option<&[u8]>, worst: &mut Worst) -> Result<OrderTally> {
+        let (order, n) = (self.order, self.strength.dims.len());
+        let m = self.strength.net.n_cols();
+        let total_u = binomial(n, order);
+        let total = usize::try_from(total_u).unwrap_or(usize::MAX);
+        let binom = if self.keep_strengths || prev.is_some() {
+            binomials(n, order)
+        } else {
+            Vec::new()
+        };
+        let share = self.shard.share(total);
+        let done = AtomicUsize::new(0);
+        let mut tally = OrderTally {
+            max: 0,
+            sum: 0,
+            count: 0,
+            profile: self
+                .strength
+                .options
+                .profile
+                .then(|| OrderProfile::new(m, n)),
+            min_rho: m,
+            strengths: self.keep_strengths.then(|| vec![0u8; total]),
+        };
+        let mut combo: Vec<usize> = (0..order).collect();
+        let mut index = 0usize;
+        let mut more = true;
+        while more {
+            // A chunk of combinations, flat: `order` indices each, with
+            // whether each is this shard's. Another shard's projection is
+            // computed only when the next order's bounds need it.
+            let mut flat: Vec<usize> = Vec::with_capacity(CHUNK * order);
+            let mut ours: Vec<bool> = Vec::with_capacity(CHUNK);
+            while more && ours.len() < CHUNK {
+                let mine = self.shard.contains(index);
+                if mine || self.keep_strengths {
+                    flat.extend_from_slice(&combo);
+                    ours.push(mine);
+                }
+                index += 1;
+                more = next_combination(&mut combo, n);
+            }
+            let chunk: Vec<&[usize]> = flat.chunks_exact(order).collect();
+            let results: Vec<Result<(usize, [u8; 64])>> =
+                crate::par::map_in_order(chunk.clone(), |c| {
+                    let out = self.strength.of(c, prev, &binom);
+                    let d = done.fetch_add(1, Ordering::Relaxed) + 1;
+                    if d.is_multiple_of(256) || d == total {
+                        (self.progress)(Progress {
+                            order,
+                            done: d.min(share),
+                            total: share,
+                        });
+                    }
+                    out
+                });
+            for ((c, res), mine) in chunk.into_iter().zip(results).zip(ours) {
+                let (rho, rho_k) = res?;
+                if let Some(s) = tally.strengths.as_mut() {
+                    s[colex_rank(c, &binom)] = rho as u8;
+                }
+                if mine {
+                    tally.add(c, rho, &rho_k[..m], m);
+                    let dims = self.strength.dims;
+                    worst.offer(|| c.iter().map(|&p| dims[p]).collect(), m - rho);
+                }
+            }
+        }
+        Ok(tally)
+    }
+}
+
+impl OrderTally {
+    /// This shard's projection on positions `c`: strength `rho` at m, and
+    /// `rho_k` at each prefix for the profile.
+    fn add(&mut self, c: &[usize], rho: usize, rho_k: &[u8], m: usize) {
+        self.min_rho = self.min_rho.min(rho);
+        let t = m - rho;
+        self.max = self.max.max(t);
+        self.sum += t;
+        self.count += 1;
+        if let Some(p) = self.profile.as_mut() {
+            p.add(c[c.len() - 1], rho_k);
+        }
+    }
+}
+
 fn run(
     net: &DigitalNet,
     dims: &[usize],
@@ -422,16 +588,12 @@ fn run(
     let n = dims.len();
     let table = RowTable::new(net, m);
     let max_order = options.max_order.min(n);
-    let mut projections: Vec<Projection> = Vec::new();
     let mut max_t = BTreeMap::new();
     let mut sum_t = BTreeMap::new();
     let mut count_by_order = BTreeMap::new();
+    let mut profile: BTreeMap<usize, OrderProfile> = BTreeMap::new();
     let mut notes = Vec::new();
-    // Strengths of the previous order, by colex rank (when not too many).
-    let mut prev: Option<Vec<u8>> = None;
-    let mut binom = binomials(n, 1);
-    let mut min_rho = m;
-    let keep = options.keep_worst;
+    let mut worst = Worst::new(options.keep_worst);
     let shard = options.shard.unwrap_or(shard::Shard::WHOLE);
     // Pairs (and single dimensions) of a base-2 net at every prefix at
     // once; at m alone it is also the fastest rank search of a pair.
@@ -457,110 +619,35 @@ fn run(
         tables: &tables,
         pairs: pair_profiler.as_ref(),
     };
-    let mut profile: BTreeMap<usize, OrderProfile> = BTreeMap::new();
+    // Strengths of the previous order, by colex rank (when not too many).
+    let mut prev: Option<Vec<u8>> = None;
+    let mut min_rho = m;
     for order in 1..=max_order {
         let total_u = binomial(n, order);
-        let total = usize::try_from(total_u).unwrap_or(usize::MAX);
-        let keep_this = total_u <= MAX_KEPT_STRENGTHS && order < max_order;
-        if keep_this || prev.is_some() {
-            binom = binomials(n, order);
-        }
-        let mut cur: Option<Vec<u8>> = keep_this.then(|| vec![0u8; total]);
-        let share = shard.share(total);
-        let done = AtomicUsize::new(0);
-        let mut combo: Vec<usize> = (0..order).collect();
-        let mut index = 0usize;
-        let mut more = true;
-        let mut order_max = 0usize;
-        let mut order_sum = 0usize;
-        let mut order_count = 0u128;
-        let mut order_profile = options.profile.then(|| OrderProfile::new(m, n));
-        let mut kept_min_t = 0usize;
-        while more {
-            // A chunk of combinations, flat: `order` indices each, with
-            // whether each is this shard's. Another shard's projection is
-            // computed only when the next order's bounds need it.
-            let mut flat: Vec<usize> = Vec::with_capacity(CHUNK * order);
-            let mut ours: Vec<bool> = Vec::with_capacity(CHUNK);
-            while more && ours.len() < CHUNK {
-                let mine = shard.contains(index);
-                if mine || keep_this {
-                    flat.extend_from_slice(&combo);
-                    ours.push(mine);
-                }
-                index += 1;
-                more = next_combination(&mut combo, n);
-            }
-            let chunk: Vec<&[usize]> = flat.chunks_exact(order).collect();
-            let prev_ref = prev.as_deref();
-            let results: Vec<Result<(usize, [u8; 64])>> =
-                crate::par::map_in_order(chunk.clone(), |c| {
-                    let out = strength.of(c, prev_ref, &binom);
-                    let d = done.fetch_add(1, Ordering::Relaxed) + 1;
-                    if d.is_multiple_of(256) || d == total {
-                        progress(Progress {
-                            order,
-                            done: d.min(share),
-                            total: share,
-                        });
-                    }
-                    out
-                });
-            for ((c, res), mine) in chunk.into_iter().zip(results).zip(ours) {
-                let (rho, rho_k) = res?;
-                if let Some(cur) = cur.as_mut() {
-                    cur[colex_rank(c, &binom)] = rho as u8;
-                }
-                if !mine {
-                    continue;
-                }
-                min_rho = min_rho.min(rho);
-                let t = m - rho;
-                order_max = order_max.max(t);
-                order_sum += t;
-                order_count += 1;
-                if let Some(p) = order_profile.as_mut() {
-                    p.add(c[order - 1], &rho_k[..m]);
-                }
-                // With a bound on what is kept, a projection that ties the
-                // worst kept comes later in order and loses the tie.
-                if keep.is_none_or(|k| projections.len() < k || t > kept_min_t) {
-                    projections.push(Projection {
-                        dims: c.iter().map(|&p| dims[p]).collect(),
-                        t,
-                    });
-                }
-                if let Some(k) = keep
-                    && projections.len() >= 2 * k.max(1024)
-                {
-                    trim_worst(&mut projections, k);
-                    kept_min_t = projections.iter().map(|p| p.t).min().unwrap_or(0);
-                }
-            }
-        }
-        max_t.insert(order, order_max);
-        sum_t.insert(order, order_sum);
-        count_by_order.insert(order, order_count);
-        if let Some(p) = order_profile {
+        let pass = OrderPass {
+            strength: &strength,
+            shard,
+            order,
+            keep_strengths: total_u <= MAX_KEPT_STRENGTHS && order < max_order,
+            progress,
+        };
+        let tally = pass.run(prev.as_deref(), &mut worst)?;
+        min_rho = min_rho.min(tally.min_rho);
+        max_t.insert(order, tally.max);
+        sum_t.insert(order, tally.sum);
+        count_by_order.insert(order, tally.count);
+        if let Some(p) = tally.profile {
             profile.insert(order, p);
         }
-        if order < max_order && cur.is_none() {
+        if order < max_order && tally.strengths.is_none() {
             notes.push(format!(
-                "order {}: {total_u} projections, too many to keep for the next order's bounds; its projections are searched in full",
-                order
+                "order {order}: {total_u} projections, too many to keep for the next order's bounds; its projections are searched in full"
             ));
         }
-        prev = cur;
+        prev = tally.strengths;
     }
-    if let Some(k) = keep {
-        let all: u128 = (1..=max_order).map(|q| binomial(n, q)).sum();
-        if all > k as u128 {
-            trim_worst(&mut projections, k);
-            notes.push(format!(
-                "projections: the {k} worst of {all} are listed; max and sum cover all of them"
-            ));
-        }
-    }
+    let all: u128 = (1..=max_order).map(|q| binomial(n, q)).sum();
+    let projections = worst.finish(all, &mut notes);
     let (t, prefixes) = if shard.is_first() {
         let whole = Whole { net, dims, options };
         // All n dimensions were an order of their own when n <= max_order.
