@@ -139,40 +139,18 @@ pub fn sobol_baseline(net: &DigitalNet, m: usize) -> Result<DigitalNet> {
     DigitalNet::sobol(table, &dims, m, net.n_rows().min(64))
 }
 
-/// Compare the projections of orders `orders` over `dims` of `net` and
-/// `baseline` at the prefix sizes `from..=to`.
-///
-/// # Errors
-/// When the nets differ in base, a dimension is missing from either, or
-/// the prefix range exceeds either net's columns.
-pub fn compare(
-    net: &DigitalNet,
-    baseline: &DigitalNet,
-    dims: &[usize],
-    orders: &[usize],
-    from: usize,
-    to: usize,
-    threads: Option<usize>,
-) -> Result<Comparison> {
-    if net.base() != baseline.base() {
-        return Err(Error::invalid(format!(
-            "the net is base {} and the baseline base {}: t-values compare only in one base",
-            net.base(),
-            baseline.base()
-        )));
-    }
+/// The orders asked for that `dims` has, sorted and once each, when the
+/// projections they make are few enough to compare.
+fn checked_orders(orders: &[usize], dims: &[usize]) -> Result<Vec<usize>> {
+    let mut orders: Vec<usize> = orders
+        .iter()
+        .copied()
+        .filter(|&q| q >= 1 && q <= dims.len())
+        .collect();
+    orders.sort_unstable();
+    orders.dedup();
     // Counted before any is measured; they stream through in chunks, so
     // the bound is on the time, not the memory.
-    let orders: Vec<usize> = {
-        let mut o: Vec<usize> = orders
-            .iter()
-            .copied()
-            .filter(|&q| q >= 1 && q <= dims.len())
-            .collect();
-        o.sort_unstable();
-        o.dedup();
-        o
-    };
     let count: f64 = orders
         .iter()
         .map(|&q| crate::combin::binomial_f64(dims.len(), q))
@@ -185,22 +163,43 @@ pub fn compare(
             crate::limits::MAX_COMPARE_PROJECTIONS
         )));
     }
-    let mut rows: Vec<CompareRow> = Vec::new();
-    let mut regressions: Vec<Regression> = Vec::new();
-    for &q in &orders {
-        let first = rows.len();
-        rows.extend((from..=to).map(|k| CompareRow {
-            order: q,
-            k,
-            count: 0,
-            net_max: 0,
-            net_sum: 0,
-            base_max: 0,
-            base_sum: 0,
-            better: 0,
-            equal: 0,
-            worse: 0,
-        }));
+    Ok(orders)
+}
+
+/// The two nets compared, over the prefix sizes `from..=to`.
+struct Both<'a> {
+    net: &'a DigitalNet,
+    baseline: &'a DigitalNet,
+    from: usize,
+    to: usize,
+    threads: Option<usize>,
+}
+
+impl Both<'_> {
+    /// One row per prefix size for the projections of order `q` over
+    /// `dims`, measured [`COMPARE_CHUNK`] at a time; those worse than the
+    /// baseline at `to` join `regressions` (the 10 worst kept).
+    fn order_rows(
+        &self,
+        dims: &[usize],
+        q: usize,
+        regressions: &mut Vec<Regression>,
+    ) -> Result<Vec<CompareRow>> {
+        let (from, to) = (self.from, self.to);
+        let mut rows: Vec<CompareRow> = (from..=to)
+            .map(|k| CompareRow {
+                order: q,
+                k,
+                count: 0,
+                net_max: 0,
+                net_sum: 0,
+                base_max: 0,
+                base_sum: 0,
+                better: 0,
+                equal: 0,
+                worse: 0,
+            })
+            .collect();
         let mut idx: Vec<usize> = (0..q).collect();
         let mut more = true;
         while more {
@@ -210,9 +209,9 @@ pub fn compare(
                 more = crate::combin::next_combination(&mut idx, dims.len());
             }
             let projections: BTreeMap<usize, Vec<Vec<usize>>> = [(q, chunk)].into_iter().collect();
-            let a = t_profile(net, projections.clone(), from, to, threads)?;
-            let b = t_profile(baseline, projections.clone(), from, to, threads)?;
-            for (row, k) in rows[first..].iter_mut().zip(from..=to) {
+            let a = t_profile(self.net, projections.clone(), from, to, self.threads)?;
+            let b = t_profile(self.baseline, projections.clone(), from, to, self.threads)?;
+            for (row, k) in rows.iter_mut().zip(from..=to) {
                 let (ta, tb) = (a.at(q, k), b.at(q, k));
                 row.count += ta.len();
                 row.net_max = row.net_max.max(a.max(q, k));
@@ -237,55 +236,94 @@ pub fn compare(
                     });
                 }
             }
-            worst_first(&mut regressions);
+            worst_first(regressions);
         }
+        Ok(rows)
+    }
+
+    /// Both nets' Walsh figures of `orders` over `dims` at each prefix
+    /// size, with the geometric mean of their ratio over k = 1..to per
+    /// order; `None` when no order is compared or either has no figure.
+    fn walsh(&self, dims: &[usize], orders: &[usize]) -> Result<Option<WalshComparison>> {
+        let (from, to) = (self.from, self.to);
+        let Some(&max_order) = orders.last() else {
+            return Ok(None);
+        };
+        let (Some(wa), Some(wb)) = (
+            walsh_profile(self.net, dims, max_order, 1, to)?,
+            walsh_profile(self.baseline, dims, max_order, 1, to)?,
+        ) else {
+            return Ok(None);
+        };
+        let mut rows = Vec::new();
+        let mut geomean = Vec::new();
+        for &q in orders {
+            for k in from..=to {
+                rows.push(WalshRow {
+                    order: q,
+                    k,
+                    net: wa.at(q, k),
+                    base: wb.at(q, k),
+                });
+            }
+            let logs: Vec<f64> = (1..=to)
+                .filter(|&k| wa.at(q, k) > 0.0 && wb.at(q, k) > 0.0)
+                .map(|k| (wa.at(q, k) / wb.at(q, k)).ln())
+                .collect();
+            if !logs.is_empty() {
+                geomean.push((q, (logs.iter().sum::<f64>() / logs.len() as f64).exp()));
+            }
+        }
+        Ok(Some(WalshComparison { rows, geomean }))
+    }
+}
+
+/// Compare the projections of orders `orders` over `dims` of `net` and
+/// `baseline` at the prefix sizes `from..=to`.
+///
+/// # Errors
+/// When the nets differ in base, a dimension is missing from either, or
+/// the prefix range exceeds either net's columns.
+pub fn compare(
+    net: &DigitalNet,
+    baseline: &DigitalNet,
+    dims: &[usize],
+    orders: &[usize],
+    from: usize,
+    to: usize,
+    threads: Option<usize>,
+) -> Result<Comparison> {
+    if net.base() != baseline.base() {
+        return Err(Error::invalid(format!(
+            "the net is base {} and the baseline base {}: t-values compare only in one base",
+            net.base(),
+            baseline.base()
+        )));
+    }
+    let orders = checked_orders(orders, dims)?;
+    let both = Both {
+        net,
+        baseline,
+        from,
+        to,
+        threads,
+    };
+    let mut rows: Vec<CompareRow> = Vec::new();
+    let mut regressions: Vec<Regression> = Vec::new();
+    for &q in &orders {
+        rows.extend(both.order_rows(dims, q, &mut regressions)?);
     }
     if orders.is_empty() {
         // Nothing to measure, but the prefix range is checked as ever.
         t_profile(net, BTreeMap::new(), from, to, threads)?;
         t_profile(baseline, BTreeMap::new(), from, to, threads)?;
     }
-    let net_is_worse = rows.iter().any(|r| r.net_is_worse());
-    let max_order = orders.last().copied().unwrap_or(0);
-    let profiles = if orders.is_empty() {
-        (None, None)
-    } else {
-        (
-            walsh_profile(net, dims, max_order, 1, to)?,
-            walsh_profile(baseline, dims, max_order, 1, to)?,
-        )
-    };
-    let walsh = match profiles {
-        (Some(wa), Some(wb)) => {
-            let mut rows = Vec::new();
-            let mut geomean = Vec::new();
-            for &q in &orders {
-                for k in from..=to {
-                    rows.push(WalshRow {
-                        order: q,
-                        k,
-                        net: wa.at(q, k),
-                        base: wb.at(q, k),
-                    });
-                }
-                let logs: Vec<f64> = (1..=to)
-                    .filter(|&k| wa.at(q, k) > 0.0 && wb.at(q, k) > 0.0)
-                    .map(|k| (wa.at(q, k) / wb.at(q, k)).ln())
-                    .collect();
-                if !logs.is_empty() {
-                    geomean.push((q, (logs.iter().sum::<f64>() / logs.len() as f64).exp()));
-                }
-            }
-            Some(WalshComparison { rows, geomean })
-        }
-        _ => None,
-    };
     Ok(Comparison {
         dims: dims.to_vec(),
+        net_is_worse: rows.iter().any(|r| r.net_is_worse()),
         rows,
-        net_is_worse,
         regressions,
-        walsh,
+        walsh: both.walsh(dims, &orders)?,
     })
 }
 
