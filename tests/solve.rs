@@ -1083,24 +1083,17 @@ fn the_scene_specs_stay_near_joe_kuo_sobol_at_every_prefix() {
     // (their own seeds) reach it: for pairs and triples at every prefix
     // size, the max of t at most Joe–Kuo Sobol's + 1 and the sum at most
     // 1.1 x Sobol's. Counted by `compare` (the verifier's t-values), not
-    // by the search. A regression gate: other seeds may miss it. Since
-    // the default merit scores order 4 over the scene's groups,
-    // `default.toml` keeps it for pairs only: its triples are up to
-    // Sobol's + 2 and 1.13x at k = 11..15 (seed 1; 1 of 60 seeds keeps
-    // the rule, and that one renders worst: BENCHMARKS.md, "Order 4 in
-    // the default merit"), so its triples are held to + 2 and 1.15x. Its
-    // soft cross pairs (pixel_x, lens_u), (pixel_y, lens_v) at k <= 5, which
-    // bring the render to 0.96x Owen-Sobol' at 16 spp, raised the pairs'
-    // sum to 81 against Sobol's 71 at k = 16 (1.14x; BENCHMARKS.md, "The
-    // render at 16 spp: the lens's cross pairs"); its soft 4-D groups of
-    // the shadow bring them back to 74 and within 1.1x at every prefix,
-    // so its pairs keep the rule. `pathtracer.toml` asks for the same cross pairs and
-    // two soft 4-D groups of its shadow (seed 7: 0.96x at 16 and 64 spp,
-    // 0.85x on the scene); its pairs keep the rule and its triples reach
-    // Sobol's + 2 (seed 6 without those asks kept + 1, and rendered 1.09x
-    // at 64 spp), so its triples are held to + 2 and 1.1x.
+    // by the search. A regression gate: other seeds may miss it. Of
+    // `default.toml`'s seeds 1–64 only 15 and 50 keep the rule and render
+    // at or below Owen-Sobol' (BENCHMARKS.md, "The per-prefix rule against
+    // the render at 64 spp"); the file pins 50, so both orders keep it.
+    // `pathtracer.toml` asks for the same cross pairs and two soft 4-D
+    // groups of its shadow (seed 7: 0.96x at 16 and 64 spp, 0.85x on the
+    // scene); its pairs keep the rule and its triples reach Sobol's + 2
+    // (seed 6 without those asks kept + 1, and rendered 1.09x at 64 spp),
+    // so its triples are held to + 2 and 1.1x.
     for (f, pair_sum, triple_max, triple_sum) in [
-        ("default.toml", 110, 2, 115),
+        ("default.toml", 110, 1, 110),
         ("pathtracer.toml", 110, 2, 110),
     ] {
         let sol = solve_file(f).unwrap();
