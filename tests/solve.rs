@@ -994,23 +994,29 @@ fn a_spec_that_sobol_meets_is_solved_no_worse_than_sobol_on_its_merit() {
 
 #[test]
 fn a_sobol_baseline_makes_the_net_nowhere_worse_than_sobol() {
-    // Sobol' meets the pixel pair, so with `baseline = "sobol"` the net
-    // must pass `compare --fail-if-worse` (the verifier's t-values at every
-    // prefix, no code shared with the search). The default merit sums over
-    // the prefixes and gives a net worse at some (exit 5), so the key is
-    // what makes the difference.
+    // Sobol' meets the pixel pair, so with `baseline = "sobol"` and with
+    // the default merit (the Sobol' floor) the net must pass `compare
+    // --fail-if-worse` (the verifier's t-values at every prefix, no code
+    // shared with the search). `baseline = "none"` leaves it to the merit,
+    // which sums over the prefixes and gives a net worse at some (exit 5):
+    // the floor is what makes the difference.
     let dir = tempfile::tempdir().unwrap();
     let spec = "base = 2\nm = 16\nrows = 32\ndims = 9\n[[net]]\ndims = [0, 1]\n";
-    for (merit, want) in [("[merit]\nbaseline = \"sobol\"\n", 0), ("", 5)] {
+    for (merit, want) in [
+        ("[merit]\nbaseline = \"sobol\"\n", 0),
+        ("", 0),
+        ("[merit]\nbaseline = \"none\"\n", 5),
+    ] {
         let path = dir.path().join("s.toml");
         std::fs::write(&path, format!("{spec}{merit}")).unwrap();
         let out = dir.path().join("n.json");
         let o = genmat(&["solve", path.to_str().unwrap(), "-o", out.to_str().unwrap()]);
         assert!(o.status.success(), "{}", stderr(&o));
         // The summary line says how far above Sobol' the net is.
+        let named = merit.contains("sobol");
         assert_eq!(
             stderr(&o).contains("; 0 above sobol (0 = nowhere worse)"),
-            want == 0,
+            named,
             "{}",
             stderr(&o)
         );
@@ -1025,7 +1031,7 @@ fn a_sobol_baseline_makes_the_net_nowhere_worse_than_sobol() {
             "--fail-if-worse",
         ]);
         assert_eq!(c.status.code(), Some(want), "{merit}: {}", stderr(&c));
-        if want == 0 {
+        if named {
             assert_eq!(reported["name"], "sobol");
             assert_eq!(reported["excess"], 0.0);
         } else {

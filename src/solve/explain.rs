@@ -286,6 +286,23 @@ fn measure_net(
     })
 }
 
+/// Whether `net` is above Joe–Kuo Sobol' (`sobol`, the spec's layout) in
+/// some cell of `spec`'s merit: an order's max or plain sum of t at a
+/// scored prefix, by the verifier.
+fn above_sobol(spec: &Spec, net: &DigitalNet, sobol: Option<&DigitalNet>) -> Result<bool> {
+    let (Some(mr), Some(sobol)) = (spec.merit(), sobol) else {
+        return Ok(false);
+    };
+    let ours = crate::verify::merit::merit_report(net, mr, 0.0, None)?;
+    let base = crate::verify::merit::merit_report(sobol, mr, 0.0, None)?;
+    Ok(ours.by_order.iter().any(|(q, o)| {
+        base.by_order.get(q).is_some_and(|b| {
+            o.max.iter().zip(&b.max).any(|(x, y)| x > y)
+                || o.sum.iter().zip(&b.sum).any(|(x, y)| x > y)
+        })
+    }))
+}
+
 /// The better of a variant's own net and the spec as written's net (which
 /// meets the variant's hard conditions, a subset of the spec's or looser),
 /// both on the variant's merit: smaller (primary, secondary) wins, the
@@ -408,10 +425,17 @@ fn explain_in_pool(
     let as_written = measured(spec, written_sol, sobol_merit.as_ref(), with_base)?;
     let results: Vec<(Option<usize>, Result<VariantMerit>)> =
         crate::par::map_in_order(solved.collect(), |(i, variant, sol)| {
+            let floor_held = sol.as_ref().is_ok_and(|s| s.stats.sobol_floor);
             let merit = measured(&variant, sol, sobol_merit.as_ref(), with_base).and_then(|own| {
                 let Some(net) = &written_net else {
                     return Ok(own);
                 };
+                // Where the Sobol' floor holds the variant's own net, the
+                // written net stands in only if it is nowhere worse than
+                // Sobol' in a scored cell, as `solve` would judge it.
+                if floor_held && above_sobol(&variant, net, sobol.as_ref())? {
+                    return Ok(own);
+                }
                 // The soft conditions are the spec's, so where the merit is
                 // too (its groups come from the hard conditions), the written
                 // net measures on the variant as on the spec.

@@ -7,7 +7,8 @@ use std::time::Instant;
 use super::construct::{Internals, sobol_fits};
 use super::explore::{Explored, all_clashes, ranks_before};
 use super::plan::{Plan, describe};
-use super::score::Scorer;
+use super::polish::polish;
+use super::score::{BaselineCells, Scorer};
 use super::{Solution, SolveStats, Warning};
 use crate::error::{Error, Result};
 use crate::net::RowMatrix;
@@ -15,16 +16,30 @@ use crate::net::{DigitalNet, GenMatrix};
 use crate::spec::Spec;
 use crate::verify::spec_check::check_spec;
 
+/// What the floor starts from: every dimension's own Joe–Kuo matrix, and
+/// Sobol's cells where the spec names no baseline (the polish's judge).
+pub(super) struct Floor<'a> {
+    pub own_sobol: Option<&'a [(usize, RowMatrix)]>,
+    pub sobol_cells: Option<&'a BaselineCells>,
+    pub seed: u64,
+    pub effort: f64,
+}
+
 /// The floor: where Joe–Kuo Sobol' itself meets every hard condition
 /// (every block with conditions has its Sobol' start, and no dimension
-/// was reduced), the result is no worse than Sobol' on the merit.
+/// was reduced), the result is nowhere worse than Sobol' in any scored
+/// (order, prefix) cell's max and sum. Sobol' is polished (its blocks'
+/// last columns chosen again, never above Sobol' in a cell, so better or
+/// equal on the merit), and taken wherever the search's net is above
+/// Sobol' in some cell, or is not better on the merit.
 pub(super) fn sobol_floor(
     plan: &Plan,
     base: &Scorer,
     internals: &[Internals],
-    own_sobol: Option<&[(usize, RowMatrix)]>,
+    floor: &Floor,
     found: Explored,
     optimise: bool,
+    stats: &mut SolveStats,
 ) -> Explored {
     let meets = sobol_fits(plan.spec, plan.spec.n_dims())
         && plan.fixed.iter().all(Option::is_none)
@@ -33,18 +48,35 @@ pub(super) fn sobol_floor(
             .iter()
             .zip(internals)
             .all(|(b, own)| b.hard.is_empty() || own.sobol.is_some());
-    let (true, true, Some(rows)) = (optimise, meets, own_sobol) else {
+    let (true, true, Some(rows)) = (optimise, meets, floor.own_sobol) else {
         return found;
     };
+    stats.sobol_floor = floor.sobol_cells.is_some();
     let mut sobol = base.clone();
     sobol.commit(rows);
+    polish(
+        plan,
+        &mut sobol,
+        floor.sobol_cells,
+        floor.seed,
+        floor.effort,
+        stats,
+    );
     let value = (all_clashes(plan, &sobol), sobol.value());
-    if ranks_before(&value, &found.value) {
-        Explored {
-            scorer: sobol,
-            value,
-            cut: found.cut,
-        }
+    let polished = Explored {
+        scorer: sobol,
+        value,
+        cut: found.cut.clone(),
+    };
+    // A spec baseline puts the excess first in the values; without one,
+    // the search's net is judged against Sobol's cells here.
+    let above = floor.sobol_cells.is_some_and(|cells| {
+        let mut judged = found.scorer.clone();
+        judged.set_baseline_cells(cells);
+        judged.value().excess > 0.0
+    });
+    if above || ranks_before(&polished.value, &found.value) {
+        polished
     } else {
         found
     }

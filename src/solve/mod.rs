@@ -45,9 +45,10 @@
 //! 7. **Sobol' floor** (base 2): a block whose own Joe–Kuo matrices (spec
 //!    dimension d = Sobol' dimension d) meet its hard conditions has them
 //!    as a candidate, and a lone dimension starts from its own; where
-//!    Joe–Kuo Sobol' meets every hard condition, the result is no worse
-//!    than Sobol' on the merit (Sobol' is returned if the search ends
-//!    behind it).
+//!    Joe–Kuo Sobol' meets every hard condition, the result is nowhere
+//!    worse than Sobol' in a scored cell: Sobol' polished is returned
+//!    unless the search's net is nowhere worse and better on the merit
+//!    (`baseline = "none"`: on the merit alone).
 //!
 //! Every candidate is scored by the exact t-values of the projections it
 //! touches (`score`); every step is reproducible from the seed alone
@@ -263,6 +264,10 @@ pub struct SolveStats {
     /// Rounds of placement and improvement (more than one only under a
     /// time limit).
     pub rounds: usize,
+    /// Joe–Kuo Sobol' met every hard condition, so the result is held to
+    /// be nowhere worse than Sobol' in any scored cell (the Sobol' floor;
+    /// docs/design.md §2, step 7).
+    pub sobol_floor: bool,
 }
 
 /// Where a time limit stopped the optimisation.
@@ -521,13 +526,22 @@ fn solve_in_pool(
         seed,
         &mut stats,
     );
+    // `baseline = "none"` leaves the floor to the merit alone.
+    let per_cell = spec.merit().and_then(|mr| mr.baseline()) != Some(crate::spec::Baseline::None);
+    let floor = finish::Floor {
+        own_sobol: own_sobol.as_deref(),
+        sobol_cells: sobol_cells.as_ref().filter(|_| per_cell),
+        seed,
+        effort: budget.effort,
+    };
     let found = finish::sobol_floor(
         &plan,
         &scorer,
         &internals,
-        own_sobol.as_deref(),
+        &floor,
         found,
         budget.optimise,
+        &mut stats,
     );
     finish::finish(&plan, found, &internals, warnings, stats, start, deadline)
 }
@@ -538,7 +552,7 @@ fn solve_in_pool(
 fn own_sobol(spec: &Spec) -> Result<Option<Vec<(usize, RowMatrix)>>> {
     let s = spec.n_dims();
     let baseline = spec.merit().and_then(|mr| mr.baseline());
-    if !construct::sobol_fits(spec, s) && baseline.is_none() {
+    if !construct::sobol_fits(spec, s) && baseline != Some(crate::spec::Baseline::Sobol) {
         return Ok(None);
     }
     let (_, rows) = construct::sobol_rows(&(0..s).collect::<Vec<_>>(), spec.m())?;

@@ -395,6 +395,10 @@ pub enum Baseline {
     /// Joe–Kuo Sobol' with the spec's dimensions and m (base 2): spec
     /// dimension d is Sobol' dimension d.
     Sobol,
+    /// None: not even the default floor where Joe–Kuo Sobol' meets every
+    /// hard condition (the result nowhere worse than Sobol' in a scored
+    /// cell); the merit alone decides there, no worse than Sobol' on it.
+    None,
 }
 
 pub use crate::limits::MAX_FAR_PAIRS;

@@ -31,7 +31,7 @@
 //! power = 1.2                # each t counts (1.2^t - 1)/0.2 in the sums (default 1.2 with sum-then-max, 1 with max-then-sum)
 //! neighbours = 8             # only projections within 8 consecutive merit dims
 //! all_pairs_at = 16          # ... and every other pair at k = 16 (with neighbours)
-//! baseline = "sobol"         # first: nowhere worse than Joe–Kuo Sobol' (base 2)
+//! baseline = "sobol"         # first: nowhere worse than Joe–Kuo Sobol' (base 2); "none": not even the floor
 //! groups = [["px", "py", "lu", "lv"]]   # 4-D projections scored (default: the
 //!                            # conditions' groups and consecutive fours); false: none
 //! group_weight = 0.5         # order 4's weight over its groups
@@ -790,10 +790,11 @@ impl Cx<'_> {
         let baseline = match t.baseline.as_deref() {
             None => None,
             Some("sobol") => Some(Baseline::Sobol),
+            Some("none") => Some(Baseline::None),
             Some(other) => {
                 return Err(self.at(
                     span,
-                    format!("[merit] baseline = \"{other}\": expected \"sobol\""),
+                    format!("[merit] baseline = \"{other}\": expected \"sobol\" or \"none\""),
                 ));
             }
         };
