@@ -1092,7 +1092,7 @@ fn the_scene_specs_stay_near_joe_kuo_sobol_at_every_prefix() {
     // by the search. A regression gate: other seeds may miss it. Of
     // `default.toml`'s seeds 1–64 only 15 and 50 keep the rule and render
     // at or below Owen-Sobol' (BENCHMARKS.md, "The per-prefix rule against
-    // the render at 64 spp"); the file pins 50, so both orders keep it.
+    // the render at 64 spp"); the file pins 15, so both orders keep it.
     // `pathtracer.toml` asks for the same cross pairs and two soft 4-D
     // groups of its shadow (seed 7: 0.96x at 16 and 64 spp, 0.85x on the
     // scene); its pairs keep the rule and its triples reach Sobol's + 2
