@@ -51,7 +51,7 @@ pub(super) fn sobol_floor(
     let (true, true, Some(rows)) = (optimise, meets, floor.own_sobol) else {
         return found;
     };
-    stats.sobol_floor = floor.sobol_cells.is_some();
+    stats.sobol_floor = floor.sobol_cells.is_some() || base.has_baseline();
     let mut sobol = base.clone();
     sobol.commit(rows);
     polish(
