@@ -32,12 +32,13 @@ pub(super) fn looks_like_latnet(text: &str) -> bool {
         && data[3].split_whitespace().count() > 1
 }
 
-pub(super) fn read(text: &str, source: &str, flavor: Flavor) -> Result<DigitalNet> {
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .map(|(i, l)| (i + 1, strip_comment(l)))
-        .filter(|(_, l)| !l.is_empty());
+/// The header's values with their lines, in the flavor's order: for dnet
+/// b, s, n (or m), r; for LatNet's explicit files s, k, r.
+fn read_header<'a>(
+    lines: &mut impl Iterator<Item = (usize, &'a str)>,
+    source: &str,
+    flavor: Flavor,
+) -> Result<Vec<(u128, usize)>> {
     let names: &[&str] = match flavor {
         Flavor::Dnet => &[
             "the base b",
@@ -82,6 +83,55 @@ pub(super) fn read(text: &str, source: &str, flavor: Flavor) -> Result<DigitalNe
         })?;
         header.push((v, line_no));
     }
+    Ok(header)
+}
+
+/// The column count of a matrix line of `len` integers: the first line
+/// sets it (the header's `n_or_m` must be m or b^m), later ones must
+/// match it.
+fn check_columns(
+    n_cols: &mut Option<usize>,
+    len: usize,
+    field: Field,
+    n_or_m: (u128, usize),
+    source: &str,
+    line_no: usize,
+) -> Result<()> {
+    match *n_cols {
+        None => {
+            let m = len;
+            let ok = n_or_m.0 == m as u128 || field.pow_count(m).is_some_and(|p| p == n_or_m.0);
+            if !ok {
+                return Err(Error::at_line(
+                    source,
+                    n_or_m.1,
+                    format!(
+                        "the header gives {} but the matrix lines have m = {m} columns (expected m or b^m)",
+                        n_or_m.0
+                    ),
+                ));
+            }
+            *n_cols = Some(m);
+        }
+        Some(m) if m != len => {
+            return Err(Error::at_line(
+                source,
+                line_no,
+                format!("expected {m} column integers (as on the first matrix line), found {len}"),
+            ));
+        }
+        Some(_) => {}
+    }
+    Ok(())
+}
+
+pub(super) fn read(text: &str, source: &str, flavor: Flavor) -> Result<DigitalNet> {
+    let mut lines = text
+        .lines()
+        .enumerate()
+        .map(|(i, l)| (i + 1, strip_comment(l)))
+        .filter(|(_, l)| !l.is_empty());
+    let header = read_header(&mut lines, source, flavor)?;
     let (base, s, n_or_m, r) = match flavor {
         Flavor::Dnet => (header[0], header[1], header[2], header[3]),
         Flavor::LatNet => ((2, 1), header[0], header[1], header[2]),
@@ -109,36 +159,7 @@ pub(super) fn read(text: &str, source: &str, flavor: Flavor) -> Result<DigitalNe
             .split_whitespace()
             .map(|t| parse_int(t, "a column integer", source, line_no))
             .collect::<Result<Vec<_>>>()?;
-        match n_cols {
-            None => {
-                // The column count is the length of the first line; the
-                // header's value must be m or b^m.
-                let m = values.len();
-                let ok = n_or_m.0 == m as u128 || field.pow_count(m).is_some_and(|p| p == n_or_m.0);
-                if !ok {
-                    return Err(Error::at_line(
-                        source,
-                        n_or_m.1,
-                        format!(
-                            "the header gives {} but the matrix lines have m = {m} columns (expected m or b^m)",
-                            n_or_m.0
-                        ),
-                    ));
-                }
-                n_cols = Some(m);
-            }
-            Some(m) if m != values.len() => {
-                return Err(Error::at_line(
-                    source,
-                    line_no,
-                    format!(
-                        "expected {m} column integers (as on the first matrix line), found {}",
-                        values.len()
-                    ),
-                ));
-            }
-            Some(_) => {}
-        }
+        check_columns(&mut n_cols, values.len(), field, n_or_m, source, line_no)?;
         let c = GenMatrix::from_column_values(field, n_rows, &values)
             .map_err(|e| relocate(e, source, line_no))?;
         matrices.push(c);
