@@ -287,20 +287,54 @@ fn measure_net(
 }
 
 /// Whether `net` is above Joe–Kuo Sobol' (`sobol`, the spec's layout) in
-/// some cell of `spec`'s merit: an order's max or plain sum of t at a
-/// scored prefix, by the verifier.
+/// some weighted cell of `spec`'s merit (an order's max or plain sum of t
+/// at a scored prefix), by the verifier's excess, the one `baseline =
+/// "sobol"` reports and the solver's floor judges by.
 fn above_sobol(spec: &Spec, net: &DigitalNet, sobol: Option<&DigitalNet>) -> Result<bool> {
+    use crate::verify::merit::{excess_over, merit_report};
     let (Some(mr), Some(sobol)) = (spec.merit(), sobol) else {
         return Ok(false);
     };
-    let ours = crate::verify::merit::merit_report(net, mr, 0.0, None)?;
-    let base = crate::verify::merit::merit_report(sobol, mr, 0.0, None)?;
-    Ok(ours.by_order.iter().any(|(q, o)| {
-        base.by_order.get(q).is_some_and(|b| {
-            o.max.iter().zip(&b.max).any(|(x, y)| x > y)
-                || o.sum.iter().zip(&b.sum).any(|(x, y)| x > y)
-        })
-    }))
+    let ours = merit_report(net, mr, 0.0, None)?;
+    let base = merit_report(sobol, mr, 0.0, None)?;
+    Ok(excess_over(&ours, &base) > 0.0)
+}
+
+/// The spec as written's net and merit, which may stand in for a variant's.
+struct Written<'a> {
+    spec: &'a Spec,
+    /// `None` when the spec as written did not solve.
+    net: Option<&'a DigitalNet>,
+    merit: &'a VariantMerit,
+    sobol: Option<&'a DigitalNet>,
+    sobol_merit: Option<&'a MeritReport>,
+}
+
+impl Written<'_> {
+    /// `variant`'s merit: its own net's (`own`), or the written net's where
+    /// that meets the variant and is better ([`better_of`]). `floor_held`:
+    /// the Sobol' floor held the variant's own net.
+    fn against(&self, variant: &Spec, own: VariantMerit, floor_held: bool) -> Result<VariantMerit> {
+        let Some(net) = self.net else {
+            return Ok(own);
+        };
+        // Where the Sobol' floor holds the variant's own net, the written
+        // net stands in only if it is nowhere worse than Sobol' in a scored
+        // cell, as `solve` would judge it.
+        if floor_held && above_sobol(variant, net, self.sobol)? {
+            return Ok(own);
+        }
+        // The soft conditions are the spec's, so where the merit is too (its
+        // groups come from the hard conditions), the written net measures on
+        // the variant as on the spec.
+        let written = if variant.merit() == self.spec.merit() {
+            self.merit.clone()
+        } else {
+            let errors = (self.merit.errors.clone(), self.merit.error_ratio);
+            measure_net(variant, net, self.sobol_merit, errors)?
+        };
+        Ok(better_of(own, written))
+    }
 }
 
 /// The better of a variant's own net and the spec as written's net (which
@@ -423,30 +457,18 @@ fn explain_in_pool(
     let (_, _, written_sol) = solved.next().expect("the spec as written");
     let written_net = written_sol.as_ref().ok().map(|s| s.net.clone());
     let as_written = measured(spec, written_sol, sobol_merit.as_ref(), with_base)?;
+    let written = Written {
+        spec,
+        net: written_net.as_ref(),
+        merit: &as_written,
+        sobol: sobol.as_ref(),
+        sobol_merit: sobol_merit.as_ref(),
+    };
     let results: Vec<(Option<usize>, Result<VariantMerit>)> =
         crate::par::map_in_order(solved.collect(), |(i, variant, sol)| {
             let floor_held = sol.as_ref().is_ok_and(|s| s.stats.sobol_floor);
-            let merit = measured(&variant, sol, sobol_merit.as_ref(), with_base).and_then(|own| {
-                let Some(net) = &written_net else {
-                    return Ok(own);
-                };
-                // Where the Sobol' floor holds the variant's own net, the
-                // written net stands in only if it is nowhere worse than
-                // Sobol' in a scored cell, as `solve` would judge it.
-                if floor_held && above_sobol(&variant, net, sobol.as_ref())? {
-                    return Ok(own);
-                }
-                // The soft conditions are the spec's, so where the merit is
-                // too (its groups come from the hard conditions), the written
-                // net measures on the variant as on the spec.
-                let written = if variant.merit() == spec.merit() {
-                    as_written.clone()
-                } else {
-                    let errors = (as_written.errors.clone(), as_written.error_ratio);
-                    measure_net(&variant, net, sobol_merit.as_ref(), errors)?
-                };
-                Ok(better_of(own, written))
-            });
+            let merit = measured(&variant, sol, sobol_merit.as_ref(), with_base)
+                .and_then(|own| written.against(&variant, own, floor_held));
             (i, merit)
         });
     if as_written.outcome != Outcome::Solved {

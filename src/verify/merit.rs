@@ -288,7 +288,7 @@ fn report_of(
 }
 
 /// Σ_q w_q Σ_k (max(0, max_k − base max_k) + max(0, sum_k − base sum_k)).
-fn excess_over(net: &MeritReport, base: &MeritReport) -> f64 {
+pub(crate) fn excess_over(net: &MeritReport, base: &MeritReport) -> f64 {
     net.by_order
         .iter()
         .map(|(q, o)| {
