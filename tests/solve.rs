@@ -1095,12 +1095,12 @@ fn the_scene_specs_stay_near_joe_kuo_sobol_at_every_prefix() {
     // the render at 64 spp"); the file pins 15, so both orders keep it.
     // `pathtracer.toml` asks for the same cross pairs and two soft 4-D
     // groups of its shadow (seed 7: 0.96x at 16 and 64 spp, 0.85x on the
-    // scene); its pairs keep the rule and its triples reach Sobol's + 2
-    // (seed 6 without those asks kept + 1, and rendered 1.09x at 64 spp),
-    // so its triples are held to + 2 and 1.1x.
+    // scene); its triples reached Sobol's + 2 at 2^12 and 2^15 in the
+    // second bounce's dimensions until the polish's repair (design §2,
+    // step 6), and keep + 1 with it.
     for (f, pair_sum, triple_max, triple_sum) in [
         ("default.toml", 110, 1, 110),
-        ("pathtracer.toml", 110, 2, 110),
+        ("pathtracer.toml", 110, 1, 110),
     ] {
         let sol = solve_file(f).unwrap();
         let dims: Vec<usize> = (0..sol.net.n_dims()).collect();
@@ -1470,6 +1470,30 @@ fn all_pairs_at_scores_what_the_window_leaves_out() {
 
 /// Each `[merit]` table (written on line 4, after the three lines of
 /// `head`) is an error naming the file, the line and saying `what`.
+#[test]
+fn the_repair_is_asked_for_and_changes_nothing_else_in_the_merit() {
+    let head = "base = 2\nm = 10\ndims = 6\n[[net]]\ndims = [0, 1]\n";
+    let plain = parse_spec(head, "plain").unwrap();
+    let asked = parse_spec(&format!("{head}[merit]\nrepair = true\n"), "asked").unwrap();
+    let (p, a) = (plain.merit().unwrap(), asked.merit().unwrap());
+    assert!(!p.repair() && a.repair());
+    assert_eq!(
+        (p.orders(), p.from(), p.to()),
+        (a.orders(), a.from(), a.to())
+    );
+    for q in p.orders() {
+        assert_eq!(p.projections(*q), a.projections(*q));
+    }
+    assert_eq!(p.groups(), a.groups());
+    let err = parse_spec(&format!("{head}[merit]\nrepair = \"yes\"\n"), "bad.toml")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("bad.toml, line 7") && err.contains("expected a boolean"),
+        "{err}"
+    );
+}
+
 fn merit_errors(head: &str, cases: &[(&str, &str)]) {
     assert_eq!(head.lines().count(), 3);
     for (tail, what) in cases {

@@ -127,6 +127,9 @@ pub(super) enum Purpose {
     Extra { pass: usize, block: usize },
     /// Sweep `sweep` of the polish: from the round's seed.
     Sweep(usize),
+    /// The polish's repair `round` of the cells above the rule at prefix
+    /// size `prefix`, out of the tail's reach: from the round's seed.
+    Repair { prefix: usize, round: usize },
     /// Other bases: the polish's draws for a block's column: from the
     /// sweep's stream.
     PolishColumn { block: usize, column: usize },
@@ -179,6 +182,7 @@ impl Purpose {
             } => [w(pass), w(block), (w(internal) << 16) + w(index)],
             Purpose::Extra { pass, block } => [w(pass), w(block), EXTRA_WORD],
             Purpose::Sweep(s) => [SWEEP_WORD, w(s), 0],
+            Purpose::Repair { prefix, round } => [SWEEP_WORD, w(prefix), 1 + w(round)],
             Purpose::PolishColumn { block, column } => [COLUMN_WORD, w(block), w(column)],
             Purpose::PolishTail {
                 tail,

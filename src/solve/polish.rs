@@ -1,5 +1,6 @@
 //! The polish (pass 6 of docs/design.md §2): each orientable block's last
-//! columns chosen again with every other column of the net fixed.
+//! columns chosen again with every other column of the net fixed, and the
+//! repair of a projection above the rule at a smaller prefix size.
 
 use std::time::Instant;
 
@@ -25,6 +26,13 @@ const POLISH_COLUMNS: usize = 3;
 /// Sweeps of the polish at most (a further one only while a cell is above
 /// the rule).
 const POLISH_SWEEPS: usize = 2;
+/// The repair (`[merit] repair = true`) of cells above the rule out of
+/// the tail's reach: windows of columns chosen again, at most this many.
+const REPAIR_WINDOWS: usize = 6;
+/// The repair's effort, against the tail's: twice the beam and the draws
+/// (at the tail's, `pathtracer.toml` kept triples at Sobol's + 2 where
+/// Sobol' has 6 at 2^12, with twice, + 1).
+const REPAIR_EFFORT: f64 = 2.0;
 /// Base 2: candidate columns screened per partial tail and column, at
 /// effort 1 (every one when the column has no more).
 const SCREEN_DRAWS: usize = 1 << 15;
@@ -80,7 +88,10 @@ fn add_columns2(rows: &[u64], c: usize, u: u64) -> Vec<u64> {
 /// far each (order, prefix) cell is above the issue-8 rule against Joe–Kuo
 /// Sobol' where Sobol' exists, then by the excess over Sobol', then by the
 /// merit (see [`Value::polish_cmp`]). A block's new columns replace its
-/// old ones only when the whole net's exact merit says so. `false` when
+/// old ones only when the whole net's exact merit says so. Then, where
+/// the spec asks for it ([`crate::spec::Merit::repair`]), the repair: where a projection is above the rule's max at a prefix size
+/// the tail does not change, its blocks choose their columns from just
+/// below that size to the last again, judged the same way. `false` when
 /// the deadline cut it.
 pub(super) fn polish(
     plan: &Plan,
@@ -98,32 +109,62 @@ pub(super) fn polish(
     {
         own.set_baseline_cells(cells);
     }
-    let mut done = true;
     let c0 = plan.m.saturating_sub(POLISH_COLUMNS).max(1);
-    let limit = screen_limit(plan, &own, c0, effort);
-    'sweeps: for sweep in 0..POLISH_SWEEPS {
-        let seed = stream(seed, Purpose::Sweep(sweep));
-        let mut improved = false;
-        for (bi, block) in plan.blocks.iter().enumerate() {
-            if !block.orientable || (plan.field.is_binary() && limit < 1024) {
-                continue;
-            }
-            if plan.deadline.is_some_and(|d| Instant::now() >= d) {
-                done = false;
-                break 'sweeps;
-            }
-            let tail = Tail {
-                bi,
-                c0,
-                seed,
-                effort,
-                limit,
-            };
-            improved |= polish_block(plan, &mut own, &tail, stats);
-        }
+    let mut done = true;
+    for sweep in 0..POLISH_SWEEPS {
+        let window = Window {
+            c0,
+            end: plan.m,
+            seed: stream(seed, Purpose::Sweep(sweep)),
+            blocks: None,
+        };
+        let Some(improved) = sweep_blocks(plan, &mut own, &window, effort, stats) else {
+            done = false;
+            break;
+        };
         // Again while a cell is above the rule and the sweep found something.
         if !improved || own.first_over_rule().is_none() {
             break;
+        }
+    }
+    // The repair: a cell above the rule at a prefix size k <= c0 is out of
+    // the tail's reach. Columns from just below k to the last are chosen
+    // again (the later ones with the new, or the repair breaks the larger
+    // prefixes), judged on the whole net as the tail is; the smallest such
+    // k first, one not yet tried since the last change.
+    let mut tried: Vec<usize> = (c0 + 1..=plan.m).collect();
+    let windows = if plan.spec.merit().is_some_and(|mr| mr.repair()) {
+        REPAIR_WINDOWS
+    } else {
+        0
+    };
+    for round in 0..windows {
+        let Some(k) = (done.then(|| own.over_rule_prefixes()))
+            .into_iter()
+            .flatten()
+            .find(|k| !tried.contains(k))
+        else {
+            break;
+        };
+        // The blocks of the projections above the rule's max there (a sum
+        // above the rule alone is left to the tail and the search).
+        let offending: Vec<usize> = own.above_rule_max(k).concat();
+        let blocks: Vec<bool> = plan
+            .blocks
+            .iter()
+            .map(|bl| bl.dims.iter().any(|d| offending.contains(d)))
+            .collect();
+        let from = k.saturating_sub(POLISH_COLUMNS).clamp(1, c0);
+        let window = Window {
+            c0: from,
+            end: plan.m,
+            seed: stream(seed, Purpose::Repair { prefix: k, round }),
+            blocks: Some(&blocks),
+        };
+        match sweep_blocks(plan, &mut own, &window, REPAIR_EFFORT * effort, stats) {
+            None => done = false,
+            Some(true) => tried.clear(),
+            Some(false) => tried.push(k),
         }
     }
     let changed: Vec<(usize, RowMatrix)> = plan
@@ -142,11 +183,56 @@ pub(super) fn polish(
     done
 }
 
+/// The columns a sweep chooses again.
+struct Window<'a> {
+    c0: usize,
+    /// The column after the last.
+    end: usize,
+    /// The sweep's stream.
+    seed: u64,
+    /// The blocks swept (every orientable one without).
+    blocks: Option<&'a [bool]>,
+}
+
+/// One sweep over the orientable blocks of `window`, each choosing its
+/// columns `window.c0..window.end` again: whether any block kept new
+/// columns, `None` when the deadline cut it.
+fn sweep_blocks(
+    plan: &Plan,
+    own: &mut Scorer,
+    window: &Window,
+    effort: f64,
+    stats: &mut SolveStats,
+) -> Option<bool> {
+    let (c0, end, seed) = (window.c0, window.end, window.seed);
+    let limit = screen_limit(plan, own, c0, end, effort);
+    let mut improved = false;
+    for (bi, block) in plan.blocks.iter().enumerate() {
+        let chosen = window.blocks.is_none_or(|b| b[bi]);
+        if !chosen || !block.orientable || (plan.field.is_binary() && limit < 1024) {
+            continue;
+        }
+        if plan.deadline.is_some_and(|d| Instant::now() >= d) {
+            return None;
+        }
+        let tail = Tail {
+            bi,
+            c0,
+            end,
+            seed,
+            effort,
+            limit,
+        };
+        improved |= polish_block(plan, own, &tail, stats);
+    }
+    Some(improved)
+}
+
 /// Base 2: the screen's draws per column within `POLISH_UNITS`
 /// (candidates times the projections each is screened on, summed over
 /// blocks, columns and the beam), the same for every block, in runs of 64;
 /// with fewer than 1024 nothing is polished.
-fn screen_limit(plan: &Plan, own: &Scorer, c0: usize, effort: f64) -> u64 {
+fn screen_limit(plan: &Plan, own: &Scorer, c0: usize, end: usize, effort: f64) -> u64 {
     let width = ((TAIL_BEAM as f64 * effort).round() as usize).max(1) as f64;
     let draws = (SCREEN_DRAWS as f64 * effort).round().max(64.0);
     let projections: f64 = plan
@@ -155,7 +241,7 @@ fn screen_limit(plan: &Plan, own: &Scorer, c0: usize, effort: f64) -> u64 {
         .filter(|bl| bl.orientable)
         .map(|bl| own.scored_at(&bl.dims, plan.m).len() as f64)
         .sum();
-    let units = projections * width * (plan.m - c0) as f64 * draws;
+    let units = projections * width * (end - c0) as f64 * draws;
     let scale = (POLISH_UNITS * effort / units.max(1.0)).min(1.0);
     (draws * scale) as u64 / 64 * 64
 }
@@ -166,6 +252,8 @@ struct Tail {
     bi: usize,
     /// Its first column chosen again.
     c0: usize,
+    /// The column after its last (`m` for the tail).
+    end: usize,
     /// The sweep's stream.
     seed: u64,
     effort: f64,
@@ -196,7 +284,7 @@ fn polish_block(plan: &Plan, own: &mut Scorer, tail: &Tail, stats: &mut SolveSta
         vec![(tail.c0, tail_beam(plan, own, &cur, tail, stats))]
     } else {
         // One column at a time, each scored exactly.
-        (tail.c0..plan.m)
+        (tail.c0..tail.end)
             .map(|c| {
                 (
                     c,
@@ -316,7 +404,7 @@ fn tail_beam(
             .collect(),
         [0.0; 4],
     )];
-    for c in tail.c0..plan.m {
+    for c in tail.c0..tail.end {
         let scored = scorer.scored_at(&block.dims, c + 1);
         if scored.is_empty() {
             continue;

@@ -20,6 +20,10 @@ pub(super) struct Value {
     /// `compare`'s reading of "as good as": the sum at most 1.1 times the
     /// baseline's and the max at most its + 1 (0 without a baseline).
     pub over_rule: f64,
+    /// The same cells' projections above the rule's max, each counted by
+    /// how far: where two projections in different blocks hold a max up,
+    /// a change to one block that lowers one of them shows here.
+    pub over_count: f64,
     pub primary: f64,
     pub secondary: f64,
     /// `primary` without the soft conditions' penalty, and that penalty.
@@ -44,6 +48,7 @@ impl Value {
     pub(super) fn polish_cmp(&self, other: &Value) -> std::cmp::Ordering {
         self.over_rule
             .total_cmp(&other.over_rule)
+            .then(self.over_count.total_cmp(&other.over_count))
             .then(self.excess.total_cmp(&other.excess))
             .then(self.t_primary.total_cmp(&other.t_primary))
             .then(self.secondary.total_cmp(&other.secondary))
@@ -584,15 +589,46 @@ impl Scorer {
     /// The smallest prefix size whose cell (any order) is above the rule
     /// [`Value::over_rule`] counts, with a baseline.
     pub(super) fn first_over_rule(&self) -> Option<usize> {
-        let base = self.baseline.as_ref()?;
+        self.over_rule_prefixes().first().copied()
+    }
+
+    /// The dimensions of the placed projections whose t at prefix `k` is
+    /// above the rule's max for their order (the baseline's + 1), in a
+    /// complete cell (none without a baseline).
+    pub(super) fn above_rule_max(&self, k: usize) -> Vec<&[usize]> {
+        let Some(base) = self.baseline.as_ref() else {
+            return Vec::new();
+        };
+        let Some(ki) = k.checked_sub(self.from).filter(|&ki| ki < base[0].len()) else {
+            return Vec::new();
+        };
+        self.projs
+            .iter()
+            .enumerate()
+            .filter_map(|(id, pr)| {
+                let st = self.strength_of(id, k)?;
+                let b = base[pr.order][ki];
+                let complete = b.count == self.cell(&self.hist[pr.order][ki]).count;
+                (complete && k - st.min(k) > b.max + 1).then_some(pr.dims.as_slice())
+            })
+            .collect()
+    }
+
+    /// Every prefix size with a complete cell above the rule, in order
+    /// (none without a baseline).
+    pub(super) fn over_rule_prefixes(&self) -> Vec<usize> {
+        let Some(base) = self.baseline.as_ref() else {
+            return Vec::new();
+        };
         (0..(self.to + 1).saturating_sub(self.from))
-            .find(|&ki| {
+            .filter(|&ki| {
                 self.hist.iter().zip(base).any(|(per_k, b)| {
                     let (c, b) = (self.cell(&per_k[ki]), b[ki]);
                     b.count == c.count && b.above(c.t_sum, c.max).0 > 0.0
                 })
             })
             .map(|ki| ki + self.from)
+            .collect()
     }
 
     /// Per scored order q and prefix k (`from..=to`), the cell of what is
@@ -638,6 +674,7 @@ impl Scorer {
 
     fn fold(&self, hist: &[Vec<Vec<u32>>], soft_pen: f64) -> Value {
         let (mut maxes, mut sums, mut excess, mut over_rule) = (0.0, 0.0, 0.0, 0.0);
+        let mut over_count = 0.0;
         for (oi, &(_, w)) in self.orders.iter().enumerate() {
             let mut max = 0;
             for (ki, h) in hist[oi].iter().enumerate() {
@@ -650,6 +687,13 @@ impl Scorer {
                     let (over, ex) = b.above(c.t_sum, c.max);
                     excess += w * ex;
                     over_rule += w * over;
+                    let above: usize = h
+                        .iter()
+                        .enumerate()
+                        .skip(b.max + 2)
+                        .map(|(t, &n)| (t - b.max - 1) * n as usize)
+                        .sum();
+                    over_count += w * above as f64;
                 }
             }
             maxes += w * max as f64;
@@ -658,6 +702,7 @@ impl Scorer {
         Value {
             excess,
             over_rule,
+            over_count,
             primary,
             secondary,
             t_primary: self.aggregate.terms(maxes, sums, 0.0).0,

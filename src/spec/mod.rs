@@ -315,6 +315,7 @@ pub struct Merit {
     baseline: Option<Baseline>,
     /// `Some`: order 4 scores these projections only (its groups).
     groups: Option<Vec<Vec<usize>>>,
+    repair: bool,
 }
 
 /// Which 4-D projections a merit scores where its `orders` leave 4 out
@@ -495,6 +496,15 @@ impl Merit {
         self.baseline
     }
 
+    /// Whether the polish also repairs, where Joe–Kuo Sobol' exists, a
+    /// projection whose t at a prefix size below the polished columns is
+    /// more than Sobol's max + 1 there (docs/design.md §2, step 6):
+    /// `[merit] repair = true`. It costs up to a few polishes more
+    /// (`pathtracer.toml`: 6 s to 12 s), so it is asked, not default.
+    pub fn repair(&self) -> bool {
+        self.repair
+    }
+
     /// `Some`: order 4 scores these projections only, not every 4-subset
     /// ([`GroupAsk`]).
     pub fn groups(&self) -> Option<&[Vec<usize>]> {
@@ -639,6 +649,9 @@ pub struct MeritParts {
     /// The weight of order 4 over its groups (default
     /// [`DEFAULT_GROUP_WEIGHT`]).
     pub group_weight: Option<f64>,
+    /// Whether the polish repairs projections above the per-prefix rule
+    /// at the smaller prefix sizes too (default false; [`Merit::repair`]).
+    pub repair: Option<bool>,
     /// Where the `[merit]` table was written (a line), for messages.
     pub line: Option<usize>,
 }
@@ -1087,6 +1100,7 @@ fn validate_merit(
         all_pairs_at,
         baseline: mp.baseline,
         groups: (!groups.is_empty()).then_some(groups),
+        repair: mp.repair.unwrap_or(false),
     })
 }
 

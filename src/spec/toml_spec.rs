@@ -35,6 +35,7 @@
 //! groups = [["px", "py", "lu", "lv"]]   # 4-D projections scored (default: the
 //!                            # conditions' groups and consecutive fours); false: none
 //! group_weight = 0.5         # order 4's weight over its groups
+//! repair = true              # the polish also mends prefixes above Sobol's max + 1 (slower)
 //! ```
 
 use serde::Deserialize;
@@ -128,6 +129,7 @@ struct RawMeritTable {
     baseline: Option<String>,
     groups: Option<RawGroups>,
     group_weight: Option<f64>,
+    repair: Option<bool>,
 }
 
 #[derive(Deserialize)]
@@ -837,6 +839,7 @@ impl Cx<'_> {
             baseline,
             groups,
             group_weight: t.group_weight,
+            repair: t.repair,
             line: Some(line),
         })
     }
