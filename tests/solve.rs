@@ -993,6 +993,32 @@ fn a_spec_that_sobol_meets_is_solved_no_worse_than_sobol_on_its_merit() {
 }
 
 #[test]
+fn a_time_limit_leaves_the_sobol_floor_polished() {
+    // The floor's polish runs before the search, so a time limit the
+    // search fills does not leave Sobol' unpolished: the net is nowhere
+    // worse than Joe–Kuo Sobol' at any prefix and better in the triples'
+    // sum at the full size, by the verifier's t-values. When the polish
+    // ran after the search, `--time-limit` left Sobol' itself (equal
+    // sums, and this test failed).
+    let text = "base = 2\nm = 16\nrows = 32\ndims = 9\n[[net]]\ndims = [0, 1]\n";
+    let spec = parse_spec(text, "timed").unwrap();
+    let options = SolveOptions {
+        time_limit: Some(std::time::Duration::from_secs(5)),
+        ..SolveOptions::default()
+    };
+    let sol = solve(&spec, &options, &|_| {}).unwrap();
+    let dims: Vec<usize> = (0..9).collect();
+    let sobol = DigitalNet::sobol(genmat::JoeKuoTable::embedded(), &dims, 16, 32).unwrap();
+    let c =
+        genmat::verify::compare::compare(&sol.net, &sobol, &dims, &[2, 3], 1, 16, None).unwrap();
+    for r in &c.rows {
+        assert!(r.net_max <= r.base_max && r.net_sum <= r.base_sum, "{r:?}");
+    }
+    let full = c.rows.iter().find(|r| r.order == 3 && r.k == 16).unwrap();
+    assert!(full.net_sum < full.base_sum, "{full:?}");
+}
+
+#[test]
 fn a_sobol_baseline_makes_the_net_nowhere_worse_than_sobol() {
     // Sobol' meets the pixel pair, so with `baseline = "sobol"` and with
     // the default merit (the Sobol' floor) the net must pass `compare

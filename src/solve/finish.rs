@@ -28,19 +28,20 @@ pub(super) struct Floor<'a> {
 /// The floor: where Joe–Kuo Sobol' itself meets every hard condition
 /// (every block with conditions has its Sobol' start, and no dimension
 /// was reduced), the result is nowhere worse than Sobol' in any scored
-/// (order, prefix) cell's max and sum. Sobol' is polished (its blocks'
-/// last columns chosen again, never above Sobol' in a cell, so better or
-/// equal on the merit), and taken wherever the search's net is above
-/// Sobol' in some cell, or is not better on the merit.
-pub(super) fn sobol_floor(
+/// (order, prefix) cell's max and sum. Sobol' is polished here (its
+/// blocks' last columns chosen again, never above Sobol' in a cell, so
+/// better or equal on the merit), before the search, so that a time
+/// limit the search fills never leaves Sobol' unpolished; [`floor_pick`]
+/// then takes it wherever the search's net is above Sobol' in some cell,
+/// or is not better on the merit. `None` where there is no floor.
+pub(super) fn polished_sobol(
     plan: &Plan,
     base: &Scorer,
     internals: &[Internals],
     floor: &Floor,
-    found: Explored,
     optimise: bool,
     stats: &mut SolveStats,
-) -> Explored {
+) -> Option<Explored> {
     let meets = sobol_fits(plan.spec, plan.spec.n_dims())
         && plan.fixed.iter().all(Option::is_none)
         && plan
@@ -49,7 +50,7 @@ pub(super) fn sobol_floor(
             .zip(internals)
             .all(|(b, own)| b.hard.is_empty() || own.sobol.is_some());
     let (true, true, Some(rows)) = (optimise, meets, floor.own_sobol) else {
-        return found;
+        return None;
     };
     stats.sobol_floor = floor.sobol_cells.is_some() || base.has_baseline();
     let mut sobol = base.clone();
@@ -63,19 +64,28 @@ pub(super) fn sobol_floor(
         stats,
     );
     let value = (all_clashes(plan, &sobol), sobol.value());
-    let polished = Explored {
+    Some(Explored {
         scorer: sobol,
         value,
-        cut: found.cut.clone(),
+        cut: None,
+    })
+}
+
+/// The search's net `found` or the polished Sobol' of [`polished_sobol`]:
+/// Sobol' wherever `found` is above Sobol' in some cell (judged against
+/// Sobol's cells here when the spec names no baseline, whose values put
+/// the excess first), or ranks after it.
+pub(super) fn floor_pick(floor: &Floor, polished: Option<Explored>, found: Explored) -> Explored {
+    let Some(mut polished) = polished else {
+        return found;
     };
-    // A spec baseline puts the excess first in the values; without one,
-    // the search's net is judged against Sobol's cells here.
     let above = floor.sobol_cells.is_some_and(|cells| {
         let mut judged = found.scorer.clone();
         judged.set_baseline_cells(cells);
         judged.value().excess > 0.0
     });
     if above || ranks_before(&polished.value, &found.value) {
+        polished.cut = found.cut;
         polished
     } else {
         found

@@ -483,8 +483,8 @@ fn solve_in_pool(
     {
         scorer.set_baseline(rows);
     }
-    // The evaluations after the search (the Joe–Kuo floor, the final
-    // check) come out of the time limit.
+    // The evaluations after the search (the Joe–Kuo floor's pick, the
+    // final check) come out of the time limit.
     let reserve = once.map_or(0.0, |s| s * (crate::limits::FULL_EVALUATIONS - 1.0));
     let budget = Budget::new(options, start, &scorer, Duration::from_secs_f64(reserve));
     let deadline = budget.deadline;
@@ -513,6 +513,22 @@ fn solve_in_pool(
         (Some(rows), true) if !scorer.has_baseline() => Some(scorer.baseline_of(rows)),
         _ => None,
     };
+    // `baseline = "none"` leaves the floor to the merit alone.
+    let per_cell = spec.merit().and_then(|mr| mr.baseline()) != Some(crate::spec::Baseline::None);
+    let floor = finish::Floor {
+        own_sobol: own_sobol.as_deref(),
+        sobol_cells: sobol_cells.as_ref().filter(|_| per_cell),
+        seed,
+        effort: budget.effort,
+    };
+    let polished = finish::polished_sobol(
+        &plan,
+        &scorer,
+        &internals,
+        &floor,
+        budget.optimise,
+        &mut stats,
+    );
     let ctx = explore::Ctx {
         plan: &plan,
         budget,
@@ -526,23 +542,7 @@ fn solve_in_pool(
         seed,
         &mut stats,
     );
-    // `baseline = "none"` leaves the floor to the merit alone.
-    let per_cell = spec.merit().and_then(|mr| mr.baseline()) != Some(crate::spec::Baseline::None);
-    let floor = finish::Floor {
-        own_sobol: own_sobol.as_deref(),
-        sobol_cells: sobol_cells.as_ref().filter(|_| per_cell),
-        seed,
-        effort: budget.effort,
-    };
-    let found = finish::sobol_floor(
-        &plan,
-        &scorer,
-        &internals,
-        &floor,
-        found,
-        budget.optimise,
-        &mut stats,
-    );
+    let found = finish::floor_pick(&floor, polished, found);
     finish::finish(&plan, found, &internals, warnings, stats, start, deadline)
 }
 
