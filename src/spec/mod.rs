@@ -1014,17 +1014,7 @@ fn validate_merit(
         None => default_neighbours,
     };
     let aggregate = mp.aggregate.unwrap_or(Aggregate::MaxThenSum);
-    let power = match (aggregate, mp.power) {
-        (_, Some(p)) if !(p.is_finite() && (1.0..=MAX_POWER).contains(&p)) => {
-            return Err(e(format!(
-                "[merit]: power = {}: expected a number from 1 to {MAX_POWER}",
-                shown(p)
-            )));
-        }
-        (_, Some(p)) => p,
-        (Aggregate::MaxThenSum, None) => 1.0,
-        (Aggregate::SumThenMax, None) => DEFAULT_POWER,
-    };
+    let power = merit_power(aggregate, mp.power, &e)?;
     let has_order_4 = pairs.iter().any(|p| p.0 == 4);
     let groups = match mp.groups {
         GroupAsk::Off => Vec::new(),
@@ -1039,54 +1029,21 @@ fn validate_merit(
         }
         GroupAsk::These(list) => merit_groups(list, &dims, &e)?,
     };
-    let group_weight = match mp.group_weight {
-        Some(w) if !(w.is_finite() && w >= 0.0) => {
-            return Err(e(format!(
-                "[merit]: group_weight {} must be a number >= 0",
-                shown(w)
-            )));
-        }
-        Some(_) if groups.is_empty() && !has_order_4 => {
-            return Err(e(
-                "[merit]: group_weight weighs the groups, and this merit scores none (groups = false, `orders` given, or fewer than 4 or more than 16 scored dimensions)".into(),
-            ));
-        }
-        Some(_) if has_order_4 => {
-            return Err(e(
-                "[merit]: group_weight weighs order 4 over its groups; with 4 among the orders its weight is in `weights`".into(),
-            ));
-        }
-        w => w.unwrap_or(DEFAULT_GROUP_WEIGHT),
-    };
+    let group_weight = merit_group_weight(mp.group_weight, !groups.is_empty(), has_order_4, &e)?;
     if !groups.is_empty() {
         pairs.push((4, group_weight));
         pairs.sort_by_key(|p| p.0);
     }
     let has_pairs = pairs.iter().any(|p| p.0 == 2);
-    let all_pairs_at = match (mp.all_pairs_at, neighbours) {
-        (Some(_), None) => {
-            return Err(e(
-                "[merit]: all_pairs_at scores the pairs `neighbours` leaves out; without neighbours every pair of the scored orders is scored already".into(),
-            ));
-        }
-        (Some(_), Some(_)) if !has_pairs => {
-            return Err(e(
-                "[merit]: all_pairs_at scores pairs, but 2 is not among the orders".into(),
-            ));
-        }
-        (Some(k), Some(_)) if k < from || k > to => {
-            return Err(e(format!(
-                "[merit]: all_pairs_at = {k}: expected a prefix from {from} to {to}"
-            )));
-        }
-        (Some(k), Some(_)) => Some(k),
-        (None, Some(w))
-            if mp.neighbours.is_none() && has_pairs && far_pairs(n, w) <= MAX_FAR_PAIRS =>
-        {
-            Some(to)
-        }
-        (None, _) => None,
+    let window = PairWindow {
+        neighbours,
+        written: mp.neighbours.is_some(),
+        has_pairs,
+        n,
+        from,
+        to,
     };
+    let all_pairs_at = merit_all_pairs_at(mp.all_pairs_at, &window, &e)?;
     check_merit_size(&pairs, n, &groups, neighbours, all_pairs_at, &e)?;
     Ok(Merit {
         orders: pairs.iter().map(|p| p.0).collect(),
@@ -1102,6 +1059,87 @@ fn validate_merit(
         groups: (!groups.is_empty()).then_some(groups),
         repair: mp.repair.unwrap_or(false),
     })
+}
+
+/// `[merit] power`: within 1..=MAX_POWER, or the aggregate's default.
+fn merit_power(
+    aggregate: Aggregate,
+    power: Option<f64>,
+    e: &dyn Fn(String) -> Error,
+) -> Result<f64> {
+    Ok(match (aggregate, power) {
+        (_, Some(p)) if !(p.is_finite() && (1.0..=MAX_POWER).contains(&p)) => {
+            return Err(e(format!(
+                "[merit]: power = {}: expected a number from 1 to {MAX_POWER}",
+                shown(p)
+            )));
+        }
+        (_, Some(p)) => p,
+        (Aggregate::MaxThenSum, None) => 1.0,
+        (Aggregate::SumThenMax, None) => DEFAULT_POWER,
+    })
+}
+
+/// `[merit] group_weight`: only where the merit scores groups and order 4
+/// is not among the orders (then its weight is in `weights`).
+fn merit_group_weight(
+    weight: Option<f64>,
+    has_groups: bool,
+    has_order_4: bool,
+    e: &dyn Fn(String) -> Error,
+) -> Result<f64> {
+    match weight {
+        Some(w) if !(w.is_finite() && w >= 0.0) => Err(e(format!(
+            "[merit]: group_weight {} must be a number >= 0",
+            shown(w)
+        ))),
+        Some(_) if !has_groups && !has_order_4 => Err(e(
+            "[merit]: group_weight weighs the groups, and this merit scores none (groups = false, `orders` given, or fewer than 4 or more than 16 scored dimensions)".into(),
+        )),
+        Some(_) if has_order_4 => Err(e(
+            "[merit]: group_weight weighs order 4 over its groups; with 4 among the orders its weight is in `weights`".into(),
+        )),
+        w => Ok(w.unwrap_or(DEFAULT_GROUP_WEIGHT)),
+    }
+}
+
+/// What `all_pairs_at` is checked against: the merit's window of
+/// neighbours (and whether the spec wrote it), whether pairs are scored,
+/// the scored dimensions and prefixes.
+struct PairWindow {
+    neighbours: Option<usize>,
+    written: bool,
+    has_pairs: bool,
+    n: usize,
+    from: usize,
+    to: usize,
+}
+
+/// `[merit] all_pairs_at`: a prefix in `from..=to`, with a window and
+/// pairs; by default `to` under the default window when the pairs it
+/// leaves out are few enough.
+fn merit_all_pairs_at(
+    asked: Option<usize>,
+    w: &PairWindow,
+    e: &dyn Fn(String) -> Error,
+) -> Result<Option<usize>> {
+    let (from, to) = (w.from, w.to);
+    match (asked, w.neighbours) {
+        (Some(_), None) => Err(e(
+            "[merit]: all_pairs_at scores the pairs `neighbours` leaves out; without neighbours every pair of the scored orders is scored already".into(),
+        )),
+        (Some(_), Some(_)) if !w.has_pairs => Err(e(
+            "[merit]: all_pairs_at scores pairs, but 2 is not among the orders".into(),
+        )),
+        (Some(k), Some(_)) if k < from || k > to => Err(e(format!(
+            "[merit]: all_pairs_at = {k}: expected a prefix from {from} to {to}"
+        ))),
+        (Some(k), Some(_)) => Ok(Some(k)),
+        (None, Some(nb)) if !w.written && w.has_pairs && far_pairs(w.n, nb) <= MAX_FAR_PAIRS => {
+            Ok(Some(to))
+        }
+        (None, _) => Ok(None),
+    }
 }
 
 /// `baseline = "sobol"` needs base 2 and a size Joe–Kuo's table covers.
