@@ -63,34 +63,7 @@ pub(super) fn read(text: &str, source: &str) -> Result<DigitalNet> {
                     ));
                 };
                 let b = base.map_or(u64::MAX, |b| b.0);
-                let digits = body
-                    .split_whitespace()
-                    .map(|t| {
-                        let d = parse_int(t, "a digit", source, line_no)?;
-                        if d >= b {
-                            return Err(Error::at_line(
-                                source,
-                                line_no,
-                                format!("digit {d} is not below the base {b}"),
-                            ));
-                        }
-                        Ok(d as Digit)
-                    })
-                    .collect::<Result<Vec<_>>>()?;
-                match n_cols {
-                    None => n_cols = Some(digits.len()),
-                    Some(m) if m != digits.len() => {
-                        return Err(Error::at_line(
-                            source,
-                            line_no,
-                            format!(
-                                "expected {m} digits (as on the first row), found {}",
-                                digits.len()
-                            ),
-                        ));
-                    }
-                    Some(_) => {}
-                }
+                let digits = row_digits(body, b, &mut n_cols, source, line_no)?;
                 blocks
                     .last_mut()
                     .expect("inside a DIMENSION")
@@ -106,6 +79,57 @@ pub(super) fn read(text: &str, source: &str) -> Result<DigitalNet> {
             }
         }
     }
+    assemble(base, declared_dims, &blocks, source)
+}
+
+/// One row's digits (`body`, the line without its `END_LINE`), each below
+/// the base `b`, as many as on the first row (`n_cols`, set by it).
+fn row_digits(
+    body: &str,
+    b: u64,
+    n_cols: &mut Option<usize>,
+    source: &str,
+    line_no: usize,
+) -> Result<Vec<Digit>> {
+    let digits = body
+        .split_whitespace()
+        .map(|t| {
+            let d = parse_int(t, "a digit", source, line_no)?;
+            if d >= b {
+                return Err(Error::at_line(
+                    source,
+                    line_no,
+                    format!("digit {d} is not below the base {b}"),
+                ));
+            }
+            Ok(d as Digit)
+        })
+        .collect::<Result<Vec<_>>>()?;
+    match *n_cols {
+        None => *n_cols = Some(digits.len()),
+        Some(m) if m != digits.len() => {
+            return Err(Error::at_line(
+                source,
+                line_no,
+                format!(
+                    "expected {m} digits (as on the first row), found {}",
+                    digits.len()
+                ),
+            ));
+        }
+        Some(_) => {}
+    }
+    Ok(digits)
+}
+
+/// The net from the header's base and dimension count (each with its
+/// line) and the DIMENSION blocks (each with its line and rows).
+fn assemble(
+    base: Option<(u64, usize)>,
+    declared_dims: Option<(u64, usize)>,
+    blocks: &[(usize, Vec<Vec<Digit>>)],
+    source: &str,
+) -> Result<DigitalNet> {
     let (b, b_line) = base.ok_or_else(|| {
         Error::input_at(
             Location::source(source),
@@ -126,7 +150,7 @@ pub(super) fn read(text: &str, source: &str) -> Result<DigitalNet> {
         ));
     }
     let mut matrices = Vec::with_capacity(blocks.len());
-    for (line, rows) in &blocks {
+    for (line, rows) in blocks {
         matrices.push(GenMatrix::from_rows(field, rows).map_err(|e| relocate(e, source, *line))?);
     }
     DigitalNet::new(matrices).map_err(|e| e.in_source(source))
