@@ -398,6 +398,87 @@ fn pair_t_grid(net: &DigitalNet) -> Result<Vec<Vec<usize>>> {
     Ok(t)
 }
 
+/// The heatmap's two title lines.
+fn heatmap_title(top: &DrawingArea<SVGBackend<'_>, Shift>, net: &DigitalNet) -> Result<()> {
+    top.draw(&Text::new(
+        format!(
+            "t-values of pairs: base {}, m = {} (the first {}^{} points), s = {}",
+            net.base(),
+            net.n_cols(),
+            net.base(),
+            net.n_cols(),
+            net.n_dims()
+        ),
+        (16, 8),
+        ("sans-serif", 20).into_font(),
+    ))
+    .map_err(plot_err)?;
+    top.draw(&Text::new(
+        "cell (i, j): t of the pair; diagonal (i, i): the 1-D t of dimension i".to_string(),
+        (16, 34),
+        ("sans-serif", 14).into_font(),
+    ))
+    .map_err(plot_err)?;
+    Ok(())
+}
+
+/// The pairs' t-values as coloured cells, with their numbers up to 32
+/// dimensions.
+fn heat_cells<DB: DrawingBackend>(
+    chart: &mut ChartContext<'_, DB, HeatCoord>,
+    t: &[Vec<usize>],
+    max_t: usize,
+) -> Result<()> {
+    let s = t.len();
+    chart
+        .draw_series(
+            (0..s)
+                .flat_map(|a| (0..s).map(move |b| (a, b)))
+                .map(|(a, b)| {
+                    Rectangle::new(
+                        [
+                            (SegmentValue::Exact(a as i32), SegmentValue::Exact(b as i32)),
+                            (
+                                SegmentValue::Exact(a as i32 + 1),
+                                SegmentValue::Exact(b as i32 + 1),
+                            ),
+                        ],
+                        heat_colour(t[a][b], max_t).filled(),
+                    )
+                }),
+        )
+        .map_err(plot_err)?;
+    if s <= 32 {
+        let fs = if s <= 16 { 13 } else { 9 };
+        chart
+            .draw_series(
+                (0..s)
+                    .flat_map(|a| (0..s).map(move |b| (a, b)))
+                    .map(|(a, b)| {
+                        Text::new(
+                            t[a][b].to_string(),
+                            (
+                                SegmentValue::CenterOf(a as i32),
+                                SegmentValue::CenterOf(b as i32),
+                            ),
+                            ("sans-serif", fs)
+                                .into_font()
+                                .color(&WHITE)
+                                .pos(Pos::new(HPos::Center, VPos::Center)),
+                        )
+                    }),
+            )
+            .map_err(plot_err)?;
+    }
+    Ok(())
+}
+
+/// The heatmap's coordinates: dimension i by dimension j, as segments.
+type HeatCoord = Cartesian2d<
+    plotters::coord::ranged1d::SegmentedCoord<plotters::coord::types::RangedCoordi32>,
+    plotters::coord::ranged1d::SegmentedCoord<plotters::coord::types::RangedCoordi32>,
+>;
+
 /// A heatmap's colour bar: one swatch per t value 0..=max_t, its value
 /// beside it, within a bar at most `size - 80` high.
 fn colour_bar(bar: &DrawingArea<SVGBackend<'_>, Shift>, max_t: usize, size: u32) -> Result<()> {
@@ -442,24 +523,7 @@ pub fn t_heatmap_svg(net: &DigitalNet, labels: &DimLabels) -> Result<String> {
         let root = SVGBackend::with_string(&mut svg, (size + 130, size + 70)).into_drawing_area();
         root.fill(&WHITE).map_err(plot_err)?;
         let (top, rest) = root.split_vertically(60);
-        top.draw(&Text::new(
-            format!(
-                "t-values of pairs: base {}, m = {} (the first {}^{} points), s = {s}",
-                net.base(),
-                net.n_cols(),
-                net.base(),
-                net.n_cols()
-            ),
-            (16, 8),
-            ("sans-serif", 20).into_font(),
-        ))
-        .map_err(plot_err)?;
-        top.draw(&Text::new(
-            "cell (i, j): t of the pair; diagonal (i, i): the 1-D t of dimension i".to_string(),
-            (16, 34),
-            ("sans-serif", 14).into_font(),
-        ))
-        .map_err(plot_err)?;
+        heatmap_title(&top, net)?;
         let (cells, bar) = rest.split_horizontally(size);
         let step = if s <= 64 { 1 } else { s.div_ceil(32) };
         // Up to 32 named dimensions the names go beside the y ticks and,
@@ -521,46 +585,7 @@ pub fn t_heatmap_svg(net: &DigitalNet, labels: &DimLabels) -> Result<String> {
                 .map_err(plot_err)?;
             }
         }
-        chart
-            .draw_series(
-                (0..s)
-                    .flat_map(|a| (0..s).map(move |b| (a, b)))
-                    .map(|(a, b)| {
-                        Rectangle::new(
-                            [
-                                (SegmentValue::Exact(a as i32), SegmentValue::Exact(b as i32)),
-                                (
-                                    SegmentValue::Exact(a as i32 + 1),
-                                    SegmentValue::Exact(b as i32 + 1),
-                                ),
-                            ],
-                            heat_colour(t[a][b], max_t).filled(),
-                        )
-                    }),
-            )
-            .map_err(plot_err)?;
-        if s <= 32 {
-            let fs = if s <= 16 { 13 } else { 9 };
-            chart
-                .draw_series(
-                    (0..s)
-                        .flat_map(|a| (0..s).map(move |b| (a, b)))
-                        .map(|(a, b)| {
-                            Text::new(
-                                t[a][b].to_string(),
-                                (
-                                    SegmentValue::CenterOf(a as i32),
-                                    SegmentValue::CenterOf(b as i32),
-                                ),
-                                ("sans-serif", fs)
-                                    .into_font()
-                                    .color(&WHITE)
-                                    .pos(Pos::new(HPos::Center, VPos::Center)),
-                            )
-                        }),
-                )
-                .map_err(plot_err)?;
-        }
+        heat_cells(&mut chart, &t, max_t)?;
         colour_bar(&bar, max_t, size)?;
         root.present().map_err(plot_err)?;
     }
