@@ -77,29 +77,7 @@ pub fn run(a: Args) -> Result<()> {
     } else {
         load(std::path::Path::new(&a.baseline))?
     };
-    if net.base() != baseline.base() {
-        let why = format!(
-            "base {}, and {} base {}: t-values compare only in one base",
-            net.base(),
-            if a.baseline == "sobol" {
-                "Joe–Kuo Sobol' is"
-            } else {
-                a.baseline.as_str()
-            },
-            baseline.base()
-        );
-        // The net's file, at the line that states its base where one does.
-        let source = a.net.display().to_string();
-        return Err(
-            match std::fs::read_to_string(&a.net)
-                .ok()
-                .and_then(|t| formats::base_line(&t))
-            {
-                Some(line) => Error::at_line(&source, line, why),
-                None => Error::invalid(format!("{source} is {why}")),
-            },
-        );
-    }
+    check_same_base(&a, &net, &baseline)?;
     if m > baseline.n_cols() {
         return Err(Error::invalid(format!(
             "{}: the baseline has {} columns, fewer than the m = {m} compared",
@@ -153,30 +131,65 @@ pub fn run(a: Args) -> Result<()> {
             .map_err(|e| Error::io("writing the comparison", e))
     })?;
     if a.fail_if_worse && c.net_is_worse {
-        let worst: Vec<String> = c
-            .rows
-            .iter()
-            .filter(|r| r.net_is_worse())
-            .take(5)
-            .map(|r| {
-                format!(
-                    "order {} at k = {}: max {} vs {}, sum {} vs {}",
-                    r.order, r.k, r.net_max, r.base_max, r.net_sum, r.base_sum
-                )
-            })
-            .collect();
-        return Err(Error::CheckFailed(format!(
-            "the net is worse than {} ({}{})",
-            a.baseline,
-            worst.join("; "),
-            if c.rows.iter().filter(|r| r.net_is_worse()).count() > 5 {
-                "; ..."
-            } else {
-                ""
-            }
-        )));
+        return Err(worse_than(&c, &a.baseline));
     }
     Ok(())
+}
+
+/// Both nets in one base, or the error at the net's line that states
+/// its base (where a line does).
+fn check_same_base(a: &Args, net: &DigitalNet, baseline: &DigitalNet) -> Result<()> {
+    if net.base() != baseline.base() {
+        let why = format!(
+            "base {}, and {} base {}: t-values compare only in one base",
+            net.base(),
+            if a.baseline == "sobol" {
+                "Joe–Kuo Sobol' is"
+            } else {
+                a.baseline.as_str()
+            },
+            baseline.base()
+        );
+        // The net's file, at the line that states its base where one does.
+        let source = a.net.display().to_string();
+        return Err(
+            match std::fs::read_to_string(&a.net)
+                .ok()
+                .and_then(|t| formats::base_line(&t))
+            {
+                Some(line) => Error::at_line(&source, line, why),
+                None => Error::invalid(format!("{source} is {why}")),
+            },
+        );
+    }
+    Ok(())
+}
+
+/// `--fail-if-worse`'s error: the first five cells where the net is
+/// worse than `baseline`.
+fn worse_than(c: &Comparison, baseline: &str) -> Error {
+    let worst: Vec<String> = c
+        .rows
+        .iter()
+        .filter(|r| r.net_is_worse())
+        .take(5)
+        .map(|r| {
+            format!(
+                "order {} at k = {}: max {} vs {}, sum {} vs {}",
+                r.order, r.k, r.net_max, r.base_max, r.net_sum, r.base_sum
+            )
+        })
+        .collect();
+    Error::CheckFailed(format!(
+        "the net is worse than {} ({}{})",
+        baseline,
+        worst.join("; "),
+        if c.rows.iter().filter(|r| r.net_is_worse()).count() > 5 {
+            "; ..."
+        } else {
+            ""
+        }
+    ))
 }
 
 fn table(c: &Comparison, net: &str, base: &str, m: usize, names: Option<&[String]>) -> String {
