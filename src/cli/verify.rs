@@ -74,23 +74,7 @@ pub fn run(a: Args) -> Result<()> {
     }
     let sel = a.source.load(None)?;
     let net = &sel.net;
-    // The table lists the worst few; JSON lists every projection up to a
-    // million of them, the worst million past that (max and sum cover all).
-    let options = VerifyOptions {
-        max_order: a.max_order,
-        dims: None,
-        prefixes: a.prefixes,
-        brute_force: a.brute_force,
-        threads: a.threads,
-        keep_worst: Some(
-            a.worst
-                .unwrap_or(if a.json { 1_000_000 } else { 10 })
-                .max(1),
-        ),
-        max_shapes: if a.whole { f64::INFINITY } else { 2e9 },
-        profile: a.profile,
-        shard: a.shard,
-    };
+    let options = verify_options(&a);
     let worst = a.worst.unwrap_or(10);
     let first = a.shard.is_none_or(|s| s.is_first());
     let spinner = (a.whole && std::io::stderr().is_terminal()).then(|| whole_spinner(net));
@@ -134,16 +118,7 @@ pub fn run(a: Args) -> Result<()> {
         _ => (None, None),
     };
     // Names by the user's numbering: the spec's, else the file's.
-    let names: Option<Vec<String>> = spec_names.or_else(|| {
-        sel.names.as_ref().map(|n| {
-            let top = original.iter().copied().max().unwrap_or(0);
-            let mut v: Vec<String> = (0..=top).map(|i| i.to_string()).collect();
-            for (p, &o) in original.iter().enumerate() {
-                v[o] = n[p].clone();
-            }
-            v
-        })
-    });
+    let names = spec_names.or_else(|| sel.names.as_ref().map(|n| by_user_numbering(n, &original)));
     let text = if a.json {
         let mut v = doc;
         if let Some(c) = &checked {
@@ -179,6 +154,38 @@ pub fn run(a: Args) -> Result<()> {
         Some(r) if !r.hard_ok() => Err(failed(r)),
         _ => Ok(()),
     }
+}
+
+/// What the flags ask of the verifier. The table lists the worst few;
+/// JSON lists every projection up to a million of them, the worst million
+/// past that (max and sum cover all).
+fn verify_options(a: &Args) -> VerifyOptions {
+    VerifyOptions {
+        max_order: a.max_order,
+        dims: None,
+        prefixes: a.prefixes,
+        brute_force: a.brute_force,
+        threads: a.threads,
+        keep_worst: Some(
+            a.worst
+                .unwrap_or(if a.json { 1_000_000 } else { 10 })
+                .max(1),
+        ),
+        max_shapes: if a.whole { f64::INFINITY } else { 2e9 },
+        profile: a.profile,
+        shard: a.shard,
+    }
+}
+
+/// The file's names (one per selected dimension) by the user's numbering
+/// (`original[p]` is the dimension selected p-th; the others by index).
+fn by_user_numbering(n: &[String], original: &[usize]) -> Vec<String> {
+    let top = original.iter().copied().max().unwrap_or(0);
+    let mut v: Vec<String> = (0..=top).map(|i| i.to_string()).collect();
+    for (p, &o) in original.iter().enumerate() {
+        v[o] = n[p].clone();
+    }
+    v
 }
 
 /// The spinner of `--whole`, which has no count to show.
