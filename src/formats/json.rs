@@ -366,36 +366,69 @@ pub(super) fn read(text: &str, source: &str) -> Result<DigitalNet> {
             ),
         )
     })?;
-    let here = |msg: String| Error::input_at(Location::source(source), msg);
-    // An error at byte `offset` of the text (its line and column), or at
-    // the file where there is none.
-    let at_offset = |offset: Option<usize>, msg: String| match offset {
-        Some(o) => Error::input_at(Location::at_offset(source, text, o), msg),
-        None => here(msg),
+    let places = Places {
+        text,
+        source,
+        spans: std::cell::OnceCell::new(),
     };
-    // The text of entry j of `matrices`, found only when an error needs it.
-    let spans = std::cell::OnceCell::new();
-    let entry_span = |j: usize| -> Option<std::ops::Range<usize>> {
-        spans
-            .get_or_init(|| entry_spans(text))
+    let field = check_header(&doc, &places)?;
+    let matrices = doc
+        .matrices
+        .iter()
+        .enumerate()
+        .map(|(j, raw)| matrix_of(&doc, j, raw, field, &places))
+        .collect::<Result<Vec<_>>>()?;
+    DigitalNet::new(matrices).map_err(|e| e.in_source(source))
+}
+
+/// Where in the text an error is: at a byte offset (its line and
+/// column), or at the file where there is none; the entries of
+/// `matrices` found only when an error needs them.
+struct Places<'a> {
+    text: &'a str,
+    source: &'a str,
+    spans: std::cell::OnceCell<Option<Vec<std::ops::Range<usize>>>>,
+}
+
+impl Places<'_> {
+    fn at_offset(&self, offset: Option<usize>, msg: String) -> Error {
+        match offset {
+            Some(o) => Error::input_at(Location::at_offset(self.source, self.text, o), msg),
+            None => Error::input_at(Location::source(self.source), msg),
+        }
+    }
+
+    /// The text of entry j of `matrices`.
+    fn entry_span(&self, j: usize) -> Option<std::ops::Range<usize>> {
+        self.spans
+            .get_or_init(|| entry_spans(self.text))
             .as_ref()
-            .and_then(|v: &Vec<std::ops::Range<usize>>| v.get(j).cloned())
-    };
-    let entry_start = |j: usize| entry_span(j).map(|sp| sp.start);
+            .and_then(|v| v.get(j).cloned())
+    }
+
+    fn entry_start(&self, j: usize) -> Option<usize> {
+        self.entry_span(j).map(|sp| sp.start)
+    }
+}
+
+/// The format tag, the base (its field), and `s` against `dim_names` and
+/// `matrices`.
+fn check_header(doc: &JsonNet, places: &Places) -> Result<Field> {
+    let text = places.text;
     if doc.format != FORMAT_TAG {
-        return Err(at_offset(
+        return Err(places.at_offset(
             key_at(text, "format"),
             format!("`format` is `{}`, expected `{FORMAT_TAG}`", doc.format),
         ));
     }
     let field = Field::new(doc.base as u64).map_err(|e| match e {
-        Error::Input(ie) => at_offset(key_at(text, "base"), ie.message),
+        Error::Input(ie) => places.at_offset(key_at(text, "base"), ie.message),
         other => other,
     })?;
     if let Some(n) = &doc.dim_names
         && n.len() != doc.s
     {
-        return Err(at_offset(
+        return Err(places.at_offset(
             key_at(text, "dim_names"),
             format!("`s` is {} but `dim_names` has {} entries", doc.s, n.len()),
         ));
@@ -403,11 +436,11 @@ pub(super) fn read(text: &str, source: &str) -> Result<DigitalNet> {
     if doc.matrices.len() != doc.s {
         // At the first entry past `s`, or at `s` when there are fewer.
         let offset = if doc.matrices.len() > doc.s {
-            entry_start(doc.s)
+            places.entry_start(doc.s)
         } else {
             key_at(text, "s")
         };
-        return Err(at_offset(
+        return Err(places.at_offset(
             offset,
             format!(
                 "`s` is {} but `matrices` has {} entries",
@@ -416,48 +449,57 @@ pub(super) fn read(text: &str, source: &str) -> Result<DigitalNet> {
             ),
         ));
     }
-    let mut matrices = Vec::with_capacity(doc.s);
-    for (j, raw) in doc.matrices.iter().enumerate() {
-        let at = |e: Error| match e {
-            Error::Input(ie) => at_offset(entry_start(j), format!("matrices[{j}]: {}", ie.message)),
-            other => other,
+    Ok(field)
+}
+
+/// Entry j of `matrices`, in columns or rows, of the document's shape.
+fn matrix_of(
+    doc: &JsonNet,
+    j: usize,
+    raw: &serde_json::Value,
+    field: Field,
+    places: &Places,
+) -> Result<GenMatrix> {
+    let at = |e: Error| match e {
+        Error::Input(ie) => places.at_offset(
+            places.entry_start(j),
+            format!("matrices[{j}]: {}", ie.message),
+        ),
+        other => other,
+    };
+    let m = matrix_entry(raw).map_err(|(msg, n)| {
+        let msg = format!("matrices[{j}]: {msg}");
+        let offset = match (places.entry_span(j), n) {
+            (Some(sp), Some(n)) => nth_number(places.text, sp, n),
+            (sp, _) => sp.map(|sp| sp.start),
         };
-        let m = matrix_entry(raw).map_err(|(msg, n)| {
-            let msg = format!("matrices[{j}]: {msg}");
-            let offset = match (entry_span(j), n) {
-                (Some(sp), Some(n)) => nth_number(text, sp, n),
-                (sp, _) => sp.map(|sp| sp.start),
-            };
-            at_offset(offset, msg)
-        })?;
-        let c = match &m {
-            JsonMatrix::Columns { columns } => {
-                if columns.len() != doc.m {
-                    return Err(at_offset(
-                        entry_start(j),
-                        format!(
-                            "matrices[{j}] has {} columns, `m` is {}",
-                            columns.len(),
-                            doc.m
-                        ),
-                    ));
-                }
-                GenMatrix::from_column_values(field, doc.rows, columns).map_err(at)?
+        places.at_offset(offset, msg)
+    })?;
+    match &m {
+        JsonMatrix::Columns { columns } => {
+            if columns.len() != doc.m {
+                return Err(places.at_offset(
+                    places.entry_start(j),
+                    format!(
+                        "matrices[{j}] has {} columns, `m` is {}",
+                        columns.len(),
+                        doc.m
+                    ),
+                ));
             }
-            JsonMatrix::Rows { rows } => {
-                if rows.len() != doc.rows || rows.iter().any(|r| r.len() != doc.m) {
-                    return Err(at_offset(
-                        entry_start(j),
-                        format!(
-                            "matrices[{j}] must have `rows` = {} rows of `m` = {} digits",
-                            doc.rows, doc.m
-                        ),
-                    ));
-                }
-                GenMatrix::from_rows(field, rows).map_err(at)?
+            GenMatrix::from_column_values(field, doc.rows, columns).map_err(at)
+        }
+        JsonMatrix::Rows { rows } => {
+            if rows.len() != doc.rows || rows.iter().any(|r| r.len() != doc.m) {
+                return Err(places.at_offset(
+                    places.entry_start(j),
+                    format!(
+                        "matrices[{j}] must have `rows` = {} rows of `m` = {} digits",
+                        doc.rows, doc.m
+                    ),
+                ));
             }
-        };
-        matrices.push(c);
+            GenMatrix::from_rows(field, rows).map_err(at)
+        }
     }
-    DigitalNet::new(matrices).map_err(|e| e.in_source(source))
 }
