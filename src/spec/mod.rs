@@ -759,54 +759,8 @@ impl Spec {
         if let Some(n) = dim_names.iter().find(|n| !seen.insert(n.as_str())) {
             return Err(at(None, format!("dimension name `{n}` appears twice")));
         }
-        for c in &conditions {
-            check_condition(c, s, m, &|msg| at(c.line, msg))?;
-        }
-        if conditions.len() > MAX_CONDITIONS {
-            return Err(at(
-                None,
-                format!(
-                    "{} conditions: a spec has at most {MAX_CONDITIONS}",
-                    conditions.len()
-                ),
-            ));
-        }
-        let total = conditions
-            .iter()
-            .map(Condition::cost)
-            .fold(ConditionCost::default(), |a, b| a + b);
-        if let Some(why) = total.over_budget() {
-            return Err(at(
-                None,
-                format!(
-                    "the conditions together {why}: ask for fewer projections, fewer prefix sizes or a larger t"
-                ),
-            ));
-        }
-        let mut fixed_ok: Vec<(usize, GenMatrix)> = Vec::with_capacity(fixed.len());
-        for (d, mat, line) in fixed {
-            let e = |msg| at(line, msg);
-            if d >= s {
-                return Err(e(format!(
-                    "fixed dimension {d} does not exist (the spec has {s}, 0 to {})",
-                    s - 1
-                )));
-            }
-            if fixed_ok.iter().any(|(x, _)| *x == d) {
-                return Err(e(format!("dimension `{}` is fixed twice", dim_names[d])));
-            }
-            if mat.field() != field || mat.n_cols() != m || mat.n_rows() != m {
-                return Err(e(format!(
-                    "the matrix fixed for `{}` is {}x{} in base {}; the spec needs {m}x{m} in base {}",
-                    dim_names[d],
-                    mat.n_rows(),
-                    mat.n_cols(),
-                    mat.base(),
-                    field.base()
-                )));
-            }
-            fixed_ok.push((d, mat));
-        }
+        check_conditions(&conditions, s, m, &at)?;
+        let fixed_ok = check_fixed(fixed, field, m, &dim_names, &at)?;
         let merit = match merit {
             None => None,
             Some(mp) => Some(validate_merit(mp, s, m, field, &conditions, &at)?),
@@ -975,6 +929,78 @@ fn check_condition(c: &Condition, s: usize, m: usize, at: &dyn Fn(String) -> Err
         )));
     }
     Ok(())
+}
+
+/// Each condition against the spec's dimensions and size, then their
+/// count and joint cost.
+fn check_conditions(
+    conditions: &[Condition],
+    s: usize,
+    m: usize,
+    at: &dyn Fn(Option<usize>, String) -> Error,
+) -> Result<()> {
+    for c in conditions {
+        check_condition(c, s, m, &|msg| at(c.line, msg))?;
+    }
+    if conditions.len() > MAX_CONDITIONS {
+        return Err(at(
+            None,
+            format!(
+                "{} conditions: a spec has at most {MAX_CONDITIONS}",
+                conditions.len()
+            ),
+        ));
+    }
+    let total = conditions
+        .iter()
+        .map(Condition::cost)
+        .fold(ConditionCost::default(), |a, b| a + b);
+    if let Some(why) = total.over_budget() {
+        return Err(at(
+            None,
+            format!(
+                "the conditions together {why}: ask for fewer projections, fewer prefix sizes or a larger t"
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// The given matrices: each of an existing dimension, once, m x m in the
+/// spec's base.
+fn check_fixed(
+    fixed: Vec<(usize, GenMatrix, Option<usize>)>,
+    field: Field,
+    m: usize,
+    dim_names: &[String],
+    at: &dyn Fn(Option<usize>, String) -> Error,
+) -> Result<Vec<(usize, GenMatrix)>> {
+    let s = dim_names.len();
+    let mut fixed_ok: Vec<(usize, GenMatrix)> = Vec::with_capacity(fixed.len());
+    for (d, mat, line) in fixed {
+        let e = |msg| at(line, msg);
+        if d >= s {
+            return Err(e(format!(
+                "fixed dimension {d} does not exist (the spec has {s}, 0 to {})",
+                s - 1
+            )));
+        }
+        if fixed_ok.iter().any(|(x, _)| *x == d) {
+            return Err(e(format!("dimension `{}` is fixed twice", dim_names[d])));
+        }
+        if mat.field() != field || mat.n_cols() != m || mat.n_rows() != m {
+            return Err(e(format!(
+                "the matrix fixed for `{}` is {}x{} in base {}; the spec needs {m}x{m} in base {}",
+                dim_names[d],
+                mat.n_rows(),
+                mat.n_cols(),
+                mat.base(),
+                field.base()
+            )));
+        }
+        fixed_ok.push((d, mat));
+    }
+    Ok(fixed_ok)
 }
 
 fn validate_merit(
