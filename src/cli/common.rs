@@ -143,48 +143,12 @@ impl MatrixArgs {
             (loaded, name)
         };
         let net = match loaded {
-            Loaded::Net(net) => {
-                let mut net = net;
-                if let Some(k) = self.n_cols {
-                    net = net.with_cols(k)?;
-                }
-                if let Some(r) = self.n_rows {
-                    net = net.with_rows(r)?;
-                }
-                match &self.dims {
-                    Some(d) => net.select_dims(&d.0)?,
-                    None => net,
-                }
-            }
+            Loaded::Net(net) => self.narrowed(net)?,
             Loaded::Sobol {
                 table,
                 n_cols,
                 n_dims,
-            } => {
-                // One point needs no column, but a matrix has at least one.
-                let m = self
-                    .n_cols
-                    .or(min_cols.map(|c| c.max(1)))
-                    .or(n_cols)
-                    .unwrap_or(32);
-                if !(1..=max).contains(&m) {
-                    return Err(Error::invalid(format!(
-                        "{m} columns: Sobol' matrices here have 1 to {max}"
-                    )));
-                }
-                let r = self.n_rows.unwrap_or(m.clamp(32, genmat::limits::MAX_ROWS));
-                if r < m {
-                    return Err(Error::invalid(format!(
-                        "--rows {r} is below the {m} columns: expected at least m digits"
-                    )));
-                }
-                let dims = match &self.dims {
-                    Some(d) => d.0.clone(),
-                    None => (0..n_dims.unwrap_or(table.n_dims())).collect(),
-                };
-                check_dims(&dims, table.n_dims(), "the Joe–Kuo table")?;
-                DigitalNet::sobol(&table, &dims, m, r)?
-            }
+            } => self.sobol_net(&table, min_cols, n_cols, n_dims)?,
         };
         let names = names.filter(|n| n.len() == net_dims_before(&self.dims, n.len()));
         let names = match (&names, &self.dims) {
@@ -202,6 +166,56 @@ impl MatrixArgs {
             source,
             names,
         })
+    }
+
+    /// A read net with the columns, rows and dimensions asked for.
+    fn narrowed(&self, net: DigitalNet) -> Result<DigitalNet> {
+        let mut net = net;
+        if let Some(k) = self.n_cols {
+            net = net.with_cols(k)?;
+        }
+        if let Some(r) = self.n_rows {
+            net = net.with_rows(r)?;
+        }
+        match &self.dims {
+            Some(d) => net.select_dims(&d.0),
+            None => Ok(net),
+        }
+    }
+
+    /// Joe–Kuo Sobol' of the columns, rows and dimensions asked for, or
+    /// the point count's (`min_cols`), or the file's.
+    fn sobol_net(
+        &self,
+        table: &JoeKuoTable,
+        min_cols: Option<usize>,
+        n_cols: Option<usize>,
+        n_dims: Option<usize>,
+    ) -> Result<DigitalNet> {
+        let max = genmat::limits::MAX_COLS;
+        // One point needs no column, but a matrix has at least one.
+        let m = self
+            .n_cols
+            .or(min_cols.map(|c| c.max(1)))
+            .or(n_cols)
+            .unwrap_or(32);
+        if !(1..=max).contains(&m) {
+            return Err(Error::invalid(format!(
+                "{m} columns: Sobol' matrices here have 1 to {max}"
+            )));
+        }
+        let r = self.n_rows.unwrap_or(m.clamp(32, genmat::limits::MAX_ROWS));
+        if r < m {
+            return Err(Error::invalid(format!(
+                "--rows {r} is below the {m} columns: expected at least m digits"
+            )));
+        }
+        let dims = match &self.dims {
+            Some(d) => d.0.clone(),
+            None => (0..n_dims.unwrap_or(table.n_dims())).collect(),
+        };
+        check_dims(&dims, table.n_dims(), "the Joe–Kuo table")?;
+        DigitalNet::sobol(table, &dims, m, r)
     }
 }
 
