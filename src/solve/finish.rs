@@ -55,6 +55,7 @@ pub(super) fn polished_sobol(
     stats.sobol_floor = floor.sobol_cells.is_some() || base.has_baseline();
     let mut sobol = base.clone();
     sobol.commit(rows);
+    sobol.rank_cell_tops();
     polish(
         plan,
         &mut sobol,

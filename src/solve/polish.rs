@@ -24,7 +24,7 @@ const POLISH_BUDGET: f64 = 1.5e6;
 /// The polish revisits this many last columns.
 const POLISH_COLUMNS: usize = 3;
 /// Sweeps of the polish at most (a further one only while a cell is above
-/// the rule).
+/// the rule, or, in the floor's polish, while the sweep found something).
 const POLISH_SWEEPS: usize = 2;
 /// The repair (`[merit] repair = true`) of cells above the rule out of
 /// the tail's reach: windows of columns chosen again, at most this many.
@@ -122,8 +122,9 @@ pub(super) fn polish(
             done = false;
             break;
         };
-        // Again while a cell is above the rule and the sweep found something.
-        if !improved || own.first_over_rule().is_none() {
+        // Again while the sweep found something and a cell is above the
+        // rule (or this is the floor's polish, which ranks every cell's max).
+        if !improved || (own.first_over_rule().is_none() && !own.ranks_cell_tops()) {
             break;
         }
     }

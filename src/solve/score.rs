@@ -24,6 +24,12 @@ pub(super) struct Value {
     /// how far: where two projections in different blocks hold a max up,
     /// a change to one block that lowers one of them shows here.
     pub over_count: f64,
+    /// With [`Scorer::rank_cell_tops`] (0 otherwise): each complete
+    /// cell's max of t plus the share of its projections at that max, so a
+    /// lower max at any one prefix, or fewer projections at it, counts
+    /// (the floor's polish: the largest t over all prefixes alone never
+    /// sees the final cell's max fall below an earlier one).
+    pub cell_tops: f64,
     pub primary: f64,
     pub secondary: f64,
     /// `primary` without the soft conditions' penalty, and that penalty.
@@ -51,6 +57,7 @@ impl Value {
             .then(self.over_count.total_cmp(&other.over_count))
             .then(self.excess.total_cmp(&other.excess))
             .then(self.t_primary.total_cmp(&other.t_primary))
+            .then(self.cell_tops.total_cmp(&other.cell_tops))
             .then(self.secondary.total_cmp(&other.secondary))
             .then(self.soft.total_cmp(&other.soft))
     }
@@ -237,6 +244,8 @@ pub(super) struct Scorer {
     soft_met: Vec<Option<Vec<usize>>>,
     /// Per (order, prefix): the baseline's cell ([`Scorer::set_baseline`]).
     baseline: Option<Vec<Vec<Cell>>>,
+    /// Whether values count [`Value::cell_tops`] (the floor's polish).
+    cell_tops: bool,
 }
 
 /// The scored projections of every order (`lists`, by order index), each
@@ -365,7 +374,18 @@ impl Scorer {
             soft_by_dim,
             mats: vec![None; s],
             baseline: None,
+            cell_tops: false,
         }
+    }
+
+    /// Values from now on count [`Value::cell_tops`], which the polish
+    /// ranks after the largest t of each order.
+    pub(super) fn rank_cell_tops(&mut self) {
+        self.cell_tops = true;
+    }
+
+    pub(super) fn ranks_cell_tops(&self) -> bool {
+        self.cell_tops
     }
 
     /// True when the merit scores nothing and there is no soft condition.
@@ -674,13 +694,17 @@ impl Scorer {
 
     fn fold(&self, hist: &[Vec<Vec<u32>>], soft_pen: f64) -> Value {
         let (mut maxes, mut sums, mut excess, mut over_rule) = (0.0, 0.0, 0.0, 0.0);
-        let mut over_count = 0.0;
+        let (mut over_count, mut cell_tops) = (0.0, 0.0);
         for (oi, &(_, w)) in self.orders.iter().enumerate() {
             let mut max = 0;
             for (ki, h) in hist[oi].iter().enumerate() {
                 let c = self.cell(h);
                 max = max.max(c.max);
                 sums += w * c.sum;
+                if self.cell_tops && c.count > 0 {
+                    cell_tops +=
+                        w * (c.max as f64 + f64::from(h[c.max]) / (f64::from(c.count) + 1.0));
+                }
                 if let Some(b) = self.baseline.as_ref().map(|b| b[oi][ki])
                     && b.count == c.count
                 {
@@ -703,6 +727,7 @@ impl Scorer {
             excess,
             over_rule,
             over_count,
+            cell_tops,
             primary,
             secondary,
             t_primary: self.aggregate.terms(maxes, sums, 0.0).0,
