@@ -622,14 +622,19 @@ impl Scorer {
         let Some(ki) = k.checked_sub(self.from).filter(|&ki| ki < base[0].len()) else {
             return Vec::new();
         };
+        // Per order, the rule's max where the cell is complete.
+        let limit: Vec<Option<usize>> = self
+            .hist
+            .iter()
+            .zip(base)
+            .map(|(per_k, b)| (b[ki].count == self.cell(&per_k[ki]).count).then_some(b[ki].max + 1))
+            .collect();
         self.projs
             .iter()
             .enumerate()
             .filter_map(|(id, pr)| {
-                let st = self.strength_of(id, k)?;
-                let b = base[pr.order][ki];
-                let complete = b.count == self.cell(&self.hist[pr.order][ki]).count;
-                (complete && k - st.min(k) > b.max + 1).then_some(pr.dims.as_slice())
+                let (st, lim) = (self.strength_of(id, k)?, limit[pr.order]?);
+                (k - st.min(k) > lim).then_some(pr.dims.as_slice())
             })
             .collect()
     }
@@ -711,13 +716,16 @@ impl Scorer {
                     let (over, ex) = b.above(c.t_sum, c.max);
                     excess += w * ex;
                     over_rule += w * over;
-                    let above: usize = h
-                        .iter()
-                        .enumerate()
-                        .skip(b.max + 2)
-                        .map(|(t, &n)| (t - b.max - 1) * n as usize)
-                        .sum();
-                    over_count += w * above as f64;
+                    // Only a max above the rule's puts a projection above it.
+                    if c.max > b.max + 1 {
+                        let above: usize = h
+                            .iter()
+                            .enumerate()
+                            .skip(b.max + 2)
+                            .map(|(t, &n)| (t - b.max - 1) * n as usize)
+                            .sum();
+                        over_count += w * above as f64;
+                    }
                 }
             }
             maxes += w * max as f64;
