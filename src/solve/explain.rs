@@ -289,15 +289,28 @@ fn measure_net(
 /// Whether `net` is above Joe–Kuo Sobol' (`sobol`, the spec's layout) in
 /// some weighted cell of `spec`'s merit (an order's max or plain sum of t
 /// at a scored prefix), by the verifier's excess, the one `baseline =
-/// "sobol"` reports and the solver's floor judges by.
-fn above_sobol(spec: &Spec, net: &DigitalNet, sobol: Option<&DigitalNet>) -> Result<bool> {
+/// "sobol"` reports and the solver's floor judges by. `known`: Sobol's
+/// report on this merit where it was computed already.
+fn above_sobol(
+    spec: &Spec,
+    net: &DigitalNet,
+    sobol: Option<&DigitalNet>,
+    known: Option<&MeritReport>,
+) -> Result<bool> {
     use crate::verify::merit::{excess_over, merit_report};
     let (Some(mr), Some(sobol)) = (spec.merit(), sobol) else {
         return Ok(false);
     };
     let ours = merit_report(net, mr, 0.0, None)?;
-    let base = merit_report(sobol, mr, 0.0, None)?;
-    Ok(excess_over(&ours, &base) > 0.0)
+    let computed;
+    let base = match known {
+        Some(b) => b,
+        None => {
+            computed = merit_report(sobol, mr, 0.0, None)?;
+            &computed
+        }
+    };
+    Ok(excess_over(&ours, base) > 0.0)
 }
 
 /// The spec as written's net and merit, which may stand in for a variant's.
@@ -321,13 +334,15 @@ impl Written<'_> {
         // Where the Sobol' floor holds the variant's own net, the written
         // net stands in only if it is nowhere worse than Sobol' in a scored
         // cell, as `solve` would judge it.
-        if floor_held && above_sobol(variant, net, self.sobol)? {
+        let same_merit = variant.merit() == self.spec.merit();
+        let known = self.sobol_merit.filter(|_| same_merit);
+        if floor_held && above_sobol(variant, net, self.sobol, known)? {
             return Ok(own);
         }
         // The soft conditions are the spec's, so where the merit is too (its
         // groups come from the hard conditions), the written net measures on
         // the variant as on the spec.
-        let written = if variant.merit() == self.spec.merit() {
+        let written = if same_merit {
             self.merit.clone()
         } else {
             let errors = (self.merit.errors.clone(), self.merit.error_ratio);
