@@ -667,15 +667,20 @@ fn forms_of(rows: &[Vec<u64>], k: usize, start: usize) -> Forms {
     let width = 128usize.checked_div(q).unwrap_or(0);
     let mut levels = Vec::new();
     let mut sigma = start + 1;
+    // One walk for every level: its eliminations are kilobytes to clear.
+    let mut walk = Walk {
+        rows,
+        width,
+        elim: Elim::new(),
+        coords: Elim128::new(),
+        forms: Vec::new(),
+    };
     while sigma <= k && sigma <= 64 {
         let level = if sigma <= width {
-            let mut walk = Walk {
-                rows,
-                width,
-                elim: Elim::new(),
-                forms: Vec::new(),
-            };
-            walk.level(0, sigma, None).then_some(walk.forms)
+            walk.elim.present = 0;
+            walk.forms.clear();
+            walk.level(0, sigma, None)
+                .then(|| std::mem::take(&mut walk.forms))
         } else {
             level_direct(rows, sigma)
         };
@@ -724,12 +729,32 @@ impl Elim {
     }
 }
 
+impl Elim {
+    /// `row` (combination `comb`) with every pivot's bit cleared: the one
+    /// member of its class modulo the pushed rows that is zero on every
+    /// pivot, linear in `row`, and the combination that makes it.
+    #[inline]
+    fn reduce_fully(&self, mut row: u64, mut comb: u128) -> (u64, u128) {
+        loop {
+            let hit = row & self.present;
+            if hit == 0 {
+                return (row, comb);
+            }
+            let (r, c) = self.slot[hit.trailing_zeros() as usize];
+            row ^= r;
+            comb ^= c;
+        }
+    }
+}
+
 /// One level's walk over the compositions, the elimination shared by
 /// every composition with the same leading parts.
 struct Walk<'a> {
     rows: &'a [Vec<u64>],
     width: usize,
     elim: Elim,
+    /// [`Walk::pair`]'s coordinates.
+    coords: Elim128,
     forms: Vec<u64>,
 }
 
@@ -739,6 +764,9 @@ impl Walk<'_> {
     /// has two or more (the level is dead).
     fn level(&mut self, j: usize, left: usize, null: Option<u128>) -> bool {
         let q = self.rows.len();
+        if j + 2 == q && left >= PAIR_FROM {
+            return self.pair(j, left, null);
+        }
         let saved = self.elim.present;
         let mut null = null;
         let last = j + 1 == q;
@@ -768,6 +796,132 @@ impl Walk<'_> {
         }
         self.elim.present = saved;
         true
+    }
+}
+
+/// The last two parts' share of a level from this many rows on is walked
+/// by [`Walk::pair`]; below it the nested walk is cheaper.
+const PAIR_FROM: usize = 3;
+
+impl Walk<'_> {
+    /// The last two parts, b = part `j` and c = part `j + 1`, share `left`
+    /// rows over the rows already pushed (E, with null vector `null`):
+    /// every split (i b's, left - i c's), i ascending, in a number of
+    /// eliminations linear in `left` where the nested walk takes a
+    /// quadratic one.
+    ///
+    /// With c_0..c_{left-1} pushed on E, a b's full reduction gives its
+    /// coordinates: a remainder modulo E + C and its combination of the
+    /// independent c's, which the pushes in order make a basis adapted to
+    /// the chain C_0 ⊂ C_1 ⊂ ... (C_l: the first l c's). Put the remainder
+    /// in the low word and c_l's coordinate at bit 64 + (left - 1 - l) of
+    /// x. Then b_0..b_{i-1} modulo E + C_{left-i} are the x's masked to
+    /// their low 64 + i bits, and an elimination of the x's by lowest bit
+    /// gives that rank for every i at once: the slots whose pivot is
+    /// below the mask's top. A split's nullity is E's, plus the c's own
+    /// dependencies among the first left - i, plus i less that rank; where
+    /// it is one, the one dependency's combination is the form.
+    fn pair(&mut self, j: usize, left: usize, null: Option<u128>) -> bool {
+        let saved = self.elim.present;
+        let w = self.width;
+        let row = |p: usize, i: usize| self.rows[p].get(i).copied().unwrap_or(0);
+        let c_at = (j + 1) * w;
+        // The c's own dependency (index, combination): split 0 takes every
+        // c, so a second one, or one beside E's, kills the level.
+        let mut c_dep: Option<(usize, u128)> = None;
+        for l in 0..left {
+            if let Some(y) = self.elim.push(row(j + 1, l), 1u128 << (c_at + l)) {
+                if null.is_some() || c_dep.is_some() {
+                    self.elim.present = saved;
+                    return false;
+                }
+                c_dep = Some((l, y));
+            }
+        }
+        let x_elim = &mut self.coords;
+        x_elim.present = 0;
+        let mut x_deps: Option<u128> = None;
+        let part = low_bits(w.min(64));
+        let q = self.rows.len();
+        for i in 0..=left {
+            let l = left - i;
+            let mut found = null.map(|y| (1usize, y)).unwrap_or((0, 0));
+            let mut add = |y: u128| {
+                found = (found.0 + 1, y);
+            };
+            if let Some((_, y)) = c_dep.filter(|&(at, _)| at < l) {
+                add(y);
+            }
+            if let Some(y) = x_deps {
+                add(y);
+            }
+            let killed = x_elim.present.checked_shr(64 + i as u32).unwrap_or(0);
+            if killed != 0 {
+                if killed & (killed - 1) != 0 {
+                    self.elim.present = saved;
+                    return false;
+                }
+                add(x_elim.slot[64 + i + killed.trailing_zeros() as usize].1);
+            }
+            match found {
+                (0, _) => {}
+                (1, y) => self
+                    .forms
+                    .extend((0..q).map(|jj| (y >> (jj * w)) as u64 & part)),
+                _ => {
+                    self.elim.present = saved;
+                    return false;
+                }
+            }
+            if i == left {
+                break;
+            }
+            // b_i's coordinates, then its push among the x's.
+            let (rem, comb) = self.elim.reduce_fully(row(j, i), 1u128 << (j * w + i));
+            let c_bits = (comb >> c_at) as u64 & low_bits(left);
+            let x = rem as u128 | ((c_bits.reverse_bits() >> (64 - left)) as u128) << 64;
+            if let Some(y) = x_elim.push(x, comb) {
+                if x_deps.is_some() {
+                    self.elim.present = saved;
+                    return false;
+                }
+                x_deps = Some(y);
+            }
+        }
+        self.elim.present = saved;
+        true
+    }
+}
+
+/// [`Elim`] over 128-bit rows: [`Walk::pair`]'s coordinates.
+struct Elim128 {
+    present: u128,
+    slot: [(u128, u128); 128],
+}
+
+impl Elim128 {
+    fn new() -> Self {
+        Elim128 {
+            present: 0,
+            slot: [(0, 0); 128],
+        }
+    }
+
+    /// As [`Elim::push`].
+    #[inline]
+    fn push(&mut self, mut row: u128, mut comb: u128) -> Option<u128> {
+        while row != 0 {
+            let p = row.trailing_zeros();
+            if self.present >> p & 1 == 0 {
+                self.present |= 1 << p;
+                self.slot[p as usize] = (row, comb);
+                return None;
+            }
+            let (r, c) = self.slot[p as usize];
+            row ^= r;
+            comb ^= c;
+        }
+        Some(comb)
     }
 }
 
@@ -1002,6 +1156,70 @@ mod tests {
             );
         }
         assert!(dead > 100, "only {dead} trials reached a dead level");
+    }
+
+    /// The pair walk ([`Walk::pair`]) over long levels, on rows of low
+    /// rank, with dimensions that have fewer rows than a part asks for
+    /// (zero rows) and levels up to the 64 rows a pair can hold: the same
+    /// forms, in the same order, as a separate elimination per
+    /// composition, and the same dead levels.
+    #[test]
+    fn the_pair_walk_agrees_on_long_levels_and_missing_rows() {
+        let mut rng = ChaCha8Rng::seed_from_u64(29);
+        let (mut dead, mut live, mut long) = (0, 0, 0);
+        for trial in 0..300 {
+            let q = 2 + trial % 2;
+            let c = match trial % 5 {
+                0 => 63,
+                _ => 8 + (rng.next_u64() % 30) as usize,
+            };
+            let span: Vec<u64> = (0..3 + trial % 9)
+                .map(|_| rng.next_u64() & low_bits(c))
+                .collect();
+            let rows: Vec<Vec<u64>> = (0..q)
+                .map(|_| {
+                    let n = match rng.next_u64() % 3 {
+                        0 => (rng.next_u64() % (c as u64 + 1)) as usize,
+                        _ => c + 1,
+                    };
+                    (0..n)
+                        .map(|_| match rng.next_u64() % 4 {
+                            0 => span
+                                .iter()
+                                .filter(|_| rng.next_u64() & 1 == 1)
+                                .fold(0, |a, &x| a ^ x),
+                            _ => rng.next_u64() & low_bits(c),
+                        })
+                        .collect()
+                })
+                .collect();
+            let top = (c + 1).min(128 / q);
+            let start = top.saturating_sub(1 + (rng.next_u64() % 6) as usize);
+            let f = forms_of(&rows, c + 1, start);
+            let mut want = Vec::new();
+            for sigma in start + 1..=(c + 1).min(64) {
+                let level = level_direct(&rows, sigma);
+                let end = level.is_none();
+                want.push(level);
+                if end {
+                    break;
+                }
+            }
+            dead += usize::from(matches!(want.last(), Some(None)));
+            live += want
+                .iter()
+                .filter(|l| l.as_ref().is_some_and(|v| !v.is_empty()))
+                .count();
+            long += usize::from(start + 1 >= 60);
+            assert_eq!(
+                f.levels, want,
+                "trial {trial}: q = {q}, c = {c}, start = {start}"
+            );
+        }
+        assert!(
+            dead > 30 && live > 30 && long > 10,
+            "dead {dead}, live {live}, long {long}"
+        );
     }
 
     /// `score_column` gives, for every candidate change of column c of a
