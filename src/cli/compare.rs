@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use genmat::dims::check_dims;
 use genmat::formats::{self, ReadOptions};
-use genmat::verify::compare::{Comparison, compare};
+use genmat::verify::compare::{Comparison, WalshComparison, compare};
 use genmat::{DigitalNet, Error, Result};
 
 use super::common::{DimList, read_text, write_output};
@@ -243,43 +243,7 @@ fn table(c: &Comparison, net: &str, base: &str, m: usize, names: Option<&[String
         }
     }
     match &c.walsh {
-        Some(w) => {
-            let _ = writeln!(
-                s,
-                "\nWalsh figure (Owen-scrambled variance of a smooth model integrand; lower is better):"
-            );
-            let _ = writeln!(
-                s,
-                "{:>5} {:>3}  {:>10} {:>10}  {:>6}",
-                "order", "k", "net", "base", "ratio"
-            );
-            for r in &w.rows {
-                let _ = writeln!(
-                    s,
-                    "{:>5} {:>3}  {:>10.3e} {:>10.3e}  {:>6}",
-                    r.order,
-                    r.k,
-                    r.net,
-                    r.base,
-                    if r.base > 0.0 {
-                        format!("{:.2}", r.net / r.base)
-                    } else {
-                        "-".into()
-                    }
-                );
-            }
-            let g: Vec<String> = w
-                .geomean
-                .iter()
-                .map(|(q, v)| format!("order {q} {v:.2}"))
-                .collect();
-            let _ = writeln!(
-                s,
-                "geometric mean of the ratio over k = 1..{}: {}",
-                w.rows.last().map_or(0, |r| r.k),
-                g.join(", ")
-            );
-        }
+        Some(w) => walsh_table(&mut s, w),
         None if !c.rows.is_empty() => {
             let _ = writeln!(
                 s,
@@ -298,4 +262,44 @@ fn table(c: &Comparison, net: &str, base: &str, m: usize, names: Option<&[String
         }
     );
     s
+}
+
+/// The Walsh figure's rows and geometric means, under [`table`]'s t rows.
+fn walsh_table(s: &mut String, w: &WalshComparison) {
+    use std::fmt::Write as _;
+    let _ = writeln!(
+        s,
+        "\nWalsh figure (Owen-scrambled variance of a smooth model integrand; lower is better):"
+    );
+    let _ = writeln!(
+        s,
+        "{:>5} {:>3}  {:>10} {:>10}  {:>6}",
+        "order", "k", "net", "base", "ratio"
+    );
+    for r in &w.rows {
+        let _ = writeln!(
+            s,
+            "{:>5} {:>3}  {:>10.3e} {:>10.3e}  {:>6}",
+            r.order,
+            r.k,
+            r.net,
+            r.base,
+            if r.base > 0.0 {
+                format!("{:.2}", r.net / r.base)
+            } else {
+                "-".into()
+            }
+        );
+    }
+    let g: Vec<String> = w
+        .geomean
+        .iter()
+        .map(|(q, v)| format!("order {q} {v:.2}"))
+        .collect();
+    let _ = writeln!(
+        s,
+        "geometric mean of the ratio over k = 1..{}: {}",
+        w.rows.last().map_or(0, |r| r.k),
+        g.join(", ")
+    );
 }

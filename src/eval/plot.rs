@@ -288,46 +288,73 @@ pub fn projection_svg(
         pts.push((fraction_to_f64(p[0]), fraction_to_f64(p[1])));
     }
     let m = net.n_cols();
-    let (nx, ny) = (b.pow(d1 as u32), b.pow(d2 as u32));
-    let (off, n_off) = if d1 + d2 <= m {
-        off_boxes(net, &pts, (nx, ny), b.pow((m - d1 - d2) as u32))
-    } else {
-        (Vec::new(), 0)
-    };
+    let grid = (b.pow(d1 as u32), b.pow(d2 as u32));
+    let (off, caption) = box_caption(net, &pts, shape, grid);
+    let title = format!(
+        "dims {} x {}: {b}^{m} = {n} points{}, t = {t}",
+        labels.long(i),
+        labels.long(j),
+        match of_m {
+            Some(full) if full > m => format!(" (the first of {b}^{full}; --m for more)"),
+            _ => String::new(),
+        }
+    );
+    let caption = format!("{caption}; the pair has t = {t}");
+    let axes = (
+        format!("dimension {}", labels.long(i)),
+        format!("dimension {}", labels.long(j)),
+    );
+    draw_projection(&pts, grid, &off, [title, caption], axes)
+}
+
+/// The boxes of the grid `(nx, ny)` of shape `(d1, d2)` that hold the
+/// wrong count of `pts` (at most [`MAX_MARKED`]), and the caption that
+/// says what the grid is and how many boxes are wrong.
+fn box_caption(
+    net: &DigitalNet,
+    pts: &[(f64, f64)],
+    (d1, d2): (usize, usize),
+    (nx, ny): (u64, u64),
+) -> (Vec<(u64, u64, bool)>, String) {
+    let b = net.base() as u64;
+    let m = net.n_cols();
+    if d1 + d2 > m {
+        let caption = format!(
+            "grid: elementary intervals of shape ({d1}, {d2}), {b}^{d1} x {b}^{d2} boxes, boxes finer than the points in a (0, m, 2)-net"
+        );
+        return (Vec::new(), caption);
+    }
+    let want = b.pow((m - d1 - d2) as u32);
+    let (off, n_off) = off_boxes(net, pts, (nx, ny), want);
     let marks = match n_off {
-        _ if d1 + d2 > m => String::new(),
         0 => "; every box holds exactly that".to_string(),
         k if k <= MAX_MARKED => format!("; {k} boxes do not (red: fewer, blue: more)"),
         k => format!("; {k} boxes do not (the first {MAX_MARKED} marked: red fewer, blue more)"),
     };
-    let per_box = if d1 + d2 <= m {
-        format!(
-            "{} point{} per box",
-            b.pow((m - d1 - d2) as u32),
-            if m - d1 - d2 == 0 { "" } else { "s" }
-        )
-    } else {
-        "boxes finer than the points".to_string()
-    };
+    let plural = if m - d1 - d2 == 0 { "" } else { "s" };
+    let caption = format!(
+        "grid: elementary intervals of shape ({d1}, {d2}), {b}^{d1} x {b}^{d2} boxes, {want} point{plural} per box in a (0, m, 2)-net{marks}"
+    );
+    (off, caption)
+}
+
+/// The SVG of [`projection_svg`]: `[title, caption]` above and below the
+/// points `pts` on the grid `(nx, ny)` with the boxes `off` shaded (red:
+/// fewer points than a net's, blue: more), its axes named `axes`.
+fn draw_projection(
+    pts: &[(f64, f64)],
+    (nx, ny): (u64, u64),
+    off: &[(u64, u64, bool)],
+    [title, caption]: [String; 2],
+    (x_desc, y_desc): (String, String),
+) -> Result<String> {
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (720, 800)).into_drawing_area();
         root.fill(&WHITE).map_err(plot_err)?;
         let (top, rest) = root.split_vertically(40);
-        top.draw(&Text::new(
-            format!(
-                "dims {} x {}: {b}^{m} = {n} points{}, t = {t}",
-                labels.long(i),
-                labels.long(j),
-                match of_m {
-                    Some(full) if full > m => format!(" (the first of {b}^{full}; --m for more)"),
-                    _ => String::new(),
-                }
-            ),
-            (16, 10),
-            ("sans-serif", 20).into_font(),
-        ))
-        .map_err(plot_err)?;
+        top.draw(&Text::new(title, (16, 10), ("sans-serif", 20).into_font()))
+            .map_err(plot_err)?;
         let (plot, foot) = rest.split_vertically(720);
         let mut chart = ChartBuilder::on(&plot)
             .margin(12)
@@ -338,8 +365,8 @@ pub fn projection_svg(
         chart
             .configure_mesh()
             .disable_mesh()
-            .x_desc(format!("dimension {}", labels.long(i)))
-            .y_desc(format!("dimension {}", labels.long(j)))
+            .x_desc(x_desc)
+            .y_desc(y_desc)
             .draw()
             .map_err(plot_err)?;
         let (fx, fy) = (1.0 / nx as f64, 1.0 / ny as f64);
@@ -363,14 +390,12 @@ pub fn projection_svg(
                 PathElement::new(vec![(0.0, y), (1.0, y)], grid)
             }))
             .map_err(plot_err)?;
-        let r = if n <= 1024 { 3 } else { 1 };
+        let r = if pts.len() <= 1024 { 3 } else { 1 };
         chart
             .draw_series(pts.iter().map(|&q| Circle::new(q, r, BLACK.filled())))
             .map_err(plot_err)?;
         foot.draw(&Text::new(
-            format!(
-                "grid: elementary intervals of shape ({d1}, {d2}), {b}^{d1} x {b}^{d2} boxes, {per_box} in a (0, m, 2)-net{marks}; the pair has t = {t}"
-            ),
+            caption,
             (16, 12),
             ("sans-serif", 14).into_font(),
         ))

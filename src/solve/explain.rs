@@ -430,17 +430,7 @@ fn explain_in_pool(
     options: &SolveOptions,
     study: Option<&Study>,
 ) -> Result<Explanation> {
-    let base_rmse = match study {
-        Some(st) => {
-            let sobol = NetSampler::sobol(true);
-            Some(
-                crate::par::map_in_order(cases(st), |(kind, d)| case_rmse(&sobol, kind, d, st))
-                    .into_iter()
-                    .collect::<Result<Vec<_>>>()?,
-            )
-        }
-        None => None,
-    };
+    let base_rmse = study.map(owen_sobol_rmse).transpose()?;
     let with_base = study.zip(base_rmse.as_deref());
     // The spec as written first, at effort 0 (the first net that meets its
     // hard conditions): an infeasible spec is `solve`'s error, its
@@ -495,43 +485,8 @@ fn explain_in_pool(
             blocking: None,
         });
     }
-    let conds = spec.conditions();
-    let mut asks_out: Vec<Ask> = Vec::new();
-    for (i, r) in results {
-        let i = i.expect("a condition's variant");
-        let merit = r?;
-        match asks_out.last_mut() {
-            Some(a) if a.condition == i => a.loosened = Some(merit),
-            _ => {
-                let c = &conds[i];
-                asks_out.push(Ask {
-                    condition: i,
-                    name: c.name.clone(),
-                    line: c.line,
-                    dims: c.dims.clone(),
-                    asks: asks(c),
-                    sobol_meets: sobol.as_ref().map(|net| check_condition(net, c).ok),
-                    dropped: merit,
-                    loosened: None,
-                });
-            }
-        }
-    }
-    // Most bought by dropping it first: with a study by the error, then
-    // by the merit (the dropped variant's, best first), then in the spec's
-    // order.
-    let err = |v: &VariantMerit| v.error_ratio.unwrap_or(f64::INFINITY);
-    asks_out.sort_by(|a, b| {
-        let by_error = if study.is_some() {
-            err(&a.dropped).total_cmp(&err(&b.dropped))
-        } else {
-            std::cmp::Ordering::Equal
-        };
-        by_error
-            .then(a.dropped.primary.total_cmp(&b.dropped.primary))
-            .then(a.dropped.secondary.total_cmp(&b.dropped.secondary))
-            .then(a.condition.cmp(&b.condition))
-    });
+    let mut asks_out = ask_rows(spec, results, sobol.as_ref())?;
+    sort_asks(&mut asks_out, study.is_some());
     let mut summary = summary(&as_written, &asks_out);
     if study.is_some() {
         summary += &error_summary(&as_written, &asks_out);
@@ -542,6 +497,65 @@ fn explain_in_pool(
         summary,
         study_log2_n: study.map(|s| (*s.log2_n.start(), *s.log2_n.end())),
     })
+}
+
+/// Owen-scrambled Sobol's RMSE on each of the study's cases: what every
+/// variant's error is divided by.
+fn owen_sobol_rmse(study: &Study) -> Result<Vec<Vec<f64>>> {
+    let sobol = NetSampler::sobol(true);
+    crate::par::map_in_order(cases(study), |(kind, d)| case_rmse(&sobol, kind, d, study))
+        .into_iter()
+        .collect()
+}
+
+/// One row per hard condition from its variants' merits (dropped, then
+/// loosened where it has one), in the spec's order.
+fn ask_rows(
+    spec: &Spec,
+    results: Vec<(Option<usize>, Result<VariantMerit>)>,
+    sobol: Option<&DigitalNet>,
+) -> Result<Vec<Ask>> {
+    let conds = spec.conditions();
+    let mut rows: Vec<Ask> = Vec::new();
+    for (i, r) in results {
+        let i = i.expect("a condition's variant");
+        let merit = r?;
+        match rows.last_mut() {
+            Some(a) if a.condition == i => a.loosened = Some(merit),
+            _ => {
+                let c = &conds[i];
+                rows.push(Ask {
+                    condition: i,
+                    name: c.name.clone(),
+                    line: c.line,
+                    dims: c.dims.clone(),
+                    asks: asks(c),
+                    sobol_meets: sobol.map(|net| check_condition(net, c).ok),
+                    dropped: merit,
+                    loosened: None,
+                });
+            }
+        }
+    }
+    Ok(rows)
+}
+
+/// Most bought by dropping it first: with a study (`by_error`) by the
+/// error, then by the merit (the dropped variant's, best first), then in
+/// the spec's order.
+fn sort_asks(asks: &mut [Ask], by_error: bool) {
+    let err = |v: &VariantMerit| v.error_ratio.unwrap_or(f64::INFINITY);
+    asks.sort_by(|a, b| {
+        let first = if by_error {
+            err(&a.dropped).total_cmp(&err(&b.dropped))
+        } else {
+            std::cmp::Ordering::Equal
+        };
+        first
+            .then(a.dropped.primary.total_cmp(&b.dropped.primary))
+            .then(a.dropped.secondary.total_cmp(&b.dropped.secondary))
+            .then(a.condition.cmp(&b.condition))
+    });
 }
 
 /// The closing sentence: what dropping the ask that buys most changes at

@@ -578,6 +578,66 @@ impl OrderTally {
     }
 }
 
+/// Every order's tallies, as [`Report`] keeps them, and the smallest
+/// strength at m of any projection.
+struct Orders {
+    max_t: BTreeMap<usize, usize>,
+    sum_t: BTreeMap<usize, usize>,
+    count_by_order: BTreeMap<usize, u128>,
+    profile: BTreeMap<usize, OrderProfile>,
+    notes: Vec<String>,
+    min_rho: usize,
+}
+
+impl Strength<'_> {
+    /// Orders 1 to `max_order` in turn, each bounded by the one below
+    /// where its strengths were few enough to keep; this shard's share.
+    fn orders(
+        &self,
+        shard: shard::Shard,
+        max_order: usize,
+        progress: &(dyn Fn(Progress) + Sync),
+        worst: &mut Worst,
+    ) -> Result<Orders> {
+        let n = self.dims.len();
+        let mut out = Orders {
+            max_t: BTreeMap::new(),
+            sum_t: BTreeMap::new(),
+            count_by_order: BTreeMap::new(),
+            profile: BTreeMap::new(),
+            notes: Vec::new(),
+            min_rho: self.net.n_cols(),
+        };
+        // Strengths of the previous order, by colex rank (when not too many).
+        let mut prev: Option<Vec<u8>> = None;
+        for order in 1..=max_order {
+            let total_u = binomial(n, order);
+            let pass = OrderPass {
+                strength: self,
+                shard,
+                order,
+                keep_strengths: total_u <= MAX_KEPT_STRENGTHS && order < max_order,
+                progress,
+            };
+            let tally = pass.run(prev.as_deref(), worst)?;
+            out.min_rho = out.min_rho.min(tally.min_rho);
+            out.max_t.insert(order, tally.max);
+            out.sum_t.insert(order, tally.sum);
+            out.count_by_order.insert(order, tally.count);
+            if let Some(p) = tally.profile {
+                out.profile.insert(order, p);
+            }
+            if order < max_order && tally.strengths.is_none() {
+                out.notes.push(format!(
+                    "order {order}: {total_u} projections, too many to keep for the next order's bounds; its projections are searched in full"
+                ));
+            }
+            prev = tally.strengths;
+        }
+        Ok(out)
+    }
+}
+
 fn run(
     net: &DigitalNet,
     dims: &[usize],
@@ -588,11 +648,6 @@ fn run(
     let n = dims.len();
     let table = RowTable::new(net, m);
     let max_order = options.max_order.min(n);
-    let mut max_t = BTreeMap::new();
-    let mut sum_t = BTreeMap::new();
-    let mut count_by_order = BTreeMap::new();
-    let mut profile: BTreeMap<usize, OrderProfile> = BTreeMap::new();
-    let mut notes = Vec::new();
     let mut worst = Worst::new(options.keep_worst);
     let shard = options.shard.unwrap_or(shard::Shard::WHOLE);
     // Pairs (and single dimensions) of a base-2 net at every prefix at
@@ -619,33 +674,14 @@ fn run(
         tables: &tables,
         pairs: pair_profiler.as_ref(),
     };
-    // Strengths of the previous order, by colex rank (when not too many).
-    let mut prev: Option<Vec<u8>> = None;
-    let mut min_rho = m;
-    for order in 1..=max_order {
-        let total_u = binomial(n, order);
-        let pass = OrderPass {
-            strength: &strength,
-            shard,
-            order,
-            keep_strengths: total_u <= MAX_KEPT_STRENGTHS && order < max_order,
-            progress,
-        };
-        let tally = pass.run(prev.as_deref(), &mut worst)?;
-        min_rho = min_rho.min(tally.min_rho);
-        max_t.insert(order, tally.max);
-        sum_t.insert(order, tally.sum);
-        count_by_order.insert(order, tally.count);
-        if let Some(p) = tally.profile {
-            profile.insert(order, p);
-        }
-        if order < max_order && tally.strengths.is_none() {
-            notes.push(format!(
-                "order {order}: {total_u} projections, too many to keep for the next order's bounds; its projections are searched in full"
-            ));
-        }
-        prev = tally.strengths;
-    }
+    let Orders {
+        max_t,
+        sum_t,
+        count_by_order,
+        profile,
+        mut notes,
+        min_rho,
+    } = strength.orders(shard, max_order, progress, &mut worst)?;
     let all: u128 = (1..=max_order).map(|q| binomial(n, q)).sum();
     let projections = worst.finish(all, &mut notes);
     let (t, prefixes) = if shard.is_first() {
