@@ -2546,6 +2546,29 @@ fn a_profile_with_a_condition_left_out_still_solves() {
     solve_within(&text, "rendering without net 4 0 1", 10.0);
 }
 
+/// A block's further internal solutions are optional, and a search's cost
+/// is heavy-tailed: this block (a (0,2)-pair inside a t <= 2 triple asked
+/// from k = 3, as `explain` loosens a t <= 1 ask) found its first solution
+/// in 18 nodes and, before its further searches were capped by the
+/// first's nodes, spent 5031 backtracks and 90 s on the later ones. The
+/// net still meets both asks, by the independent checker and the
+/// verifier's t of the triple.
+#[test]
+fn a_block_s_further_searches_are_capped_by_its_first() {
+    let text = "m = 16\ndims = 5\nseed = 50\n[[net]]\ndims = [0, 1]\n[[net]]\ndims = [0, 1, 4]\nt = 2\nfrom = 3\n";
+    let spec = parse_spec(text, "capped").unwrap();
+    let sol = solve(&spec, &SolveOptions::default(), &|_| {}).unwrap();
+    assert!(
+        sol.stats.backtracks < 100,
+        "{} backtracks",
+        sol.stats.backtracks
+    );
+    let check = genmat::verify::spec_check::check_spec(&sol.net, &spec, None).unwrap();
+    assert!(check.hard_ok());
+    let t = genmat::verify::t_value(&sol.net, &[0, 1, 4]).unwrap();
+    assert!(t <= 2, "t = {t}");
+}
+
 /// A block that Joe–Kuo Sobol' meets gives way to Sobol' when its first
 /// search is hard: a t <= 1 triple over 3 dimensions at m = 24, which
 /// Sobol's first three dimensions meet (a (1,3)-sequence), took 32 s and

@@ -99,6 +99,7 @@ fn pivot(block: &Block, fixed: &[Option<GenMatrix>]) -> usize {
 pub(super) struct InternalStats {
     pub restarts: u64,
     pub backtracks: u64,
+    pub nodes: u64,
 }
 
 impl Plan<'_> {
@@ -161,7 +162,7 @@ impl Plan<'_> {
                 continue;
             }
             let part_stream = stream.wrapping_add((pi as u64) << 20);
-            let got = match self.stronger_from_k1(part, &gfixed, &pm, part_stream, progress)? {
+            let got = match self.stronger_from_k1(part, &gfixed, &pm, part_stream, cap, progress)? {
                 Some(got) => got,
                 None => {
                     let problem =
@@ -176,6 +177,7 @@ impl Plan<'_> {
             };
             stats.restarts += got.restarts;
             stats.backtracks += got.backtracks;
+            stats.nodes += got.nodes;
             for (local, &d) in part.iter().enumerate() {
                 out[d] = Some(RowMatrix::of(&got.matrices[local], m));
                 gfixed[d] = Some(got.matrices[local].clone());
@@ -198,8 +200,9 @@ impl Plan<'_> {
     /// finds ones that the tenth can complete (no solution in 120 s);
     /// from k = 1 it takes a few milliseconds. `None` when no condition
     /// starts late, or when the stronger problem finds nothing within
-    /// [`STRONGER_RESTARTS`] restarts or is infeasible (then the problem
-    /// as written is searched, as before; a proof of the stronger problem
+    /// [`STRONGER_RESTARTS`] restarts (fewer, and each within its nodes,
+    /// under the caller's `cap`) or is infeasible (then the problem as
+    /// written is searched, as before; a proof of the stronger problem
     /// proves nothing of it).
     fn stronger_from_k1(
         &self,
@@ -207,6 +210,7 @@ impl Plan<'_> {
         gfixed: &[Option<GenMatrix>],
         pm: &[(usize, Condition)],
         part_stream: u64,
+        cap: Option<search::Cap>,
         progress: &(dyn Fn(search::SearchProgress) + Sync),
     ) -> Result<Option<search::RunOutput>> {
         if !pm.iter().any(|(_, c)| c.from > 1) {
@@ -225,7 +229,10 @@ impl Plan<'_> {
             &problem,
             part_stream ^ STRONGER_STREAM,
             self.deadline,
-            Some(search::Cap::restarts(STRONGER_RESTARTS)),
+            Some(search::Cap {
+                restarts: cap.map_or(STRONGER_RESTARTS, |c| c.restarts.min(STRONGER_RESTARTS)),
+                nodes: cap.and_then(|c| c.nodes),
+            }),
             progress,
         ) {
             Ok(got) => Ok(got),
@@ -358,6 +365,10 @@ pub(super) fn sobol_rows(dims: &[usize], m: usize) -> Result<(DigitalNet, Vec<Ro
 /// seconds at m = 14 and more than 90 s at m = 16).
 pub(super) const EXTRA_RESTARTS: u64 = 8;
 
+/// A block's further searches may visit this many times the nodes of its
+/// first (see [`Internals::cap`]).
+const EXTRA_NODES_FACTOR: u64 = 4;
+
 /// The nodes per column a block's first search may visit when Joe–Kuo
 /// Sobol' meets the block (see [`construct`]).
 const FIRST_NODES_PER_COLUMN: u64 = 8;
@@ -374,6 +385,9 @@ pub(super) struct Internals {
     /// Solution 0 is a known construction ([`base4_start`]): further
     /// searches are capped at [`EXTRA_RESTARTS`].
     pub capped: bool,
+    /// The nodes the block's first search visited, once it has found its
+    /// solution: what its further searches are capped by.
+    pub first_nodes: Option<u64>,
 }
 
 impl Internals {
@@ -382,9 +396,21 @@ impl Internals {
         self.sols.len() - usize::from(self.capped) - usize::from(self.sobol.is_some())
     }
 
-    /// The cap of further searches.
-    pub(super) fn cap(&self) -> Option<search::Cap> {
-        self.capped.then_some(search::Cap::restarts(EXTRA_RESTARTS))
+    /// The cap of the block's next search (`m` columns): none for the
+    /// first; after a known construction, [`EXTRA_RESTARTS`] restarts;
+    /// after a first search, one restart of at most
+    /// [`EXTRA_NODES_FACTOR`] times its nodes (at least `m`). Further
+    /// solutions are optional, and a search's cost is heavy-tailed: a
+    /// t <= 1 triple at m = 16 found its first solution in 18 nodes and a
+    /// later one in 545 (9 ms a node).
+    pub(super) fn cap(&self, m: usize) -> Option<search::Cap> {
+        if self.capped {
+            return Some(search::Cap::restarts(EXTRA_RESTARTS));
+        }
+        self.first_nodes.map(|n| search::Cap {
+            restarts: 1,
+            nodes: Some(EXTRA_NODES_FACTOR * n.max(m as u64)),
+        })
     }
 }
 
@@ -444,10 +470,15 @@ pub(super) fn construct(
                     restarts: 1,
                     nodes: Some(FIRST_NODES_PER_COLUMN * plan.m as u64),
                 }),
-                _ => own.cap(),
+                _ => own.cap(plan.m),
             };
             match plan.internal(bi, stream(seed, purpose), &mut ist, cap, &sp) {
-                Ok(Some(sol)) => own.sols.push(sol),
+                Ok(Some(sol)) => {
+                    own.sols.push(sol);
+                    if i == 0 && !own.capped {
+                        own.first_nodes = Some(ist.nodes);
+                    }
+                }
                 Ok(None) => break,
                 // An extra cut by the time limit: the block has a solution.
                 Err(Error::TimeLimit { .. }) if !own.sols.is_empty() => break,

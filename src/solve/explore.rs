@@ -308,7 +308,7 @@ fn redraws(
                 block: bi,
             },
         );
-        if let Ok(Some(sol)) = plan.internal(bi, extra, &mut ist, own.cap(), &|_| {}) {
+        if let Ok(Some(sol)) = plan.internal(bi, extra, &mut ist, own.cap(plan.m), &|_| {}) {
             stats.restarts += ist.restarts;
             stats.backtracks += ist.backtracks;
             if !own.sols.contains(&sol) {

@@ -900,6 +900,7 @@ enum Outcome {
 
 struct RunStats {
     backtracks: u64,
+    nodes: u64,
     deepest: usize,
     blame_counts: Vec<u64>,
     deepest_blame: (usize, Vec<usize>),
@@ -967,6 +968,7 @@ fn one_restart(
                 top.next += 1;
                 st.assign(depth, &cand, p.field.is_binary());
                 nodes += 1;
+                stats.nodes = nodes;
                 // Nodes cost far more than a progress call (the caller
                 // limits its own redraws).
                 progress(stats.deepest, stats.backtracks);
@@ -993,6 +995,7 @@ pub(super) struct RunOutput {
     pub matrices: Vec<GenMatrix>,
     pub restarts: u64,
     pub backtracks: u64,
+    pub nodes: u64,
 }
 
 /// Search with restarts until a solution, a proof, or the deadline.
@@ -1036,6 +1039,7 @@ pub(super) fn run(
     progress: &(dyn Fn(SearchProgress) + Sync),
 ) -> Result<Option<RunOutput>> {
     let mut backtracks = 0u64;
+    let mut nodes = 0u64;
     let mut blame_total = vec![0u64; p.names.len()];
     let mut first = 0u64;
     loop {
@@ -1045,6 +1049,7 @@ pub(super) fn run(
         let results = restarts(p, seed, first..first + size, deadline, max_nodes, progress);
         for (i, (out, stats)) in results.into_iter().enumerate() {
             backtracks += stats.backtracks;
+            nodes += stats.nodes;
             for (t, b) in blame_total.iter_mut().zip(&stats.blame_counts) {
                 *t += b;
             }
@@ -1054,6 +1059,7 @@ pub(super) fn run(
                         matrices: found_matrices(p, &cols)?,
                         restarts: first + i as u64 + 1,
                         backtracks,
+                        nodes,
                     }));
                 }
                 Outcome::Proved { column, blame } => return Err(proof(p, column, &blame)),
@@ -1089,6 +1095,7 @@ fn restarts(
         let mut rng = ChaCha8Rng::seed_from_u64(seed ^ restart.wrapping_mul(0x9e37_79b9_7f4a_7c15));
         let mut stats = RunStats {
             backtracks: 0,
+            nodes: 0,
             deepest: 0,
             blame_counts: vec![0; p.names.len()],
             deepest_blame: (0, Vec::new()),
