@@ -694,40 +694,52 @@ fn forms_of(rows: &[Vec<u64>], k: usize, start: usize) -> Forms {
     Forms { start, q, levels }
 }
 
-/// An echelon basis of rows over GF(2) with each row's combination of the
-/// rows pushed (bit `j * width + i`: row i of part j); pushes are undone
-/// by restoring `present`.
-struct Elim {
-    present: u64,
-    slot: [(u64, u128); 64],
-}
-
-impl Elim {
-    fn new() -> Self {
-        Elim {
-            present: 0,
-            slot: [(0, 0); 64],
+/// An echelon basis over GF(2) of rows `$row` (`$n` bits) with each row's
+/// combination of the rows pushed (bit `j * width + i`: row i of part j);
+/// pushes are undone by restoring `present`.
+macro_rules! echelon {
+    ($(#[$doc:meta])* $name:ident, $row:ty, $n:expr) => {
+        $(#[$doc])*
+        struct $name {
+            present: $row,
+            slot: [($row, u128); $n],
         }
-    }
 
-    /// Push `row` (combination `comb`); the combination of the pushed rows
-    /// that sums to zero when it is dependent on them.
-    #[inline]
-    fn push(&mut self, mut row: u64, mut comb: u128) -> Option<u128> {
-        while row != 0 {
-            let p = row.trailing_zeros();
-            if self.present >> p & 1 == 0 {
-                self.present |= 1 << p;
-                self.slot[p as usize] = (row, comb);
-                return None;
+        impl $name {
+            fn new() -> Self {
+                $name {
+                    present: 0,
+                    slot: [(0, 0); $n],
+                }
             }
-            let (r, c) = self.slot[p as usize];
-            row ^= r;
-            comb ^= c;
+
+            /// Push `row` (combination `comb`); the combination of the
+            /// pushed rows that sums to zero when it is dependent on them.
+            #[inline]
+            fn push(&mut self, mut row: $row, mut comb: u128) -> Option<u128> {
+                while row != 0 {
+                    let p = row.trailing_zeros();
+                    if self.present >> p & 1 == 0 {
+                        self.present |= 1 << p;
+                        self.slot[p as usize] = (row, comb);
+                        return None;
+                    }
+                    let (r, c) = self.slot[p as usize];
+                    row ^= r;
+                    comb ^= c;
+                }
+                Some(comb)
+            }
         }
-        Some(comb)
-    }
+    };
 }
+
+echelon!(
+    /// The walk's basis: rows of up to 64 columns.
+    Elim,
+    u64,
+    64
+);
 
 impl Elim {
     /// `row` (combination `comb`) with every pivot's bit cleared: the one
@@ -893,37 +905,12 @@ impl Walk<'_> {
     }
 }
 
-/// [`Elim`] over 128-bit rows: [`Walk::pair`]'s coordinates.
-struct Elim128 {
-    present: u128,
-    slot: [(u128, u128); 128],
-}
-
-impl Elim128 {
-    fn new() -> Self {
-        Elim128 {
-            present: 0,
-            slot: [(0, 0); 128],
-        }
-    }
-
-    /// As [`Elim::push`].
-    #[inline]
-    fn push(&mut self, mut row: u128, mut comb: u128) -> Option<u128> {
-        while row != 0 {
-            let p = row.trailing_zeros();
-            if self.present >> p & 1 == 0 {
-                self.present |= 1 << p;
-                self.slot[p as usize] = (row, comb);
-                return None;
-            }
-            let (r, c) = self.slot[p as usize];
-            row ^= r;
-            comb ^= c;
-        }
-        Some(comb)
-    }
-}
+echelon!(
+    /// [`Walk::pair`]'s coordinates: 128-bit rows.
+    Elim128,
+    u128,
+    128
+);
 
 /// One level by a separate elimination per composition (orders too
 /// large for [`Walk`]'s combinations): `None` when the level is dead.
@@ -1111,6 +1098,21 @@ mod tests {
         }
     }
 
+    /// What [`forms_of`] should give: each level from `start + 1` to k by a
+    /// separate elimination per composition, up to the first dead one.
+    fn direct_levels(rows: &[Vec<u64>], k: usize, start: usize) -> Vec<Option<Vec<u64>>> {
+        let mut want = Vec::new();
+        for sigma in start + 1..=k.min(64) {
+            let level = level_direct(rows, sigma);
+            let end = level.is_none();
+            want.push(level);
+            if end {
+                break;
+            }
+        }
+        want
+    }
+
     /// The shared-elimination walk gives every level what a separate
     /// elimination per composition gives, dead levels included, on rows
     /// of low rank (many dependent shapes) and of full rank.
@@ -1140,15 +1142,7 @@ mod tests {
                 .collect();
             let start = (rng.next_u64() % (c as u64 + 1)) as usize;
             let f = forms_of(&rows, c + 1, start);
-            let mut want = Vec::new();
-            for sigma in start + 1..=c + 1 {
-                let level = level_direct(&rows, sigma);
-                let end = level.is_none();
-                want.push(level);
-                if end {
-                    break;
-                }
-            }
+            let want = direct_levels(&rows, c + 1, start);
             dead += usize::from(matches!(want.last(), Some(None)));
             assert_eq!(
                 f.levels, want,
@@ -1196,15 +1190,7 @@ mod tests {
             let top = (c + 1).min(128 / q);
             let start = top.saturating_sub(1 + (rng.next_u64() % 6) as usize);
             let f = forms_of(&rows, c + 1, start);
-            let mut want = Vec::new();
-            for sigma in start + 1..=(c + 1).min(64) {
-                let level = level_direct(&rows, sigma);
-                let end = level.is_none();
-                want.push(level);
-                if end {
-                    break;
-                }
-            }
+            let want = direct_levels(&rows, c + 1, start);
             dead += usize::from(matches!(want.last(), Some(None)));
             live += want
                 .iter()
