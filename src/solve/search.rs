@@ -335,16 +335,15 @@ enum Status {
 fn status(p: &Problem, st: &State, req: &Req, c: usize) -> Status {
     let n = req.rows.len();
     if p.field.is_binary() {
+        // A shape has at most 64 rows (`lower`); no allocation per shape.
         let mask = crate::field::bits::low_bits(c);
-        let rows: Vec<u64> = req
-            .rows
-            .iter()
-            .map(|&(j, i)| st.rowmask[j][i] & mask)
-            .collect();
-        let null = crate::linalg::left_null_vectors2(&rows, 2);
-        match null.as_slice() {
-            [] => Status::Holds,
-            [y] => Status::Form((0..n).map(|q| ((y >> q) & 1) as Digit).collect()),
+        let mut rows = [0u64; 64];
+        for (r, &(j, i)) in rows.iter_mut().zip(&req.rows) {
+            *r = st.rowmask[j][i] & mask;
+        }
+        match crate::linalg::null_space2_summary(&rows[..n]) {
+            (0, _) => Status::Holds,
+            (1, Some(y)) => Status::Form((0..n).map(|q| ((y >> q) & 1) as Digit).collect()),
             _ => Status::Dead,
         }
     } else {
