@@ -140,11 +140,10 @@ pub(super) fn polish(
         0
     };
     for round in 0..windows {
-        let Some(k) = (done.then(|| own.over_rule_prefixes()))
-            .into_iter()
-            .flatten()
-            .find(|k| !tried.contains(k))
-        else {
+        if !done {
+            break;
+        }
+        let Some(k) = own.over_rule_prefixes().find(|k| !tried.contains(k)) else {
             break;
         };
         // The blocks of the projections above the rule's max there (a sum

@@ -609,7 +609,7 @@ impl Scorer {
     /// The smallest prefix size whose cell (any order) is above the rule
     /// [`Value::over_rule`] counts, with a baseline.
     pub(super) fn first_over_rule(&self) -> Option<usize> {
-        self.over_rule_prefixes().first().copied()
+        self.over_rule_prefixes().next()
     }
 
     /// The dimensions of the placed projections whose t at prefix `k` is
@@ -641,19 +641,17 @@ impl Scorer {
 
     /// Every prefix size with a complete cell above the rule, in order
     /// (none without a baseline).
-    pub(super) fn over_rule_prefixes(&self) -> Vec<usize> {
-        let Some(base) = self.baseline.as_ref() else {
-            return Vec::new();
-        };
+    pub(super) fn over_rule_prefixes(&self) -> impl Iterator<Item = usize> + '_ {
+        // Without a baseline the zip is empty: nothing is above the rule.
+        let base = self.baseline.as_deref().unwrap_or_default();
         (0..(self.to + 1).saturating_sub(self.from))
-            .filter(|&ki| {
+            .filter(move |&ki| {
                 self.hist.iter().zip(base).any(|(per_k, b)| {
                     let (c, b) = (self.cell(&per_k[ki]), b[ki]);
                     b.count == c.count && b.above(c.t_sum, c.max).0 > 0.0
                 })
             })
             .map(|ki| ki + self.from)
-            .collect()
     }
 
     /// Per scored order q and prefix k (`from..=to`), the cell of what is

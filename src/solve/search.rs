@@ -899,6 +899,7 @@ enum Outcome {
 
 struct RunStats {
     backtracks: u64,
+    /// Candidates assigned, the unit of the restart's budget and cap.
     nodes: u64,
     deepest: usize,
     blame_counts: Vec<u64>,
@@ -920,14 +921,13 @@ fn one_restart(
     let mut st = State::new(p.n_local, m);
     let mut stack: Vec<Node> = Vec::new();
     let mut all_exhaustive = true;
-    let mut nodes = 0u64;
     loop {
         let c = stack.len();
         if c == m {
             return Outcome::Found(st.cols);
         }
         // The merit orders candidates on the first descent only.
-        match candidates(p, &mut st, c, rng, tries, nodes <= m as u64) {
+        match candidates(p, &mut st, c, rng, tries, stats.nodes <= m as u64) {
             Ok(node) => {
                 all_exhaustive &= node.exhaustive;
                 stack.push(node);
@@ -966,13 +966,12 @@ fn one_restart(
                 let cand = std::mem::take(&mut top.cands[top.next]);
                 top.next += 1;
                 st.assign(depth, &cand, p.field.is_binary());
-                nodes += 1;
-                stats.nodes = nodes;
+                stats.nodes += 1;
                 // Nodes cost far more than a progress call (the caller
                 // limits its own redraws).
                 progress(stats.deepest, stats.backtracks);
                 if cancelled()
-                    || nodes >= max_nodes
+                    || stats.nodes >= max_nodes
                     || deadline.is_some_and(|d| Instant::now() >= d)
                 {
                     return Outcome::Budget;
@@ -982,7 +981,9 @@ fn one_restart(
             stack.pop();
             stats.backtracks += 1;
             // A proof may take longer than a random restart, but not forever.
-            if (nodes >= budget && !all_exhaustive) || nodes >= budget.saturating_mul(64) {
+            if (stats.nodes >= budget && !all_exhaustive)
+                || stats.nodes >= budget.saturating_mul(64)
+            {
                 return Outcome::Budget;
             }
         }
